@@ -1,0 +1,24 @@
+"""Where the shader and page files are, for a source checkout and for an installed wheel."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+_PACKAGE = Path(__file__).resolve().parent
+
+
+def _locate(name: str) -> Path:
+    # An installed wheel carries the folders inside the package (pyproject force-include);
+    # a checkout or an editable install keeps them at the repository root.
+    for candidate in (_PACKAGE / name, _PACKAGE.parent / name):
+        if candidate.is_dir():
+            return candidate
+    raise FileNotFoundError(f"bloom_passage: cannot find the '{name}' folder next to {_PACKAGE}")
+
+
+def shader_dir() -> Path:
+    return _locate("shaders")
+
+
+def web_dir() -> Path:
+    return _locate("web")
