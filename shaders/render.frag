@@ -7,7 +7,8 @@ in vec2 v_uv;
 layout(location = 0) out vec4 fragColor;
 #ifdef BP_DEBUG_OUTPUT
 // x: iterations used, y: final transmittance, z: end (0 T cut-off, 1 distance, 2 step cap),
-// w: material samples (steps with sigma_t above BP_SIGMA_MATERIAL).
+// w: material samples (steps with sigma_t above BP_SIGMA_MATERIAL). Field evaluations per
+// pixel are x + w: one per iteration plus the sun probe of each material sample.
 layout(location = 1) out vec4 debugOut;
 #endif
 
@@ -95,7 +96,16 @@ void main() {
             float stepT = exp(-sc.sigma * ds);      // Beer-Lambert over the interval
             float alpha = 1.0 - stepT;
             float fog = exp(-0.008 * t * t);
-            vec3 source = mix(FOG_COLOR, sourceTerm(sc, p, rd, t), fog);
+            // Thin tails below the material threshold are lit by ambient light alone, so a
+            // material sample costs exactly one extra field evaluation (the sun probe).
+            vec3 lit;
+            if (sc.sigma > BP_SIGMA_MATERIAL) {
+                lit = sourceTerm(sc, p, rd, t);
+            } else {
+                float translucency;
+                lit = materialAlbedo(sc, translucency) * SKY_AMBIENT;
+            }
+            vec3 source = mix(FOG_COLOR, lit, fog);
             radiance += transmittance * source * alpha;
             transmittance *= stepT;
             if (transmittance < BP_T_MIN) {        // T < T_MIN: nothing behind is visible
