@@ -21,6 +21,10 @@ def _missing_library() -> str | None:
 @functools.lru_cache(maxsize=1)
 def get_context():
     """A standalone EGL context, shared by the renderer and the probe within a process."""
+    return create_context()
+
+
+def create_context():
     import moderngl
 
     missing = _missing_library()

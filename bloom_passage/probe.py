@@ -21,6 +21,7 @@ MODE_BLOOM = 3
 MODE_CELL = 4
 MODE_CAMERA = 5
 MODE_WIDTH = 6
+MODE_RING = 7
 
 OWNERS = ("wall", "petal", "core", "calyx", "stem", "head", "cell")
 _ROW = 1024  # texels per row of the query texture
@@ -134,3 +135,10 @@ class Probe:
         u = np.asarray(u, np.float32).ravel()
         q = np.column_stack([u, np.broadcast_to(opening, u.shape), np.broadcast_to(scale, u.shape)])
         return self.run(MODE_WIDTH, q)[0][:, 0]
+
+    def rings(self, rings) -> dict[str, np.ndarray]:
+        """Ring rotation phi(k_z), centre C(z_ring) and z_ring, plus the placement constants."""
+        o0, o1, _, _, _ = self.run(MODE_RING, np.asarray(rings, np.float32).reshape(-1, 1))
+        return {"rotation": o0[:, 0], "center": o0[:, 1:3], "z": o0[:, 3],
+                "sector_angle": float(o1[0, 0]), "boundary_strip": float(o1[0, 1]),
+                "head_radius": float(o1[0, 2]), "cell_lz": float(o1[0, 3])}

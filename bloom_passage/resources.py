@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 _PACKAGE = Path(__file__).resolve().parent
@@ -17,6 +18,13 @@ def _locate(name: str) -> Path:
 
 
 def shader_dir() -> Path:
+    """The GLSL folder; BLOOM_PASSAGE_SHADER_DIR points it at a working copy to try edits."""
+    override = os.environ.get("BLOOM_PASSAGE_SHADER_DIR")
+    if override:
+        path = Path(override)
+        if not (path / "manifest.json").is_file():
+            raise FileNotFoundError(f"BLOOM_PASSAGE_SHADER_DIR={override}: no manifest.json there")
+        return path
     return _locate("shaders")
 
 

@@ -87,8 +87,15 @@ vec3 cameraOrigin() {
     return cavernPath(u_camZ);
 }
 
+// Canonical cell index (SPEC §1): mod N, so the atan branch cut never splits a flower or
+// petal. BP_RAW_CELL_IDS restores the raw index: the failure the article met, kept so a
+// test can show that the continuity check catches it.
 int wrapIndex(int i, int n) {
+#ifdef BP_RAW_CELL_IDS
+    return i;
+#else
     return ((i % n) + n) % n;
+#endif
 }
 
 // ---------------------------------------------------------------- SPEC §1-§3 one flower
@@ -457,7 +464,11 @@ FlowerSample evaluateFlower(Flower fl, vec3 p) {
     float side = phiLocal >= 0.0 ? 1.0 : -1.0;
     int neighbour = wrapIndex(int(slot) + int(side), fl.petalCount);
     PetalSample next = petalSheet(fl, neighbour, radialDist, qh.y, phiLocal - side * petalAngle);
+#ifdef BP_NO_PETAL_NEIGHBOUR
+    float chi = 0.0;   // failure variant: each petal clipped at its sector line
+#else
     float chi = smootherstep01((abs(phiLocal) - 0.14 * petalAngle) / (0.36 * petalAngle));
+#endif
     float nextDensity = chi * next.density;
     bool ownWins = own.density >= nextDensity;
     PetalSample best = ownWins ? own : next;
@@ -606,7 +617,11 @@ SceneSample evaluateScene(vec3 p) {
     float dBoundary = length(radial) * sin(0.5 * SECTOR_ANGLE - abs(thetaLocal));
 
     FlowerSample fs = evaluateFlower(makeFlower(ring, int(sectorF)), p);
+#ifdef BP_NO_SECTOR_NEIGHBOUR
+    if (false) {       // failure variant: corollas clipped flat at the sector plane
+#else
     if (dBoundary < BOUNDARY_STRIP) {
+#endif
         int side = thetaLocal >= 0.0 ? 1 : -1;
         fs = unionFlowers(fs, evaluateFlower(makeFlower(ring, int(sectorF) + side), p));
     } else if (dBoundary - HEAD_RADIUS < fs.dist) {

@@ -18,6 +18,7 @@ const int MODE_BLOOM = 3;      // in: d, eta, d_near, d_far
 const int MODE_CELL = 4;       // in: ring, sector
 const int MODE_CAMERA = 5;     // in: camZ, gaze.xy
 const int MODE_WIDTH = 6;      // in: u, O, scale
+const int MODE_RING = 7;       // in: ring
 
 void main() {
     vec4 q = texelFetch(u_input, ivec2(gl_FragCoord.xy), 0);
@@ -70,6 +71,11 @@ void main() {
         out1 = vec4(basis[0], 0.0);
         out2 = vec4(basis[1], 0.0);
         out3 = vec4(basis[2], 0.0);
+    } else if (u_mode == MODE_RING) {
+        int ring = int(q.x);
+        float zRing = float(ring) * CELL_LZ;
+        out0 = vec4(ringRotation(ring), cavernCenter(zRing), zRing);
+        out1 = vec4(SECTOR_ANGLE, BOUNDARY_STRIP, HEAD_RADIUS, CELL_LZ);
     } else if (u_mode == MODE_WIDTH) {
         out0 = vec4(petalHalfWidth(q.x, q.y, q.z), 0.0, 0.0, 0.0);
     }

@@ -46,7 +46,7 @@ vec3 materialAlbedo(SceneSample sc, out float translucency) {
     vec3 calyx = vec3(0.21, 0.37, 0.12);
     float mossShare = sc.rock > 0.0 ? clamp(sc.moss / sc.rock, 0.0, 1.0) : 0.0;
     float veinShare = sc.rock > 0.0 ? clamp(sc.vein / sc.rock, 0.0, 1.0) : 0.0;
-    vec3 rock = mix(vec3(0.36, 0.31, 0.27), vec3(0.21, 0.36, 0.11), mossShare);
+    vec3 rock = mix(vec3(0.25, 0.21, 0.18), vec3(0.13, 0.24, 0.07), mossShare);
     rock = mix(rock, vec3(0.09, 0.11, 0.13), veinShare);
 
     translucency = (wPetal * (0.55 + 0.35 * c.margin) + (wCalyx + wStem) * 0.2) / total;
@@ -63,9 +63,9 @@ vec3 sourceTerm(SceneSample sc, vec3 p, vec3 rd, float s) {
     float cosTheta = dot(rd, SUN_DIR);
     float phase = mix(phaseHG(cosTheta, 0.55), phaseHG(cosTheta, -0.30), 0.35) * 4.0 * PI;
     // A lantern carried by the camera keeps the near cavern readable.
-    float lantern = 0.55 / (1.0 + 0.10 * s * s);
+    float lantern = 0.50 / (1.0 + 0.16 * s * s);
     vec3 light = SKY_AMBIENT + lantern * vec3(1.0, 0.95, 0.86)
-               + SUN_COLOR * (0.85 * sunFacing + 0.35 * translucency * phase);
+               + SUN_COLOR * (0.60 * sunFacing + 0.35 * translucency * phase);
     return albedo * light;
 }
 

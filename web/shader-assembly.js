@@ -1,0 +1,103 @@
+// shader-assembly.js: the manifest's files behind one header, with a map back to file:line.
+// Builds byte-for-byte the text of bloom_passage/assembly.py (tests/test_shader_assembly_js.py
+// compares them), so the page and the headless renderer compile the same program.
+// No DOM and no fetch: the caller passes the file texts in.
+
+// Mesa: "0:12(5): error: ...";  ANGLE / glslang: "ERROR: 0:12: '...' : ..."
+const MESA_LINE = /^\s*\d+:(\d+)\(\d+\):\s*(.*)$/;
+const ANGLE_LINE = /^\s*(?:ERROR|WARNING):\s*\d+:(\d+):\s*(.*)$/;
+const DEFINE_NAME = /^[A-Za-z_][A-Za-z0-9_]*$/;
+
+// Python's format_define for booleans (1/0). JavaScript has no separate float type, so a
+// define that must read as a float with an integral value is passed as a string ("1.0").
+export function formatDefine(value) {
+  if (typeof value === "boolean") return value ? "1" : "0";
+  return String(value);
+}
+
+export function buildHeader(manifest, defines = {}) {
+  const lines = [`#version ${manifest.version}`];
+  for (const precision of manifest.precision) lines.push(`precision ${precision};`);
+  for (const [name, value] of Object.entries(defines)) {
+    if (!DEFINE_NAME.test(name)) throw new Error(`not a valid define name: ${name}`);
+    lines.push(`#define ${name} ${formatDefine(value)}`);
+  }
+  return lines;
+}
+
+export class AssembledSource {
+  constructor(text, lineMap) {
+    this.text = text;
+    this.lineMap = lineMap; // assembled line (1-based) - 1 -> [file, line in file]
+  }
+
+  locate(line) {
+    if (line >= 1 && line <= this.lineMap.length) return this.lineMap[line - 1];
+    return ["<assembled>", line];
+  }
+
+  excerpt(line, radius = 2) {
+    const lines = this.text.split("\n");
+    const rows = [];
+    const last = Math.min(lines.length, line + radius);
+    for (let n = Math.max(1, line - radius); n <= last; n++) {
+      const [name, local] = this.locate(n);
+      const marker = n === line ? ">" : " ";
+      rows.push(`${marker} ${name}:${String(local).padEnd(4)}| ${lines[n - 1]}`);
+    }
+    return rows.join("\n");
+  }
+
+  // A driver's info log as "stage shader: file:line: message", further messages, an excerpt.
+  explain(log, stage) {
+    let first = null;
+    const messages = [];
+    for (const raw of log.split(/\r?\n/)) {
+      const match = MESA_LINE.exec(raw) || ANGLE_LINE.exec(raw);
+      if (!match) continue;
+      const line = Number(match[1]);
+      const [name, local] = this.locate(line);
+      messages.push(`${name}:${local}: ${match[2].trim()}`);
+      if (first === null && raw.toLowerCase().includes("error")) first = line;
+    }
+    if (messages.length === 0) return `${stage} shader: ${log.trim() || "failed to compile"}`;
+    let text = `${stage} shader: ${messages[0]}`;
+    if (messages.length > 1) text += "\n" + messages.slice(1, 6).join("\n");
+    if (first !== null) text += "\n" + this.excerpt(first);
+    return text;
+  }
+}
+
+// files: names in manifest order; texts: {name: file contents}.
+export function assemble(files, texts, manifest, defines = {}) {
+  const header = buildHeader(manifest, defines);
+  const textLines = [...header];
+  const lineMap = header.map((_, i) => ["<header>", i + 1]);
+  for (const name of files) {
+    if (!(name in texts)) throw new Error(`shader file not loaded: ${name}`);
+    const fileLines = texts[name].split("\n");
+    if (fileLines.length > 0 && fileLines[fileLines.length - 1] === "") fileLines.pop();
+    fileLines.forEach((line, i) => {
+      textLines.push(line);
+      lineMap.push([name, i + 1]);
+    });
+  }
+  return new AssembledSource(textLines.join("\n") + "\n", lineMap);
+}
+
+export function programFiles(manifest, program) {
+  const spec = manifest.programs[program];
+  if (!spec) {
+    const known = Object.keys(manifest.programs).sort().join(", ");
+    throw new Error(`no program '${program}' in manifest.json (known: ${known})`);
+  }
+  return spec;
+}
+
+export function assembleProgram(manifest, texts, program, defines = {}) {
+  const spec = programFiles(manifest, program);
+  return {
+    vertex: assemble(spec.vertex, texts, manifest, defines),
+    fragment: assemble(spec.fragment, texts, manifest, defines),
+  };
+}
