@@ -16,10 +16,10 @@ const float SECTOR_ANGLE = TAU / 6.0;       // Δθ
 const float BOUNDARY_STRIP = 0.76;          // neighbour sector evaluated when d_boundary < this
 const float HEAD_RADIUS = 0.58;             // head bound (article: 1.16 m diameter)
 const float Z_JITTER_MAX = 0.16;            // anchor z jitter, |.| <= this
-const float ANGLE_JITTER_MAX = 0.10;        // anchor angle jitter, radians
+const float ANGLE_JITTER_MAX = 0.24;        // anchor angle jitter, radians: corollas may cross sector planes
 const float LEAN_Z_MIN = 0.24;              // SPEC §1: l_z = -mix(0.24, 0.30, hash)
 const float LEAN_Z_MAX = 0.30;
-const float LEAN_T_MAX = 0.06;
+const float LEAN_T_MAX = 0.10;
 const float WIND_AMPLITUDE = 0.022;         // stem-tip sway; its z part is <= this
 const float ANCHOR_INSET = 0.12;            // anchor sits in the rock, behind the wall edge
 const float CAMERA_LOOK_AHEAD = 3.35;       // SPEC §9
@@ -94,7 +94,9 @@ int wrapIndex(int i, int n) {
 #ifdef BP_RAW_CELL_IDS
     return i;
 #else
-    return ((i % n) + n) % n;
+    // GLSL leaves % undefined for negative operands (Mesa computes it unsigned), so
+    // negative indices are folded by hand.
+    return i >= 0 ? i % n : (n - 1) - ((-i - 1) % n);
 #endif
 }
 
