@@ -1,0 +1,58 @@
+// flight.js: the camera's clock and the drag-steered gaze. No DOM, no GL.
+// The camera itself (path, look-ahead 3.35, roll; SPEC §9) is computed in the shader from
+// u_camZ and u_gaze, so there is no second copy of the formula here: this module only says
+// where along the path the camera is, what the wind clock reads, and how far the drag has
+// moved the look-ahead target.
+
+export const LOOK_AHEAD = 3.35;      // SPEC §9, the shader's CAMERA_LOOK_AHEAD
+export const FOCAL = 1.78;           // march.glsl BP_FOCAL, in half-heights of the image
+export const GAZE_LIMIT = 2.5;       // metres off the path at the target (about 37 degrees)
+export const MAX_STEP_SECONDS = 0.1; // a slower frame moves the camera less, never jumps it
+
+export class Flight {
+  constructor({ z = 6, t = 0, speed = 0.5, gx = 0, gy = 0, paused = false } = {}) {
+    this.z = z;
+    this.t = t;
+    this.speed = speed;
+    this.gx = gx;
+    this.gy = gy;
+    this.paused = paused;
+  }
+
+  // Advance camera z by speed*dt and the wind clock by dt; Space (paused) freezes both.
+  // Returns whether anything the image depends on moved.
+  advance(seconds) {
+    if (this.paused || !(seconds > 0)) return false;
+    const dt = Math.min(seconds, MAX_STEP_SECONDS);
+    this.z += this.speed * dt;
+    this.t += dt;
+    return true;
+  }
+
+  togglePause() {
+    this.paused = !this.paused;
+    return this.paused;
+  }
+
+  // A drag of (dx, dy) CSS pixels over a view `viewHeight` pixels tall moves the look-ahead
+  // target along s (right) and u (up) by what those pixels subtend at the target's distance,
+  // so the point under the pointer follows it. Screen y grows downwards, u upwards.
+  drag(dx, dy, viewHeight) {
+    if (!(viewHeight > 0)) return;
+    const metresPerPixel = (2 * LOOK_AHEAD) / (viewHeight * FOCAL);
+    let gx = this.gx + dx * metresPerPixel;
+    let gy = this.gy - dy * metresPerPixel;
+    const length = Math.hypot(gx, gy);
+    if (length > GAZE_LIMIT) {
+      gx *= GAZE_LIMIT / length;
+      gy *= GAZE_LIMIT / length;
+    }
+    this.gx = gx;
+    this.gy = gy;
+  }
+
+  recentre() {
+    this.gx = 0;
+    this.gy = 0;
+  }
+}

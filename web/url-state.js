@@ -1,0 +1,105 @@
+// url-state.js: the view's state in the URL query, with the keys `bloom-passage render --state`
+// reads (bloom_passage/cliutil.py STATE_KEYS), so a shared link and the CLI give the same frame.
+// No DOM: parse a query string, format one.
+
+export const DEFAULTS = Object.freeze({
+  seed: 1, z: 6.0, t: 0.0, speed: 0.5, near: 1.6, far: 10.8, gx: 0.0, gy: 0.0,
+  w: null, h: null,            // fixed framebuffer size (pixels); null: follow the window
+  scale: null,                 // fixed render scale; null: adaptive (SPEC §8)
+  paused: false,
+});
+
+export const SEED_LIMIT = 2 ** 31;           // seeds are 0..2^31-1, as in the CLI
+export const SPEED_MAX = 1.25;               // the slider's top (SPEC §9)
+export const MAX_SIZE = 8192;                // FrameState.validate's bound
+export const SCALE_RANGE = [0.34, 1.0];      // SPEC §8
+
+const finite = (x) => Number.isFinite(x);
+
+// Each key: how to read its text, and what makes the value acceptable.
+const FIELDS = {
+  seed: { read: readInt, ok: (v) => v >= 0 && v < SEED_LIMIT, rule: "an integer in 0..2147483647" },
+  z: { read: Number, ok: finite, rule: "a finite number" },
+  t: { read: Number, ok: (v) => finite(v) && v >= 0, rule: "a number >= 0" },
+  speed: { read: Number, ok: (v) => finite(v) && v >= 0, rule: "a number >= 0" },
+  near: { read: Number, ok: (v) => finite(v) && v >= 0, rule: "a number >= 0" },
+  far: { read: Number, ok: (v) => finite(v) && v > 0, rule: "a number > 0" },
+  gx: { read: Number, ok: finite, rule: "a finite number" },
+  gy: { read: Number, ok: finite, rule: "a finite number" },
+  w: { read: readInt, ok: (v) => v >= 1 && v <= MAX_SIZE, rule: `an integer in 1..${MAX_SIZE}` },
+  h: { read: readInt, ok: (v) => v >= 1 && v <= MAX_SIZE, rule: `an integer in 1..${MAX_SIZE}` },
+  scale: { read: Number, ok: (v) => v >= SCALE_RANGE[0] && v <= SCALE_RANGE[1], rule: "a number in 0.34..1" },
+  paused: { read: readFlag, ok: (v) => v !== null, rule: "0 or 1" },
+};
+
+function readInt(text) {
+  return /^\s*[+-]?\d+\s*$/.test(text) ? Number(text) : NaN;
+}
+
+function readFlag(text) {
+  if (text === "1" || text === "true" || text === "") return true;
+  if (text === "0" || text === "false") return false;
+  return null;
+}
+
+// Parse a query string ("?seed=3&z=12.5" or a full URL). Unknown keys and bad values are
+// reported in `problems` and leave the default in place: a mistyped link still opens.
+export function parseState(query, defaults = DEFAULTS) {
+  let text = String(query ?? "");
+  if (text.includes("?")) text = text.slice(text.indexOf("?") + 1);
+  text = text.split("#")[0];
+  const state = { ...defaults };
+  const problems = [];
+  for (const [key, raw] of new URLSearchParams(text)) {
+    const field = FIELDS[key];
+    if (!field) {
+      problems.push(`unknown field '${key}'`);
+      continue;
+    }
+    const value = field.read(raw.trim());
+    if (!field.ok(value)) {
+      problems.push(`${key}=${raw}: must be ${field.rule}`);
+      continue;
+    }
+    state[key] = value;
+  }
+  if (!(state.near < state.far)) {
+    problems.push(`near (${state.near}) must be less than far (${state.far}); using defaults`);
+    state.near = defaults.near;
+    state.far = defaults.far;
+  }
+  if ((state.w === null) !== (state.h === null)) {
+    problems.push("w and h go together; ignoring the one given");
+    state.w = null;
+    state.h = null;
+  }
+  return { state, problems };
+}
+
+// Millimetre resolution is far below a pixel at any distance the camera sees.
+export function formatNumber(value, decimals = 3) {
+  const rounded = Number(value.toFixed(decimals));
+  return String(Object.is(rounded, -0) ? 0 : rounded);
+}
+
+// The query string (without "?") for a state; page-only fields only when they are set.
+export function formatState(state) {
+  const params = new URLSearchParams();
+  params.set("seed", String(state.seed));
+  params.set("z", formatNumber(state.z));
+  params.set("t", formatNumber(state.t));
+  params.set("speed", formatNumber(state.speed));
+  params.set("near", formatNumber(state.near));
+  params.set("far", formatNumber(state.far));
+  if (state.gx !== 0 || state.gy !== 0) {
+    params.set("gx", formatNumber(state.gx));
+    params.set("gy", formatNumber(state.gy));
+  }
+  if (state.w !== null && state.h !== null) {
+    params.set("w", String(state.w));
+    params.set("h", String(state.h));
+  }
+  if (state.scale !== null) params.set("scale", formatNumber(state.scale, 2));
+  if (state.paused) params.set("paused", "1");
+  return params.toString();
+}
