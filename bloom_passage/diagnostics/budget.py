@@ -1,0 +1,110 @@
+"""`bloom-passage budget`: how each ray spent its iterations (SPEC §8, §10).
+
+From render.frag's debug target: a ray is exhausted when it reached the step cap
+(BP_MAX_STEPS) with transmittance still above --t-high, so the pixel shows fog instead of
+what lay further on (the article: 17.21% of the screen before the fix, 0.00% after). Also
+the mean iterations and field evaluations per pixel, and the article's dark-versus-bright
+comparison: mean transmittance and material samples over the darkest and the brightest
+quarter of the pixels (article: T 0.010 vs 0.011, material samples 26.2 vs 24.5, which is
+how it ruled out shading as the cause of the shredded flowers).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..cliutil import add_state_arguments, state_from_args
+from .common import add_define_argument, colour_scale, defines_from_args, overlay, save_png, upscale, write_json
+from .metrics import dark_bright_split, exhausted_mask
+
+DEFAULT_T_HIGH = 0.5
+DARK_BRIGHT_SHARE = 0.25
+ARTICLE = {"exhausted_before_fix": 17.21, "exhausted_after_fix": 0.00,
+           "dark": {"transmittance": 0.010, "material_samples": 26.2},
+           "bright": {"transmittance": 0.011, "material_samples": 24.5}}
+
+
+def _unit_interval(text: str) -> float:
+    import argparse
+
+    from ..cliutil import finite_float
+
+    value = finite_float(text)
+    if not 0.0 <= value < 1.0:
+        raise argparse.ArgumentTypeError(f"must be in [0, 1), got {text}")
+    return value
+
+
+def measure(state, defines=None, t_high: float = DEFAULT_T_HIGH, renderer=None):
+    """(figures, RGB frame, exhausted mask, DebugFrame) for one frame."""
+    from ..renderer import END_DISTANCE, END_STEP_CAP, END_T_CUTOFF, Renderer, luminance
+
+    renderer = renderer or Renderer(defines=dict(defines or {}))
+    rgb, dbg = renderer.render_debug(state)
+    lum = luminance(rgb)
+    exhausted = exhausted_mask(dbg.end_reason, dbg.transmittance, END_STEP_CAP, t_high)
+    evaluations = dbg.iterations + dbg.material_samples
+    split = dark_bright_split(lum, {"transmittance": dbg.transmittance, "material_samples": dbg.material_samples,
+                                    "iterations": dbg.iterations}, DARK_BRIGHT_SHARE)
+    ends = {name: 100.0 * float((dbg.end_reason == code).mean())
+            for name, code in (("t_cutoff", END_T_CUTOFF), ("distance", END_DISTANCE), ("step_cap", END_STEP_CAP))}
+    result = {
+        "exhausted_pct": 100.0 * float(exhausted.mean()),
+        "step_cap_pct": ends["step_cap"],
+        "end_pct": ends,
+        "mean_iterations": float(dbg.iterations.mean()),
+        "max_iterations": int(dbg.iterations.max()),
+        "mean_material_samples": float(dbg.material_samples.mean()),
+        "mean_evaluations": float(evaluations.mean()),
+        "mean_transmittance": float(dbg.transmittance.mean()),
+        "dark_bright": split,
+        "t_high": t_high,
+        "width": state.width, "height": state.height, "z": state.z, "time": state.time, "seed": state.seed,
+        "defines": dict(defines or {}),
+    }
+    return result, rgb, exhausted, dbg
+
+
+def budget_map(rgb: np.ndarray, exhausted: np.ndarray, iterations: np.ndarray, max_steps: int) -> np.ndarray:
+    """Left: the frame dimmed, exhausted pixels in red. Right: iterations per pixel (viridis,
+    yellow = the step cap)."""
+    from ..renderer import luminance
+
+    grey = (np.clip(luminance(rgb), 0, 255) * 0.5).astype(np.uint8)
+    left = np.repeat(grey[..., None], 3, axis=2)
+    left[exhausted] = (255, 40, 40)
+    right = colour_scale(iterations, max_steps, "viridis")
+    gap = np.full((rgb.shape[0], 2, 3), 255, np.uint8)
+    return np.concatenate([left, gap, right], axis=1)
+
+
+def run(args) -> int:
+    state = state_from_args(args)
+    defines = defines_from_args(args)
+    result, rgb, exhausted, dbg = measure(state, defines, args.t_high)
+    d, b = result["dark_bright"]["dark"], result["dark_bright"]["bright"]
+    print(f"budget: exhausted {result['exhausted_pct']:.2f}% (step cap with T > {args.t_high:g}; article 0.00%, "
+          f"17.21% before the fix), step cap reached {result['step_cap_pct']:.2f}%, "
+          f"mean iterations {result['mean_iterations']:.1f}, evaluations/pixel {result['mean_evaluations']:.1f}; "
+          f"dark vs bright quarter: T {d['transmittance']:.3f} vs {b['transmittance']:.3f}, "
+          f"material samples {d['material_samples']:.1f} vs {b['material_samples']:.1f} "
+          f"({state.width}x{state.height}, z {state.z:g}, seed {state.seed})")
+    if args.map:
+        max_steps = int(defines.get("BP_MAX_STEPS", 128))
+        path = save_png(upscale(budget_map(rgb, exhausted, dbg.iterations, max_steps), 640), args.map)
+        print(f"wrote {path} (left: exhausted pixels in red; right: iterations, yellow = {max_steps})")
+    if args.json:
+        print(f"wrote {write_json(args.json, result)}")
+    return 0
+
+
+def register(sub) -> None:
+    p = sub.add_parser("budget", help="march budget: exhausted rays, iterations, dark vs bright statistics",
+                       description=__doc__)
+    add_state_arguments(p, width=192, height=108)
+    p.add_argument("--t-high", type=_unit_interval, default=DEFAULT_T_HIGH,
+                   help=f"transmittance above which a capped ray counts as exhausted (default {DEFAULT_T_HIGH})")
+    p.add_argument("--json", help="write the figures to this JSON file")
+    p.add_argument("--map", help="write a PNG: exhausted pixels, and iterations per pixel")
+    add_define_argument(p)
+    p.set_defaults(func=run)

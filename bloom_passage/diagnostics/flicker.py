@@ -1,0 +1,154 @@
+"""`bloom-passage flicker`: temporal popping on a fixed-clock sequence (SPEC §10).
+
+Frames k = 0..N-1 are rendered at time k*dt with the camera at z + speed*k*dt, converted to
+Rec.709 luminance 0-255, and measured by metrics.flicker_metrics: popPct is the share of
+pixels whose second difference |L(k+1) - 2L(k) + L(k-1)| exceeds 12, d1 and d2 the mean
+absolute first and second differences. A smoothly moving signal has d2 well below d1; a
+hard edge that jumps whole pixels has d2 = 2 d1, which is what a strobing petal edge does.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from ..cliutil import add_state_arguments, positive_float, positive_int, progress, state_from_args
+from .common import add_define_argument, defines_from_args, overlay, save_png, upscale, write_json
+from .metrics import POP_THRESHOLD, FlickerAccumulator
+
+# The article measured flicker at its original flight speed; the page now flies at 0.50.
+ARTICLE_SPEED = 0.82
+SWEEP_FPS = (60.0, 240.0, 960.0)
+SWEEP_SPEEDS = (0.0, 0.35, 0.55, 0.82)
+
+# The article's figures (765x595), printed beside ours.
+ARTICLE_DT = {60.0: (1.87, 2.90, 1.55, 4.73), 240.0: (0.62, 0.67, 1.09, 1.19), 960.0: (0.185, 0.177, 0.96, 0.22)}
+ARTICLE_SPEED_POP = {0.0: 0.03, 0.35: 0.94, 0.55: 3.49, 0.82: 4.28}
+
+
+def measure(state, frames: int, fps: float, defines=None, threshold: float = POP_THRESHOLD,
+            renderer=None, desc: str = "flicker", keep_frame: bool = False):
+    """Render the sequence and return (FlickerResult, middle frame luminance or None)."""
+    from ..renderer import Renderer, luminance
+
+    renderer = renderer or Renderer(defines=dict(defines or {}))
+    acc = FlickerAccumulator(threshold)
+    middle = None
+    for index in progress(range(frames), frames, desc):
+        lum = luminance(renderer.render(state.advanced(index, fps)))
+        acc.add(lum)
+        if keep_frame and index == frames // 2:
+            middle = lum
+    return acc.result(), middle
+
+
+def _payload(result, state, frames, fps, threshold, defines) -> dict:
+    return {"popPct": result.pop_pct, "d1": result.d1, "d2": result.d2, "ratio": result.ratio,
+            "frames": frames, "width": state.width, "height": state.height, "speed": state.speed,
+            "dt": 1.0 / fps, "fps": fps, "z": state.z, "time": state.time, "seed": state.seed,
+            "threshold": threshold, "defines": dict(defines)}
+
+
+def sweep_dt(state, frames_at_60: int, defines=None, threshold: float = POP_THRESHOLD):
+    """The article's dt table. Every run covers the same stretch of flight (the duration of
+    frames_at_60 frames at 1/60 s), so only the sampling rate changes, not the scene."""
+    from ..renderer import Renderer
+
+    renderer = Renderer(defines=dict(defines or {}))
+    duration = (frames_at_60 - 1) / 60.0
+    rows = []
+    for fps in SWEEP_FPS:
+        frames = int(round(duration * fps)) + 1
+        result, _ = measure(state, frames, fps, threshold=threshold, renderer=renderer,
+                            desc=f"dt 1/{fps:g}")
+        rows.append((fps, frames, result))
+    return rows
+
+
+def sweep_speed(state, frames: int, fps: float, defines=None, threshold: float = POP_THRESHOLD):
+    from ..renderer import Renderer
+
+    renderer = Renderer(defines=dict(defines or {}))
+    rows = []
+    for speed in SWEEP_SPEEDS:
+        result, _ = measure(replace(state, speed=speed), frames, fps, threshold=threshold,
+                            renderer=renderer, desc=f"speed {speed:g}")
+        rows.append((speed, result))
+    return rows
+
+
+def _fmt_ratio(value: float) -> str:
+    return "   -" if value != value else f"{value:4.2f}"
+
+
+def run(args) -> int:
+    state = state_from_args(args)
+    defines = defines_from_args(args)
+    if args.frames < 3:
+        raise ValueError(f"flicker needs at least 3 frames (a second difference), got {args.frames}")
+    if args.sweep and args.heatmap:
+        raise ValueError("--heatmap belongs to a single sequence, not to --sweep")
+
+    if args.sweep == "dt":
+        rows = sweep_dt(state, args.frames, defines, args.threshold)
+        print(f"flicker dt sweep: {state.width}x{state.height}, speed {state.speed:g} m/s, "
+              f"z {state.z:g}, seed {state.seed}, {(args.frames - 1) / 60.0:.3f} s of flight each")
+        print("dt      frames |   d1     d2   d2/d1  popPct | article: d1    d2   d2/d1  popPct")
+        for fps, frames, r in rows:
+            a = ARTICLE_DT[fps]
+            print(f"1/{fps:<5g} {frames:6d} | {r.d1:5.3f}  {r.d2:5.3f}  {_fmt_ratio(r.ratio)}  {r.pop_pct:5.2f}% |"
+                  f"        {a[0]:5.3f} {a[1]:5.3f} {a[2]:4.2f}  {a[3]:5.2f}%")
+        payload = {"sweep": "dt", "width": state.width, "height": state.height, "speed": state.speed,
+                   "z": state.z, "seed": state.seed, "threshold": args.threshold, "defines": defines,
+                   "rows": [_payload(r, replace(state), frames, fps, args.threshold, defines)
+                            for fps, frames, r in rows]}
+    elif args.sweep == "speed":
+        rows = sweep_speed(state, args.frames, args.fps, defines, args.threshold)
+        print(f"flicker speed sweep: {state.width}x{state.height}, dt 1/{args.fps:g} s, {args.frames} frames, "
+              f"z {state.z:g}, seed {state.seed}")
+        print("speed |   d1     d2   d2/d1  popPct | article popPct")
+        for speed, r in rows:
+            print(f"{speed:5.2f} | {r.d1:5.3f}  {r.d2:5.3f}  {_fmt_ratio(r.ratio)}  {r.pop_pct:5.2f}% |"
+                  f" {ARTICLE_SPEED_POP[speed]:5.2f}%")
+        payload = {"sweep": "speed", "width": state.width, "height": state.height, "fps": args.fps,
+                   "dt": 1.0 / args.fps, "frames": args.frames, "z": state.z, "seed": state.seed,
+                   "threshold": args.threshold, "defines": defines,
+                   "rows": [_payload(r, replace(state, speed=speed), args.frames, args.fps, args.threshold,
+                                     defines) for speed, r in rows]}
+    else:
+        result, middle = measure(state, args.frames, args.fps, defines, args.threshold,
+                                 keep_frame=bool(args.heatmap))
+        payload = _payload(result, state, args.frames, args.fps, args.threshold, defines)
+        print(f"flicker: popPct {result.pop_pct:.2f}%  d1 {result.d1:.3f}  d2 {result.d2:.3f}  "
+              f"d2/d1 {_fmt_ratio(result.ratio).strip()}  ({args.frames} frames {state.width}x{state.height}, "
+              f"speed {state.speed:g} m/s, dt 1/{args.fps:g} s, z {state.z:g}, seed {state.seed})")
+        if args.heatmap:
+            # Colour = share of the sequence's frame triples in which that pixel popped.
+            peak = max(float(result.pop_share.max()), 1e-9)
+            path = save_png(upscale(overlay(middle, result.pop_share / peak)), args.heatmap)
+            print(f"wrote {path} (pop share per pixel over the middle frame, brightest = {100 * peak:.0f}%)")
+    if args.json:
+        print(f"wrote {write_json(args.json, payload)}")
+    return 0
+
+
+def register(sub) -> None:
+    p = sub.add_parser("flicker", help="temporal popping (popPct, d1, d2) of a fixed-clock sequence",
+                       description=__doc__)
+    add_state_arguments(p, width=160, height=90)
+    p.set_defaults(speed=ARTICLE_SPEED)
+    for action in p._actions:
+        if action.dest == "speed":
+            action.help = (f"flight speed, m/s (default {ARTICLE_SPEED}, the speed of the article's "
+                           "measurements; the page flies at 0.50)")
+    p.add_argument("--frames", type=positive_int, default=24,
+                   help="frames in the sequence (default 24); with --sweep dt, frames at 1/60 s, "
+                        "and the finer clocks cover the same flight time")
+    p.add_argument("--fps", type=positive_float, default=60.0, help="clock: dt = 1/fps (default 60)")
+    p.add_argument("--threshold", type=positive_float, default=POP_THRESHOLD,
+                   help=f"|d2| above which a pixel pops, 0-255 luminance (default {POP_THRESHOLD:g})")
+    p.add_argument("--sweep", choices=("dt", "speed"),
+                   help="print the article's table: dt 1/60, 1/240, 1/960, or speed 0, 0.35, 0.55, 0.82")
+    p.add_argument("--json", help="write the figures to this JSON file")
+    p.add_argument("--heatmap", help="write a PNG of where pops happen")
+    add_define_argument(p)
+    p.set_defaults(func=run)

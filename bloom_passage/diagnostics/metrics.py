@@ -1,0 +1,175 @@
+"""The diagnostics' arithmetic on plain arrays (no GL, no files), so it is tested on frames
+with known answers: a still image, a moving hard edge, a blinking pixel.
+
+SPEC §10 and the article define each figure; the commands in this package only render the
+frames or probe the points and hand them here.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Iterable, Mapping
+
+import numpy as np
+
+# SPEC §10: a pixel "pops" when |L(k+1) - 2 L(k) + L(k-1)| exceeds 12 on 0-255 luminance.
+POP_THRESHOLD = 12.0
+
+# SPEC §7 extinction weights; the step diagnostic names the term with the largest share.
+MATERIAL_TERMS = ("wall", "petal", "core", "calyx", "stem")
+
+
+# ---------------------------------------------------------------------------- flicker
+@dataclass
+class FlickerResult:
+    pop_pct: float          # share of (pixel, interior frame) pairs with |d2| > threshold, %
+    d1: float               # mean |L(k) - L(k-1)| over all pixels and frame pairs
+    d2: float               # mean |L(k+1) - 2 L(k) + L(k-1)| over all pixels and triples
+    frames: int
+    pop_share: np.ndarray   # (H, W): per pixel, the share of triples that popped (0..1)
+
+    @property
+    def ratio(self) -> float:
+        """d2 / d1: about 2 for a hard edge jumping whole pixels, below 1 for smooth motion."""
+        return self.d2 / self.d1 if self.d1 > 0 else float("nan")
+
+
+class FlickerAccumulator:
+    """Streams luminance frames (H, W) in time order and keeps only the last two."""
+
+    def __init__(self, threshold: float = POP_THRESHOLD):
+        self.threshold = float(threshold)
+        self._prev2 = None
+        self._prev = None
+        self._frames = 0
+        self._d1_sum = 0.0
+        self._d1_count = 0
+        self._d2_sum = 0.0
+        self._pops = None
+
+    def add(self, lum: np.ndarray) -> None:
+        lum = np.asarray(lum, dtype=np.float64)
+        if lum.ndim != 2:
+            raise ValueError(f"a luminance frame is a 2-D array, got shape {lum.shape}")
+        if self._prev is not None and lum.shape != self._prev.shape:
+            raise ValueError(f"frame shape changed from {self._prev.shape} to {lum.shape}")
+        if self._prev is not None:
+            self._d1_sum += float(np.abs(lum - self._prev).sum())
+            self._d1_count += lum.size
+        if self._prev2 is not None:
+            d2 = np.abs(lum - 2.0 * self._prev + self._prev2)
+            self._d2_sum += float(d2.sum())
+            popped = d2 > self.threshold
+            self._pops = popped.astype(np.int64) if self._pops is None else self._pops + popped
+        self._prev2, self._prev = self._prev, lum
+        self._frames += 1
+
+    def result(self) -> FlickerResult:
+        if self._frames < 3:
+            raise ValueError(f"flicker needs at least 3 frames, got {self._frames}")
+        triples = self._frames - 2
+        pixels = self._prev.size
+        pops = self._pops
+        return FlickerResult(pop_pct=100.0 * float(pops.sum()) / (triples * pixels),
+                             d1=self._d1_sum / self._d1_count,
+                             d2=self._d2_sum / (triples * pixels),
+                             frames=self._frames,
+                             pop_share=pops / triples)
+
+
+def flicker_metrics(frames: Iterable[np.ndarray], threshold: float = POP_THRESHOLD) -> FlickerResult:
+    """popPct, mean |d1| and mean |d2| of a sequence of 0-255 luminance frames (SPEC §10)."""
+    acc = FlickerAccumulator(threshold)
+    for lum in frames:
+        acc.add(lum)
+    return acc.result()
+
+
+# ---------------------------------------------------------------------------- step violations
+def first_material_index(material: np.ndarray) -> np.ndarray:
+    """For a (N, S) boolean array of sub-steps 1..S, the first sub-step with material (1-based),
+    or 0 where the whole step was empty."""
+    material = np.asarray(material, dtype=bool)
+    first = np.argmax(material, axis=1) + 1
+    return np.where(material.any(axis=1), first, 0)
+
+
+def dominant_term(components: Mapping[str, np.ndarray]) -> np.ndarray:
+    """Index into MATERIAL_TERMS of the largest extinction share, per sample."""
+    stacked = np.stack([np.asarray(components[name], dtype=np.float64) for name in MATERIAL_TERMS])
+    return np.argmax(stacked, axis=0)
+
+
+@dataclass
+class StepViolations:
+    samples: int
+    violations: int
+    worst_ratio: float | None    # smallest (distance to material / claimed step); None if clean
+    ratios: np.ndarray           # per violating sample
+
+    @property
+    def violation_pct(self) -> float:
+        return 100.0 * self.violations / self.samples if self.samples else float("nan")
+
+
+def step_violations(first_index: np.ndarray, substeps: int) -> StepViolations:
+    """Summary of first_material_index(): a sample violates when any sub-step held material;
+    its ratio is that sub-step's distance over the whole step (the article's "worst ratio")."""
+    first_index = np.asarray(first_index)
+    hit = first_index > 0
+    ratios = first_index[hit] / float(substeps)
+    worst = float(ratios.min()) if ratios.size else None
+    return StepViolations(samples=int(first_index.size), violations=int(hit.sum()),
+                          worst_ratio=worst, ratios=ratios)
+
+
+def breakdown(labels: np.ndarray, names: tuple[str, ...], mask: np.ndarray | None = None) -> dict[str, int]:
+    """Counts of each label (an index into names), optionally only where mask is true."""
+    labels = np.asarray(labels)
+    if mask is not None:
+        labels = labels[np.asarray(mask, dtype=bool)]
+    counts = np.bincount(labels.astype(np.int64), minlength=len(names))
+    return {name: int(counts[i]) for i, name in enumerate(names)}
+
+
+# ---------------------------------------------------------------------------- march budget
+def exhausted_mask(end_reason: np.ndarray, transmittance: np.ndarray, step_cap_code: int,
+                   t_high: float) -> np.ndarray:
+    """Rays that ran out of iterations while still mostly transparent: they show background
+    instead of whatever lay further on (the article's 17.21% before the fix)."""
+    return (np.asarray(end_reason) == step_cap_code) & (np.asarray(transmittance) > t_high)
+
+
+def dark_bright_split(lum: np.ndarray, stats: Mapping[str, np.ndarray], share: float = 0.25) -> dict:
+    """Mean of each per-pixel statistic over the darkest and the brightest `share` of pixels
+    (by luminance rank, so both groups exist in any frame), as in the article's comparison
+    (transmittance 0.010 vs 0.011, material samples 26.2 vs 24.5)."""
+    if not 0.0 < share <= 0.5:
+        raise ValueError(f"share must be in (0, 0.5], got {share}")
+    flat = np.asarray(lum, dtype=np.float64).ravel()
+    count = max(1, int(round(share * flat.size)))
+    order = np.argsort(flat, kind="stable")
+    groups = {"dark": order[:count], "bright": order[-count:]}
+    out = {}
+    for group, index in groups.items():
+        row = {"pixels": int(index.size), "luminance": float(flat[index].mean())}
+        for name, values in stats.items():
+            row[name] = float(np.asarray(values, dtype=np.float64).ravel()[index].mean())
+        out[group] = row
+    return out
+
+
+# ---------------------------------------------------------------------------- sweep
+def pareto_front(cost: np.ndarray, error: np.ndarray) -> np.ndarray:
+    """Indices of the points no other point beats on both cost and error (lower is better),
+    ordered by cost."""
+    cost = np.asarray(cost, dtype=np.float64)
+    error = np.asarray(error, dtype=np.float64)
+    order = np.lexsort((error, cost))
+    front = []
+    best = np.inf
+    for i in order:
+        if error[i] < best:
+            front.append(int(i))
+            best = error[i]
+    return np.asarray(front, dtype=np.int64)
