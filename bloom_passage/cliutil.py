@@ -12,6 +12,9 @@ from .renderer import DEFAULT_FAR, DEFAULT_NEAR, DEFAULT_SPEED, FrameState
 # Keys of the page's URL state (web/url-state.js writes the same ones).
 STATE_KEYS = {"seed": "seed", "z": "z", "t": "time", "speed": "speed", "near": "near",
               "far": "far", "gx": "gaze_x", "gy": "gaze_y", "w": "width", "h": "height"}
+# Keys only the page uses (start paused; fix the render scale); a page URL pasted into
+# --state keeps them, and they do not change a still frame, so the CLI accepts and ignores them.
+PAGE_ONLY_KEYS = frozenset({"paused", "scale"})
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -91,13 +94,15 @@ def _apply_state_query(values: dict, query: str) -> None:
         query = query.split("?", 1)[1]
     query = query.split("#", 1)[0]
     parsed = parse_qs(query, keep_blank_values=True)
-    unknown = sorted(set(parsed) - set(STATE_KEYS))
+    unknown = sorted(set(parsed) - set(STATE_KEYS) - PAGE_ONLY_KEYS)
     if unknown:
         raise ValueError(f"unknown state field(s) in --state: {', '.join(unknown)}")
     converters = {"seed": seed_int, "width": positive_int, "height": positive_int,
                   "time": nonnegative_float, "speed": nonnegative_float, "near": nonnegative_float,
                   "far": positive_float}
     for key, items in parsed.items():
+        if key in PAGE_ONLY_KEYS:
+            continue
         field_name = STATE_KEYS[key]
         convert = converters.get(field_name, finite_float)
         try:

@@ -47,18 +47,29 @@ class RefusedPath(Exception):
     """The request path may not name a file (traversal, NUL, encoded separators)."""
 
 
-def resolve_request(path: str, web_root: Path, shader_root: Path) -> Path | None:
-    """The file a request path names, or None if there is none; RefusedPath if not allowed."""
-    raw = urlsplit(path).path
-    if "\x00" in raw or "%00" in raw.lower():
+def request_path(target: str) -> str:
+    """The still-encoded path of a request target (origin-form `/a/b?q`, or absolute-form)."""
+    if target.startswith("/"):
+        return target.split("?", 1)[0].split("#", 1)[0]
+    parts = urlsplit(target)
+    if parts.scheme in ("http", "https") and parts.netloc:
+        return parts.path or "/"
+    raise RefusedPath("not an origin-relative or absolute http path")
+
+
+def resolve_request(target: str, web_root: Path, shader_root: Path) -> Path | None:
+    """The file a request target names, or None if there is none; RefusedPath if not allowed."""
+    raw = request_path(target)
+    lowered = raw.lower()
+    if "\x00" in raw or "%00" in lowered:
         raise RefusedPath("NUL in path")
+    if "%2f" in lowered or "%5c" in lowered:
+        raise RefusedPath("encoded separator in path")
     decoded = unquote(raw, errors="strict")
     if "\x00" in decoded or "\\" in decoded:
         raise RefusedPath("NUL or backslash in path")
     if not decoded.startswith("/") or decoded.startswith("//"):
-        raise RefusedPath("not an origin-relative path")
-    if "%2f" in raw.lower() or "%5c" in raw.lower():
-        raise RefusedPath("encoded separator in path")
+        raise RefusedPath("not a path below the site root")
     segments = decoded.split("/")[1:]
     if any(segment in ("..", ".") for segment in segments):
         raise RefusedPath("dot segment in path")
@@ -70,6 +81,8 @@ def resolve_request(path: str, web_root: Path, shader_root: Path) -> Path | None
         relative = "index.html"
     if relative == "" or relative.endswith("/"):
         return None                                   # no directory listings
+    if any(segment.startswith(".") for segment in relative.split("/")):
+        return None                                   # no dotfiles (.git, editor swap files)
     root = root.resolve()
     candidate = (root / relative).resolve()
     if not candidate.is_relative_to(root):
@@ -164,7 +177,7 @@ class BloomRequestHandler(BaseHTTPRequestHandler):
             self.wfile.write(body)
 
     def _serve(self, head: bool) -> None:
-        if urlsplit(self.path).path == EVENTS_PATH and not head:
+        if self.path.split("?", 1)[0] == EVENTS_PATH and not head:
             self._stream_events()
             return
         try:

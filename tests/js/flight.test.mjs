@@ -1,0 +1,54 @@
+// node --test: the camera clock and the drag-steered gaze (the camera itself is in the shader).
+import { test } from "node:test";
+import assert from "node:assert/strict";
+import { Flight, FOCAL, GAZE_LIMIT, LOOK_AHEAD, MAX_STEP_SECONDS } from "../../web/flight.js";
+
+const close = (a, b, tolerance = 1e-12) => assert.ok(Math.abs(a - b) <= tolerance, `${a} != ${b}`);
+
+test("z advances by speed*dt and the wind clock by dt", () => {
+  const flight = new Flight({ z: 6, t: 0, speed: 0.5 });
+  for (let i = 0; i < 60; i++) assert.equal(flight.advance(1 / 60), true);
+  close(flight.z, 6.5, 1e-9);
+  close(flight.t, 1, 1e-9);
+});
+
+test("paused freezes both z and time", () => {
+  const flight = new Flight({ z: 3, t: 2, paused: true });
+  assert.equal(flight.advance(0.05), false);
+  assert.equal(flight.z, 3);
+  assert.equal(flight.t, 2);
+  assert.equal(flight.togglePause(), false);
+  assert.equal(flight.advance(0.05), true);
+  assert.ok(flight.z > 3 && flight.t > 2);
+});
+
+test("a long frame is clamped: the camera slows, it does not jump", () => {
+  const flight = new Flight({ z: 0, t: 0, speed: 1 });
+  flight.advance(5);
+  close(flight.z, MAX_STEP_SECONDS);
+  close(flight.t, MAX_STEP_SECONDS);
+  assert.equal(flight.advance(-1), false);
+  assert.equal(flight.advance(Number.NaN), false);
+});
+
+test("a drag moves the look-ahead target by what the pixels subtend at 3.35 m", () => {
+  assert.equal(LOOK_AHEAD, 3.35);
+  const flight = new Flight();
+  flight.drag(10, 0, 500);
+  close(flight.gx, (10 * 2 * LOOK_AHEAD) / (500 * FOCAL));
+  assert.equal(flight.gy, 0);
+  flight.drag(0, 10, 500);             // pointer down: target moves down (u is up)
+  assert.ok(flight.gy < 0);
+});
+
+test("the gaze stays within GAZE_LIMIT metres and recentres", () => {
+  const flight = new Flight();
+  flight.drag(100000, -100000, 100);
+  close(Math.hypot(flight.gx, flight.gy), GAZE_LIMIT, 1e-9);
+  assert.ok(flight.gx > 0 && flight.gy > 0);
+  flight.recentre();
+  assert.equal(flight.gx, 0);
+  assert.equal(flight.gy, 0);
+  flight.drag(5, 5, 0);                // a zero-height view does nothing
+  assert.equal(flight.gx, 0);
+});

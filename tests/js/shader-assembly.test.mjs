@@ -1,0 +1,69 @@
+// node --test: header, line map and error explanations of web/shader-assembly.js.
+// (tests/test_shader_assembly_js.py checks the assembled text against Python's.)
+import { test } from "node:test";
+import assert from "node:assert/strict";
+import { assemble, assembleProgram, buildHeader, formatDefine } from "../../web/shader-assembly.js";
+
+const manifest = {
+  version: "300 es",
+  precision: ["highp float", "highp int"],
+  programs: { render: { vertex: ["a.vert"], fragment: ["lib.glsl", "main.frag"] } },
+};
+const texts = {
+  "a.vert": "void main() {}\n",
+  "lib.glsl": "float one() {\n    return 1.0;\n}\n",
+  "main.frag": "out vec4 c;\nvoid main() {\n    c = vec4(one());\n    c = oops;\n}\n",
+};
+
+test("header: version, precision, then defines", () => {
+  assert.deepEqual(buildHeader(manifest, { BP_STEPS: 64, BP_DEBUG: true, BP_F: "1.0" }), [
+    "#version 300 es", "precision highp float;", "precision highp int;",
+    "#define BP_STEPS 64", "#define BP_DEBUG 1", "#define BP_F 1.0",
+  ]);
+  assert.throws(() => buildHeader(manifest, { "BAD NAME": 1 }), /not a valid define name/);
+  assert.equal(formatDefine(false), "0");
+});
+
+test("files joined in order, trailing newlines dropped, one final newline", () => {
+  const { fragment } = assembleProgram(manifest, texts, "render");
+  assert.equal(fragment.text,
+    "#version 300 es\nprecision highp float;\nprecision highp int;\n"
+    + "float one() {\n    return 1.0;\n}\nout vec4 c;\nvoid main() {\n    c = vec4(one());\n    c = oops;\n}\n");
+  assert.deepEqual(fragment.locate(1), ["<header>", 1]);
+  assert.deepEqual(fragment.locate(4), ["lib.glsl", 1]);
+  assert.deepEqual(fragment.locate(10), ["main.frag", 4]);
+  assert.deepEqual(fragment.locate(99), ["<assembled>", 99]);
+});
+
+test("a file without a trailing newline assembles the same", () => {
+  const a = assemble(["lib.glsl"], { "lib.glsl": "x\ny\n" }, manifest).text;
+  const b = assemble(["lib.glsl"], { "lib.glsl": "x\ny" }, manifest).text;
+  assert.equal(a, b);
+});
+
+test("ANGLE log -> file:line: message and a +-2 line excerpt", () => {
+  const { fragment } = assembleProgram(manifest, texts, "render");
+  const log = "ERROR: 0:10: 'oops' : undeclared identifier\nERROR: 0:10: 'assign' : cannot convert\n";
+  const text = fragment.explain(log, "fragment");
+  const lines = text.split("\n");
+  assert.equal(lines[0], "fragment shader: main.frag:4: 'oops' : undeclared identifier");
+  assert.equal(lines[1], "main.frag:4: 'assign' : cannot convert");
+  assert.equal(lines[2], "  main.frag:2   | void main() {");
+  assert.ok(lines.includes("> main.frag:4   |     c = oops;"), text);
+  assert.equal(lines.length, 2 + 5);
+});
+
+test("Mesa log -> the same mapping", () => {
+  const { fragment } = assembleProgram(manifest, texts, "render");
+  const text = fragment.explain("0:5(12): error: `x' undeclared\n", "fragment");
+  assert.match(text, /^fragment shader: lib\.glsl:2: error: `x' undeclared\n/);
+  assert.match(text, /> lib\.glsl:2   \|     return 1\.0;/);
+});
+
+test("an unparsable log is passed through; a missing file is an error", () => {
+  const { vertex } = assembleProgram(manifest, texts, "render");
+  assert.equal(vertex.explain("something odd", "vertex"), "vertex shader: something odd");
+  assert.equal(vertex.explain("", "vertex"), "vertex shader: failed to compile");
+  assert.throws(() => assemble(["nope.glsl"], texts, manifest), /not loaded: nope\.glsl/);
+  assert.throws(() => assembleProgram(manifest, texts, "probe"), /no program 'probe'.*known: render/);
+});

@@ -1,0 +1,85 @@
+// node --test: the page's URL state, with the keys `bloom-passage render --state` reads.
+import { test } from "node:test";
+import assert from "node:assert/strict";
+import { DEFAULTS, formatNumber, formatState, parseState } from "../../web/url-state.js";
+
+test("no query gives the defaults, which match the CLI's", () => {
+  const { state, problems } = parseState("");
+  assert.deepEqual(problems, []);
+  assert.deepEqual(state, { ...DEFAULTS });
+  // bloom_passage/renderer.py DEFAULT_SPEED/NEAR/FAR and cliutil's --z/--seed defaults.
+  assert.equal(state.speed, 0.5);
+  assert.equal(state.near, 1.6);
+  assert.equal(state.far, 10.8);
+  assert.equal(state.z, 6);
+  assert.equal(state.seed, 1);
+});
+
+test("every CLI key is read", () => {
+  const { state, problems } = parseState(
+    "?seed=3&z=12.5&t=1&speed=0.8&near=2&far=9&gx=0.25&gy=-0.5&w=160&h=90&paused=1&scale=0.5");
+  assert.deepEqual(problems, []);
+  assert.deepEqual(state, {
+    seed: 3, z: 12.5, t: 1, speed: 0.8, near: 2, far: 9, gx: 0.25, gy: -0.5, w: 160, h: 90,
+    paused: true, scale: 0.5,
+  });
+});
+
+test("a full URL with a fragment is accepted", () => {
+  const { state } = parseState("http://127.0.0.1:8000/?seed=9&z=1#ignored");
+  assert.equal(state.seed, 9);
+  assert.equal(state.z, 1);
+});
+
+test("format then parse is the identity at millimetre resolution", () => {
+  const original = { ...DEFAULTS, seed: 123456, z: 41.23456, t: 7.5, speed: 1.25, gx: 0.1, gy: -0.2, paused: true };
+  const { state, problems } = parseState(formatState(original));
+  assert.deepEqual(problems, []);
+  assert.equal(state.seed, 123456);
+  assert.equal(state.z, 41.235);
+  assert.equal(state.t, 7.5);
+  assert.equal(state.gx, 0.1);
+  assert.equal(state.gy, -0.2);
+  assert.equal(state.paused, true);
+});
+
+test("the formatted query holds seed, z, speed, near and far; page-only keys only when set", () => {
+  const query = formatState({ ...DEFAULTS, z: 12.5 });
+  assert.equal(query, "seed=1&z=12.5&t=0&speed=0.5&near=1.6&far=10.8");
+  const fixed = formatState({ ...DEFAULTS, w: 64, h: 36, scale: 0.5, paused: true });
+  assert.match(fixed, /&w=64&h=36&scale=0.5&paused=1$/);
+});
+
+test("bad values are reported and keep the default", () => {
+  const { state, problems } = parseState("seed=-1&z=abc&t=-2&far=0&w=12.5&h=10&scale=2&paused=maybe&bogus=1");
+  assert.equal(state.seed, DEFAULTS.seed);
+  assert.equal(state.z, DEFAULTS.z);
+  assert.equal(state.t, DEFAULTS.t);
+  assert.equal(state.far, DEFAULTS.far);
+  assert.equal(state.scale, null);
+  assert.equal(state.paused, false);
+  assert.equal(state.w, null);        // h alone is dropped too
+  assert.equal(state.h, null);
+  for (const key of ["seed", "z", "t", "far", "w", "scale", "paused", "bogus"]) {
+    assert.ok(problems.some((p) => p.includes(key)), `no problem reported for ${key}: ${problems}`);
+  }
+});
+
+test("near must stay below far", () => {
+  const { state, problems } = parseState("near=12&far=5");
+  assert.equal(state.near, DEFAULTS.near);
+  assert.equal(state.far, DEFAULTS.far);
+  assert.equal(problems.length, 1);
+});
+
+test("seeds are integers in 0..2^31-1, as in the CLI", () => {
+  assert.equal(parseState("seed=2147483647").state.seed, 2147483647);
+  assert.equal(parseState("seed=2147483648").state.seed, DEFAULTS.seed);
+  assert.equal(parseState("seed=1.5").state.seed, DEFAULTS.seed);
+});
+
+test("formatNumber rounds and never writes -0 or exponents for scene values", () => {
+  assert.equal(formatNumber(-0.0001), "0");
+  assert.equal(formatNumber(12.3456789), "12.346");
+  assert.equal(formatNumber(1000.5), "1000.5");
+});

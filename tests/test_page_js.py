@@ -1,0 +1,103 @@
+"""The page's pure JavaScript: `node --test` on tests/js, and parity with the Python side
+(the assembled shader text, error explanations, and URL state read by `render --state`)."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+from argparse import Namespace
+from pathlib import Path
+
+import pytest
+
+from bloom_passage.assembly import assemble_program
+from bloom_passage.cliutil import state_from_args
+from bloom_passage.resources import shader_dir
+
+ROOT = Path(__file__).resolve().parent.parent
+JS_TESTS = sorted((ROOT / "tests" / "js").glob("*.test.mjs"))
+NODE = shutil.which("node")
+needs_node = pytest.mark.skipif(NODE is None, reason="node not installed (Debian: apt-get install nodejs)")
+
+
+def run_node_module(code: str) -> str:
+    """Run an ES-module snippet; the page's modules are importable as web/<name>."""
+    web = (ROOT / "web").as_uri()
+    result = subprocess.run([NODE, "--input-type=module", "-e", code.replace("WEB/", web + "/")],
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stderr
+    return result.stdout
+
+
+@needs_node
+def test_node_test_suites_pass():
+    assert len(JS_TESTS) >= 4, JS_TESTS                   # render-scale, url-state, flight, assembly
+    result = subprocess.run([NODE, "--test", *map(str, JS_TESTS)], capture_output=True, text=True,
+                            timeout=120, cwd=ROOT)
+    assert result.returncode == 0, result.stdout[-4000:] + result.stderr[-2000:]
+    assert "# fail 0" in result.stdout
+    passed = int(result.stdout.split("# pass ", 1)[1].split()[0])
+    assert passed >= 30, result.stdout[-2000:]             # 34 tests when written
+
+
+ANGLE_LOG = "ERROR: 0:{line}: 'foo' : undeclared identifier\nERROR: 0:{line}: '=' : dimension mismatch\n"
+MESA_LOG = "0:{line}(7): error: `foo' undeclared\n"
+
+
+@needs_node
+def test_js_assembly_is_byte_identical_to_python():
+    vertex, fragment = assemble_program("render")
+    # A line well inside the second file, so the map has to cross a file boundary.
+    line = next(i for i, (name, _) in enumerate(fragment.line_map, 1) if name == "flower-model.glsl") + 40
+    code = f"""
+import {{ readFileSync }} from "node:fs";
+import {{ assembleProgram }} from "WEB/shader-assembly.js";
+const dir = {json.dumps(str(shader_dir()))};
+const manifest = JSON.parse(readFileSync(dir + "/manifest.json", "utf8"));
+const spec = manifest.programs.render;
+const texts = {{}};
+for (const name of [...spec.vertex, ...spec.fragment]) texts[name] = readFileSync(dir + "/" + name, "utf8");
+const {{ vertex, fragment }} = assembleProgram(manifest, texts, "render");
+process.stdout.write(JSON.stringify({{
+  vertex: vertex.text, fragment: fragment.text,
+  angle: fragment.explain({json.dumps(ANGLE_LOG.format(line=line))}, "fragment"),
+  mesa: fragment.explain({json.dumps(MESA_LOG.format(line=line))}, "fragment"),
+  vertexLines: vertex.lineMap.length,
+}}));
+"""
+    out = json.loads(run_node_module(code))
+    assert out["vertex"] == vertex.text
+    assert out["fragment"] == fragment.text
+    assert out["vertexLines"] == len(vertex.line_map)
+    assert out["angle"] == fragment.explain(ANGLE_LOG.format(line=line), "fragment")
+    assert out["mesa"] == fragment.explain(MESA_LOG.format(line=line), "fragment")
+    assert out["angle"].startswith("fragment shader: flower-model.glsl:41: 'foo'")
+
+
+def _render_args(**overrides) -> Namespace:
+    values = dict(width=320, height=180, z=6.0, time=0.0, seed=1, speed=0.5, near=1.6, far=10.8,
+                  gaze=(0.0, 0.0), state=None)
+    values.update(overrides)
+    return Namespace(**values)
+
+
+@needs_node
+def test_page_url_state_is_read_by_the_cli():
+    query = run_node_module("""
+import { formatState, DEFAULTS } from "WEB/url-state.js";
+process.stdout.write(formatState({ ...DEFAULTS, seed: 77, z: 31.4159, t: 2.5, speed: 0.9,
+  near: 2.2, far: 8.5, gx: 0.3, gy: -0.125, w: 160, h: 90, scale: 0.5, paused: true }));
+""")
+    state = state_from_args(_render_args(state=f"http://127.0.0.1:8000/?{query}"))
+    assert (state.seed, state.z, state.time, state.speed) == (77, 31.416, 2.5, 0.9)
+    assert (state.near, state.far, state.gaze) == (2.2, 8.5, (0.3, -0.125))
+    assert (state.width, state.height) == (160, 90)
+
+
+def test_cli_accepts_and_ignores_page_only_keys():
+    state = state_from_args(_render_args(state="seed=4&paused=1&scale=0.5"))
+    assert state.seed == 4
+    assert state == state_from_args(_render_args(state="seed=4"))
+    with pytest.raises(ValueError, match="unknown state field.*bogus"):
+        state_from_args(_render_args(state="seed=4&bogus=1"))

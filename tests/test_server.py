@@ -1,0 +1,327 @@
+"""`bloom-passage serve`: content types, 404s, traversal refused, concurrency, CLI behaviour,
+live-reload events."""
+
+from __future__ import annotations
+
+import http.client
+import json
+import os
+import re
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+import urllib.request
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import pytest
+
+from bloom_passage.resources import shader_dir, web_dir
+from bloom_passage.server import make_server
+
+SECRET = "TOP-SECRET-NOT-SERVED"
+
+
+def start(server):
+    thread = threading.Thread(target=server.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True)
+    thread.start()
+    return server
+
+
+def stop(server):
+    server.shutdown()
+    server.server_close()
+
+
+@pytest.fixture(scope="module")
+def real_server():
+    """The package's own web/ and shaders/."""
+    server = start(make_server("127.0.0.1", 0, live_reload=False))
+    yield server
+    stop(server)
+
+
+@pytest.fixture
+def site(tmp_path):
+    """web/ and shaders/ in a temporary tree, with a secret beside them and symlinks out."""
+    web = tmp_path / "site" / "web"
+    shaders = tmp_path / "site" / "shaders"
+    outside = tmp_path / "outside"
+    for folder in (web, shaders, outside):
+        folder.mkdir(parents=True)
+    (tmp_path / "secret.txt").write_text(SECRET)
+    (tmp_path / "site" / "secret.json").write_text(json.dumps(SECRET))
+    (outside / "secret.js").write_text(SECRET)
+    (web / "index.html").write_text("<!doctype html><title>t</title>")
+    (web / "main.js").write_text("export {};\n")
+    (web / "notes.txt").write_text("plain text is not a served type")
+    (web / ".hidden.js").write_text(SECRET)
+    (shaders / "manifest.json").write_text("{}")
+    (shaders / "common.glsl").write_text("float f();\n")
+    (web / "escape.js").symlink_to(outside / "secret.js")
+    (web / "outside").symlink_to(outside, target_is_directory=True)
+    (shaders / "escape.glsl").symlink_to(tmp_path / "secret.txt")
+    (web / "inside.js").symlink_to(web / "main.js")          # a link that stays inside is fine
+    server = start(make_server("127.0.0.1", 0, web_root=web, shader_root=shaders, live_reload=True))
+    server.paths = {"web": web, "shaders": shaders}
+    yield server
+    stop(server)
+
+
+def raw_get(server, target: str, method: str = "GET") -> tuple[int, dict, bytes]:
+    """Send the request line exactly as given (http.client would normalise or refuse it)."""
+    host, port = server.server_address[:2]
+    with socket.create_connection((host, port), timeout=10) as sock:
+        sock.sendall(f"{method} ".encode() + target.encode("latin-1")
+                     + b" HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n\r\n")
+        data = b""
+        while chunk := sock.recv(65536):
+            data += chunk
+    head, _, body = data.partition(b"\r\n\r\n")
+    lines = head.decode("latin-1").split("\r\n")
+    status = int(lines[0].split()[1])
+    headers = {k.strip().lower(): v.strip() for k, v in (line.split(":", 1) for line in lines[1:])}
+    return status, headers, body
+
+
+# --------------------------------------------------------------------------- content types
+
+@pytest.mark.parametrize("path,content_type,source", [
+    ("/", "text/html; charset=utf-8", ("web", "index.html")),
+    ("/index.html", "text/html; charset=utf-8", ("web", "index.html")),
+    ("/main.js", "text/javascript; charset=utf-8", ("web", "main.js")),
+    ("/render-scale.js", "text/javascript; charset=utf-8", ("web", "render-scale.js")),
+    ("/style.css", "text/css; charset=utf-8", ("web", "style.css")),
+    ("/shaders/manifest.json", "application/json; charset=utf-8", ("shaders", "manifest.json")),
+    ("/shaders/common.glsl", "text/plain; charset=utf-8", ("shaders", "common.glsl")),
+    ("/shaders/quad.vert", "text/plain; charset=utf-8", ("shaders", "quad.vert")),
+    ("/shaders/render.frag", "text/plain; charset=utf-8", ("shaders", "render.frag")),
+    ("/main.js?v=3", "text/javascript; charset=utf-8", ("web", "main.js")),
+])
+def test_content_types_and_bodies(real_server, path, content_type, source):
+    status, headers, body = raw_get(real_server, path)
+    folder = web_dir() if source[0] == "web" else shader_dir()
+    assert status == 200
+    assert headers["content-type"] == content_type
+    assert body == (folder / source[1]).read_bytes()
+    assert headers["content-length"] == str(len(body))
+    assert "no-store" in headers["cache-control"] and "no-cache" in headers["cache-control"]
+    assert headers["x-content-type-options"] == "nosniff"
+
+
+def test_head_has_headers_and_no_body(real_server):
+    status, headers, body = raw_get(real_server, "/main.js", method="HEAD")
+    assert status == 200
+    assert body == b""
+    assert int(headers["content-length"]) == (web_dir() / "main.js").stat().st_size
+
+
+@pytest.mark.parametrize("path", ["/nope.js", "/shaders/nope.glsl", "/shaders/", "/shaders",
+                                  "/notes.txt", "/.hidden.js", "/sub/", "/etc/passwd"])
+def test_missing_unserved_and_directories_are_404(site, path):
+    status, headers, body = raw_get(site, path)
+    assert status == 404, body
+    assert SECRET.encode() not in body
+    assert headers["content-type"].startswith("text/plain")
+
+
+def test_other_methods_are_refused(real_server):
+    status, _, _ = raw_get(real_server, "/index.html", method="POST")
+    assert status == 501
+
+
+# --------------------------------------------------------------------------- traversal
+
+# Every form must be refused; 400 where the path itself is malformed, 404 where it is a
+# well-formed name of something that is not in the served folders.
+TRAVERSALS = [
+    ("/../secret.txt", 400),
+    ("/../../secret.txt", 400),
+    ("/shaders/../../secret.txt", 400),
+    ("/shaders/../secret.json", 400),
+    ("/./index.html", 400),
+    ("/%2e%2e/secret.txt", 400),
+    ("/%2E%2E/%2E%2E/secret.txt", 400),
+    ("/shaders/%2e%2e/%2e%2e/secret.txt", 400),
+    ("/.%2e/secret.txt", 400),
+    ("/%2e%2e%2fsecret.txt", 400),
+    ("/..%2Fsecret.txt", 400),
+    ("/%252e%252e/secret.txt", 404),          # decoded once only: a literal '%2e%2e' folder
+    ("/..%5csecret.txt", 400),
+    ("/..\\secret.txt", 400),
+    ("//etc/passwd", 404),                    # http.server folds a leading // to /: web/etc/passwd
+    ("/%2Fetc%2Fpasswd", 400),
+    ("/%2fetc/passwd", 400),
+    ("http://localhost/../secret.txt", 400),   # absolute-form request target
+    ("etc/passwd", 400),
+    ("/index.html%00.js", 400),
+    ("/index.html%00", 400),
+    ("/main.js\x00", 400),
+    ("/escape.js", 400),                      # symlinked file pointing outside
+    ("/outside/secret.js", 400),              # symlinked folder pointing outside
+    ("/shaders/escape.glsl", 400),
+    ("/%ff%fe.js", 400),                      # not UTF-8
+]
+
+
+@pytest.mark.parametrize("target,expected", TRAVERSALS, ids=[repr(t) for t, _ in TRAVERSALS])
+def test_traversal_forms_are_refused(site, target, expected):
+    status, _, body = raw_get(site, target)
+    assert status == expected, body
+    assert SECRET.encode() not in body
+
+
+def test_symlink_inside_the_folder_is_served(site):
+    status, _, body = raw_get(site, "/inside.js")
+    assert status == 200
+    assert body == b"export {};\n"
+
+
+# --------------------------------------------------------------------------- concurrency
+
+def test_200_concurrent_gets(real_server):
+    paths = ["/", "/main.js", "/style.css", "/shaders/manifest.json", "/shaders/flower-model.glsl"]
+    expected = {p: urllib.request.urlopen(real_server.url + p.lstrip("/"), timeout=10).read() for p in paths}
+    barrier = threading.Barrier(200, timeout=30)
+
+    def fetch(i):
+        path = paths[i % len(paths)]
+        barrier.wait()                         # all 200 connect at the same moment
+        with urllib.request.urlopen(real_server.url + path.lstrip("/"), timeout=30) as response:
+            return path, response.status, response.read()
+
+    started = time.monotonic()
+    with ThreadPoolExecutor(max_workers=200) as pool:
+        results = list(pool.map(fetch, range(200)))
+    elapsed = time.monotonic() - started
+    assert len(results) == 200
+    for path, status, body in results:
+        assert status == 200
+        assert body == expected[path]
+    assert elapsed < 20, f"200 GETs took {elapsed:.1f} s"   # measured 0.4 s on 2 cores
+
+
+# --------------------------------------------------------------------------- live reload
+
+def read_event(response, deadline: float) -> tuple[str, dict]:
+    event = None
+    while time.monotonic() < deadline:
+        line = response.fp.readline().decode().rstrip("\n")
+        if line.startswith("event: "):
+            event = line[len("event: "):]
+        elif line.startswith("data: ") and event:
+            return event, json.loads(line[len("data: "):])
+    raise AssertionError("no event before the deadline")
+
+
+def open_events(server):
+    host, port = server.server_address[:2]
+    connection = http.client.HTTPConnection(host, port, timeout=10)
+    connection.request("GET", "/__bloom/events")
+    response = connection.getresponse()
+    assert response.status == 200
+    assert response.getheader("Content-Type").startswith("text/event-stream")
+    assert response.fp.readline() == b"retry: 1000\n"
+    return connection, response
+
+
+def test_live_reload_reports_shader_and_page_changes(site):
+    connection, response = open_events(site)
+    try:
+        time.sleep(0.3)
+        (site.paths["shaders"] / "common.glsl").write_text("float f(); // edited\n")
+        event, data = read_event(response, time.monotonic() + 5)
+        assert event == "shaders"
+        assert data["files"] == ["common.glsl"]
+        (site.paths["web"] / "main.js").write_text("export const edited = 1;\n")
+        event, data = read_event(response, time.monotonic() + 5)
+        assert event == "page"
+        assert "main.js" in data["files"]
+    finally:
+        connection.close()
+
+
+def test_events_are_404_without_live_reload(real_server):
+    status, _, _ = raw_get(real_server, "/__bloom/events")
+    assert status == 404
+
+
+# --------------------------------------------------------------------------- the CLI
+
+CLI = [sys.executable, "-m", "bloom_passage"]
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--port", "70000"], "port must be in 0..65535"),
+    (["--port", "-1"], "port must be in 0..65535"),
+    (["--port", "http"], "not a port number"),
+    (["--host", ""], "not a host name"),
+    (["--host", "a b"], "not a host name"),
+    (["--bogus"], "unrecognized arguments"),
+])
+def test_bad_arguments_exit_2_with_one_line(args, message):
+    result = subprocess.run(CLI + ["serve", *args], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, result.stderr
+    assert message in lines[0] and "error" in lines[0]
+
+
+def test_port_in_use_is_a_one_line_error():
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen(1)
+        port = taken.getsockname()[1]
+        result = subprocess.run(CLI + ["serve", "--port", str(port)], capture_output=True, text=True,
+                                timeout=60)
+    assert result.returncode == 1
+    assert result.stderr.strip().count("\n") == 0, result.stderr
+    assert f"port {port}" in result.stderr and "already in use" in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_unresolvable_host_is_a_one_line_error():
+    result = subprocess.run(CLI + ["serve", "--host", "no-such-host.invalid", "--port", "0"],
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == 1
+    assert result.stderr.startswith("bloom-passage serve: error: cannot listen on no-such-host.invalid:0")
+    assert "Traceback" not in result.stderr
+
+
+def test_serve_binds_loopback_prints_url_and_stops_cleanly_on_ctrl_c():
+    process = subprocess.Popen(CLI + ["serve", "--port", "0"], stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True)
+    try:
+        line = process.stdout.readline()
+        match = re.match(r"Serving Bloom Passage at (http://127\.0\.0\.1:(\d+)/)", line)
+        assert match, line
+        with urllib.request.urlopen(match.group(1), timeout=10) as response:
+            assert b"main.js" in response.read()
+        with socket.socket() as probe:              # bound to loopback only, not every interface
+            assert probe.connect_ex(("127.0.0.1", int(match.group(2)))) == 0
+        process.send_signal(signal.SIGINT)
+        stdout, stderr = process.communicate(timeout=20)
+    finally:
+        if process.poll() is None:
+            process.kill()
+    assert process.returncode == 0, stderr
+    assert "Traceback" not in stderr
+    assert "stopped" in stdout
+
+
+def test_default_host_is_loopback():
+    from bloom_passage.cli import build_parser
+
+    args = build_parser().parse_args(["serve"])
+    assert (args.host, args.port, args.open) == ("127.0.0.1", 8000, False)
+
+
+@pytest.mark.parametrize("target", ["//etc/passwd", "/etc/../../x", "ftp://host/index.html", "*"])
+def test_resolver_refuses_what_http_server_might_pass_through(target):
+    from bloom_passage.server import RefusedPath, resolve_request
+
+    with pytest.raises(RefusedPath):
+        resolve_request(target, web_dir(), shader_dir())
