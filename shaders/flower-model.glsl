@@ -14,7 +14,7 @@ const float CELL_LZ = 2.65;                 // axial period L_z
 const int SECTORS = 6;                      // N angular sectors
 const float SECTOR_ANGLE = TAU / 6.0;       // Δθ
 const float BOUNDARY_STRIP = 0.76;          // neighbour sector evaluated when d_boundary < this
-const float HEAD_RADIUS = 0.58;             // head bound (article: 1.16 m diameter)
+const float HEAD_RADIUS = 0.60;             // head bound (article: 1.16 m; our longest petals need 1.20 m)
 const float Z_JITTER_MAX = 0.16;            // anchor z jitter, |.| <= this
 const float ANGLE_JITTER_MAX = 0.24;        // anchor angle jitter, radians: corollas may cross sector planes
 const float LEAN_Z_MIN = 0.24;              // SPEC §1: l_z = -mix(0.24, 0.30, hash)
@@ -272,6 +272,11 @@ struct Nearest {
 Nearest nearestOnSkeleton(Skeleton sk, vec2 q) {
     float u = 0.0;
     float best = 1e20;
+#ifdef BP_NEAREST_SINGLE_START
+    // Failure variant: a start guessed from height alone (bud units), which lands on the
+    // wrong branch once the curve folds or opens flat.
+    u = clamp(q.y / 0.3, 0.0, 1.0);
+#else
     for (int j = 0; j <= 8; ++j) {         // 9 candidates: j/8, j = 0..8
         float uj = float(j) / 8.0;
         vec2 d = bezierPoint(sk, uj) - q;
@@ -281,6 +286,7 @@ Nearest nearestOnSkeleton(Skeleton sk, vec2 q) {
             u = uj;
         }
     }
+#endif
     for (int k = 0; k < 4; ++k) {          // 4 Newton corrections, each clamped to 0.16
         vec2 r = bezierPoint(sk, u) - q;
         vec2 c1 = bezierTangent(sk, u);

@@ -1,0 +1,380 @@
+"""The page in a real browser: Debian chromium driven by Python Playwright, WebGL2 through
+ANGLE on SwiftShader (a CPU Vulkan), the server in-process on a free port.
+
+SwiftShader draws about 0.3 frames per second at 192x108 on two cores, so most tests fix a
+small framebuffer with the URL (`w=64&h=36`, upscaled to the window) and count frames
+instead of waiting on wall time.
+"""
+
+from __future__ import annotations
+
+import io
+import shutil
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from bloom_passage.resources import shader_dir, web_dir
+from bloom_passage.server import make_server
+
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_ARGS = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--no-sandbox",
+                 "--disable-background-networking", "--disable-component-update", "--no-first-run"]
+VIEW = {"width": 160, "height": 90}
+SMALL = "w=64&h=36"                  # fixed framebuffer for the interaction tests
+FRAME_TIMEOUT_MS = 90_000            # first frame measured at 2-5 s; a loaded CI box is slower
+
+pytestmark = [
+    pytest.mark.browser,
+    pytest.mark.skipif(not Path(CHROMIUM).exists(),
+                       reason=f"{CHROMIUM} not installed (Debian: apt-get install chromium; .ci/run does)"),
+]
+
+
+def _serve(shaders: Path | None = None, live_reload: bool = False):
+    server = make_server("127.0.0.1", 0, web_root=web_dir(), shader_root=shaders or shader_dir(),
+                         live_reload=live_reload)
+    threading.Thread(target=server.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True).start()
+    return server
+
+
+def _close(server):
+    server.shutdown()
+    server.server_close()
+
+
+@pytest.fixture(scope="module")
+def server():
+    server = _serve()
+    yield server
+    _close(server)
+
+
+@pytest.fixture(scope="module")
+def browser():
+    sync_api = pytest.importorskip("playwright.sync_api")
+    with sync_api.sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        yield browser
+        browser.close()
+
+
+class PageUnderTest:
+    """A page plus everything it said on the console."""
+
+    def __init__(self, browser, url: str, viewport=VIEW, init_script: str | None = None, touch=False):
+        self.context = browser.new_context(viewport=viewport, device_scale_factor=1, has_touch=touch)
+        if init_script:
+            self.context.add_init_script(init_script)
+        self.page = self.context.new_page()
+        self.errors: list[str] = []
+        self.page.on("console", lambda m: self.errors.append(f"console.{m.type}: {m.text}")
+                     if m.type == "error" else None)
+        self.page.on("pageerror", lambda e: self.errors.append(f"pageerror: {e}"))
+        self.page.goto(url)
+
+    def state(self) -> dict:
+        return self.page.evaluate("bloomPassage.state()")
+
+    def info(self) -> dict:
+        return self.page.evaluate("({status: bloomPassage.status, frames: bloomPassage.frames,"
+                                  " compiles: bloomPassage.compiles, error: bloomPassage.shaderError,"
+                                  " framebuffer: bloomPassage.framebuffer, renderer: bloomPassage.renderer})")
+
+    def wait_frames(self, count: int, timeout=FRAME_TIMEOUT_MS) -> None:
+        self.page.wait_for_function(f"() => window.bloomPassage && bloomPassage.frames >= {count}",
+                                    timeout=timeout)
+
+    def wait(self, expression: str, timeout=FRAME_TIMEOUT_MS) -> None:
+        self.page.wait_for_function(f"() => {expression}", timeout=timeout)
+
+    def screenshot(self, hide_stats: bool = True) -> np.ndarray:
+        if hide_stats:
+            self.page.evaluate("document.getElementById('stats').style.visibility = 'hidden'")
+        png = self.page.screenshot()
+        if hide_stats:
+            self.page.evaluate("document.getElementById('stats').style.visibility = ''")
+        return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"))
+
+    def close(self) -> None:
+        self.context.close()
+
+
+@pytest.fixture
+def open_page(browser):
+    pages = []
+
+    def open_(url, **kwargs):
+        page = PageUnderTest(browser, url, **kwargs)
+        pages.append(page)
+        return page
+
+    yield open_
+    for page in pages:
+        page.close()
+
+
+def luminance(image: np.ndarray) -> np.ndarray:
+    return image.astype(np.float64) @ np.array([0.2126, 0.7152, 0.0722])
+
+
+def assert_cavern_drawn(image: np.ndarray, where: Path | None = None) -> None:
+    """Not blank, not black: the 160x90 default view measured mean luma 96-110, std 34-42."""
+    luma = luminance(image)
+    if where is not None:
+        Image.fromarray(image).save(where)
+    assert 25 < luma.mean() < 230, f"mean luma {luma.mean():.1f}"
+    assert luma.std() > 12, f"luma std {luma.std():.1f}: a flat image"
+    assert len(np.unique(image.reshape(-1, 3), axis=0)) > 200
+
+
+def mean_abs_diff(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.abs(a.astype(np.int16) - b.astype(np.int16)).mean())
+
+
+# --------------------------------------------------------------------------- the page draws
+
+def test_page_reaches_webgl2_and_draws_the_cavern(server, open_page, artifact_dir):
+    page = open_page(server.url)
+    page.wait_frames(3)
+    info = page.info()
+    assert info["status"] == "running", info
+    renderer = page.page.evaluate("""() => {
+        const gl = document.getElementById('view').getContext('webgl2');
+        const debug = gl.getExtension('WEBGL_debug_renderer_info');
+        return (gl instanceof WebGL2RenderingContext) + ' ' + gl.getParameter(debug.UNMASKED_RENDERER_WEBGL);
+    }""")
+    assert renderer.startswith("true ") and "SwiftShader" in renderer, renderer
+    assert_cavern_drawn(page.screenshot(), artifact_dir / "page.png")
+    # SPEC §8 in a real browser: SwiftShader is far below 24 fps, so the scale is at its floor
+    # and the framebuffer is 34% of the 160x90 drawing buffer.
+    page.wait("document.getElementById('stats').textContent.includes('fps ')")
+    stats = page.page.text_content("#stats")
+    assert "scale 34%" in stats and "54×31" in stats, stats
+    assert page.info()["framebuffer"] == [54, 31]
+    assert page.page.is_hidden("#panel")            # hidden by default
+    assert page.page.is_hidden("#shader-error")
+    assert page.errors == []
+
+
+def test_h_toggles_the_panel(server, open_page):
+    page = open_page(f"{server.url}?{SMALL}&paused=1")
+    page.wait_frames(1)
+    assert page.page.is_hidden("#panel")
+    page.page.keyboard.press("h")
+    assert page.page.is_visible("#panel")
+    assert page.page.input_value("#speed") == "0.5"
+    assert page.page.get_attribute("#speed", "max") == "1.25"
+    assert page.page.input_value("#near") == "1.6"
+    assert page.page.input_value("#far") == "10.8"
+    page.page.keyboard.press("Shift+H")
+    assert page.page.is_hidden("#panel")
+    assert page.errors == []
+
+
+def test_space_freezes_camera_wind_and_image(server, open_page):
+    page = open_page(f"{server.url}?{SMALL}&z=9&t=0")
+    page.wait_frames(2)
+    before = page.state()
+    page.wait_frames(page.info()["frames"] + 2)
+    moving = page.state()
+    assert moving["z"] > before["z"] and moving["t"] > before["t"]
+
+    page.page.keyboard.press("Space")
+    frozen = page.state()
+    assert frozen["paused"] is True
+    time.sleep(1.0)                                   # the rendering pipeline drains
+    first = page.screenshot()
+    frames = page.info()["frames"]
+    time.sleep(1.5)
+    second = page.screenshot()
+    after = page.state()
+    assert (after["z"], after["t"]) == (frozen["z"], frozen["t"])
+    assert page.info()["frames"] == frames            # nothing changes, nothing is redrawn
+    assert np.array_equal(first, second)
+    assert "paused=1" in page.page.url
+
+    page.page.keyboard.press("Space")
+    page.wait_frames(frames + 2)
+    assert page.state()["z"] > frozen["z"]
+    assert page.errors == []
+
+
+def test_new_cavern_changes_seed_url_and_image(server, open_page):
+    page = open_page(f"{server.url}?{SMALL}&paused=1&seed=1&z=8")
+    page.wait_frames(1)
+    time.sleep(0.3)
+    before = page.screenshot()
+    page.page.keyboard.press("h")
+    frames = page.info()["frames"]
+    page.page.click("#new-cavern")
+    page.wait_frames(frames + 1)
+    seed = page.state()["seed"]
+    assert seed != 1 and 0 <= seed < 2**31
+    page.wait(f"location.search.includes('seed={seed}&')")
+    page.page.keyboard.press("h")                     # panel away before comparing
+    time.sleep(0.3)
+    after = page.screenshot()
+    # Measured 18-30 grey levels of mean difference between seeds at this view.
+    assert mean_abs_diff(before, after) > 4, mean_abs_diff(before, after)
+    assert page.errors == []
+
+
+def test_mouse_drag_moves_the_gaze_and_the_view(server, open_page):
+    page = open_page(f"{server.url}?{SMALL}&paused=1&z=8")
+    page.wait_frames(1)
+    time.sleep(0.3)
+    before = page.screenshot()
+    frames = page.info()["frames"]
+    mouse = page.page.mouse
+    mouse.move(80, 45)
+    mouse.down()
+    mouse.move(120, 25, steps=5)                      # right and up
+    mouse.up()
+    page.wait_frames(frames + 1)
+    state = page.state()
+    assert state["gx"] > 0.5 and state["gy"] > 0.2, state   # 40 px of 90: 1.67 m and 0.84 m
+    assert state["z"] == 8 and state["paused"] is True     # only the gaze moved
+    page.wait("location.search.includes('gx=')")
+    time.sleep(0.5)
+    after = page.screenshot()
+    assert mean_abs_diff(before, after) > 4, mean_abs_diff(before, after)
+    assert page.errors == []
+
+
+def test_touch_drag_moves_the_gaze(server, open_page):
+    page = open_page(f"{server.url}?{SMALL}&paused=1&z=8", touch=True)
+    page.wait_frames(1)
+    assert page.page.evaluate("getComputedStyle(document.getElementById('view')).touchAction") == "none"
+    cdp = page.context.new_cdp_session(page.page)
+    points = [(80, 45), (70, 50), (60, 55), (50, 60)]    # left and down
+    cdp.send("Input.dispatchTouchEvent", {"type": "touchStart", "touchPoints": [{"x": 80, "y": 45}]})
+    for x, y in points[1:]:
+        cdp.send("Input.dispatchTouchEvent", {"type": "touchMove", "touchPoints": [{"x": x, "y": y}]})
+    cdp.send("Input.dispatchTouchEvent", {"type": "touchEnd", "touchPoints": []})
+    page.wait("bloomPassage.state().gx < 0")
+    state = page.state()
+    assert state["gx"] < -0.5 and state["gy"] < -0.5, state
+    assert page.errors == []
+
+
+# --------------------------------------------------------------------------- page = CLI
+
+def test_url_state_reproduces_the_cli_frame(server, open_page, artifact_dir):
+    """SSIM rule: the page's screenshot and `bloom-passage render` with the same state at the
+    same size agree to SSIM >= 0.97 (measured 0.998, SwiftShader vs llvmpipe, 160x90), and
+    at most 1% of pixels differ by more than 16 levels in a channel (measured 0.13%)."""
+    from skimage.metrics import structural_similarity
+
+    from bloom_passage.cli import main as cli_main
+
+    query = "seed=3&z=12.5&t=1&speed=0.5&near=1.6&far=10.8&gx=0.2&gy=-0.1&w=160&h=90&paused=1"
+    page = open_page(f"{server.url}?{query}")
+    page.wait_frames(1)
+    time.sleep(0.3)
+    shot = page.screenshot()
+    out = artifact_dir / "cli.png"
+    assert cli_main(["render", "--state", page.page.url, "--out", str(out)]) == 0
+    cli = np.asarray(Image.open(out).convert("RGB"))
+    assert shot.shape == cli.shape == (90, 160, 3)
+
+    ssim = structural_similarity(shot, cli, channel_axis=2, data_range=255)
+    far_off = float((np.abs(shot.astype(np.int16) - cli.astype(np.int16)).max(axis=2) > 16).mean())
+    Image.fromarray(shot).save(artifact_dir / "page.png")
+    diff = np.clip(np.abs(shot.astype(np.int16) - cli.astype(np.int16)) * 4, 0, 255).astype(np.uint8)
+    Image.fromarray(diff).save(artifact_dir / "difference-x4.png")
+    print(f"page vs CLI: SSIM {ssim:.4f}, {far_off:.2%} of pixels off by > 16 ({artifact_dir})")
+    assert ssim >= 0.97, f"SSIM {ssim:.4f}; images in {artifact_dir}"
+    assert far_off <= 0.01, f"{far_off:.2%} of pixels off by > 16; images in {artifact_dir}"
+    assert_cavern_drawn(shot)
+    assert page.errors == []
+
+
+# --------------------------------------------------------------------------- failure paths
+
+def test_context_loss_and_restore(server, open_page):
+    page = open_page(f"{server.url}?{SMALL}&paused=1&z=8&gx=0.3")
+    page.wait_frames(1)
+    before = page.state()
+    page.page.evaluate("window.__lose = document.getElementById('view').getContext('webgl2')"
+                       ".getExtension('WEBGL_lose_context'); __lose.loseContext()")
+    page.wait("bloomPassage.status === 'context-lost'")
+    assert page.page.is_visible("#message")
+    assert "lost" in page.page.text_content("#message")
+    frames = page.info()["frames"]
+    page.page.evaluate("__lose.restoreContext()")
+    page.wait("bloomPassage.status === 'running'")
+    page.wait_frames(frames + 1)
+    info = page.info()
+    assert info["compiles"] == 2                     # the program was rebuilt on the new context
+    assert page.page.is_hidden("#message")
+    assert page.state() == before                    # camera state survives
+    time.sleep(0.3)
+    assert_cavern_drawn(page.screenshot())
+    assert page.errors == []
+
+
+def test_broken_shader_shows_the_overlay_and_keeps_running(browser, open_page, tmp_path):
+    shaders = tmp_path / "shaders"
+    shutil.copytree(shader_dir(), shaders)
+    server = _serve(shaders, live_reload=True)
+    try:
+        page = open_page(f"{server.url}?{SMALL}&paused=1&z=8")
+        page.wait_frames(1)
+        page.page.mouse.move(80, 45)                  # steer first: the edit must not reset it
+        page.page.mouse.down()
+        page.page.mouse.move(100, 45, steps=2)
+        page.page.mouse.up()
+        page.wait("bloomPassage.state().gx > 0")
+        steered = page.state()
+
+        common = shaders / "common.glsl"
+        good = common.read_text()
+        broken_line = len(good.rstrip("\n").split("\n")) + 1
+        common.write_text(good + "float bpBrokenOnPurpose() { return undefinedOnPurpose; }\n")
+        page.wait("bloomPassage.shaderError !== null", timeout=30_000)
+        overlay = page.page.text_content("#shader-error")
+        assert page.page.is_visible("#shader-error")
+        assert f"common.glsl:{broken_line}:" in overlay, overlay
+        assert "undefinedOnPurpose" in overlay
+        assert f"> common.glsl:{broken_line}" in overlay        # the excerpt marks the line
+        assert f"common.glsl:{broken_line - 1}" in overlay      # with context around it
+        assert "last working shader keeps running" in overlay
+
+        frames = page.info()["frames"]                # the old program still draws
+        page.page.mouse.move(80, 45)
+        page.page.mouse.down()
+        page.page.mouse.move(70, 45, steps=2)
+        page.page.mouse.up()
+        page.wait_frames(frames + 1)
+        assert page.info()["compiles"] == 1
+        assert_cavern_drawn(page.screenshot(hide_stats=True)[50:, :])   # below the overlay
+        kept = page.state()
+        assert kept["z"] == steered["z"] and 0 < kept["gx"] < steered["gx"]
+
+        common.write_text(good)                       # fixing the file recompiles
+        page.wait("bloomPassage.shaderError === null && bloomPassage.compiles === 2", timeout=30_000)
+        assert page.page.is_hidden("#shader-error")
+        assert page.state() == kept                   # live reload kept the camera state
+        assert page.errors == []
+    finally:
+        _close(server)
+
+
+def test_no_webgl2_shows_a_readable_message(server, open_page):
+    no_webgl2 = """
+      const original = HTMLCanvasElement.prototype.getContext;
+      HTMLCanvasElement.prototype.getContext = function (kind, ...rest) {
+        return kind === "webgl2" ? null : original.call(this, kind, ...rest);
+      };
+    """
+    page = open_page(server.url, init_script=no_webgl2)
+    page.wait("bloomPassage.status === 'no-webgl2'", timeout=30_000)
+    message = page.page.text_content("#message")
+    assert page.page.is_visible("#message")
+    assert "needs WebGL2" in message
+    assert page.errors == []

@@ -1,0 +1,117 @@
+"""The model's math, evaluated through the GLSL itself (probe.frag) and checked in NumPy."""
+
+import numpy as np
+import pytest
+
+from bloom_passage.probe import Probe
+
+
+@pytest.fixture(scope="module")
+def probe(gl_context):
+    return Probe(seed=3, cam_z=0.0)
+
+
+# ------------------------------------------------------------------ SPEC §3 releases
+def test_releases_start_with_zero_value_and_slope(probe):
+    eps = np.array([0.0, 1e-3, 2e-3])
+    rel = probe.releases(eps)
+    for name in ("tip", "shoulder", "hinge"):
+        assert rel[name][0] == 0.0
+        # slope at 0 by finite difference: r(h)/h -> 0 (g is quadratic near 0)
+        assert rel[name][1] / 1e-3 < 5e-3, name
+        assert rel[name][2] / 2e-3 > rel[name][1] / 1e-3  # and grows: the slope starts at 0
+
+
+@pytest.mark.parametrize("opening,ratio", [(1e-4, 3.57), (0.17, 2.49), (0.50, 1.56), (1.0, 1.00)])
+def test_tip_leads_hinge_by_the_article_ratios(probe, opening, ratio):
+    rel = probe.releases([opening])
+    assert rel["tip"][0] / rel["hinge"][0] == pytest.approx(ratio, abs=0.006)
+    assert rel["tip"][0] >= rel["shoulder"][0] >= rel["hinge"][0]
+
+
+# ------------------------------------------------------------------ SPEC §4 nearest point
+def _brute_force_distance(q, controls, samples=4001):
+    u = np.linspace(0.0, 1.0, samples)[:, None]
+    p0, p1, p2, p3 = controls
+    curve = (1 - u) ** 3 * p0 + 3 * (1 - u) ** 2 * u * p1 + 3 * (1 - u) * u ** 2 * p2 + u ** 3 * p3
+    best = np.empty(len(q))
+    for start in range(0, len(q), 400):
+        chunk = q[start:start + 400, None, :] - curve[None]
+        best[start:start + 400] = np.sqrt((chunk ** 2).sum(-1).min(axis=1))
+    return best
+
+
+def _wrong_branch_errors(probe_obj, rng, rings=range(4), openings=np.linspace(0.0, 1.0, 11)):
+    worst = 0.0
+    visible_total = 0
+    for ring in rings:
+        for opening in openings:
+            q = np.column_stack([rng.uniform(-0.05, 0.50, 1500), rng.uniform(-0.12, 0.40, 1500)])
+            result = probe_obj.nearest(q, opening, ring)
+            brute = _brute_force_distance(q, result["controls"][0])
+            visible = brute < 2.0 * result["tau"][0]     # the sheet has density here
+            visible_total += int(visible.sum())
+            if visible.any():
+                worst = max(worst, float((result["dist"] - brute)[visible].max()))
+    return worst, visible_total
+
+
+# Measured: worst excess distance 7.1e-05 m over 6 rings x 21 openings x 4000 points (seed
+# 3); the height-guess variant below reaches 5.7e-03 m. The sheet is ~0.01 m thick, so the
+# rule is one tenth of it.
+WRONG_BRANCH_TOLERANCE = 1e-3
+
+
+def test_nearest_point_never_takes_the_wrong_branch(probe):
+    worst, visible = _wrong_branch_errors(probe, np.random.default_rng(7))
+    assert visible > 2000
+    assert worst < WRONG_BRANCH_TOLERANCE
+
+
+def test_single_start_newton_is_caught_by_the_same_check(gl_context):
+    # The article's failure mode: a start guessed from height alone lands on the wrong branch.
+    naive = Probe(seed=3, cam_z=0.0, defines={"BP_NEAREST_SINGLE_START": 1})
+    worst, _ = _wrong_branch_errors(naive, np.random.default_rng(7), openings=np.linspace(0.0, 0.5, 6))
+    assert worst > WRONG_BRANCH_TOLERANCE
+
+
+# ------------------------------------------------------------------ SPEC §2 bloom
+@pytest.mark.parametrize("eta", [-0.09, 0.0, 0.09])
+@pytest.mark.parametrize("near,far", [(1.6, 10.8), (0.5, 3.0)])
+def test_bloom_is_monotone_and_clamped(probe, eta, near, far):
+    d = np.linspace(0.0, far + 5.0, 2001)
+    result = probe.bloom(d, eta, near, far)
+    opening = result["O"]
+    assert np.all(np.diff(opening) <= 1e-6), "O must not increase with distance"
+    assert np.all(opening[d >= far] == 0.0)
+    assert np.all(opening[d <= near] == 1.0)
+    inside = (d > near + 0.05) & (d < far - 0.05)
+    assert np.all((opening[inside] > 0.0) & (opening[inside] < 1.0))
+
+
+def test_bloom_ignores_time(gl_context):
+    cells = [Probe(seed=5, cam_z=4.0, time=t).cells(np.arange(0, 5), 2)["open"] for t in (0.0, 7.3, 100.0)]
+    assert np.array_equal(cells[0], cells[1]) and np.array_equal(cells[0], cells[2])
+
+
+# ------------------------------------------------------------------ SPEC §1 axial invariant
+def test_single_axial_owner_invariant_for_every_cell(gl_context):
+    rings = np.repeat(np.arange(-20, 60), 6)
+    sectors = np.tile(np.arange(6), 80)
+    checked = 0
+    for seed in range(0, 40, 3):
+        pr = Probe(seed=seed, cam_z=0.0)
+        info = pr.rings([0])
+        cells = pr.cells(rings, sectors)
+        head_radius, half_period = info["head_radius"], info["cell_lz"] / 2
+        # The head's real reach (control hull + widest petal) stays inside the bound ...
+        assert np.all(cells["extent"] < head_radius), seed
+        # ... and jitter + lean + wind + bound stays inside half a ring.
+        budget = np.abs(cells["z_jitter"]) + np.abs(cells["lean_z"]) + cells["wind_max"] + head_radius
+        assert np.all(budget < half_period), seed
+        # the head centre really sits within its own ring, measured, not only bounded
+        ring_z = rings * info["cell_lz"]
+        assert np.all(np.abs(cells["center"][:, 2] - ring_z) + head_radius < half_period)
+        checked += len(rings)
+    assert checked == 14 * 480
+    assert set(np.unique(cells["petal_count"])) <= {28, 30, 32, 34}
