@@ -1,0 +1,154 @@
+"""Density is continuous where the repetition could cut it: sector planes, the atan branch
+cut, petal sector lines, and the head bound. Each check is also run on the failure variant
+the article met (a define that brings it back), to show the check would catch it."""
+
+import numpy as np
+import pytest
+
+from bloom_passage.probe import Probe
+
+COMPONENTS = ("petal", "stem", "core", "calyx", "wall")
+EPS = 2e-5   # half the gap between the two sides of a cut, m
+# Largest side-to-side difference of a continuous density over 2*EPS: |grad rho| < ~1/tau
+# ~ 110 /m, so ~0.005. Measured (python -m pytest tests/test_core_continuity.py, values
+# printed by the helpers here): sector planes 0.0059, branch cut 0.0098, petal lines 0.017;
+# the failure variants jump by 0.9994, 1.0 and 0.9999.
+JUMP_TOLERANCE = 0.05
+
+
+def _jumps(probe, side_a, side_b):
+    a, b = probe.scene(side_a), probe.scene(side_b)
+    worst, material = 0.0, 0
+    for key in COMPONENTS:
+        present = (a[key] > 0.05) | (b[key] > 0.05)
+        if key != "wall":           # the wall crosses every plane; count flower material
+            material += int(present.sum())
+        if present.any():
+            worst = max(worst, float(np.abs(a[key] - b[key])[present].max()))
+    return worst, material, a, b
+
+
+def _sector_plane_points(probe, rings):
+    info = probe.rings(rings)
+    side_a, side_b = [], []
+    radii, heights = np.meshgrid(np.linspace(0.3, 2.4, 110), np.linspace(-1.3, 1.3, 70))
+    for index in range(len(rings)):
+        centre, ring_z = info["center"][index], info["z"][index]
+        for sector in range(6):
+            angle = info["rotation"][index] + (sector + 0.5) * info["sector_angle"]
+            along = np.array([np.cos(angle), np.sin(angle)])
+            normal = np.array([-along[1], along[0], 0.0])
+            base = np.stack([centre[0] + radii * along[0], centre[1] + radii * along[1],
+                             ring_z + heights], axis=-1).reshape(-1, 3)
+            side_a.append(base + EPS * normal)
+            side_b.append(base - EPS * normal)
+    return np.concatenate(side_a), np.concatenate(side_b)
+
+
+def _sector_plane_check(defines):
+    worst, material = 0.0, 0
+    for seed in (1, 2, 4, 9):
+        probe = Probe(seed=seed, cam_z=0.0, defines=defines)
+        jump, count, _, _ = _jumps(probe, *_sector_plane_points(probe, list(range(0, 6))))
+        worst, material = max(worst, jump), material + count
+    return worst, material
+
+
+def test_density_continuous_across_sector_planes(gl_context):
+    worst, material = _sector_plane_check({})
+    assert material > 20, "the check must see flower material on the sector planes (measured 43)"
+    assert worst < JUMP_TOLERANCE
+
+
+def test_sector_plane_check_catches_clipped_corollas(gl_context):
+    worst, _ = _sector_plane_check({"BP_NO_SECTOR_NEIGHBOUR": 1})
+    assert worst > 0.3
+
+
+def _branch_cut_points(probe, rings):
+    info = probe.rings(rings)
+    radii, heights = np.meshgrid(np.linspace(0.2, 2.4, 160), np.linspace(-1.3, 1.3, 90))
+    side_a, side_b = [], []
+    for index in range(len(rings)):
+        centre, ring_z = info["center"][index], info["z"][index]
+        base = np.stack([centre[0] - radii, np.full_like(radii, centre[1]), ring_z + heights],
+                        axis=-1).reshape(-1, 3)
+        side_a.append(base + [0.0, EPS, 0.0])     # theta just below +pi
+        side_b.append(base - [0.0, EPS, 0.0])     # theta just above -pi
+    return np.concatenate(side_a), np.concatenate(side_b)
+
+
+@pytest.mark.parametrize("raw_ids", [False, True], ids=["canonical", "raw-ids-variant"])
+def test_flowers_are_whole_across_the_atan_branch_cut(gl_context, raw_ids):
+    defines = {"BP_RAW_CELL_IDS": 1} if raw_ids else {}
+    worst, material, same_flower = 0.0, 0, True
+    for seed in (1, 2, 3, 5, 8, 13):
+        probe = Probe(seed=seed, cam_z=0.0, defines=defines)
+        jump, count, a, b = _jumps(probe, *_branch_cut_points(probe, list(range(0, 5))))
+        worst, material = max(worst, jump), material + count
+        flower = (a["petal"] + a["core"] + a["calyx"] > 0.05) & (b["petal"] + b["core"] + b["calyx"] > 0.05)
+        same_flower &= bool(np.all(a["flower_id"][flower] == b["flower_id"][flower]))
+    assert material > 100
+    if raw_ids:
+        assert worst > 0.3 or not same_flower   # the split the article saw
+    else:
+        assert worst < JUMP_TOLERANCE
+        assert same_flower
+
+
+def _open_heads(probe, rings=range(0, 3)):
+    rings = np.repeat(np.asarray(list(rings)), 6)
+    cells = probe.cells(rings, np.tile(np.arange(6), len(rings) // 6))
+    keep = cells["open"] > 0.5          # per-petal variation is zero in bud, so look at open heads
+    return {k: v[keep] for k, v in cells.items()}
+
+
+def _head_points(cells, index, psi, radial, height):
+    x_axis = np.cross(cells["head_y"][index], cells["head_z"][index])
+    return (cells["center"][index] + np.multiply.outer(radial * np.cos(psi), x_axis)
+            + np.multiply.outer(height, cells["head_y"][index])
+            + np.multiply.outer(radial * np.sin(psi), cells["head_z"][index])).reshape(-1, 3)
+
+
+def _petal_line_check(defines):
+    probe = Probe(seed=2, cam_z=0.0, defines=defines)
+    cells = _open_heads(probe)
+    side_a, side_b = [], []
+    radial, height = np.meshgrid(np.linspace(0.12, 0.48, 60), np.linspace(-0.10, 0.08, 50))
+    for index in range(len(cells["center"])):
+        step = 2 * np.pi / cells["petal_count"][index]
+        for line in range(cells["petal_count"][index]):
+            psi = cells["petal_rotation"][index] + (line + 0.5) * step
+            psi = (psi + np.pi) % (2 * np.pi) - np.pi
+            delta = EPS / radial
+            side_a.append(_head_points(cells, index, psi + delta, radial, height))
+            side_b.append(_head_points(cells, index, psi - delta, radial, height))
+    return _jumps(probe, np.concatenate(side_a), np.concatenate(side_b))[:2]
+
+
+def test_density_continuous_across_petal_sector_lines(gl_context):
+    worst, material = _petal_line_check({})
+    assert material > 1000
+    assert worst < JUMP_TOLERANCE
+
+
+def test_petal_line_check_catches_clipped_petals(gl_context):
+    worst, _ = _petal_line_check({"BP_NO_PETAL_NEIGHBOUR": 1})
+    assert worst > 0.3
+
+
+@pytest.mark.parametrize("cam_z", [0.0, -12.0], ids=["open", "bud"])
+def test_flower_density_fades_before_the_head_bound(gl_context, cam_z):
+    """Nothing of the head is cut by its bound: the last 3 cm inside it are empty."""
+    probe = Probe(seed=6, cam_z=cam_z)
+    rings = np.repeat(np.arange(0, 3), 6)
+    cells = probe.cells(rings, np.tile(np.arange(6), 3))
+    head_radius = probe.rings([0])["head_radius"]
+    rng = np.random.default_rng(3)
+    direction = rng.normal(size=(len(rings), 3000, 3))
+    direction /= np.linalg.norm(direction, axis=-1, keepdims=True)
+    shell = head_radius - rng.uniform(0.0, 0.03, size=(len(rings), 3000, 1))
+    points = (cells["center"][:, None, :] + direction * shell).reshape(-1, 3)
+    fields = probe.scene(points)
+    assert fields["petal"].max() < 1e-3
+    assert fields["core"].max() < 1e-3 and fields["calyx"].max() < 1e-3
