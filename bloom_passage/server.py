@@ -5,7 +5,8 @@ refused if it holds a NUL, a backslash or a `..` segment, and the file it names 
 (symlinks followed) inside the folder it is served from. Only known file types are served,
 each with an explicit Content-Type, and nothing is cached, so an edit is seen on reload.
 
-Live reload: `/__bloom/events` is a Server-Sent Events stream. A watcher thread polls the two
+Live reload: `/__bloom/events` is a Server-Sent Events stream, announced to the page by an
+`X-Bloom-Live-Reload` header on every response (a static host has neither). A watcher thread polls the two
 folders; a shader change sends `event: shaders` (the page recompiles and keeps its camera),
 a page change sends `event: page` (the page reloads from the state in its URL).
 """
@@ -38,6 +39,7 @@ CONTENT_TYPES = {
 }
 NO_CACHE = "no-store, no-cache, must-revalidate, max-age=0"
 EVENTS_PATH = "/__bloom/events"
+LIVE_RELOAD_HEADER = "X-Bloom-Live-Reload"
 SHADER_PREFIX = "/shaders/"
 POLL_SECONDS = 0.25          # a saved file shows in the page within about this
 KEEPALIVE_SECONDS = 15.0     # SSE comment so idle proxies and the browser keep the stream
@@ -168,6 +170,8 @@ class BloomRequestHandler(BaseHTTPRequestHandler):
         self.send_header("Pragma", "no-cache")
         self.send_header("Expires", "0")
         self.send_header("X-Content-Type-Options", "nosniff")
+        if self.server.watcher is not None:
+            self.send_header(LIVE_RELOAD_HEADER, EVENTS_PATH)   # the page opens the stream only then
         self.end_headers()
 
     def _send_text(self, status: HTTPStatus, text: str, head: bool) -> None:

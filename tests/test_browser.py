@@ -123,17 +123,23 @@ def luminance(image: np.ndarray) -> np.ndarray:
 
 
 def assert_cavern_drawn(image: np.ndarray, where: Path | None = None) -> None:
-    """Not blank, not black: the 160x90 default view measured mean luma 96-110, std 34-42."""
+    """Not blank, not black. Measured on the views below: mean luma 91-108, std 34-47,
+    3900-6400 distinct colours; a black, cleared or single-colour canvas fails all three."""
     luma = luminance(image)
+    colours = len(np.unique(image.reshape(-1, 3), axis=0))
+    print(f"image {image.shape[1]}x{image.shape[0]}: mean luma {luma.mean():.1f}, std {luma.std():.1f}, "
+          f"{colours} colours")
     if where is not None:
         Image.fromarray(image).save(where)
     assert 25 < luma.mean() < 230, f"mean luma {luma.mean():.1f}"
     assert luma.std() > 12, f"luma std {luma.std():.1f}: a flat image"
-    assert len(np.unique(image.reshape(-1, 3), axis=0)) > 200
+    assert colours > 200
 
 
 def mean_abs_diff(a: np.ndarray, b: np.ndarray) -> float:
-    return float(np.abs(a.astype(np.int16) - b.astype(np.int16)).mean())
+    value = float(np.abs(a.astype(np.int16) - b.astype(np.int16)).mean())
+    print(f"mean absolute difference {value:.2f}")
+    return value
 
 
 # --------------------------------------------------------------------------- the page draws
@@ -219,7 +225,7 @@ def test_new_cavern_changes_seed_url_and_image(server, open_page):
     page.page.keyboard.press("h")                     # panel away before comparing
     time.sleep(0.3)
     after = page.screenshot()
-    # Measured 18-30 grey levels of mean difference between seeds at this view.
+    # Measured 17.6 levels of mean difference between seed 1 and a new seed at this view.
     assert mean_abs_diff(before, after) > 4, mean_abs_diff(before, after)
     assert page.errors == []
 
@@ -242,7 +248,7 @@ def test_mouse_drag_moves_the_gaze_and_the_view(server, open_page):
     page.wait("location.search.includes('gx=')")
     time.sleep(0.5)
     after = page.screenshot()
-    assert mean_abs_diff(before, after) > 4, mean_abs_diff(before, after)
+    assert mean_abs_diff(before, after) > 4           # measured 27.8 for this drag
     assert page.errors == []
 
 
@@ -266,8 +272,8 @@ def test_touch_drag_moves_the_gaze(server, open_page):
 
 def test_url_state_reproduces_the_cli_frame(server, open_page, artifact_dir):
     """SSIM rule: the page's screenshot and `bloom-passage render` with the same state at the
-    same size agree to SSIM >= 0.97 (measured 0.998, SwiftShader vs llvmpipe, 160x90), and
-    at most 1% of pixels differ by more than 16 levels in a channel (measured 0.13%)."""
+    same size agree to SSIM >= 0.97 (measured 0.997-0.998, SwiftShader vs llvmpipe, 160x90),
+    and at most 1% of pixels differ by more than 16 levels in a channel (measured 0.13-0.14%)."""
     from skimage.metrics import structural_similarity
 
     from bloom_passage.cli import main as cli_main
@@ -325,9 +331,9 @@ def test_broken_shader_shows_the_overlay_and_keeps_running(browser, open_page, t
     try:
         page = open_page(f"{server.url}?{SMALL}&paused=1&z=8")
         page.wait_frames(1)
-        page.page.mouse.move(80, 45)                  # steer first: the edit must not reset it
+        page.page.mouse.move(80, 75)                  # steer first: the edit must not reset it
         page.page.mouse.down()
-        page.page.mouse.move(100, 45, steps=2)
+        page.page.mouse.move(100, 75, steps=2)
         page.page.mouse.up()
         page.wait("bloomPassage.state().gx > 0")
         steered = page.state()
@@ -346,9 +352,9 @@ def test_broken_shader_shows_the_overlay_and_keeps_running(browser, open_page, t
         assert "last working shader keeps running" in overlay
 
         frames = page.info()["frames"]                # the old program still draws
-        page.page.mouse.move(80, 45)
+        page.page.mouse.move(80, 75)                  # below the overlay, which covers the top
         page.page.mouse.down()
-        page.page.mouse.move(70, 45, steps=2)
+        page.page.mouse.move(70, 75, steps=2)
         page.page.mouse.up()
         page.wait_frames(frames + 1)
         assert page.info()["compiles"] == 1

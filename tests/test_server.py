@@ -247,6 +247,13 @@ def test_live_reload_reports_shader_and_page_changes(site):
 def test_events_are_404_without_live_reload(real_server):
     status, _, _ = raw_get(real_server, "/__bloom/events")
     assert status == 404
+    _, headers, _ = raw_get(real_server, "/shaders/manifest.json")
+    assert "x-bloom-live-reload" not in headers        # so the page does not open the stream
+
+
+def test_live_reload_is_announced_to_the_page(site):
+    _, headers, _ = raw_get(site, "/shaders/manifest.json")
+    assert headers["x-bloom-live-reload"] == "/__bloom/events"
 
 
 # --------------------------------------------------------------------------- the CLI

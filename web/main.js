@@ -13,7 +13,7 @@ const DPR_CAP = 2;                 // beyond 2x the march costs 4x more for litt
 const URL_WRITE_MS = 1000;         // while flying; discrete changes are written sooner
 const URL_WRITE_SOON_MS = 200;
 const SHADER_BASES = ["shaders/", "../shaders/"];   // served by `bloom-passage serve`, or a checkout
-const EVENTS_URL = "__bloom/events";                // the dev server's live-reload stream
+const LIVE_RELOAD_HEADER = "X-Bloom-Live-Reload";   // set by `bloom-passage serve`: the stream's path
 const MIN_GAP = 0.1;               // metres kept between Near bloom and Far bud limit
 
 const $ = (id) => document.getElementById(id);
@@ -60,6 +60,7 @@ let lastNow = null;
 let measureNext = false;       // was the previous animation frame a drawn one?
 let urlDue = 0;
 let reloading = Promise.resolve();
+let liveReloadPath = null;     // the dev server's event stream, when it announces one
 
 function currentState() {
   return {
@@ -106,7 +107,10 @@ async function findShaderBase() {
   for (const base of SHADER_BASES) {
     try {
       const response = await fetch(`${base}manifest.json`, { cache: "no-store" });
-      if (response.ok) return { base, manifest: await response.json() };
+      if (response.ok) {
+        liveReloadPath = response.headers.get(LIVE_RELOAD_HEADER);
+        return { base, manifest: await response.json() };
+      }
       lastError = new Error(`${base}manifest.json: HTTP ${response.status}`);
     } catch (error) {
       lastError = error;
@@ -269,7 +273,10 @@ function draw() {
 
 // ------------------------------------------------------------------ loop
 
-function updateStats(tick) {
+let lastTick = null;
+
+function updateStats(tick = lastTick) {
+  lastTick = tick;
   const [width, height] = framebufferSize();
   const scale = view.fixedSize ? "fixed" : `${Math.round(scaleControl.scale * 100)}%`;
   const timing = tick ? `${tick.fps.toFixed(1)} fps  ${tick.ms.toFixed(1)} ms` : "– fps";
@@ -312,7 +319,7 @@ function frame(now) {
     if (tick.changed) dirty = true;
     updateStats(tick);
   } else if (page.frames === 1) {
-    updateStats(null);
+    updateStats();
   }
 }
 
@@ -349,8 +356,7 @@ function newCavern() {
 
 function togglePause() {
   flight.togglePause();
-  updateStats(null);
-  dirty = true;
+  updateStats();
   urlSoon();
 }
 
@@ -440,16 +446,13 @@ function installContextHandlers() {
 }
 
 function installLiveReload() {
-  if (typeof EventSource === "undefined") return;
-  const events = new EventSource(EVENTS_URL);
+  if (!liveReloadPath || !liveReloadPath.startsWith("/") || typeof EventSource === "undefined") return;
+  const events = new EventSource(liveReloadPath);
   events.addEventListener("shaders", () => reloadShaders());
   events.addEventListener("page", () => {
     writeUrl();                    // the reloaded page starts where this one is
     location.reload();
   });
-  events.onerror = () => {
-    if (events.readyState === EventSource.CLOSED) events.close();   // not served by the dev server
-  };
 }
 
 async function start() {
