@@ -84,14 +84,18 @@ class Probe:
 
     # ------------------------------------------------------------------ named queries
     def scene(self, points) -> dict[str, np.ndarray]:
-        """Fields of the scene at world points (N, 3)."""
+        """Fields of the scene at world points (N, 3).
+
+        step: the march step there (marchStep, no pixel cone, min/max clamps included);
+        claimed: BP_STEP_FACTOR * d_macro, the distance the march claims is empty.
+        """
         o0, o1, o2, o3, o4 = self.run(MODE_SCENE, points)
         return {
             "d_macro": o0[:, 0], "sigma": o0[:, 1], "petal": o0[:, 2], "wall": o0[:, 3],
             "stem": o1[:, 0], "core": o1[:, 1], "calyx": o1[:, 2], "white": o1[:, 3],
             "flower_id": np.rint(o2[:, 0]).astype(np.int64), "petal_id": np.rint(o2[:, 1]).astype(np.int64),
             "owner": np.rint(o2[:, 2]).astype(np.int64), "open": o2[:, 3],
-            "step": o3[:, 0], "wall_step": o3[:, 1], "moss": o3[:, 2], "vein": o3[:, 3],
+            "step": o3[:, 0], "claimed": o3[:, 1], "wall_step": o3[:, 2], "moss": o3[:, 3],
             "ridge": o4[:, 0], "margin": o4[:, 1], "midrib": o4[:, 2], "floor": o4[:, 3],
         }
 

@@ -23,6 +23,8 @@ const float LEAN_T_MAX = 0.10;
 const float WIND_AMPLITUDE = 0.022;         // stem-tip sway; its z part is <= this
 const float ANCHOR_INSET = 0.12;            // anchor sits in the rock, behind the wall edge
 const float CAMERA_LOOK_AHEAD = 3.35;       // SPEC §9
+const float STEM_RADIUS = 0.021;
+const float SHELL_HALF = 0.007;             // half thickness of the sepal shell
 
 // Salts naming each hashed quantity, so no two share a random stream.
 const int SALT_RING_ROTATION = 1;
@@ -247,6 +249,32 @@ Skeleton petalSkeleton(float open, float budHeight, float inflation, float reach
     return sk;
 }
 
+float hullRadius(Skeleton sk) {
+    return max(max(length(sk.p0), length(sk.p1)), max(length(sk.p2), length(sk.p3)));
+}
+
+// Radius that holds the whole head at its current bloom: a Bezier stays inside the hull of
+// its control points, and |P_i| is convex in (reach, droop), so the per-petal extremes are
+// at the corners of their range. Buds get a small bound, so distant rays pass them fast.
+float headBound(Flower fl) {
+    float grow = gCubic(fl.open);
+    float reachLo = fl.reach * (1.0 - 0.10 * grow);
+    float reachHi = fl.reach * (1.0 + 0.10 * grow);
+    float droopLo = fl.droop * (1.0 - 0.35 * grow);
+    float droopHi = fl.droop * (1.0 + 0.35 * grow);
+    float hull = max(
+        max(hullRadius(petalSkeleton(fl.open, fl.budHeight, fl.inflation, reachLo, fl.crown, droopLo, fl.baseRadius)),
+            hullRadius(petalSkeleton(fl.open, fl.budHeight, fl.inflation, reachLo, fl.crown, droopHi, fl.baseRadius))),
+        max(hullRadius(petalSkeleton(fl.open, fl.budHeight, fl.inflation, reachHi, fl.crown, droopLo, fl.baseRadius)),
+            hullRadius(petalSkeleton(fl.open, fl.budHeight, fl.inflation, reachHi, fl.crown, droopHi, fl.baseRadius))));
+    hull += 0.006 * grow;                                   // tip oscillation
+    float halfWidth = mix(0.023, 0.0355, fl.open) * fl.widthScale * (1.0 + 0.12 * grow);
+    float sheet = halfWidth + 2.0 * fl.tau + 9.0 * fl.open * halfWidth * halfWidth;
+    float calyx = 0.035 + max(0.085, fl.inflation * 0.95 + fl.baseRadius) * mix(1.0, 1.25, fl.open) + SHELL_HALF;
+    float core = 0.012 + max(fl.coreRadius, 0.050) + 0.006;
+    return max(hull + sheet, max(calyx, core)) + 0.01;
+}
+
 vec2 bezierPoint(Skeleton sk, float u) {
     float v = 1.0 - u;
     return v * v * v * sk.p0 + 3.0 * v * v * u * sk.p1 + 3.0 * v * u * u * sk.p2 + u * u * u * sk.p3;
@@ -412,8 +440,6 @@ struct FlowerSample {
     int owner;
 };
 
-const float STEM_RADIUS = 0.021;
-const float SHELL_HALF = 0.007;
 
 FlowerSample evaluateFlower(Flower fl, vec3 p) {
     FlowerSample fs;
@@ -425,10 +451,10 @@ FlowerSample evaluateFlower(Flower fl, vec3 p) {
     fs.comp.stem = smoothstep(0.004, -0.004, dStem);
     float stemDist = dStem - 0.004;
 
-    float dHead = length(p - fl.center) - HEAD_RADIUS;
+    float dHead = length(p - fl.center) - headBound(fl);
     if (dHead > 0.0) {
         // Outside the head bound: d_macro = min(D_stem, max(D_head, 0)).
-        fs.dist = min(stemDist, dHead);
+        fs.dist = exactBound(min(stemDist, dHead));
         fs.owner = stemDist < dHead ? OWNER_STEM : OWNER_HEAD;
         return fs;
     }
@@ -489,7 +515,7 @@ FlowerSample evaluateFlower(Flower fl, vec3 p) {
     float dPetal = min(own.dist, next.dist);
 
     // Inside the detailed model: d_macro = min(D_stem, D_core, D_calyx, D_petal).
-    fs.dist = stemDist;
+    fs.dist = exactBound(stemDist);
     fs.owner = OWNER_STEM;
     if (dCore - 0.006 < fs.dist) { fs.dist = dCore - 0.006; fs.owner = OWNER_CORE; }
     if (dCalyx < fs.dist) { fs.dist = dCalyx; fs.owner = OWNER_CALYX; }
@@ -529,6 +555,8 @@ const float PEBBLE_CELL_X = 0.58;
 const float PEBBLE_CELL_Z = 0.76;
 const float PEBBLE_HEIGHT_MIN = 0.030;
 const float PEBBLE_HEIGHT_MAX = 0.095;
+const float CAVERN_RADIUS_MIN = 1.82;   // smallest value R(z, θ) can take
+const float PEBBLE_EDGE_CLEAR = 0.09;   // 0.5 - 0.22/2 - 0.30: footprint margin in its cell
 
 struct WallSample {
     float rock;     // rho_w
@@ -542,9 +570,16 @@ float fineRock(vec3 p) {
     return 0.6 * valueNoise3(p * 9.0) + 0.4 * valueNoise3(p * 23.0 + 7.3);
 }
 
-float pebbleHeight(vec2 xz) {
-    vec2 cellCoord = xz / vec2(PEBBLE_CELL_X, PEBBLE_CELL_Z);
+// Pebble under xz: its height, and a lower bound on the horizontal distance to any
+// pebble footprint (own cell's ellipse, or the next cell: footprints keep 0.09 cell
+// units clear of their cell's edges).
+float pebbleHeight(vec2 xz, out float clearance) {
+    vec2 cellSize = vec2(PEBBLE_CELL_X, PEBBLE_CELL_Z);
+    vec2 cellCoord = xz / cellSize;
     vec2 cell = floor(cellCoord);
+    vec2 f = cellCoord - cell;
+    vec2 toEdge = min(f, 1.0 - f) * cellSize;
+    clearance = min(toEdge.x, toEdge.y) + PEBBLE_EDGE_CLEAR * min(cellSize.x, cellSize.y);
     ivec2 c = ivec2(cell);
     float present = hash3i(c.x, c.y + 4096 * u_seed, SALT_PEBBLE);
     if (present < 0.35) {
@@ -557,6 +592,9 @@ float pebbleHeight(vec2 xz) {
                           hash3i(c.x, c.y + 4096 * u_seed, SALT_PEBBLE + 400)));
     float height = mix(PEBBLE_HEIGHT_MIN, PEBBLE_HEIGHT_MAX, hash3i(c.x, c.y + 4096 * u_seed, SALT_PEBBLE + 500));
     float e = length((cellCoord - centre) / radii);
+    // distance to the own ellipse: normalised excess times the smallest semi-axis in metres
+    vec2 semiAxes = radii * cellSize;
+    clearance = min(clearance, max(e - 1.0, 0.0) * min(semiAxes.x, semiAxes.y));
     return height * sqrt(max(1.0 - e * e, 0.0));
 }
 
@@ -567,7 +605,9 @@ WallSample evaluateWall(vec3 p) {
     float gap = cavernRadius(p.z, theta) - r;        // > 0 in the air
     WallSample w;
     w.floorMask = smootherstep01((-radial.y / r - 0.24) / 0.56);
-    float pebble = w.floorMask > 0.0 ? pebbleHeight(p.xz) : 0.0;
+    float pebbleClearance = 1e3;
+    float pebble = pebbleHeight(p.xz, pebbleClearance);
+    pebble *= w.floorMask;
     float rockDetail = fineRock(p);
     float wallEdge = WALL_EDGE_BASE + WALL_EDGE_ROCK * rockDetail;
     float depth = wallEdge - (gap - pebble);         // > 0 inside the rock density
@@ -579,12 +619,23 @@ WallSample evaluateWall(vec3 p) {
     // SPEC §8: the step spans an interval, so subtract the largest edge fineRock can make
     // (and the tallest pebble where the floor mask, widened by its own reach, may apply).
 #ifdef BP_WALL_STEP_LOCAL_EDGE
-    float edgeForStep = wallEdge + pebble;
+    w.step = gap - wallEdge - pebble;   // the article's pre-fix step: a point, not an interval
 #else
+    float rockStep = gap - (WALL_EDGE_BASE + WALL_EDGE_ROCK * FINE_ROCK_MAX);
+    // Pebble-raised rock lies inside a footprint: at least pebbleClearance away sideways,
+    // and at least rockStep minus the tallest pebble (where the floor mask may reach).
     float floorReach = smootherstep01((-radial.y / r - 0.04) / 0.56);
-    float edgeForStep = WALL_EDGE_BASE + WALL_EDGE_ROCK * FINE_ROCK_MAX + PEBBLE_HEIGHT_MAX * floorReach;
+    float pebbleStep = max(pebbleClearance, rockStep - PEBBLE_HEIGHT_MAX * floorReach);
+    w.step = min(rockStep, pebbleStep);
+    // The radial gap changes at most gapLipschitz per metre (|dR/dθ| <= 1.23, |dR/dz| <=
+    // 0.152, |C'| <= 0.31, plus the floor reach of the pebble term), so gap / L is a bound.
+    float gapLipschitz = sqrt(1.0 + (1.23 / r) * (1.23 / r) + (0.462 + 0.38 / r) * (0.462 + 0.38 / r)) + 0.32 / r;
+    // Near the axis 1/r blows up, but no wall is closer than the smallest radius R can
+    // take (2.28 - 0.16 - 0.07 - 0.13 - 0.065 - 0.035 = 1.82), and |grad r| <= sqrt(1 + 0.31^2).
+    float axisBound = (CAVERN_RADIUS_MIN - r - WALL_EDGE_BASE - WALL_EDGE_ROCK * FINE_ROCK_MAX
+                       - PEBBLE_HEIGHT_MAX) / 1.047;
+    w.step = exactBound(max(w.step / gapLipschitz, axisBound));
 #endif
-    w.step = gap - edgeForStep;
     return w;
 }
 
@@ -632,17 +683,17 @@ SceneSample evaluateScene(vec3 p) {
 #endif
         int side = thetaLocal >= 0.0 ? 1 : -1;
         fs = unionFlowers(fs, evaluateFlower(makeFlower(ring, int(sectorF) + side), p));
-    } else if (dBoundary - HEAD_RADIUS < fs.dist) {
+    } else if (exactBound(dBoundary - HEAD_RADIUS) < fs.dist) {
         // Unevaluated neighbour: its head bound reaches at most HEAD_RADIUS past the plane.
-        fs.dist = dBoundary - HEAD_RADIUS;
+        fs.dist = exactBound(dBoundary - HEAD_RADIUS);
         fs.owner = OWNER_CELL;
     }
     // The next ring's material stays inside its own ring by the axial invariant, at least
     // RING_MARGIN past the plane.
     float ringEdge = 0.5 * CELL_LZ - abs(p.z - float(ring) * CELL_LZ);
     const float RING_MARGIN = 0.5 * CELL_LZ - (Z_JITTER_MAX + LEAN_Z_MAX + WIND_AMPLITUDE + HEAD_RADIUS);
-    if (ringEdge + RING_MARGIN < fs.dist) {
-        fs.dist = ringEdge + RING_MARGIN;
+    if (exactBound(ringEdge + RING_MARGIN) < fs.dist) {
+        fs.dist = exactBound(ringEdge + RING_MARGIN);
         fs.owner = OWNER_CELL;
     }
 

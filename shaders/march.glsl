@@ -1,5 +1,6 @@
 // march.glsl: the march settings and the step rule (SPEC §8), shared by render.frag and
-// probe.frag so the step diagnostic reads exactly the step the renderer takes.
+// probe.frag so the step diagnostic reads exactly the step the renderer takes. Assembled
+// before flower-model.glsl, which scales its exact bounds by the step factor.
 // Every setting is an overridable define: tests and sweeps inject values, files stay put.
 
 #ifndef BP_STEP_FACTOR
@@ -33,9 +34,32 @@
 #define BP_FIXED_STEP 0.0         // > 0: uniform march of that length (sweep reference only)
 #endif
 
+#ifndef BP_EXACT_BOUNDS
+#define BP_EXACT_BOUNDS 1         // exact bounds (spheres, capsule, cell planes, wall gap/L) step in full
+#endif
+#ifndef BP_FOG_CONE
+#define BP_FOG_CONE 1             // widen the cone by 1/fog: detail the fog hides needs no samples
+#endif
+#ifndef BP_FOG_CONE_MAX
+#define BP_FOG_CONE_MAX 8.0
+#endif
+
+// d_macro mixes estimates (petal sheets, ellipsoids) that need the measured factor with
+// true lower bounds (head sphere, stem capsule, cell planes, Lipschitz-scaled wall gap) that
+// do not. A true bound enters d_macro divided by the factor, so its step is the bound.
+float exactBound(float d) {
+    return BP_EXACT_BOUNDS != 0 ? d / BP_STEP_FACTOR : d;
+}
+
 // Width of one pixel's cone at distance s along the ray, for an image H pixels tall.
+// With BP_FOG_CONE it is divided by the fog transmittance exp(-0.008 s^2) (SPEC §7): a
+// sample's visible weight falls with the fog, so its spacing may grow by the same factor.
 float pixelConeWidth(float s, float imageHeight) {
-    return (2.0 / (imageHeight * BP_FOCAL)) * s;
+    float width = (2.0 / (imageHeight * BP_FOCAL)) * s;
+    if (BP_FOG_CONE != 0) {
+        width *= min(exp(0.008 * s * s), BP_FOG_CONE_MAX);
+    }
+    return width;
 }
 
 // SPEC §8 adaptive step. imageHeight <= 0 leaves out the pixel cone (a point, not a pixel).

@@ -33,7 +33,7 @@ void main() {
         out0 = vec4(sc.dMacro, sc.sigma, sc.comp.petal, sc.rock);
         out1 = vec4(sc.comp.stem, sc.comp.core, sc.comp.calyx, sc.comp.petal * sc.comp.white);
         out2 = vec4(sc.comp.flowerId, sc.comp.petalId, float(sc.owner), sc.comp.open);
-        out3 = vec4(marchStep(sc.dMacro, sc.sigma, 0.0, 0.0), w.step, sc.moss, sc.vein);
+        out3 = vec4(marchStep(sc.dMacro, sc.sigma, 0.0, 0.0), BP_STEP_FACTOR * sc.dMacro, w.step, sc.moss);
         out4 = vec4(sc.comp.ridge, sc.comp.margin, sc.comp.midrib, sc.floorMask);
     } else if (u_mode == MODE_RELEASE) {
         Releases rel = bloomReleases(q.x);
@@ -56,13 +56,7 @@ void main() {
         out1 = vec4(fl.center, fl.leanZ);
         out2 = vec4(fl.headY, fl.petalRotation);
         out3 = vec4(fl.headZ, float(fl.petalCount));
-        // Largest radius the head can reach from its centre: the skeleton's control hull
-        // (a Bezier stays inside it) at full bloom and in bud, plus the widest petal.
-        float reachMax = fl.reach * 1.10;
-        float droopMax = fl.droop * 1.35;
-        float openExtent = length(vec2(fl.baseRadius + reachMax, max(fl.crown, droopMax)));
-        float budExtent = length(vec2(fl.baseRadius + fl.inflation, fl.budHeight));
-        float extent = max(openExtent, budExtent) + 0.0355 * fl.widthScale * 1.12 + 2.0 * fl.tau + 0.02;
+        float extent = headBound(fl);   // the bound the march uses, at this bloom
         out4 = vec4(fl.open, extent, WIND_AMPLITUDE, float(fl.sector));
     } else if (u_mode == MODE_CAMERA) {
         vec3 ro;
