@@ -86,8 +86,13 @@ class PageUnderTest:
                                   " framebuffer: bloomPassage.framebuffer, renderer: bloomPassage.renderer})")
 
     def wait_frames(self, count: int, timeout=FRAME_TIMEOUT_MS) -> None:
-        self.page.wait_for_function(f"() => window.bloomPassage && bloomPassage.frames >= {count}",
-                                    timeout=timeout)
+        """Wait until `count` frames were drawn; fail at once if the page cannot draw."""
+        self.page.wait_for_function(
+            f"() => window.bloomPassage && (bloomPassage.frames >= {count}"
+            " || ['failed', 'no-webgl2'].includes(bloomPassage.status))", timeout=timeout)
+        info = self.info()
+        assert info["frames"] >= count, (f"the page stopped with status {info['status']!r} after "
+                                         f"{info['frames']} frames:\n{info['error']}")
 
     def wait(self, expression: str, timeout=FRAME_TIMEOUT_MS) -> None:
         self.page.wait_for_function(f"() => {expression}", timeout=timeout)
