@@ -1,0 +1,259 @@
+"""`bloom-passage sweep`: what each march setting costs against what it gets wrong (SPEC §8).
+
+For each setting (step factor, step cap, minimum step, one at a time around the defaults)
+the same views are rendered and compared with a converged reference (tiny steps, a large
+cap, a small optical step): error as PSNR and SSIM (scikit-image), cost as mean field
+evaluations per pixel (iterations + material samples, from the debug target: independent
+of the machine) and ms per frame (median of repeated renders: this machine only). A
+uniform fixed-step march (BP_FIXED_STEP) on the same axes shows what the adaptive step buys.
+Writes sweep.csv, sweep.json and sweep.png (the front, the default marked).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..cliutil import finite_float, positive_int, progress, seed_int
+from .common import write_json
+from .metrics import pareto_front
+
+# Defaults of march.glsl, named here only to label the rows.
+DEFAULTS = {"BP_STEP_FACTOR": 0.60, "BP_MAX_STEPS": 128, "BP_MIN_STEP": 0.007}
+# Converged reference: a uniform 5 mm march (half the petal sheet's FWHM) whose cap reaches
+# BP_MAX_DIST. Not the adaptive rule made finer: its pixel-cone floor keeps steps a pixel
+# wide at any factor, so it converges to itself, not to the integral (see README).
+REFERENCE = {"BP_FIXED_STEP": 0.005, "BP_MAX_STEPS": 4002}
+# Half that step, only to show the reference has converged (its PSNR to REFERENCE).
+REFERENCE_CHECK = {"BP_FIXED_STEP": 0.0025, "BP_MAX_STEPS": 8002}
+MAX_DIST = 20.0            # BP_MAX_DIST default: a fixed-step march gets the cap to reach it
+
+
+@dataclass
+class Setting:
+    label: str
+    family: str            # default, factor, cap, min_step, fixed
+    defines: dict = field(default_factory=dict)
+
+    def value(self, name: str):
+        return self.defines.get(name, DEFAULTS.get(name))
+
+
+def fixed_step(length: float) -> Setting:
+    cap = int(math.ceil(MAX_DIST / length)) + 2
+    return Setting(f"fixed {length:g} m", "fixed", {"BP_FIXED_STEP": float(length), "BP_MAX_STEPS": cap})
+
+
+def settings(quick: bool = False) -> list[Setting]:
+    if quick:
+        return [Setting("default", "default"),
+                Setting("factor 0.85", "factor", {"BP_STEP_FACTOR": 0.85}),
+                Setting("cap 48", "cap", {"BP_MAX_STEPS": 48}),
+                fixed_step(0.16)]
+    out = [Setting("default", "default")]
+    out += [Setting(f"factor {f:g}", "factor", {"BP_STEP_FACTOR": f}) for f in (0.45, 0.75, 0.85, 1.0)]
+    out += [Setting(f"cap {c}", "cap", {"BP_MAX_STEPS": c}) for c in (32, 48, 64, 96, 192)]
+    out += [Setting(f"min step {m:g}", "min_step", {"BP_MIN_STEP": m}) for m in (0.0035, 0.014, 0.028)]
+    out += [Setting("factor 0.85 cap 96", "combined", {"BP_STEP_FACTOR": 0.85, "BP_MAX_STEPS": 96}),
+            Setting("factor 0.85 min 0.014", "combined", {"BP_STEP_FACTOR": 0.85, "BP_MIN_STEP": 0.014}),
+            Setting("factor 0.3 min 0.002", "combined", {"BP_STEP_FACTOR": 0.3, "BP_MIN_STEP": 0.002,
+                                                         "BP_MAX_STEPS": 512})]
+    out += [fixed_step(s) for s in (0.32, 0.16, 0.08, 0.04, 0.02)]
+    return out
+
+
+def render_views(defines: dict, states, warm: bool = True):
+    """(renderer, images, mean evaluations/pixel, mean iterations, exhausted %) over the views."""
+    from ..renderer import END_STEP_CAP, Renderer
+
+    renderer = Renderer(defines=dict(defines))
+    images, evaluations, iterations, exhausted = [], [], [], []
+    for state in states:
+        rgb, dbg = renderer.render_debug(state)
+        images.append(rgb)
+        evaluations.append(float((dbg.iterations + dbg.material_samples).mean()))
+        iterations.append(float(dbg.iterations.mean()))
+        exhausted.append(100.0 * float(((dbg.end_reason == END_STEP_CAP) & (dbg.transmittance > 0.5)).mean()))
+        if warm:
+            renderer.render(state)        # compile the plain program outside any clock
+    return renderer, images, float(np.mean(evaluations)), float(np.mean(iterations)), float(np.mean(exhausted))
+
+
+def time_renders(renderers, states, repeats: int) -> list[float]:
+    """Median ms per frame for each renderer, averaged over the views. Passes go round every
+    setting in turn, so a busy spell on the machine lands on all of them alike."""
+    times = [[[] for _ in states] for _ in renderers]
+    for _ in progress(range(repeats), repeats, "timing"):
+        for r, renderer in enumerate(renderers):
+            for v, state in enumerate(states):
+                start = time.perf_counter()
+                renderer.render(state)
+                times[r][v].append(1000.0 * (time.perf_counter() - start))
+    if not repeats:
+        return [float("nan")] * len(renderers)
+    return [float(np.mean([np.median(view) for view in per])) for per in times]
+
+
+def image_error(images, references) -> tuple[float, float]:
+    """PSNR over all views' pixels together (dB, 8-bit) and the mean SSIM of the views."""
+    from skimage.metrics import peak_signal_noise_ratio, structural_similarity
+
+    a = np.stack(images)
+    b = np.stack(references)
+    psnr = float(peak_signal_noise_ratio(b, a, data_range=255)) if np.any(a != b) else float("inf")
+    ssim = float(np.mean([structural_similarity(r, i, channel_axis=2, data_range=255)
+                          for i, r in zip(images, references)]))
+    return psnr, ssim
+
+
+def run_sweep(states, rows: list[Setting], repeats: int = 5, check_reference: bool = False) -> dict:
+    _, reference_images, ref_evals, _, _ = render_views(REFERENCE, states, warm=False)
+    result = {"reference": {"defines": REFERENCE, "evaluations": ref_evals}, "rows": []}
+    if check_reference:
+        _, check_images, check_evals, _, _ = render_views(REFERENCE_CHECK, states, warm=False)
+        psnr, ssim = image_error(reference_images, check_images)
+        result["reference_check"] = {"defines": REFERENCE_CHECK, "evaluations": check_evals,
+                                     "psnr": psnr, "ssim": ssim}
+    renderers = []
+    for setting in progress(rows, len(rows), "sweep"):
+        renderer, images, evals, iters, exhausted = render_views(setting.defines, states)
+        renderers.append(renderer)
+        psnr, ssim = image_error(images, reference_images)
+        result["rows"].append({
+            "label": setting.label, "family": setting.family,
+            "step_factor": setting.value("BP_STEP_FACTOR"), "max_steps": setting.value("BP_MAX_STEPS"),
+            "min_step": setting.value("BP_MIN_STEP"), "fixed_step": setting.defines.get("BP_FIXED_STEP", 0.0),
+            "evaluations": evals, "iterations": iters, "psnr": psnr, "ssim": ssim,
+            "exhausted_pct": exhausted, "defines": setting.defines})
+    for row, ms in zip(result["rows"], time_renders(renderers, states, repeats)):
+        row["ms"] = ms
+    adaptive = [i for i, r in enumerate(result["rows"]) if r["family"] != "fixed"]
+    front = pareto_front(np.array([result["rows"][i]["evaluations"] for i in adaptive]),
+                         np.array([-result["rows"][i]["psnr"] for i in adaptive]))
+    on_front = {adaptive[i] for i in front}
+    for i, row in enumerate(result["rows"]):
+        row["on_front"] = i in on_front
+    return result
+
+
+CSV_FIELDS = ("label", "family", "step_factor", "max_steps", "min_step", "fixed_step", "evaluations",
+              "iterations", "ms", "psnr", "ssim", "exhausted_pct", "on_front")
+
+
+def write_csv(path: Path, rows: list[dict]) -> Path:
+    with open(path, "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=CSV_FIELDS, extrasaction="ignore")
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({k: (f"{row[k]:.4f}" if isinstance(row[k], float) else row[k]) for k in CSV_FIELDS})
+    return path
+
+
+def plot(path: Path, result: dict, title: str) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import matplotlib.ticker
+
+    rows = result["rows"]
+    colours = {"default": "black", "factor": "tab:blue", "cap": "tab:orange", "min_step": "tab:green",
+               "combined": "tab:purple", "fixed": "tab:red"}
+    names = {"factor": "step factor", "cap": "step cap", "min_step": "minimum step",
+             "combined": "combined", "fixed": "uniform fixed step"}
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.8))
+    panels = (("psnr", "PSNR to reference (dB)"), ("ssim", "SSIM to reference"), ("ms", "ms per frame (median)"))
+    for ax, (key, ylabel) in zip(axes, panels):
+        for family, colour in colours.items():
+            pts = [r for r in rows if r["family"] == family]
+            if not pts or family == "default":
+                continue
+            pts.sort(key=lambda r: r["evaluations"])
+            x = [r["evaluations"] for r in pts]
+            y = [r[key] for r in pts]
+            style = "-s" if family == "fixed" else "o"
+            ax.plot(x, y, style, color=colour, label=names[family], alpha=0.85, ms=5)
+        front = sorted((r for r in rows if r["on_front"]), key=lambda r: r["evaluations"])
+        if key != "ms" and front:
+            ax.plot([r["evaluations"] for r in front], [r[key] for r in front], "--", color="grey",
+                    lw=1, label="adaptive front")
+        default = next(r for r in rows if r["family"] == "default")
+        ax.plot([default["evaluations"]], [default[key]], "*", color="black", ms=16, label="default (0.60, 128, 7 mm)")
+        if key == "psnr":
+            for r in rows:
+                if r["family"] in ("factor", "cap", "min_step", "fixed"):
+                    ax.annotate(r["label"].split()[-1 if r["family"] != "fixed" else 1], (r["evaluations"], r[key]),
+                                textcoords="offset points", xytext=(3, 4), fontsize=6.5,
+                                color=colours[r["family"]])
+        ax.set_xscale("log")
+        ax.xaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        ax.set_xlabel("field evaluations per pixel (mean)")
+        ax.set_ylabel(ylabel)
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].legend(fontsize=8, loc="lower right")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def run(args) -> int:
+    from ..renderer import FrameState
+
+    out_dir = Path(args.out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    states = [FrameState(width=args.width, height=args.height, z=z, seed=args.seed).validate() for z in args.z]
+    result = run_sweep(states, settings(args.quick), repeats=args.repeats, check_reference=args.check_reference)
+    result.update({"width": args.width, "height": args.height, "z": list(args.z), "seed": args.seed,
+                   "repeats": args.repeats})
+    rows = result["rows"]
+    print(f"sweep: {len(rows)} settings, {len(states)} views {args.width}x{args.height}, seed {args.seed}; "
+          f"reference {result['reference']['evaluations']:.0f} evaluations/pixel"
+          + (f", its PSNR to a finer one {result['reference_check']['psnr']:.1f} dB"
+             if "reference_check" in result else ""))
+    print("setting                 evals/px   ms/frame   PSNR dB   SSIM    exhausted  front")
+    for r in rows:
+        print(f"{r['label']:<22} {r['evaluations']:8.1f} {r['ms']:9.1f} {r['psnr']:9.2f} {r['ssim']:7.4f}"
+              f" {r['exhausted_pct']:8.2f}%  {'*' if r['on_front'] else ''}")
+    write_csv(out_dir / "sweep.csv", rows)
+    write_json(out_dir / "sweep.json", result)
+    plot(out_dir / "sweep.png", result,
+         f"March settings against a converged reference: {len(states)} views {args.width}x{args.height}, "
+         f"seed {args.seed}, z {', '.join(f'{z:g}' for z in args.z)}")
+    print(f"wrote {out_dir / 'sweep.csv'}, {out_dir / 'sweep.json'}, {out_dir / 'sweep.png'}")
+    return 0
+
+
+def _count(text: str) -> int:
+    import argparse
+
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
+    return value
+
+
+def register(sub) -> None:
+    p = sub.add_parser("sweep", help="march settings: cost (evaluations, ms) against error to a reference",
+                       description=__doc__)
+    p.add_argument("--out-dir", required=True, help="folder for sweep.csv, sweep.json and sweep.png")
+    p.add_argument("--width", type=positive_int, default=128, help="pixels (default 128)")
+    p.add_argument("--height", type=positive_int, default=72, help="pixels (default 72)")
+    p.add_argument("--z", type=finite_float, nargs="+", default=[6.0, 14.0, 23.0],
+                   help="camera z of each view (default 6 14 23)")
+    p.add_argument("--seed", type=seed_int, default=1, help="cavern seed (default 1)")
+    p.add_argument("--repeats", type=_count, default=5, help="timed renders per view, median kept (default 5; 0 skips)")
+    p.add_argument("--quick", action="store_true", help="four settings only (a smoke run)")
+    p.add_argument("--check-reference", action="store_true",
+                   help="also render a reference with half the step and report its PSNR to the reference")
+    p.set_defaults(func=run)

@@ -1,0 +1,59 @@
+"""The speed/accuracy sweep: reference, error, cost and its outputs (llvmpipe, seed 1).
+
+    bloom-passage sweep --out-dir OUT --quick --width 96 --height 54 --z 6 --repeats 1
+"""
+
+import csv
+import json
+
+import pytest
+
+from bloom_passage.cli import main
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def quick_sweep(tmp_path_factory, gl_context):
+    out = tmp_path_factory.mktemp("sweep")
+    code = main(["sweep", "--out-dir", str(out), "--quick", "--width", "96", "--height", "54",
+                 "--z", "6", "--repeats", "1"])
+    assert code == 0
+    return out
+
+
+def test_outputs_are_written(quick_sweep):
+    with open(quick_sweep / "sweep.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [r["label"] for r in rows] == ["default", "factor 0.85", "cap 48", "fixed 0.16 m"]
+    assert {"evaluations", "ms", "psnr", "ssim", "on_front"} <= set(rows[0])
+    assert (quick_sweep / "sweep.png").stat().st_size > 10_000
+    data = json.loads((quick_sweep / "sweep.json").read_text())
+    assert any(r["on_front"] for r in data["rows"])
+
+
+def test_adaptive_default_beats_a_uniform_march_of_similar_cost(quick_sweep):
+    rows = {r["label"]: r for r in json.loads((quick_sweep / "sweep.json").read_text())["rows"]}
+    default, fixed = rows["default"], rows["fixed 0.16 m"]
+    # measured before the fog cone: default 57 evaluations/pixel, 16.5 dB, SSIM 0.68;
+    # fixed 0.16 m: 35 evaluations, 13.2 dB, SSIM 0.50
+    assert default["psnr"] > fixed["psnr"] + 1.0
+    assert default["ssim"] > fixed["ssim"] + 0.05
+    assert 0.0 < default["ssim"] < 1.0
+    # A lower cap never costs more; measured exhausted 6.2% at cap 48, 0% at the default.
+    assert rows["cap 48"]["evaluations"] <= default["evaluations"]
+    assert rows["cap 48"]["exhausted_pct"] >= default["exhausted_pct"]
+
+
+def test_reference_has_converged(gl_context):
+    # Halving the reference's 5 mm step changes it by little: measured 57.5 dB at 96x54 and
+    # 58.1 dB at 128x72 (three views), against 13-33 dB for every setting in the sweep.
+    from bloom_passage.diagnostics import sweep
+    from bloom_passage.renderer import FrameState
+
+    states = [FrameState(width=64, height=36, z=14.0)]
+    _, ref, _, _, _ = sweep.render_views(sweep.REFERENCE, states, warm=False)
+    _, finer, _, _, _ = sweep.render_views(sweep.REFERENCE_CHECK, states, warm=False)
+    psnr, ssim = sweep.image_error(ref, finer)
+    assert psnr > 45.0
+    assert ssim > 0.99
