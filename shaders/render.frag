@@ -46,7 +46,7 @@ vec3 materialAlbedo(SceneSample sc, out float translucency) {
     vec3 calyx = vec3(0.21, 0.37, 0.12);
     float mossShare = sc.rock > 0.0 ? clamp(sc.moss / sc.rock, 0.0, 1.0) : 0.0;
     float veinShare = sc.rock > 0.0 ? clamp(sc.vein / sc.rock, 0.0, 1.0) : 0.0;
-    vec3 rock = mix(vec3(0.25, 0.21, 0.18), vec3(0.13, 0.24, 0.07), mossShare);
+    vec3 rock = mix(vec3(0.19, 0.16, 0.14), vec3(0.11, 0.21, 0.06), mossShare);
     rock = mix(rock, vec3(0.09, 0.11, 0.13), veinShare);
 
     translucency = (wPetal * (0.55 + 0.35 * c.margin) + (wCalyx + wStem) * 0.2) / total;
