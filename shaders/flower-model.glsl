@@ -451,7 +451,11 @@ FlowerSample evaluateFlower(Flower fl, vec3 p) {
     fs.comp.stem = smoothstep(0.004, -0.004, dStem);
     float stemDist = dStem - 0.004;
 
+#ifdef BP_FIXED_HEAD_BOUND
+    float dHead = length(p - fl.center) - HEAD_RADIUS;   // the article's one-size bound
+#else
     float dHead = length(p - fl.center) - headBound(fl);
+#endif
     if (dHead > 0.0) {
         // Outside the head bound: d_macro = min(D_stem, max(D_head, 0)).
         fs.dist = exactBound(min(stemDist, dHead));
@@ -629,12 +633,14 @@ WallSample evaluateWall(vec3 p) {
     w.step = min(rockStep, pebbleStep);
     // The radial gap changes at most gapLipschitz per metre (|dR/dθ| <= 1.23, |dR/dz| <=
     // 0.152, |C'| <= 0.31, plus the floor reach of the pebble term), so gap / L is a bound.
-    float gapLipschitz = sqrt(1.0 + (1.23 / r) * (1.23 / r) + (0.462 + 0.38 / r) * (0.462 + 0.38 / r)) + 0.32 / r;
-    // Near the axis 1/r blows up, but no wall is closer than the smallest radius R can
-    // take (2.28 - 0.16 - 0.07 - 0.13 - 0.065 - 0.035 = 1.82), and |grad r| <= sqrt(1 + 0.31^2).
-    float axisBound = (CAVERN_RADIUS_MIN - r - WALL_EDGE_BASE - WALL_EDGE_ROCK * FINE_ROCK_MAX
-                       - PEBBLE_HEIGHT_MAX) / 1.047;
-    w.step = exactBound(max(w.step / gapLipschitz, axisBound));
+    if (BP_EXACT_BOUNDS != 0) {
+        float gapLipschitz = sqrt(1.0 + (1.23 / r) * (1.23 / r) + (0.462 + 0.38 / r) * (0.462 + 0.38 / r)) + 0.32 / r;
+        // Near the axis 1/r blows up, but no wall is closer than the smallest radius R can
+        // take (2.28 - 0.16 - 0.07 - 0.13 - 0.065 - 0.035 = 1.82); |grad r| <= sqrt(1 + 0.31^2).
+        float axisBound = (CAVERN_RADIUS_MIN - r - WALL_EDGE_BASE - WALL_EDGE_ROCK * FINE_ROCK_MAX
+                           - PEBBLE_HEIGHT_MAX) / 1.047;
+        w.step = exactBound(max(w.step / gapLipschitz, axisBound));
+    }
 #endif
     return w;
 }

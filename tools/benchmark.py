@@ -1,4 +1,5 @@
 """Frame cost on this machine: python tools/benchmark.py [--width 320 --height 180 --repeats 5]
+[--define BP_FOG_CONE=0 ...]
 
 Prints the median ms per frame over repeated renders of several camera positions, and the
 mean march iterations and field evaluations per pixel from the debug target.
@@ -22,9 +23,15 @@ def main() -> int:
     parser.add_argument("--height", type=int, default=180)
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--define", action="append", default=[], metavar="NAME=VALUE",
+                        help="a march define for this run, e.g. BP_EXACT_BOUNDS=0 (repeatable)")
     args = parser.parse_args()
 
-    renderer = Renderer()
+    defines = {}
+    for item in args.define:
+        name, _, value = item.partition("=")
+        defines[name] = float(value) if "." in value else int(value)
+    renderer = Renderer(defines=defines)
     renderer.render(FrameState(width=args.width, height=args.height))   # compile, warm up
     times, iterations, evaluations, exhausted = [], [], [], []
     for z in POSITIONS:
@@ -38,7 +45,8 @@ def main() -> int:
         evaluations.append((debug.iterations + debug.material_samples).mean())
         exhausted.append(((debug.end_reason == 2) & (debug.transmittance > 0.5)).mean())
     print(f"renderer: {renderer_string()}")
-    print(f"{args.width}x{args.height}, seed {args.seed}, z in {POSITIONS}, {args.repeats} renders each")
+    print(f"{args.width}x{args.height}, seed {args.seed}, z in {POSITIONS}, {args.repeats} renders each, "
+          f"defines {defines or 'default'}")
     print(f"ms per frame (median): {1000 * statistics.median(times):.0f}")
     print(f"mean march iterations per pixel: {np.mean(iterations):.1f}")
     print(f"mean field evaluations per pixel: {np.mean(evaluations):.1f}")
