@@ -509,7 +509,10 @@ FlowerSample evaluateFlower(Flower fl, vec3 p) {
 #endif
     float nextDensity = chi * next.density;
     bool ownWins = own.density >= nextDensity;
-    PetalSample best = ownWins ? own : next;
+    PetalSample best = own;     // WebGL forbids ?: on structs
+    if (!ownWins) {
+        best = next;
+    }
     fs.comp.petal = max(own.density, nextDensity);
     fs.comp.white = best.white;
     fs.comp.ridge = best.ridge;
