@@ -312,14 +312,14 @@ def run_serve(args) -> int:
                              f"{reason}\n")
         return 1
     url = server.url
-    print(f"Serving Bloom Passage at {url}  (web/ and shaders/, live reload on; Ctrl-C stops)",
-          flush=True)
-    if args.host not in ("127.0.0.1", "localhost", "::1"):
-        print(f"note: {args.host} is not loopback; other machines on the network can load the page",
+    try:                                   # Ctrl-C can land anywhere from here on
+        print(f"Serving Bloom Passage at {url}  (web/ and shaders/, live reload on; Ctrl-C stops)",
               flush=True)
-    if args.open:
-        threading.Thread(target=webbrowser.open, args=(url,), daemon=True).start()
-    try:
+        if args.host not in ("127.0.0.1", "localhost", "::1"):
+            print(f"note: {args.host} is not loopback; other machines on the network can load the page",
+                  flush=True)
+        if args.open:
+            threading.Thread(target=webbrowser.open, args=(url,), daemon=True).start()
         server.serve_forever(poll_interval=0.2)
     except KeyboardInterrupt:
         print("stopped", flush=True)

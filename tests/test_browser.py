@@ -66,8 +66,10 @@ def browser():
 class PageUnderTest:
     """A page plus everything it said on the console."""
 
-    def __init__(self, browser, url: str, viewport=VIEW, init_script: str | None = None, touch=False):
-        self.context = browser.new_context(viewport=viewport, device_scale_factor=1, has_touch=touch)
+    def __init__(self, browser, url: str, viewport=VIEW, init_script: str | None = None, touch=False,
+                 device_scale_factor=1):
+        self.context = browser.new_context(viewport=viewport, device_scale_factor=device_scale_factor,
+                                           has_touch=touch)
         if init_script:
             self.context.add_init_script(init_script)
         self.page = self.context.new_page()
@@ -169,6 +171,18 @@ def test_page_reaches_webgl2_and_draws_the_cavern(server, open_page, artifact_di
     assert page.info()["framebuffer"] == [54, 31]
     assert page.page.is_hidden("#panel")            # hidden by default
     assert page.page.is_hidden("#shader-error")
+    assert page.errors == []
+
+
+def test_device_pixel_ratio_cap_and_fixed_render_scale(server, open_page):
+    # A 3x screen gets a 2x drawing buffer (DPR_CAP), and `scale=0.5` halves it.
+    page = open_page(f"{server.url}?scale=0.5&paused=1", viewport={"width": 80, "height": 45},
+                     device_scale_factor=3)
+    page.wait_frames(1)
+    size = page.page.evaluate("[document.getElementById('view').width, document.getElementById('view').height]")
+    assert size == [160, 90]
+    assert page.info()["framebuffer"] == [80, 45]
+    assert "scale 50% (80×45)" in page.page.text_content("#stats")
     assert page.errors == []
 
 

@@ -101,3 +101,12 @@ def test_cli_accepts_and_ignores_page_only_keys():
     assert state == state_from_args(_render_args(state="seed=4"))
     with pytest.raises(ValueError, match="unknown state field.*bogus"):
         state_from_args(_render_args(state="seed=4&bogus=1"))
+
+
+@needs_node
+@pytest.mark.parametrize("module", sorted(p.name for p in (ROOT / "web").glob("*.js")))
+def test_page_modules_parse(module):
+    # main.js needs a DOM, so node only checks its syntax; the browser tests run it.
+    result = subprocess.run([NODE, "--check", str(ROOT / "web" / module)], capture_output=True,
+                            text=True, timeout=60)
+    assert result.returncode == 0, result.stderr

@@ -319,6 +319,22 @@ def test_serve_binds_loopback_prints_url_and_stops_cleanly_on_ctrl_c():
     assert "stopped" in stdout
 
 
+def test_open_starts_the_browser_with_the_url():
+    # webbrowser honours $BROWSER; echo stands in for a browser and prints what it was given.
+    env = dict(os.environ, BROWSER="echo opened %s")
+    process = subprocess.Popen(CLI + ["serve", "--port", "0", "--open"], stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        url = process.stdout.readline().split(" at ", 1)[1].split()[0]
+        assert process.stdout.readline().strip() == f"opened {url}"
+        process.send_signal(signal.SIGINT)
+        process.communicate(timeout=20)
+    finally:
+        if process.poll() is None:
+            process.kill()
+    assert process.returncode == 0
+
+
 def test_default_host_is_loopback():
     from bloom_passage.cli import build_parser
 
