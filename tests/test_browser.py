@@ -130,8 +130,8 @@ def luminance(image: np.ndarray) -> np.ndarray:
 
 
 def assert_cavern_drawn(image: np.ndarray, where: Path | None = None) -> None:
-    """Not blank, not black. Measured on the views below: mean luma 91-108, std 34-47,
-    3900-6400 distinct colours; a black, cleared or single-colour canvas fails all three."""
+    """Not blank, not black. Measured on the views below: mean luma 80-108, std 29-47,
+    3800-6400 distinct colours (over two revisions of the shaders); a black, cleared or single-colour canvas fails all three."""
     luma = luminance(image)
     colours = len(np.unique(image.reshape(-1, 3), axis=0))
     print(f"image {image.shape[1]}x{image.shape[0]}: mean luma {luma.mean():.1f}, std {luma.std():.1f}, "
@@ -244,7 +244,7 @@ def test_new_cavern_changes_seed_url_and_image(server, open_page):
     page.page.keyboard.press("h")                     # panel away before comparing
     time.sleep(0.3)
     after = page.screenshot()
-    # Measured 17.6 levels of mean difference between seed 1 and a new seed at this view.
+    # Measured 17.6-21.8 levels of mean difference between seed 1 and a new seed at this view.
     assert mean_abs_diff(before, after) > 4, mean_abs_diff(before, after)
     assert page.errors == []
 
@@ -267,7 +267,7 @@ def test_mouse_drag_moves_the_gaze_and_the_view(server, open_page):
     page.wait("location.search.includes('gx=')")
     time.sleep(0.5)
     after = page.screenshot()
-    assert mean_abs_diff(before, after) > 4           # measured 27.8 for this drag
+    assert mean_abs_diff(before, after) > 4           # measured 26.8-27.8 for this drag
     assert page.errors == []
 
 
@@ -292,7 +292,7 @@ def test_touch_drag_moves_the_gaze(server, open_page):
 def test_url_state_reproduces_the_cli_frame(server, open_page, artifact_dir):
     """SSIM rule: the page's screenshot and `bloom-passage render` with the same state at the
     same size agree to SSIM >= 0.97 (measured 0.997-0.998, SwiftShader vs llvmpipe, 160x90),
-    and at most 1% of pixels differ by more than 16 levels in a channel (measured 0.13-0.14%)."""
+    and at most 1% of pixels differ by more than 16 levels in a channel (measured 0.10-0.14%)."""
     from skimage.metrics import structural_similarity
 
     from bloom_passage.cli import main as cli_main
