@@ -30,3 +30,16 @@ def pytest_report_header(config):
         return f"GL: {renderer_string()}"
     except Exception as exc:  # the header must never break collection
         return f"GL: unavailable ({exc})"
+
+
+def pytest_sessionstart(session):
+    """In CI nothing may be skipped for a missing tool: .ci/run installs them all."""
+    if os.environ.get("CI", "").lower() not in ("1", "true", "yes"):
+        return
+    import shutil
+
+    missing = [tool for tool in ("node", "glslangValidator") if shutil.which(tool) is None]
+    if not Path("/usr/bin/chromium").exists():
+        missing.append("/usr/bin/chromium")
+    if missing:
+        pytest.exit(f"CI=true but {', '.join(missing)} missing: .ci/run must install them", returncode=3)
