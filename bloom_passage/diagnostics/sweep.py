@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from ..cliutil import finite_float, positive_int, progress, seed_int
-from .common import write_json
+from .common import save_png, upscale, write_json
 from .metrics import pareto_front
 
 # Defaults of march.glsl, named here only to label the rows.
@@ -123,6 +123,8 @@ def run_sweep(states, rows: list[Setting], repeats: int = 5, check_reference: bo
     for setting in progress(rows, len(rows), "sweep"):
         renderer, images, evals, iters, exhausted = render_views(setting.defines, states)
         renderers.append(renderer)
+        if setting.family == "default":
+            result["images"] = {"default": images, "reference": reference_images}
         psnr, ssim = image_error(images, reference_images)
         result["rows"].append({
             "label": setting.label, "family": setting.family,
@@ -191,7 +193,8 @@ def plot(path: Path, result: dict, title: str) -> Path:
                                 textcoords="offset points", xytext=(3, 4), fontsize=6.5,
                                 color=colours[r["family"]])
         ax.set_xscale("log")
-        ax.xaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+        ax.xaxis.set_major_locator(matplotlib.ticker.LogLocator(subs=(1.0, 2.0, 5.0)))
+        ax.xaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_xlabel("field evaluations per pixel (mean)")
         ax.set_ylabel(ylabel)
@@ -213,6 +216,7 @@ def run(args) -> int:
     result = run_sweep(states, settings(args.quick), repeats=args.repeats, check_reference=args.check_reference)
     result.update({"width": args.width, "height": args.height, "z": list(args.z), "seed": args.seed,
                    "repeats": args.repeats})
+    images = result.pop("images", None)
     rows = result["rows"]
     print(f"sweep: {len(rows)} settings, {len(states)} views {args.width}x{args.height}, seed {args.seed}; "
           f"reference {result['reference']['evaluations']:.0f} evaluations/pixel"
@@ -227,7 +231,15 @@ def run(args) -> int:
     plot(out_dir / "sweep.png", result,
          f"March settings against a converged reference: {len(states)} views {args.width}x{args.height}, "
          f"seed {args.seed}, z {', '.join(f'{z:g}' for z in args.z)}")
-    print(f"wrote {out_dir / 'sweep.csv'}, {out_dir / 'sweep.json'}, {out_dir / 'sweep.png'}")
+    written = [out_dir / "sweep.csv", out_dir / "sweep.json", out_dir / "sweep.png"]
+    if images:
+        # Top: the default march; bottom: the reference it is measured against.
+        top = np.concatenate(images["default"], axis=1)
+        bottom = np.concatenate(images["reference"], axis=1)
+        gap = np.full((2, top.shape[1], 3), 255, np.uint8)
+        written.append(save_png(upscale(np.concatenate([top, gap, bottom], axis=0), 960),
+                                out_dir / "sweep-views.png"))
+    print("wrote " + ", ".join(str(p) for p in written))
     return 0
 
 
