@@ -57,3 +57,30 @@ def test_reference_has_converged(gl_context):
     psnr, ssim = sweep.image_error(ref, finer)
     assert psnr > 45.0
     assert ssim > 0.99
+
+
+@pytest.fixture(scope="module")
+def default_against_reference(gl_context):
+    from bloom_passage.diagnostics import sweep
+    from bloom_passage.renderer import FrameState
+
+    states = [FrameState(width=192, height=108, z=6.0)]
+    _, ref, _, _, _ = sweep.render_views(sweep.REFERENCE, states, warm=False)
+    _, default, _, _, _ = sweep.render_views({}, states, warm=False)
+    return sweep.image_error(default, ref)
+
+
+def test_default_march_accuracy_does_not_regress(default_against_reference):
+    # bloom-passage sweep --out-dir docs/diagnostics --width 192 --height 108 (default row):
+    # measured 21.7 dB, SSIM 0.83 for this view (22.1 dB, 0.85 over three views); a uniform
+    # 4 cm march, at 2.7x the evaluations, gets 19.2 dB.
+    psnr, ssim = default_against_reference
+    assert psnr > 20.5
+    assert ssim > 0.78
+
+
+@pytest.mark.xfail(strict=True, reason="known: marchStep's pixel-cone floor steps across petal sheets "
+                                       "at small render heights (shredded petals); without it 45.9 dB")
+def test_default_march_resolves_petals_at_192x108(default_against_reference):
+    psnr, _ = default_against_reference
+    assert psnr > 30.0

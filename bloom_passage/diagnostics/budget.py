@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..cliutil import add_state_arguments, state_from_args
-from .common import add_define_argument, colour_scale, defines_from_args, overlay, save_png, upscale, write_json
+from .common import add_define_argument, colour_scale, defines_from_args, save_png, upscale, write_json
 from .metrics import dark_bright_split, exhausted_mask
 
 DEFAULT_T_HIGH = 0.5

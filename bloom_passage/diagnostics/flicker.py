@@ -99,7 +99,7 @@ def run(args) -> int:
                   f"        {a[0]:5.3f} {a[1]:5.3f} {a[2]:4.2f}  {a[3]:5.2f}%")
         payload = {"sweep": "dt", "width": state.width, "height": state.height, "speed": state.speed,
                    "z": state.z, "seed": state.seed, "threshold": args.threshold, "defines": defines,
-                   "rows": [_payload(r, replace(state), frames, fps, args.threshold, defines)
+                   "rows": [_payload(r, state, frames, fps, args.threshold, defines)
                             for fps, frames, r in rows]}
     elif args.sweep == "speed":
         rows = sweep_speed(state, args.frames, args.fps, defines, args.threshold)
