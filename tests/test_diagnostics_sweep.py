@@ -35,8 +35,8 @@ def test_outputs_are_written(quick_sweep):
 def test_adaptive_default_beats_a_uniform_march_of_similar_cost(quick_sweep):
     rows = {r["label"]: r for r in json.loads((quick_sweep / "sweep.json").read_text())["rows"]}
     default, fixed = rows["default"], rows["fixed 0.16 m"]
-    # measured before the fog cone: default 57 evaluations/pixel, 16.5 dB, SSIM 0.68;
-    # fixed 0.16 m: 35 evaluations, 13.2 dB, SSIM 0.50
+    # measured: default 46.1 evaluations/pixel, 15.96 dB, SSIM 0.63 (57.2, 16.5 dB, 0.68
+    # before the fog-widened cone); fixed 0.16 m: 35.1 evaluations, 13.13 dB, SSIM 0.50
     assert default["psnr"] > fixed["psnr"] + 1.0
     assert default["ssim"] > fixed["ssim"] + 0.05
     assert 0.0 < default["ssim"] < 1.0

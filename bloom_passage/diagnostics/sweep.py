@@ -63,6 +63,10 @@ def settings(quick: bool = False) -> list[Setting]:
             Setting("factor 0.85 min 0.014", "combined", {"BP_STEP_FACTOR": 0.85, "BP_MIN_STEP": 0.014}),
             Setting("factor 0.3 min 0.002", "combined", {"BP_STEP_FACTOR": 0.3, "BP_MIN_STEP": 0.002,
                                                          "BP_MAX_STEPS": 512})]
+    # The march's additions to the article's (README "The march"), off one at a time and all.
+    out += [Setting("fog cone off", "variant", {"BP_FOG_CONE": 0}),
+            Setting("article's march", "variant", {"BP_EXACT_BOUNDS": 0, "BP_FOG_CONE": 0,
+                                                   "BP_FIXED_HEAD_BOUND": 1})]
     out += [fixed_step(s) for s in (0.32, 0.16, 0.08, 0.04, 0.02)]
     return out
 
@@ -165,9 +169,10 @@ def plot(path: Path, result: dict, title: str) -> Path:
 
     rows = result["rows"]
     colours = {"default": "black", "factor": "tab:blue", "cap": "tab:orange", "min_step": "tab:green",
-               "combined": "tab:purple", "fixed": "tab:red"}
+               "combined": "tab:purple", "variant": "tab:brown", "fixed": "tab:red"}
     names = {"factor": "step factor", "cap": "step cap", "min_step": "minimum step",
-             "combined": "combined", "fixed": "uniform fixed step"}
+             "combined": "combined", "variant": "fog cone off / article's march",
+             "fixed": "uniform fixed step"}
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.8))
     panels = (("psnr", "PSNR to reference (dB)"), ("ssim", "SSIM to reference"), ("ms", "ms per frame (median)"))
     for ax, (key, ylabel) in zip(axes, panels):
@@ -188,9 +193,12 @@ def plot(path: Path, result: dict, title: str) -> Path:
         ax.plot([default["evaluations"]], [default[key]], "*", color="black", ms=16, label="default (0.60, 128, 7 mm)")
         if key == "psnr":
             for r in rows:
-                if r["family"] in ("factor", "cap", "min_step", "fixed"):
-                    ax.annotate(r["label"].split()[-1 if r["family"] != "fixed" else 1], (r["evaluations"], r[key]),
-                                textcoords="offset points", xytext=(3, 4), fontsize=6.5,
+                if r["family"] in ("factor", "cap", "min_step", "fixed", "variant"):
+                    words = r["label"].split()
+                    text = {"fixed": words[1], "variant": r["label"]}.get(r["family"], words[-1])
+                    below = r["family"] == "variant" and r["label"].startswith("article")
+                    ax.annotate(text, (r["evaluations"], r[key]),
+                                textcoords="offset points", xytext=(3, -10 if below else 4), fontsize=6.5,
                                 color=colours[r["family"]])
         ax.set_xscale("log")
         ax.xaxis.set_major_locator(matplotlib.ticker.LogLocator(subs=(1.0, 2.0, 5.0)))
@@ -199,7 +207,7 @@ def plot(path: Path, result: dict, title: str) -> Path:
         ax.set_xlabel("field evaluations per pixel (mean)")
         ax.set_ylabel(ylabel)
         ax.grid(True, which="both", alpha=0.3)
-    axes[0].legend(fontsize=8, loc="lower right")
+    axes[0].legend(fontsize=8, loc="upper left")
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
