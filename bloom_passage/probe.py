@@ -38,6 +38,7 @@ class Probe:
     far: float = 10.8
     gaze: tuple[float, float] = (0.0, 0.0)
     defines: Mapping[str, object] = field(default_factory=dict)
+    detail_shell: float = 0.0   # evaluate heads in detail this far outside their bound
 
     def run(self, mode: int, queries) -> list[np.ndarray]:
         """Five (N, 4) float32 arrays for N queries of up to four floats each."""
@@ -65,7 +66,8 @@ class Probe:
             set_uniforms(prog, {"u_input": 0, "u_mode": mode, "u_seed": int(self.seed),
                                 "u_camZ": float(self.cam_z), "u_time": float(self.time),
                                 "u_near": float(self.near), "u_far": float(self.far),
-                                "u_gaze": tuple(float(g) for g in self.gaze)})
+                                "u_gaze": tuple(float(g) for g in self.gaze),
+                                "u_detailShell": float(self.detail_shell)})
             fbo.use()
             fbo.viewport = (0, 0, width, height)
             vao = ctx.vertex_array(prog, [])
@@ -87,7 +89,8 @@ class Probe:
         """Fields of the scene at world points (N, 3).
 
         step: the march step there (marchStep, no pixel cone, min/max clamps included);
-        claimed: BP_STEP_FACTOR * d_macro, the distance the march claims is empty.
+        claimed: BP_STEP_FACTOR * d_macro, the distance the march claims is empty;
+        thin_dist: d_macro of the thin sheets alone (petals, sepals), which bounds the cone floor.
         """
         o0, o1, o2, o3, o4 = self.run(MODE_SCENE, points)
         return {
@@ -96,7 +99,7 @@ class Probe:
             "flower_id": np.rint(o2[:, 0]).astype(np.int64), "petal_id": np.rint(o2[:, 1]).astype(np.int64),
             "owner": np.rint(o2[:, 2]).astype(np.int64), "open": o2[:, 3],
             "step": o3[:, 0], "claimed": o3[:, 1], "wall_step": o3[:, 2], "moss": o3[:, 3],
-            "ridge": o4[:, 0], "margin": o4[:, 1], "midrib": o4[:, 2], "floor": o4[:, 3],
+            "ridge": o4[:, 0], "margin": o4[:, 1], "thin_dist": o4[:, 2], "floor": o4[:, 3],
         }
 
     def releases(self, opening) -> dict[str, np.ndarray]:

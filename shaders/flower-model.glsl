@@ -406,6 +406,13 @@ PetalSample petalSheet(Flower fl, int petal, float radialDist, float height, flo
 }
 
 // ---------------------------------------------------------------- SPEC §4-§5 head and stem
+// The detailed model is evaluated within this distance outside a head bound as well as
+// inside it. render.frag sets it to the pixel-cone width before each step, so a ray passing
+// close to a bound reads the petals' own distance, not the bound's, and is not held back by
+// the thin-sheet guard of marchStep while it grazes an empty bound. Densities do not
+// change: the bound holds the whole head.
+float g_detailShell = 0.0;
+
 // Component densities of the scene: combined across flowers by max (commutative).
 struct Components {
     float petal;    // rho_p
@@ -437,6 +444,7 @@ const int OWNER_CELL = 6;
 struct FlowerSample {
     Components comp;
     float dist;     // proximity estimate for stepping
+    float thin;     // the same, for the thin sheets only (petals, sepals): see marchStep
     int owner;
 };
 
@@ -456,9 +464,10 @@ FlowerSample evaluateFlower(Flower fl, vec3 p) {
 #else
     float dHead = length(p - fl.center) - headBound(fl);
 #endif
-    if (dHead > 0.0) {
+    if (dHead > g_detailShell) {
         // Outside the head bound: d_macro = min(D_stem, max(D_head, 0)).
         fs.dist = exactBound(min(stemDist, dHead));
+        fs.thin = exactBound(dHead);
         fs.owner = stemDist < dHead ? OWNER_STEM : OWNER_HEAD;
         return fs;
     }
@@ -527,6 +536,7 @@ FlowerSample evaluateFlower(Flower fl, vec3 p) {
     if (dCore - 0.006 < fs.dist) { fs.dist = dCore - 0.006; fs.owner = OWNER_CORE; }
     if (dCalyx < fs.dist) { fs.dist = dCalyx; fs.owner = OWNER_CALYX; }
     if (dPetal < fs.dist) { fs.dist = dPetal; fs.owner = OWNER_PETAL; }
+    fs.thin = min(dCalyx, dPetal);
     return fs;
 }
 
@@ -550,6 +560,7 @@ FlowerSample unionFlowers(FlowerSample a, FlowerSample b) {
     o.comp.flowerId = aOwns ? a.comp.flowerId : b.comp.flowerId;
     o.comp.open = aOwns ? a.comp.open : b.comp.open;
     o.dist = min(a.dist, b.dist);
+    o.thin = min(a.thin, b.thin);
     o.owner = a.dist <= b.dist ? a.owner : b.owner;
     return o;
 }
@@ -657,6 +668,7 @@ struct SceneSample {
     float floorMask;
     float sigma;     // SPEC §7 extinction
     float dMacro;    // SPEC §8 proximity estimate
+    float thinDist;  // proximity of the thin sheets alone (petals, sepals)
     int owner;       // which term set dMacro
 };
 
@@ -692,10 +704,14 @@ SceneSample evaluateScene(vec3 p) {
 #endif
         int side = thetaLocal >= 0.0 ? 1 : -1;
         fs = unionFlowers(fs, evaluateFlower(makeFlower(ring, int(sectorF) + side), p));
-    } else if (exactBound(dBoundary - HEAD_RADIUS) < fs.dist) {
+    } else {
         // Unevaluated neighbour: its head bound reaches at most HEAD_RADIUS past the plane.
-        fs.dist = exactBound(dBoundary - HEAD_RADIUS);
-        fs.owner = OWNER_CELL;
+        float neighbourBound = exactBound(dBoundary - HEAD_RADIUS);
+        fs.thin = min(fs.thin, neighbourBound);
+        if (neighbourBound < fs.dist) {
+            fs.dist = neighbourBound;
+            fs.owner = OWNER_CELL;
+        }
     }
     // The next ring's material stays inside its own ring by the axial invariant, at least
     // RING_MARGIN past the plane.
@@ -705,9 +721,11 @@ SceneSample evaluateScene(vec3 p) {
         fs.dist = exactBound(ringEdge + RING_MARGIN);
         fs.owner = OWNER_CELL;
     }
+    fs.thin = min(fs.thin, exactBound(ringEdge + RING_MARGIN));
 
     sc.comp = fs.comp;
     sc.dMacro = fs.dist;
+    sc.thinDist = fs.thin;
     sc.owner = fs.owner;
     if (w.step < sc.dMacro) {
         sc.dMacro = w.step;

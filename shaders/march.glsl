@@ -37,6 +37,9 @@
 #ifndef BP_EXACT_BOUNDS
 #define BP_EXACT_BOUNDS 1         // exact bounds (spheres, capsule, cell planes, wall gap/L) step in full
 #endif
+#ifndef BP_CONE_THIN_GUARD
+#define BP_CONE_THIN_GUARD 1      // the pixel-cone floor may not step past a petal or sepal sheet
+#endif
 #ifndef BP_FOG_CONE
 #define BP_FOG_CONE 1             // widen the cone by 1/fog: detail the fog hides needs no samples
 #endif
@@ -63,11 +66,18 @@ float pixelConeWidth(float s, float imageHeight) {
 }
 
 // SPEC §8 adaptive step. imageHeight <= 0 leaves out the pixel cone (a point, not a pixel).
-float marchStep(float dMacro, float sigma, float s, float imageHeight) {
+// thinDist is d_macro for the thin sheets alone. The cone floor rests on "a pixel cannot
+// resolve detail narrower than itself", which holds across the ray, not along it: a 1 cm
+// petal sheet absorbs ~70% of the light however thin it looks, and a step wider than the
+// sheet jumps it. With BP_CONE_THIN_GUARD the floor never steps past a thin sheet.
+float marchStep(float dMacro, float thinDist, float sigma, float s, float imageHeight) {
     if (BP_FIXED_STEP > 0.0) {
         return BP_FIXED_STEP;
     }
     float cone = imageHeight > 0.0 ? pixelConeWidth(s, imageHeight) : 0.0;
+    if (BP_CONE_THIN_GUARD != 0) {
+        cone = min(cone, max(BP_STEP_FACTOR * thinDist, BP_MIN_STEP));
+    }
     float ds = clamp(max(BP_STEP_FACTOR * dMacro, cone), BP_MIN_STEP, BP_MAX_STEP);
     if (sigma > BP_SIGMA_MATERIAL) {
         ds = clamp(BP_OPTICAL_STEP / sigma, BP_MIN_STEP, ds);

@@ -4,6 +4,7 @@
 
 uniform highp sampler2D u_input;   // RGBA32F, one query per texel
 uniform int u_mode;
+uniform float u_detailShell;       // g_detailShell for scene queries (0: the bound alone)
 
 layout(location = 0) out vec4 out0;
 layout(location = 1) out vec4 out1;
@@ -28,13 +29,14 @@ void main() {
     out3 = vec4(0.0);
     out4 = vec4(0.0);
     if (u_mode == MODE_SCENE) {
+        g_detailShell = u_detailShell;
         SceneSample sc = evaluateScene(q.xyz);
         WallSample w = evaluateWall(q.xyz);
         out0 = vec4(sc.dMacro, sc.sigma, sc.comp.petal, sc.rock);
         out1 = vec4(sc.comp.stem, sc.comp.core, sc.comp.calyx, sc.comp.petal * sc.comp.white);
         out2 = vec4(sc.comp.flowerId, sc.comp.petalId, float(sc.owner), sc.comp.open);
-        out3 = vec4(marchStep(sc.dMacro, sc.sigma, 0.0, 0.0), BP_STEP_FACTOR * sc.dMacro, w.step, sc.moss);
-        out4 = vec4(sc.comp.ridge, sc.comp.margin, sc.comp.midrib, sc.floorMask);
+        out3 = vec4(marchStep(sc.dMacro, sc.thinDist, sc.sigma, 0.0, 0.0), BP_STEP_FACTOR * sc.dMacro, w.step, sc.moss);
+        out4 = vec4(sc.comp.ridge, sc.comp.margin, sc.thinDist, sc.floorMask);
     } else if (u_mode == MODE_RELEASE) {
         Releases rel = bloomReleases(q.x);
         out0 = vec4(rel.tip, rel.shoulder, rel.hinge, gCubic(q.x));

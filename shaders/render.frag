@@ -87,8 +87,9 @@ void main() {
     for (int i = 0; i < BP_MAX_STEPS; ++i) {       // bounded: BP_MAX_STEPS iterations
         iterations += 1.0;
         vec3 p = ro + rd * t;
+        g_detailShell = pixelConeWidth(t, u_resolution.y);
         SceneSample sc = evaluateScene(p);
-        float ds = marchStep(sc.dMacro, sc.sigma, t, u_resolution.y);
+        float ds = marchStep(sc.dMacro, sc.thinDist, sc.sigma, t, u_resolution.y);
         if (sc.sigma > 1e-4) {
             if (sc.sigma > BP_SIGMA_MATERIAL) {
                 materialSamples += 1.0;
