@@ -76,7 +76,11 @@ float marchStep(float dMacro, float thinDist, float sigma, float s, float imageH
     }
     float cone = imageHeight > 0.0 ? pixelConeWidth(s, imageHeight) : 0.0;
     if (BP_CONE_THIN_GUARD != 0) {
-        cone = min(cone, max(BP_STEP_FACTOR * thinDist, BP_MIN_STEP));
+        // The guard fades with the fog: a jumped sheet costs its visible weight, and the
+        // fog takes (1 - fog) of that; far away a ray may graze a bud at pixel-wide steps.
+        float fogHidden = 1.0 - exp(-0.008 * s * s);
+        float pixel = imageHeight > 0.0 ? (2.0 / (imageHeight * BP_FOCAL)) * s : 0.0;
+        cone = min(cone, max(max(BP_STEP_FACTOR * thinDist, BP_MIN_STEP), pixel * fogHidden));
     }
     float ds = clamp(max(BP_STEP_FACTOR * dMacro, cone), BP_MIN_STEP, BP_MAX_STEP);
     if (sigma > BP_SIGMA_MATERIAL) {
