@@ -72,15 +72,22 @@ def default_against_reference(gl_context):
 
 def test_default_march_accuracy_does_not_regress(default_against_reference):
     # bloom-passage sweep --out-dir docs/diagnostics --width 192 --height 108 (default row):
-    # measured 21.7 dB, SSIM 0.83 for this view (22.1 dB, 0.85 over three views); a uniform
-    # 4 cm march, at 2.7x the evaluations, gets 19.2 dB.
+    # measured 33.2 dB, SSIM 0.952 for this view, since the pixel-cone floor may no longer
+    # step past a petal sheet (BP_CONE_THIN_GUARD); it was 21.7 dB, SSIM 0.83 before.
     psnr, ssim = default_against_reference
-    assert psnr > 20.5
-    assert ssim > 0.78
-
-
-@pytest.mark.xfail(strict=True, reason="known: marchStep's pixel-cone floor steps across petal sheets "
-                                       "at small render heights (shredded petals); without it 45.9 dB")
-def test_default_march_resolves_petals_at_192x108(default_against_reference):
-    psnr, _ = default_against_reference
     assert psnr > 30.0
+    assert ssim > 0.92
+
+
+def test_cone_floor_without_thin_guard_shreds_petals(gl_context, default_against_reference):
+    """The failure the sweep found: at 192x108 the cone floor (2 cm at 2 m) jumps 1 cm
+    sheets. Measured 21.6 dB, SSIM 0.828 with BP_CONE_THIN_GUARD=0 on this view."""
+    from bloom_passage.diagnostics import sweep
+    from bloom_passage.renderer import FrameState
+
+    states = [FrameState(width=192, height=108, z=6.0)]
+    _, ref, _, _, _ = sweep.render_views(sweep.REFERENCE, states, warm=False)
+    _, unguarded, _, _, _ = sweep.render_views({"BP_CONE_THIN_GUARD": 0}, states, warm=False)
+    psnr, _ = sweep.image_error(unguarded, ref)
+    assert psnr < 25.0
+    assert psnr < default_against_reference[0] - 5.0
