@@ -1,8 +1,10 @@
 """Frame cost on this machine: python tools/benchmark.py [--width 320 --height 180 --repeats 5]
-[--define BP_FOG_CONE=0 ...]
 
-Prints the median ms per frame over repeated renders of several camera positions, and the
-mean march iterations and field evaluations per pixel from the debug target.
+Prints, for the default march and (with --compare-article) the article's march rendered
+interleaved in the same run, the median ms per frame over repeated renders of several
+camera positions, the mean march iterations and field evaluations per pixel from the debug
+target, and the share of rays that reach the step cap with light left (T > 0.5, T > 0.9).
+Timings are this machine's only; iterations and evaluations do not depend on it.
 """
 
 import argparse
@@ -12,9 +14,16 @@ import time
 import numpy as np
 
 from bloom_passage.gl import renderer_string
-from bloom_passage.renderer import FrameState, Renderer
+from bloom_passage.renderer import END_STEP_CAP, FrameState, Renderer
 
 POSITIONS = (0.0, 6.0, 15.0, 31.0, 52.0, 77.0)
+# SPEC §8 as the article wrote it: our four additions switched off.
+ARTICLE_MARCH = {"BP_EXACT_BOUNDS": 0, "BP_FOG_CONE": 0, "BP_FIXED_HEAD_BOUND": 1, "BP_CONE_THIN_GUARD": 0}
+
+
+def parse_define(item: str) -> tuple[str, object]:
+    name, _, value = item.partition("=")
+    return name, float(value) if "." in value else int(value)
 
 
 def main() -> int:
@@ -24,33 +33,48 @@ def main() -> int:
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--define", action="append", default=[], metavar="NAME=VALUE",
-                        help="a march define for this run, e.g. BP_EXACT_BOUNDS=0 (repeatable)")
+                        help="a march define for the measured run, e.g. BP_EXACT_BOUNDS=0 (repeatable)")
+    parser.add_argument("--compare-article", action="store_true",
+                        help="also measure the article's march, interleaved with the default")
     args = parser.parse_args()
 
-    defines = {}
-    for item in args.define:
-        name, _, value = item.partition("=")
-        defines[name] = float(value) if "." in value else int(value)
-    renderer = Renderer(defines=defines)
-    renderer.render(FrameState(width=args.width, height=args.height))   # compile, warm up
-    times, iterations, evaluations, exhausted = [], [], [], []
-    for z in POSITIONS:
-        state = FrameState(width=args.width, height=args.height, z=z, seed=args.seed)
-        for _ in range(args.repeats):
-            start = time.perf_counter()
-            renderer.render(state)
-            times.append(time.perf_counter() - start)
-        _, debug = renderer.render_debug(state)
-        iterations.append(debug.iterations.mean())
-        evaluations.append((debug.iterations + debug.material_samples).mean())
-        exhausted.append(((debug.end_reason == 2) & (debug.transmittance > 0.5)).mean())
+    configs = {"this build": dict(parse_define(item) for item in args.define)}
+    if args.compare_article:
+        configs["article's march"] = ARTICLE_MARCH
+    renderers = {name: Renderer(defines=defines) for name, defines in configs.items()}
+    states = [FrameState(width=args.width, height=args.height, z=z, seed=args.seed) for z in POSITIONS]
+    for renderer in renderers.values():
+        renderer.render(states[0])                      # compile and warm up
+
+    times = {name: [] for name in configs}
+    for _ in range(args.repeats):                       # interleaved: load hits all alike
+        for state in states:
+            for name, renderer in renderers.items():
+                start = time.perf_counter()
+                renderer.render(state)
+                times[name].append(time.perf_counter() - start)
+
     print(f"renderer: {renderer_string()}")
-    print(f"{args.width}x{args.height}, seed {args.seed}, z in {POSITIONS}, {args.repeats} renders each, "
-          f"defines {defines or 'default'}")
-    print(f"ms per frame (median): {1000 * statistics.median(times):.0f}")
-    print(f"mean march iterations per pixel: {np.mean(iterations):.1f}")
-    print(f"mean field evaluations per pixel: {np.mean(evaluations):.1f}")
-    print(f"budget-exhausted pixels: {100 * np.mean(exhausted):.3f}%")
+    print(f"{args.width}x{args.height}, seed {args.seed}, z in {POSITIONS}, {args.repeats} renders each")
+    medians = {}
+    for name, renderer in renderers.items():
+        iterations, evaluations, high, near_one = [], [], [], []
+        for state in states:
+            _, debug = renderer.render_debug(state)
+            capped = debug.end_reason == END_STEP_CAP
+            iterations.append(debug.iterations.mean())
+            evaluations.append((debug.iterations + debug.material_samples).mean())
+            high.append((capped & (debug.transmittance > 0.5)).mean())
+            near_one.append((capped & (debug.transmittance > 0.9)).mean())
+        medians[name] = statistics.median(times[name])
+        print(f"{name} (defines {configs[name] or 'default'}):")
+        print(f"  ms per frame (median): {1000 * medians[name]:.0f}")
+        print(f"  mean march iterations per pixel: {np.mean(iterations):.1f}")
+        print(f"  mean field evaluations per pixel: {np.mean(evaluations):.1f}")
+        print(f"  rays at the step cap with T > 0.5: {100 * np.mean(high):.4f}%, T > 0.9: {100 * np.mean(near_one):.4f}%")
+    if args.compare_article:
+        ratio = medians["article's march"] / medians["this build"]
+        print(f"article's march / this build, median frame time: {ratio:.2f}")
     return 0
 
 
