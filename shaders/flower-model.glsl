@@ -194,10 +194,14 @@ Flower makeFlower(int ring, int sectorRaw) {
     fl.petalRotation = TAU * cellHash(ring, sector, SALT_PETAL_ROTATION);
     fl.reach = 0.3763 * mix(0.88, 1.12, cellHash(ring, sector, SALT_REACH));
     fl.widthScale = mix(0.90, 1.10, cellHash(ring, sector, SALT_WIDTH));
-    fl.droop = mix(0.020, 0.075, cellHash(ring, sector, SALT_DROOP));
-    fl.crown = mix(0.040, 0.080, cellHash(ring, sector, SALT_CROWN));
-    fl.budHeight = mix(0.24, 0.31, cellHash(ring, sector, SALT_BUD_HEIGHT));
-    fl.inflation = mix(0.075, 0.105, cellHash(ring, sector, SALT_INFLATION));
+    // Bud shape against open reach: a fat, short bud with a long droop folds its tip back
+    // over the shoulder at mid-bloom (P3 crosses P2: a cusp, then a hook, the article's
+    // "self-folding skeleton"). These ranges keep the tangent turning below 1.7 rad at every
+    // O, per-petal extremes included (tests/test_core_model.py checks it through the probe).
+    fl.droop = mix(0.015, 0.050, cellHash(ring, sector, SALT_DROOP));
+    fl.crown = mix(0.035, 0.065, cellHash(ring, sector, SALT_CROWN));
+    fl.budHeight = mix(0.28, 0.34, cellHash(ring, sector, SALT_BUD_HEIGHT));
+    fl.inflation = fl.reach * mix(0.17, 0.21, cellHash(ring, sector, SALT_INFLATION));
     fl.baseRadius = 0.0261 * mix(0.90, 1.10, cellHash(ring, sector, SALT_BASE_RADIUS));
     fl.coreRadius = 0.126 * mix(0.90, 1.10, cellHash(ring, sector, SALT_CORE));
     fl.tau = mix(0.0088, 0.0102, cellHash(ring, sector, SALT_TAU));

@@ -56,9 +56,9 @@ def _wrong_branch_errors(probe_obj, rng, rings=range(4), openings=np.linspace(0.
     return worst, visible_total
 
 
-# Measured: worst excess distance 7.1e-05 m over 6 rings x 21 openings x 4000 points (seed
-# 3); the height-guess variant below reaches 5.7e-03 m. The sheet is ~0.01 m thick, so the
-# rule is one tenth of it.
+# Measured: worst excess distance 1.7e-08 m over 4 rings x 11 openings x 1500 points (seed
+# 3); the height-guess variant below is 0.16 m off. The sheet is ~0.01 m thick, so the rule
+# is one tenth of it.
 WRONG_BRANCH_TOLERANCE = 1e-3
 
 
@@ -71,7 +71,7 @@ def test_nearest_point_never_takes_the_wrong_branch(probe):
 def test_single_start_newton_is_caught_by_the_same_check(gl_context):
     # The article's failure mode: a start guessed from height alone lands on the wrong branch.
     naive = Probe(seed=3, cam_z=0.0, defines={"BP_NEAREST_SINGLE_START": 1})
-    worst, _ = _wrong_branch_errors(naive, np.random.default_rng(7), openings=np.linspace(0.0, 0.5, 6))
+    worst, _ = _wrong_branch_errors(naive, np.random.default_rng(7))
     assert worst > WRONG_BRANCH_TOLERANCE
 
 
@@ -115,3 +115,31 @@ def test_single_axial_owner_invariant_for_every_cell(gl_context):
         checked += len(rings)
     assert checked == 14 * 480
     assert set(np.unique(cells["petal_count"])) <= {28, 30, 32, 34}
+
+
+# ------------------------------------------------------------------ SPEC §11 self-fold
+def _turning_and_speed(controls, samples=801):
+    u = np.linspace(0.0, 1.0, samples)[:, None]
+    p0, p1, p2, p3 = controls
+    tangent = 3 * (1 - u) ** 2 * (p1 - p0) + 6 * (1 - u) * u * (p2 - p1) + 3 * u ** 2 * (p3 - p2)
+    angle = np.unwrap(np.arctan2(tangent[:, 1], tangent[:, 0]))
+    return np.abs(np.diff(angle)).sum(), np.linalg.norm(tangent, axis=1).min()
+
+
+def test_skeleton_never_folds_while_it_blooms(gl_context):
+    """A fold (the tip passing back over the shoulder) shows as a cusp, |c'| -> 0, and the
+    tangent turning by ~pi. Measured over 10 seeds x 12 rings x 41 openings: turning at most
+    1.43 rad and |c'| at least 0.040 with the shipped shape ranges (1.69 rad and 0.018 at the
+    per-petal extremes, checked in NumPy); the earlier ranges (fatter, shorter buds) reached
+    3.14 rad and |c'| 0.0007 at O ~ 0.4, which these limits reject."""
+    worst_turn, slowest = 0.0, np.inf
+    openings = np.linspace(0.0, 1.0, 41)
+    for seed in range(10):
+        probe = Probe(seed=seed, cam_z=0.0)
+        for ring in range(12):
+            controls = probe.nearest(np.zeros((len(openings), 2)), openings, ring)["controls"]
+            for c in controls:
+                turn, speed = _turning_and_speed(c.astype(np.float64))
+                worst_turn, slowest = max(worst_turn, turn), min(slowest, speed)
+    assert worst_turn < 2.0
+    assert slowest > 0.01
