@@ -13,6 +13,7 @@ import time
 
 import numpy as np
 
+from bloom_passage.diagnostics.common import add_define_argument, defines_from_args
 from bloom_passage.gl import renderer_string
 from bloom_passage.renderer import END_STEP_CAP, FrameState, Renderer
 
@@ -21,24 +22,18 @@ POSITIONS = (0.0, 6.0, 15.0, 31.0, 52.0, 77.0)
 ARTICLE_MARCH = {"BP_EXACT_BOUNDS": 0, "BP_FOG_CONE": 0, "BP_FIXED_HEAD_BOUND": 1, "BP_CONE_THIN_GUARD": 0}
 
 
-def parse_define(item: str) -> tuple[str, object]:
-    name, _, value = item.partition("=")
-    return name, float(value) if "." in value else int(value)
-
-
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--width", type=int, default=320)
     parser.add_argument("--height", type=int, default=180)
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--seed", type=int, default=1)
-    parser.add_argument("--define", action="append", default=[], metavar="NAME=VALUE",
-                        help="a march define for the measured run, e.g. BP_EXACT_BOUNDS=0 (repeatable)")
+    add_define_argument(parser)
     parser.add_argument("--compare-article", action="store_true",
                         help="also measure the article's march, interleaved with the default")
     args = parser.parse_args()
 
-    configs = {"this build": dict(parse_define(item) for item in args.define)}
+    configs = {"this build": defines_from_args(args)}
     if args.compare_article:
         configs["article's march"] = ARTICLE_MARCH
     renderers = {name: Renderer(defines=defines) for name, defines in configs.items()}
