@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..cliutil import add_state_arguments, state_from_args
+from ..cliutil import add_state_arguments, finite_float, state_from_args
 from .common import add_define_argument, colour_scale, defines_from_args, save_png, upscale, write_json
 from .metrics import dark_bright_split, exhausted_mask
 
@@ -48,8 +48,13 @@ def measure(state, defines=None, t_high: float = DEFAULT_T_HIGH, renderer=None):
                                     "iterations": dbg.iterations}, DARK_BRIGHT_SHARE)
     ends = {name: 100.0 * float((dbg.end_reason == code).mean())
             for name, code in (("t_cutoff", END_T_CUTOFF), ("distance", END_DISTANCE), ("step_cap", END_STEP_CAP))}
+    capped = dbg.end_reason == END_STEP_CAP
     result = {
         "exhausted_pct": 100.0 * float(exhausted.mean()),
+        "exhausted_pixels": int(exhausted.sum()),
+        "pixels": int(exhausted.size),
+        "exhausted_t09_pixels": int((capped & (dbg.transmittance > 0.9)).sum()),
+        "max_capped_transmittance": float(dbg.transmittance[capped].max()) if capped.any() else None,
         "step_cap_pct": ends["step_cap"],
         "end_pct": ends,
         "mean_iterations": float(dbg.iterations.mean()),
@@ -78,12 +83,55 @@ def budget_map(rgb: np.ndarray, exhausted: np.ndarray, iterations: np.ndarray, m
     return np.concatenate([left, gap, right], axis=1)
 
 
+def measure_views(state, zs, defines=None, t_high: float = DEFAULT_T_HIGH) -> dict:
+    """The budget over several camera positions: exhausted pixels counted over all views
+    together (so one pixel in 345600 shows), the other figures per view."""
+    from dataclasses import replace
+
+    from ..renderer import Renderer
+
+    renderer = Renderer(defines=dict(defines or {}))
+    views = [measure(replace(state, z=float(z)), defines, t_high, renderer)[0] for z in zs]
+    pixels = sum(v["pixels"] for v in views)
+    exhausted = sum(v["exhausted_pixels"] for v in views)
+    capped_t = [v["max_capped_transmittance"] for v in views if v["max_capped_transmittance"] is not None]
+    return {"exhausted_pct": 100.0 * exhausted / pixels, "exhausted_pixels": exhausted, "pixels": pixels,
+            "exhausted_t09_pixels": sum(v["exhausted_t09_pixels"] for v in views),
+            "max_capped_transmittance": max(capped_t) if capped_t else None,
+            "step_cap_pct": sum(v["step_cap_pct"] * v["pixels"] for v in views) / pixels,
+            "mean_iterations": sum(v["mean_iterations"] * v["pixels"] for v in views) / pixels,
+            "mean_evaluations": sum(v["mean_evaluations"] * v["pixels"] for v in views) / pixels,
+            "t_high": t_high, "width": state.width, "height": state.height, "seed": state.seed,
+            "z": [float(z) for z in zs], "defines": dict(defines or {}), "views": views}
+
+
+def exhausted_text(r: dict) -> str:
+    """Four decimals and the count: one pixel in 345600 is 0.0003%, which 0.00% would hide."""
+    return (f"exhausted {r['exhausted_pct']:.4f}% ({r['exhausted_pixels']} of {r['pixels']} px; "
+            f"{r['exhausted_t09_pixels']} with T > 0.9)")
+
+
 def run(args) -> int:
     state = state_from_args(args)
     defines = defines_from_args(args)
+    if args.views:
+        if args.map:
+            raise ValueError("--map draws one view: leave out --views or --map")
+        result = measure_views(state, args.views, defines, args.t_high)
+        print(f"budget: {exhausted_text(result)} (step cap with T > {args.t_high:g}; article 0.00%, 17.21% "
+              f"before the fix), step cap reached {result['step_cap_pct']:.2f}%, mean iterations "
+              f"{result['mean_iterations']:.1f}, evaluations/pixel {result['mean_evaluations']:.1f} "
+              f"({len(args.views)} views {state.width}x{state.height}, z {' '.join(f'{z:g}' for z in args.views)}, "
+              f"seed {state.seed})")
+        for v in result["views"]:
+            print(f"  z {v['z']:g}: {exhausted_text(v)}, mean iterations {v['mean_iterations']:.1f}, "
+                  f"evaluations/pixel {v['mean_evaluations']:.1f}")
+        if args.json:
+            print(f"wrote {write_json(args.json, result)}")
+        return 0
     result, rgb, exhausted, dbg = measure(state, defines, args.t_high)
     d, b = result["dark_bright"]["dark"], result["dark_bright"]["bright"]
-    print(f"budget: exhausted {result['exhausted_pct']:.2f}% (step cap with T > {args.t_high:g}; article 0.00%, "
+    print(f"budget: {exhausted_text(result)} (step cap with T > {args.t_high:g}; article 0.00%, "
           f"17.21% before the fix), step cap reached {result['step_cap_pct']:.2f}%, "
           f"mean iterations {result['mean_iterations']:.1f}, evaluations/pixel {result['mean_evaluations']:.1f}; "
           f"dark vs bright quarter: T {d['transmittance']:.3f} vs {b['transmittance']:.3f}, "
@@ -106,5 +154,8 @@ def register(sub) -> None:
                    help=f"transmittance above which a capped ray counts as exhausted (default {DEFAULT_T_HIGH})")
     p.add_argument("--json", help="write the figures to this JSON file")
     p.add_argument("--map", help="write a PNG: exhausted pixels, and iterations per pixel")
+    p.add_argument("--views", type=finite_float, nargs="+", metavar="Z",
+                   help="measure at each of these camera z and count exhausted pixels over all of them "
+                        "(replaces --z; no --map)")
     add_define_argument(p)
     p.set_defaults(func=run)

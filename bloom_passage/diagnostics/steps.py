@@ -1,12 +1,17 @@
-"""`bloom-passage steps`: does the march step ever jump into material? (SPEC §8, §10)
+"""`bloom-passage steps`: is the distance the march claims empty really empty? (SPEC §8, §10)
 
-d_macro is a proximity estimate, not a signed distance bound, so the step the march takes
-from an empty point, clamp(factor * d_macro, min step, max step), may reach material. At
-sampled empty points (sigma_t <= BP_SIGMA_MATERIAL) this reads that step through the probe
-(the same marchStep() the renderer calls, without the pixel cone), splits it into 64
-sub-steps along one random direction and looks for material (sigma_t above the threshold)
-at each. One direction per point gives a lower bound on the violation rate, as in the
-article (8.06% before the wall fix, 0.29% after).
+d_macro is a proximity estimate, not a signed distance bound. At sampled empty points
+(sigma_t <= BP_SIGMA_MATERIAL) the probe reads the claimed distance, BP_STEP_FACTOR *
+d_macro (exact bounds enter d_macro divided by the factor, so they are claimed in full);
+this splits it into 64 sub-steps along one random direction and looks for material (sigma_t
+above the threshold) at each: the article's test (8.06% before the wall fix, 0.29% after),
+reported as violation_pct with the worst ratio (distance to the material / claimed distance).
+One direction per point gives a lower bound on the violation rate, as in the article.
+
+Apart from that, min_step_pct counts the points where the claim held but the step the march
+takes (marchStep(), without the pixel cone) is the 7 mm BP_MIN_STEP floor, longer than the
+claim, and lands in material. The floor is below the sheet's thickness, so this is how the
+march enters material, by design: not a violation of the distance claim.
 
 Points are stratified, a quarter each: inside flower head bounds, around stems, near the
 wall, and anywhere in the passage, so the terms that own d_macro near material are all
@@ -115,28 +120,20 @@ def _term_shares(fields: dict) -> dict:
     return shares
 
 
-def measure(probe, s: StepSamples, chunk: int = 16384, desc: str = "steps") -> dict:
-    """The step at each point, the first material sub-step along its direction, and who owns it.
-
-    Violations are split by what set the step: the BP_MIN_STEP floor (the march lands in the
-    material it samples, by design: the floor is below the sheet thickness) or the distance
-    claim factor * d_macro (the claim itself was wrong: what the factor envelope is about).
-    A tunnel is a violation whose end point is empty again: the step crossed material."""
-    from ..probe import OWNERS
-
-    at = probe.scene(s.points)
-    step = at["step"].astype(np.float64)
-    owner = at["owner"]
-    n = len(s.points)
+def _first_material(probe, points, directions, length, chunk, desc):
+    """Split `length` (per point) into SUBSTEPS sub-steps along `directions`: the first
+    sub-step with material (1-based, 0 if none), whether the end point is empty, and the
+    index into MATERIAL_TERMS of the term with the largest share of sigma_t at that sub-step."""
+    n = len(points)
     first = np.zeros(n, dtype=np.int64)
     term = np.zeros(n, dtype=np.int64)
-    end_empty = np.zeros(n, dtype=bool)
+    end_empty = np.ones(n, dtype=bool)
     fractions = np.arange(1, SUBSTEPS + 1) / SUBSTEPS
     starts = range(0, n, chunk)
     for start in progress(starts, len(starts), desc):
         sl = slice(start, min(start + chunk, n))
         m = sl.stop - sl.start
-        sub = (s.points[sl, None, :] + s.directions[sl, None, :] * (step[sl, None, None] * fractions[None, :, None]))
+        sub = points[sl, None, :] + directions[sl, None, :] * (length[sl, None, None] * fractions[None, :, None])
         fields = probe.scene(sub.reshape(-1, 3))
         material = (fields["sigma"] > SIGMA_MATERIAL).reshape(m, SUBSTEPS)
         first[sl] = first_material_index(material)
@@ -146,10 +143,43 @@ def measure(probe, s: StepSamples, chunk: int = 16384, desc: str = "steps") -> d
             flat = hit * SUBSTEPS + (first[sl][hit] - 1)
             shares = {k: v[flat] for k, v in _term_shares(fields).items()}
             term[sl.start + hit] = dominant_term(shares)
+    return first, end_empty, term
+
+
+def measure(probe, s: StepSamples, chunk: int = 16384, desc: str = "steps") -> dict:
+    """The article's test at each point, plus what the march's minimum step adds.
+
+    violation_pct (the article's definition): the claimed distance, factor * d_macro (the
+    probe's "claimed"), split into 64 sub-steps along the point's direction, holds material.
+    worst_ratio is the smallest (distance to that material / claimed distance).
+
+    min_step_pct: the claim held, but the step the march takes is longer than the claim
+    because of the BP_MIN_STEP floor (7 mm, below the 9.9 mm sheet) and that step lands in
+    material. That is how the march enters material, by design, not a wrong distance claim,
+    so it is reported apart. (A claim above BP_MAX_STEP only makes the step shorter.)
+    tunnel_pct: claim violations whose end point is empty again: the claim crossed material.
+    """
+    from ..probe import OWNERS
+
+    at = probe.scene(s.points)
+    # d_macro < 0 (inside the wall's edge margin, still below the material threshold) claims
+    # nothing: no distance to test, and the floor step is all the march takes there.
+    claimed = np.maximum(at["claimed"].astype(np.float64), 0.0)
+    step = at["step"].astype(np.float64)
+    owner = at["owner"]
+    n = len(s.points)
+    first, end_empty, term = _first_material(probe, s.points, s.directions, claimed, chunk, desc)
     summary = step_violations(first, SUBSTEPS)
     violating = first > 0
-    floor = np.isclose(step, float(probe.defines.get("BP_MIN_STEP", 0.007)), rtol=1e-4)
-    claim = violating & ~floor
+    # The floor's extra reach: only where the step the march takes is longer than the claim.
+    floor = step > claimed * (1.0 + 1e-4) + 1e-9
+    floor_first = np.zeros(n, dtype=np.int64)
+    floor_term = np.zeros(n, dtype=np.int64)
+    extra = np.flatnonzero(floor & ~violating)
+    if extra.size:
+        f, _, t = _first_material(probe, s.points[extra], s.directions[extra], step[extra], chunk, desc + " floor")
+        floor_first[extra], floor_term[extra] = f, t
+    min_step_hit = floor_first > 0
     pct = 100.0 / max(n, 1)
     by_stratum = {}
     for index, name in enumerate(STRATA):
@@ -157,27 +187,25 @@ def measure(probe, s: StepSamples, chunk: int = 16384, desc: str = "steps") -> d
         count = max(int(mask.sum()), 1)
         by_stratum[name] = {"samples": int(mask.sum()), "violations": int((violating & mask).sum()),
                             "violation_pct": 100.0 * float((violating & mask).sum()) / count,
-                            "claim_violation_pct": 100.0 * float((claim & mask).sum()) / count}
+                            "min_step_pct": 100.0 * float((min_step_hit & mask).sum()) / count}
     worst = None
     if summary.violations:
         i = int(np.flatnonzero(violating)[np.argmin(first[violating])])
-        worst = {"point": s.points[i], "direction": s.directions[i], "step": step[i],
+        worst = {"point": s.points[i], "direction": s.directions[i], "claimed": claimed[i], "step": step[i],
                  "d_macro": float(at["d_macro"][i]), "owner": OWNERS[owner[i]],
                  "material": MATERIAL_TERMS[term[i]], "ratio": first[i] / SUBSTEPS}
-    claim_ratios = first[claim] / SUBSTEPS
     return {
         "violation_pct": summary.violation_pct, "violations": summary.violations,
         "worst_ratio": summary.worst_ratio, "samples": summary.samples,
-        "floor_violation_pct": pct * int((violating & floor).sum()),
-        "claim_violation_pct": pct * int(claim.sum()),
-        "claim_worst_ratio": float(claim_ratios.min()) if claim_ratios.size else None,
         "tunnel_pct": pct * int((violating & end_empty).sum()),
         "median_ratio": float(np.median(summary.ratios)) if summary.violations else None,
-        "mean_step": float(step.mean()),
-        "floor_share": float(floor.mean()),
         "by_material": breakdown(term, MATERIAL_TERMS, violating),
-        "claim_by_material": breakdown(term, MATERIAL_TERMS, claim),
         "by_owner": breakdown(owner, OWNERS, violating),
+        "min_step_pct": pct * int(min_step_hit.sum()), "min_step_violations": int(min_step_hit.sum()),
+        "min_step_by_material": breakdown(floor_term, MATERIAL_TERMS, min_step_hit),
+        "min_step_share": float(floor.mean()),
+        "mean_claimed": float(claimed.mean()),
+        "mean_step": float(step.mean()),
         "by_stratum": by_stratum,
         "worst": worst,
     }
@@ -204,10 +232,10 @@ def _ratio_text(value) -> str:
 
 def _line(r: dict) -> str:
     mats = ", ".join(f"{k} {v}" for k, v in r["by_material"].items() if v)
-    return (f"factor {r['factor']:.2f}: {r['violation_pct']:.2f}% of {r['samples']} samples violate "
-            f"(floor step {r['floor_violation_pct']:.2f}%, distance claim {r['claim_violation_pct']:.2f}%, "
-            f"tunnels {r['tunnel_pct']:.2f}%), worst ratio {_ratio_text(r['worst_ratio'])}"
-            + (f"; material hit: {mats}" if mats else ""))
+    return (f"factor {r['factor']:.2f}: {r['violation_pct']:.2f}% of {r['samples']} samples violate the claimed "
+            f"distance (tunnels {r['tunnel_pct']:.2f}%), worst ratio {_ratio_text(r['worst_ratio'])}"
+            + (f"; material hit: {mats}" if mats else "")
+            + f"; apart from that, the 7 mm minimum step lands in material at {r['min_step_pct']:.2f}%")
 
 
 def run(args) -> int:
@@ -223,16 +251,17 @@ def run(args) -> int:
             result, points = run_factor(factor, args.samples, args.seed, args.z, args.time, defines, points)
             rows.append(result)
         print(f"step violations, {args.samples} samples (same points and directions for each factor), "
-              f"seed {args.seed}, z {args.z:g}")
-        print("factor |  all   floor  claim  tunnel  worst | material hit: wall petal core calyx stem | mean step")
+              f"seed {args.seed}, z {args.z:g}" + (f", defines {defines}" if defines else ""))
+        print("factor | claim violated  tunnel  worst | material hit: wall petal core calyx stem |"
+              " min step lands | mean claim")
         for r in rows:
             m = r["by_material"]
-            print(f" {r['factor']:.2f}  | {r['violation_pct']:5.2f}% {r['floor_violation_pct']:5.2f}% "
-                  f"{r['claim_violation_pct']:5.2f}% {r['tunnel_pct']:5.2f}%  {_ratio_text(r['worst_ratio']):>5} |"
-                  f"               {m['wall']:4d} {m['petal']:5d} {m['core']:4d} {m['calyx']:5d} {m['stem']:4d} |"
-                  f" {r['mean_step']:.3f} m")
+            print(f" {r['factor']:.2f}  | {r['violation_pct']:13.2f}% {r['tunnel_pct']:6.2f}%  "
+                  f"{_ratio_text(r['worst_ratio']):>5} |               {m['wall']:4d} {m['petal']:5d} {m['core']:4d}"
+                  f" {m['calyx']:5d} {m['stem']:4d} | {r['min_step_pct']:13.2f}% | {r['mean_claimed']:.3f} m")
         print("article: factor 0.60 0.29% after the wall fix (8.06%, worst 0.016, before it); 0.85 breaks")
-        payload = {"sweep": "factor", "samples": args.samples, "seed": args.seed, "z": args.z, "rows": rows}
+        payload = {"sweep": "factor", "samples": args.samples, "seed": args.seed, "z": args.z,
+                   "defines": defines, "rows": rows}
     else:
         payload, _ = run_factor(args.factor, args.samples, args.seed, args.z, args.time, defines)
         print("steps: " + _line(payload) + f" (seed {args.seed}, z {args.z:g}; article 0.29% at 0.60)")

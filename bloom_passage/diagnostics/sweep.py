@@ -32,12 +32,19 @@ REFERENCE = {"BP_FIXED_STEP": 0.005, "BP_MAX_STEPS": 4002}
 # Half that step, only to show the reference has converged (its PSNR to REFERENCE).
 REFERENCE_CHECK = {"BP_FIXED_STEP": 0.0025, "BP_MAX_STEPS": 8002}
 MAX_DIST = 20.0            # BP_MAX_DIST default: a fixed-step march gets the cap to reach it
+# The march's additions to the article's, each switched off alone (BP_FIXED_HEAD_BOUND
+# restores the article's one-size head bound in place of the per-bloom one).
+VARIANTS = (("exact bounds off", {"BP_EXACT_BOUNDS": 0}),
+            ("fog cone off", {"BP_FOG_CONE": 0}),
+            ("fixed head bound", {"BP_FIXED_HEAD_BOUND": 1}),
+            ("thin guard off", {"BP_CONE_THIN_GUARD": 0}))
+ARTICLE_MARCH = {"BP_EXACT_BOUNDS": 0, "BP_FOG_CONE": 0, "BP_FIXED_HEAD_BOUND": 1, "BP_CONE_THIN_GUARD": 0}
 
 
 @dataclass
 class Setting:
     label: str
-    family: str            # default, factor, cap, min_step, fixed
+    family: str            # default, factor, cap, min_step, combined, variant, article, fixed
     defines: dict = field(default_factory=dict)
 
     def value(self, name: str):
@@ -63,10 +70,10 @@ def settings(quick: bool = False) -> list[Setting]:
             Setting("factor 0.85 min 0.014", "combined", {"BP_STEP_FACTOR": 0.85, "BP_MIN_STEP": 0.014}),
             Setting("factor 0.3 min 0.002", "combined", {"BP_STEP_FACTOR": 0.3, "BP_MIN_STEP": 0.002,
                                                          "BP_MAX_STEPS": 512})]
-    # The march's additions to the article's (README "The march"), off one at a time and all.
-    out += [Setting("fog cone off", "variant", {"BP_FOG_CONE": 0}),
-            Setting("article's march", "variant", {"BP_EXACT_BOUNDS": 0, "BP_FOG_CONE": 0,
-                                                   "BP_FIXED_HEAD_BOUND": 1})]
+    # The march's four additions to the article's (README "The march"), off one at a time,
+    # then all four off: the article's march.
+    out += [Setting(label, "variant", dict(defines)) for label, defines in VARIANTS]
+    out += [Setting("article's march", "article", dict(ARTICLE_MARCH))]
     out += [fixed_step(s) for s in (0.32, 0.16, 0.08, 0.04, 0.02)]
     return out
 
@@ -127,8 +134,11 @@ def run_sweep(states, rows: list[Setting], repeats: int = 5, check_reference: bo
     for setting in progress(rows, len(rows), "sweep"):
         renderer, images, evals, iters, exhausted = render_views(setting.defines, states)
         renderers.append(renderer)
+        result.setdefault("images", {"reference": reference_images})
         if setting.family == "default":
-            result["images"] = {"default": images, "reference": reference_images}
+            result["images"]["default"] = images
+        elif setting.label == "thin guard off":
+            result["images"]["thin guard off"] = images
         psnr, ssim = image_error(images, reference_images)
         result["rows"].append({
             "label": setting.label, "family": setting.family,
@@ -160,6 +170,60 @@ def write_csv(path: Path, rows: list[dict]) -> Path:
     return path
 
 
+FAMILY_STYLE = {  # family: (colour, legend name)
+    "factor": ("tab:blue", "step factor (0.60 default)"),
+    "cap": ("tab:orange", "step cap (128 default)"),
+    "min_step": ("tab:green", "minimum step (7 mm default)"),
+    "combined": ("tab:purple", "combinations"),
+    "variant": ("tab:brown", "one addition switched off"),
+    "article": ("tab:pink", "article's march (all four off)"),
+    "fixed": ("tab:red", "uniform fixed step"),
+}
+VARIANT_MARKERS = {"exact bounds off": "v", "fog cone off": "^", "fixed head bound": "D",
+                   "thin guard off": "X"}
+
+
+def _short_label(row: dict) -> str:
+    words = row["label"].split()
+    if row["family"] == "fixed":
+        return words[1]
+    if row["family"] in ("variant", "article", "combined"):
+        return row["label"]
+    return row["label"].replace("min step ", "min ")
+
+
+def _place_labels(ax, points, texts, colours, fontsize=7.0):
+    """Greedy label placement in display space: each label takes the first of a ring of
+    offsets around its point that overlaps no point and no label placed before it."""
+    fig = ax.figure
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    xy = ax.transData.transform(np.asarray(points, dtype=np.float64))
+    taken = [(x - 4, y - 4, x + 4, y + 4) for x, y in xy]
+    offsets = [(r * math.cos(a), r * math.sin(a)) for r in (9, 16, 24, 34, 46)
+               for a in np.radians([30, -30, 150, -150, 90, -90, 0, 180, 60, -60, 120, -120])]
+    for (x, y), text, colour in zip(xy, texts, colours):
+        probe = fig.text(0.5, 0.5, text, fontsize=fontsize)    # measured in figure space
+        bb = probe.get_window_extent(renderer)
+        probe.remove()
+        w, h = bb.width, bb.height
+        choice = offsets[-1]
+        for dx, dy in offsets:
+            left = x + dx if dx >= 0 else x + dx - w
+            bottom = y + dy - h / 2
+            box = (left, bottom, left + w, bottom + h)
+            if all(box[2] < t[0] or box[0] > t[2] or box[3] < t[1] or box[1] > t[3] for t in taken):
+                choice = (dx, dy)
+                taken.append(box)
+                break
+        dx, dy = choice
+        ax.annotate(text, ax.transData.inverted().transform((x, y)), xytext=(dx * 72 / fig.dpi, dy * 72 / fig.dpi),
+                    textcoords="offset points", fontsize=fontsize, color=colour,
+                    ha="left" if dx >= 0 else "right", va="center",
+                    arrowprops=dict(arrowstyle="-", color=colour, lw=0.5, alpha=0.6,
+                                    shrinkA=0, shrinkB=2) if math.hypot(dx, dy) > 12 else None)
+
+
 def plot(path: Path, result: dict, title: str) -> Path:
     import matplotlib
 
@@ -168,49 +232,82 @@ def plot(path: Path, result: dict, title: str) -> Path:
     import matplotlib.ticker
 
     rows = result["rows"]
-    colours = {"default": "black", "factor": "tab:blue", "cap": "tab:orange", "min_step": "tab:green",
-               "combined": "tab:purple", "variant": "tab:brown", "fixed": "tab:red"}
-    names = {"factor": "step factor", "cap": "step cap", "min_step": "minimum step",
-             "combined": "combined", "variant": "fog cone off / article's march",
-             "fixed": "uniform fixed step"}
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.8))
-    panels = (("psnr", "PSNR to reference (dB)"), ("ssim", "SSIM to reference"), ("ms", "ms per frame (median)"))
-    for ax, (key, ylabel) in zip(axes, panels):
-        for family, colour in colours.items():
-            pts = [r for r in rows if r["family"] == family]
-            if not pts or family == "default":
+    default = next(r for r in rows if r["family"] == "default")
+    fig, axes = plt.subplots(2, 2, figsize=(15, 10.5))
+    panels = ((axes[0, 0], "psnr", "PSNR to reference (dB)", "all settings", False),
+              (axes[0, 1], "psnr", "PSNR to reference (dB)", "adaptive settings only (zoom), each labelled", True),
+              (axes[1, 0], "ssim", "SSIM to reference", "all settings", False),
+              (axes[1, 1], "ms", "ms per frame (median, this machine only)", "all settings", False))
+    labels_to_place = []
+    for ax, key, ylabel, subtitle, zoom in panels:
+        for family, (colour, name) in FAMILY_STYLE.items():
+            pts = sorted((r for r in rows if r["family"] == family), key=lambda r: r["evaluations"])
+            if not pts or (zoom and family == "fixed"):
                 continue
-            pts.sort(key=lambda r: r["evaluations"])
-            x = [r["evaluations"] for r in pts]
-            y = [r[key] for r in pts]
-            style = "-s" if family == "fixed" else "o"
-            ax.plot(x, y, style, color=colour, label=names[family], alpha=0.85, ms=5)
+            if family == "fixed":
+                ax.plot([r["evaluations"] for r in pts], [r[key] for r in pts], "-s", color=colour,
+                        label=name, ms=5, alpha=0.85)
+            elif family == "variant":
+                for r in pts:
+                    ax.plot([r["evaluations"]], [r[key]], VARIANT_MARKERS.get(r["label"], "o"), color=colour,
+                            ms=7, alpha=0.9, label=f"{r['label']}")
+            elif family == "article":
+                ax.plot([r["evaluations"] for r in pts], [r[key] for r in pts], "P", color=colour, ms=10,
+                        mec="black", mew=0.6, label=name)
+            else:
+                ax.plot([r["evaluations"] for r in pts], [r[key] for r in pts], "o", color=colour,
+                        label=name, ms=5, alpha=0.85)
         front = sorted((r for r in rows if r["on_front"]), key=lambda r: r["evaluations"])
         if key != "ms" and front:
             ax.plot([r["evaluations"] for r in front], [r[key] for r in front], "--", color="grey",
-                    lw=1, label="adaptive front")
-        default = next(r for r in rows if r["family"] == "default")
-        ax.plot([default["evaluations"]], [default[key]], "*", color="black", ms=16, label="default (0.60, 128, 7 mm)")
-        if key == "psnr":
-            for r in rows:
-                if r["family"] in ("factor", "cap", "min_step", "fixed", "variant"):
-                    words = r["label"].split()
-                    text = {"fixed": words[1], "variant": r["label"]}.get(r["family"], words[-1])
-                    below = r["family"] == "variant" and r["label"].startswith("article")
-                    ax.annotate(text, (r["evaluations"], r[key]),
-                                textcoords="offset points", xytext=(3, -10 if below else 4), fontsize=6.5,
-                                color=colours[r["family"]])
+                    lw=1, label="adaptive front", zorder=1)
+        ax.plot([default["evaluations"]], [default[key]], "*", color="gold", mec="black", mew=1.0, ms=20,
+                label="default (0.60, 128, 7 mm, all four additions on)", zorder=5)
+        labelled = [r for r in rows if r["family"] != "default" and (not zoom or r["family"] != "fixed")]
+        if zoom:
+            labelled = [r for r in labelled if r["family"] != "fixed"]
+            pts = [(r["evaluations"], r[key]) for r in labelled] + [(default["evaluations"], default[key])]
+            texts = [_short_label(r) for r in labelled] + ["DEFAULT"]
+            colours = [FAMILY_STYLE[r["family"]][0] for r in labelled] + ["black"]
+        else:
+            fixed = [r for r in labelled if r["family"] == "fixed"]
+            pts = [(r["evaluations"], r[key]) for r in fixed]
+            texts = [_short_label(r) + " m" for r in fixed]
+            colours = [FAMILY_STYLE["fixed"][0]] * len(fixed)
         ax.set_xscale("log")
-        ax.xaxis.set_major_locator(matplotlib.ticker.LogLocator(subs=(1.0, 2.0, 5.0)))
+        ax.xaxis.set_major_locator(matplotlib.ticker.LogLocator(subs=(1.0, 2.0, 3.0, 5.0, 7.0)))
         ax.xaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_xlabel("field evaluations per pixel (mean)")
         ax.set_ylabel(ylabel)
+        ax.set_title(subtitle, fontsize=9)
         ax.grid(True, which="both", alpha=0.3)
-    axes[0].legend(fontsize=8, loc="upper left")
-    fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+        if zoom:
+            xs = [p[0] for p in pts]
+            ys = [p[1] for p in pts]
+            ax.set_xlim(min(xs) / 1.15, max(xs) * 1.15)
+            pad = 0.10 * (max(ys) - min(ys) or 1.0)
+            ax.set_ylim(min(ys) - pad, max(ys) + pad)
+        # Settings that land on the same point (a cap the rays never reach) share one label.
+        merged: dict = {}
+        for point, text, colour in zip(pts, texts, colours):
+            key_xy = (round(point[0], 3), round(point[1], 4))
+            if key_xy in merged:
+                merged[key_xy][1].append(text)
+            else:
+                merged[key_xy] = (point, [text], colour)
+        labels_to_place.append((ax, [m[0] for m in merged.values()], [" = ".join(m[1]) for m in merged.values()],
+                                [m[2] for m in merged.values()]))
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    seen = {}
+    for h, l in zip(handles, labels):
+        seen.setdefault(l, h)
+    fig.legend(seen.values(), seen.keys(), fontsize=9, loc="lower center", ncol=4, frameon=False)
+    fig.suptitle(title, fontsize=11)
+    fig.tight_layout(rect=(0.0, 0.075, 1.0, 1.0))
+    for ax, pts, texts, colours in labels_to_place:    # after the layout: placement is in pixels
+        _place_labels(ax, pts, texts, colours)
+    fig.savefig(path, dpi=100)
     plt.close(fig)
     return path
 
@@ -240,13 +337,14 @@ def run(args) -> int:
          f"March settings against a converged reference: {len(states)} views {args.width}x{args.height}, "
          f"seed {args.seed}, z {', '.join(f'{z:g}' for z in args.z)}")
     written = [out_dir / "sweep.csv", out_dir / "sweep.json", out_dir / "sweep.png"]
-    if images:
-        # Top: the default march; bottom: the reference it is measured against.
-        top = np.concatenate(images["default"], axis=1)
-        bottom = np.concatenate(images["reference"], axis=1)
-        gap = np.full((2, top.shape[1], 3), 255, np.uint8)
-        written.append(save_png(upscale(np.concatenate([top, gap, bottom], axis=0), 960),
-                                out_dir / "sweep-views.png"))
+    if images and "default" in images:
+        # Top: the default march; middle (when swept): the thin-sheet guard off, the
+        # shredding it fixed; bottom: the reference both are measured against.
+        strips = [np.concatenate(images[k], axis=1) for k in ("default", "thin guard off", "reference")
+                  if k in images]
+        gap = np.full((2, strips[0].shape[1], 3), 255, np.uint8)
+        stacked = [part for strip in strips for part in (strip, gap)][:-1]
+        written.append(save_png(upscale(np.concatenate(stacked, axis=0), 960), out_dir / "sweep-views.png"))
     print("wrote " + ", ".join(str(p) for p in written))
     return 0
 
