@@ -285,7 +285,7 @@ def plot(path: Path, result: dict, title: str) -> Path:
         if zoom:
             xs = [p[0] for p in pts]
             ys = [p[1] for p in pts]
-            ax.set_xlim(min(xs) / 1.15, max(xs) * 1.15)
+            ax.set_xlim(min(xs) / 1.15, max(xs) * 1.3)     # room for the rightmost labels
             pad = 0.10 * (max(ys) - min(ys) or 1.0)
             ax.set_ylim(min(ys) - pad, max(ys) + pad)
         # Settings that land on the same point (a cap the rays never reach) share one label.
