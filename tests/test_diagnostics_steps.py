@@ -1,10 +1,16 @@
 """SPEC §8/§10 step violations through the probe, thresholds from measurement.
 
-Measured with 20000 stratified samples, seed 1, z 6 (Mesa llvmpipe):
+violation_pct is the article's test: the claimed distance, factor * d_macro, split into 64
+sub-steps along a random direction, holds material. min_step_pct is reported apart: the
+7 mm minimum step, longer than a smaller claim, landing in material (how the march enters
+material, by design). Measured with 20000 stratified samples, seed 1, z 6 (Mesa llvmpipe,
+shaders at 866c04f):
     bloom-passage steps --sweep 0.45 0.6 0.75 0.85 1.0 1.2 1.5
-Since march.glsl steps the exact bounds (head sphere, stem capsule, cell planes, wall gap)
-in full whatever the factor, the factor only scales the estimates (petal sheet, core and
-calyx ellipsoids): those are what break when it grows.
+    bloom-passage steps --sweep 0.45 0.6 0.75 0.85 1.0 1.2 1.5 --define BP_EXACT_BOUNDS=0 \\
+        --define BP_FOG_CONE=0 --define BP_FIXED_HEAD_BOUND=1 --define BP_CONE_THIN_GUARD=0
+Our march steps the exact bounds (head sphere, stem capsule, cell planes, Lipschitz-scaled
+wall gap) in full whatever the factor, so the factor only scales the estimates (petal sheet,
+core and calyx ellipsoids). The article's march scales everything, the wall gap included.
 """
 
 import pytest
@@ -12,61 +18,105 @@ import pytest
 from bloom_passage.diagnostics import steps
 
 SAMPLES = 20000
+# The article's march; of its four defines only these two change the probe (the fog cone
+# and the thin-sheet guard act on the pixel cone, which the step test leaves out).
+ARTICLE_MARCH = {"BP_EXACT_BOUNDS": 0, "BP_FOG_CONE": 0, "BP_FIXED_HEAD_BOUND": 1, "BP_CONE_THIN_GUARD": 0}
+ARTICLE_AFTER_FIX_PCT = 0.29
 
 
 @pytest.fixture(scope="module")
 def factor_rows(gl_context):
     rows, points = {}, None
-    for factor in (0.60, 0.85, 1.5):
+    for factor in (0.60, 0.85, 1.2, 1.5):
         rows[factor], points = steps.run_factor(factor, SAMPLES, 1, 6.0, 0.0, {}, points)
     return rows, points
+
+
+@pytest.fixture(scope="module")
+def article_rows(factor_rows):
+    _, points = factor_rows
+    return {factor: steps.run_factor(factor, SAMPLES, 1, 6.0, 0.0, ARTICLE_MARCH, points)[0]
+            for factor in (0.60, 0.85, 1.2)}
 
 
 def test_distance_claim_holds_at_the_default_factor(factor_rows):
     rows, _ = factor_rows
     r = rows[0.60]
-    # Violations where the step was 0.60 * d_macro (above the 7 mm floor): measured 0.00%
-    # (0 of 20000); the article's figure for the whole test is 0.29%.
-    assert r["claim_violation_pct"] <= 0.05
-    assert r["tunnel_pct"] <= 0.05            # measured 0.00%: no step crossed material
-    # All violations, the 7 mm floor included (the march lands in the material it samples;
-    # the floor is below the sheet's thickness): measured 0.95% (0.85% at seed 2, z 15), half
-    # of it next to stems (stem stratum 2.98%, air 0.24%).
-    assert r["violation_pct"] <= 1.3
+    # The article's figure after its wall fix is 0.29%; ours is measured 0.00% (0 of 20000).
+    assert r["violation_pct"] <= ARTICLE_AFTER_FIX_PCT
+    assert r["violation_pct"] <= 0.05
+    assert r["tunnel_pct"] <= 0.05            # measured 0.00%: no claim crossed material
     assert sum(r["by_material"].values()) == r["violations"]
     assert sum(s["samples"] for s in r["by_stratum"].values()) == SAMPLES
 
 
-def test_larger_factors_are_detected(factor_rows):
+def test_minimum_step_landing_in_material_is_reported_apart(factor_rows):
     rows, _ = factor_rows
-    # Same points and directions, longer steps: never fewer violations.
-    assert rows[0.85]["violations"] >= rows[0.60]["violations"]
-    assert rows[1.5]["violations"] > rows[0.85]["violations"]
-    # Our d_macro holds up to about factor 1.0 (measured claim violations 0.00% at 0.85, 0.01%
-    # at 1.0, 0.56% at 1.2), so 0.85 does not break here as it did in the article; the
-    # diagnostic finds the break where it is: measured 1.32% at 1.5 (petal 122, calyx 111,
-    # core 32 of 20000). Its worst ratio, 0.59, is below 1/1.5 = 0.67, where a true distance
-    # bound would put it: d_macro over-claims by up to ~12% somewhere (hence 0.01% at 1.0).
-    assert rows[0.85]["claim_violation_pct"] <= 0.05
-    broken = rows[1.5]
-    assert broken["claim_violation_pct"] >= 0.6
-    hit = broken["claim_by_material"]
+    r = rows[0.60]
+    # Where 0.60 * d_macro is below 7 mm the march steps 7 mm, below the 9.9 mm sheet, and
+    # lands in material: measured 0.95% (190 of 20000), 2.98% in the stem stratum, 0.24% in
+    # the air stratum. None of it counts in violation_pct.
+    assert 0.3 <= r["min_step_pct"] <= 1.3
+    assert r["by_stratum"]["stem"]["min_step_pct"] > r["by_stratum"]["air"]["min_step_pct"]
+    assert sum(r["min_step_by_material"].values()) == r["min_step_violations"]
+    assert r["min_step_violations"] + r["violations"] <= SAMPLES
+
+
+def test_larger_factors_are_detected_on_our_march(factor_rows):
+    rows, _ = factor_rows
+    # Same points and directions, longer claims: measured 0.00% at 0.60 and 0.85 (the exact
+    # bounds make 0.85 as clean as 0.60), 0.01% at 1.0, 0.59% at 1.2 (petal 50, calyx 54,
+    # core 14), 1.41% at 1.5 (petal 123, calyx 121, core 37; worst ratio 0.594).
+    assert rows[0.85]["violation_pct"] <= 0.05
+    assert rows[1.2]["violation_pct"] >= 0.25
+    assert rows[1.5]["violation_pct"] > rows[1.2]["violation_pct"] >= rows[0.85]["violation_pct"]
+    hit = rows[1.5]["by_material"]
     assert hit["petal"] >= 30 and hit["calyx"] >= 30
-    assert broken["claim_worst_ratio"] is not None and broken["claim_worst_ratio"] <= 0.75
+    # No wall violations at any factor: the wall gap is stepped as gap / L, not scaled.
+    assert rows[1.2]["by_material"]["wall"] == 0 and hit["wall"] <= 5
+    # A true distance bound would put the worst ratio at 1/1.5 = 0.67; measured 0.594, so the
+    # petal and ellipsoid estimates over-claim by up to ~12% (hence the 2 violations at 1.0).
+    assert rows[1.5]["worst_ratio"] is not None and rows[1.5]["worst_ratio"] <= 0.75
+
+
+def test_article_march_breaks_at_the_wall_where_ours_does_not(factor_rows, article_rows):
+    rows, _ = factor_rows
+    # Article's march, same points: measured 0.00% at 0.60 and at 0.85, 0.03% at 1.0 (wall 4),
+    # 2.37% at 1.2 (wall 134, stem 177, petal 85), 6.28% at 1.5 (wall 500). Ours at 1.2: 0.59%,
+    # wall 0. Its wall step is the raw gap, whose Lipschitz constant reaches ~1.45.
+    art = article_rows
+    assert art[0.60]["violation_pct"] <= ARTICLE_AFTER_FIX_PCT
+    assert art[1.2]["by_material"]["wall"] >= 40
+    assert art[1.2]["by_material"]["stem"] >= 40
+    assert art[1.2]["violation_pct"] > 2 * rows[1.2]["violation_pct"]
+
+
+@pytest.mark.xfail(strict=True, reason="the article's '0.85 breaks' does not reproduce in this scene: "
+                                       "0 of 20000 at both 0.60 and 0.85 on the article's march")
+def test_article_march_breaks_at_085(article_rows):
+    # The article: 0.85 breaks, 0.60 is clean. On its march here (BP_EXACT_BOUNDS=0 etc.)
+    # measured 0 violations of 20000 at 0.60 and 0 at 0.85 (seed 1, z 6); with 80000
+    # samples at z 6, 20, 40: 0 / 0 / 0 at 0.60 and 0.70, 0 / 1 / 0 at 0.85 (one petal),
+    # against 38 / 35 / 47 at 1.0 (wall 16 / 21 / 29):
+    #   bloom-passage steps --samples 80000 --z 20 --sweep 0.6 0.7 0.85 1.0 $ARTICLE
+    # ($ARTICLE: the four defines of ARTICLE_MARCH). The wall gap's Lipschitz constant
+    # reaches ~1.45 only where the rock protrusions are steepest, and one random direction rarely follows it far
+    # enough; the step also subtracts the largest fineRock edge. Strict: it flags the day
+    # 0.85 does break here.
+    assert article_rows[0.85]["violations"] > article_rows[0.60]["violations"]
 
 
 def test_wall_step_must_subtract_the_largest_edge(factor_rows):
     # The article's pre-fix variant (wall step from the local wallEdge, not the max fineRock
     # can make) against ours, at factor 1.0 on the same points:
     #   bloom-passage steps --factor 1.0 [--define BP_WALL_STEP_LOCAL_EDGE]
-    # measured wall claim violations: 116 with the local edge, 0 with the fix (6 before the
-    # wall gap was Lipschitz-scaled); at factor 0.85: 10 against 0.
+    # measured wall violations: 116 with the local edge, 0 with the fix (at 0.85: 10 against 0).
     _, points = factor_rows
     fixed, _ = steps.run_factor(1.0, SAMPLES, 1, 6.0, 0.0, {}, points)
     local, _ = steps.run_factor(1.0, SAMPLES, 1, 6.0, 0.0, {"BP_WALL_STEP_LOCAL_EDGE": 1}, points)
-    assert local["claim_by_material"]["wall"] >= 40
-    assert fixed["claim_by_material"]["wall"] <= 20
-    assert local["claim_by_material"]["wall"] > 4 * max(fixed["claim_by_material"]["wall"], 1)
+    assert local["by_material"]["wall"] >= 40
+    assert fixed["by_material"]["wall"] <= 20
+    assert local["by_material"]["wall"] > 4 * max(fixed["by_material"]["wall"], 1)
 
 
 def test_samples_are_empty_and_cover_every_stratum(factor_rows, gl_context):

@@ -35,18 +35,21 @@ def test_outputs_are_written(quick_sweep):
 def test_adaptive_default_beats_a_uniform_march_of_similar_cost(quick_sweep):
     rows = {r["label"]: r for r in json.loads((quick_sweep / "sweep.json").read_text())["rows"]}
     default, fixed = rows["default"], rows["fixed 0.16 m"]
-    # measured: default 46.1 evaluations/pixel, 15.96 dB, SSIM 0.63 (57.2, 16.5 dB, 0.68
-    # before the fog-widened cone); fixed 0.16 m: 35.1 evaluations, 13.13 dB, SSIM 0.50
+    # measured (shaders at 866c04f): default 49.7 evaluations/pixel, 25.98 dB, SSIM 0.874
+    # (15.96 dB, 0.63 before the thin-sheet guard); fixed 0.16 m: 35.1 evaluations,
+    # 12.49 dB, SSIM 0.49
     assert default["psnr"] > fixed["psnr"] + 1.0
     assert default["ssim"] > fixed["ssim"] + 0.05
     assert 0.0 < default["ssim"] < 1.0
-    # A lower cap never costs more; measured exhausted 6.2% at cap 48, 0% at the default.
+    # A lower cap never costs more; measured exhausted 1.47% at cap 48 (48.7 evaluations),
+    # 0% at the default.
     assert rows["cap 48"]["evaluations"] <= default["evaluations"]
     assert rows["cap 48"]["exhausted_pct"] >= default["exhausted_pct"]
 
 
 def test_reference_has_converged(gl_context):
-    # Halving the reference's 5 mm step changes it by little: measured 57.5 dB at 96x54 and
+    # Halving the reference's 5 mm step changes it by little: measured 58.4 dB at 192x108 (three
+    # views, sweep --check-reference at 866c04f), 57.5 dB at 96x54 and
     # 58.1 dB at 128x72 (three views), against 13-33 dB for every setting in the sweep.
     from bloom_passage.diagnostics import sweep
     from bloom_passage.renderer import FrameState
