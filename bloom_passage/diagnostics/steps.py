@@ -271,7 +271,8 @@ def run(args) -> int:
 
 
 def register(sub) -> None:
-    p = sub.add_parser("steps", help="step violations: material inside the step the march would take",
+    p = sub.add_parser("steps", help="step violations: material inside the distance the march claims "
+                                     "empty (factor * d_macro)",
                        description=__doc__)
     p.add_argument("--samples", type=positive_int, default=DEFAULT_SAMPLES,
                    help=f"empty sample points (default {DEFAULT_SAMPLES})")
