@@ -1,9 +1,9 @@
 """SPEC §10 flicker on rendered sequences: the article's trends, thresholds from measurement.
 
 Every figure below was measured on Mesa llvmpipe at 96x54, seed 1, z 12 (speed 0.82 unless
-said; shaders at 866c04f), and is reproduced by the command next to it. Our absolute popPct
+said; shaders at e40b31a), and is reproduced by the command next to it. Our absolute popPct
 at these sizes is about four times the article's (765x595): it falls as the resolution rises
-(docs/diagnostics.md, "Flicker": 19.99% at 80x45, 3.41% at 480x270), while the article's
+(docs/diagnostics.md, "Flicker": 20.20% at 80x45, 3.50% at 480x270), while the article's
 stayed at 4.6% from 270 to 1800 px. The trends are what these tests hold.
 """
 
@@ -30,36 +30,36 @@ def speed_rows(gl_context):
 
 
 def test_popping_falls_as_dt_shrinks(dt_rows):
-    # measured popPct 18.62 / 6.52 / 1.40 % at dt 1/60, 1/240, 1/960 (article 4.73 / 1.19 / 0.22)
+    # measured popPct 18.54 / 6.57 / 1.35 % at dt 1/60, 1/240, 1/960 (article 4.73 / 1.19 / 0.22)
     pops = [dt_rows[fps].pop_pct for fps in (60.0, 240.0, 960.0)]
     assert pops[0] > pops[1] > pops[2]
-    # measured 1/960 over 1/60: 0.075 (article 0.047)
+    # measured 1/960 over 1/60: 0.073 (article 0.047)
     assert pops[2] < 0.15 * pops[0]
 
 
 def test_second_difference_approaches_first_as_dt_shrinks(dt_rows):
-    # measured d2/d1 1.56 / 1.26 / 1.04 (article 1.55 / 1.09 / 0.96): a hard edge jumping whole
+    # measured d2/d1 1.57 / 1.26 / 1.02 (article 1.55 / 1.09 / 0.96): a hard edge jumping whole
     # pixels at 1/60 s (2 would be a pure jump), a smooth signal once it moves sub-pixel.
     ratios = [dt_rows[fps].ratio for fps in (60.0, 240.0, 960.0)]
     assert ratios[0] > 1.3
     assert abs(ratios[0] - 1) > abs(ratios[1] - 1) > abs(ratios[2] - 1)
     assert abs(ratios[2] - 1) < 0.2
-    # d1 falls with dt, roughly linearly (measured 4.86 / 2.07 / 0.69 for a 4x and 16x finer clock)
+    # d1 falls with dt, roughly linearly (measured 4.88 / 2.08 / 0.69 for a 4x and 16x finer clock)
     d1 = [dt_rows[fps].d1 for fps in (60.0, 240.0, 960.0)]
     assert d1[0] > 2 * d1[1] > 4 * d1[2]
 
 
 def test_popping_falls_with_speed(speed_rows):
-    # measured popPct 0.60 / 10.92 / 15.01 / 18.77 % at speed 0, 0.35, 0.55, 0.82
+    # measured popPct 0.63 / 10.90 / 14.98 / 18.76 % at speed 0, 0.35, 0.55, 0.82
     # (article 0.03 / 0.94 / 3.49 / 4.28 %)
     pops = [speed_rows[s].pop_pct for s in (0.0, 0.35, 0.55, 0.82)]
     assert pops[0] < pops[1] < pops[2] < pops[3]
 
 
 def test_still_camera_barely_pops(speed_rows):
-    # Only wind and petal oscillation move. Measured 0.60% at 96x54 (0.34% at 160x90, 0.07% at
+    # Only wind and petal oscillation move. Measured 0.63% at 96x54 (0.32% at 160x90, 0.08% at
     # 320x180: the residue is sub-pixel stems and petal edges; article 0.03% at 765x595).
     still = speed_rows[0.0]
     assert still.pop_pct < 1.0
-    assert still.pop_pct < 0.05 * speed_rows[0.82].pop_pct     # measured 0.032
-    assert still.d1 < 1.0                                        # measured 0.38
+    assert still.pop_pct < 0.05 * speed_rows[0.82].pop_pct     # measured 0.034
+    assert still.d1 < 1.0                                        # measured 0.39

@@ -4,7 +4,7 @@ violation_pct is the article's test: the claimed distance, factor * d_macro, spl
 sub-steps along a random direction, holds material. min_step_pct is reported apart: the
 7 mm minimum step, longer than a smaller claim, landing in material (how the march enters
 material, by design). Measured with 20000 stratified samples, seed 1, z 6 (Mesa llvmpipe,
-shaders at 866c04f):
+shaders at e40b31a):
     bloom-passage steps --sweep 0.45 0.6 0.75 0.85 1.0 1.2 1.5
     bloom-passage steps --sweep 0.45 0.6 0.75 0.85 1.0 1.2 1.5 --define BP_EXACT_BOUNDS=0 \\
         --define BP_FOG_CONE=0 --define BP_FIXED_HEAD_BOUND=1 --define BP_CONE_THIN_GUARD=0
@@ -54,8 +54,8 @@ def test_minimum_step_landing_in_material_is_reported_apart(factor_rows):
     rows, _ = factor_rows
     r = rows[0.60]
     # Where 0.60 * d_macro is below 7 mm the march steps 7 mm, below the 9.9 mm sheet, and
-    # lands in material: measured 0.95% (190 of 20000), 2.98% in the stem stratum, 0.24% in
-    # the air stratum. None of it counts in violation_pct.
+    # lands in material: measured 0.89% (178 of 20000: stem 97, calyx 34, wall 28), 3.00% in
+    # the stem stratum, 0.12% in the air stratum. None of it counts in violation_pct.
     assert 0.3 <= r["min_step_pct"] <= 1.3
     assert r["by_stratum"]["stem"]["min_step_pct"] > r["by_stratum"]["air"]["min_step_pct"]
     assert sum(r["min_step_by_material"].values()) == r["min_step_violations"]
@@ -65,8 +65,8 @@ def test_minimum_step_landing_in_material_is_reported_apart(factor_rows):
 def test_larger_factors_are_detected_on_our_march(factor_rows):
     rows, _ = factor_rows
     # Same points and directions, longer claims: measured 0.00% at 0.60 and 0.85 (the exact
-    # bounds make 0.85 as clean as 0.60), 0.01% at 1.0, 0.59% at 1.2 (petal 50, calyx 54,
-    # core 14), 1.41% at 1.5 (petal 123, calyx 121, core 37; worst ratio 0.594).
+    # bounds make 0.85 as clean as 0.60), 0.01% at 1.0, 0.66% at 1.2 (petal 70, calyx 52,
+    # core 10), 1.44% at 1.5 (petal 155, calyx 109, core 23; worst ratio 0.656).
     assert rows[0.85]["violation_pct"] <= 0.05
     assert rows[1.2]["violation_pct"] >= 0.25
     assert rows[1.5]["violation_pct"] > rows[1.2]["violation_pct"] >= rows[0.85]["violation_pct"]
@@ -74,16 +74,17 @@ def test_larger_factors_are_detected_on_our_march(factor_rows):
     assert hit["petal"] >= 30 and hit["calyx"] >= 30
     # No wall violations at any factor: the wall gap is stepped as gap / L, not scaled.
     assert rows[1.2]["by_material"]["wall"] == 0 and hit["wall"] <= 5
-    # A true distance bound would put the worst ratio at 1/1.5 = 0.67; measured 0.594, so the
-    # petal and ellipsoid estimates over-claim by up to ~12% (hence the 2 violations at 1.0).
+    # A true distance bound would put the worst ratio at 1/1.5 = 0.67; measured 0.656 (0.812
+    # at 1.2, 0.984 at 1.0), so the petal and ellipsoid estimates over-claim by up to ~3%
+    # (hence the 2 violations at 1.0; ~12% with the bud shapes before e40b31a).
     assert rows[1.5]["worst_ratio"] is not None and rows[1.5]["worst_ratio"] <= 0.75
 
 
 def test_article_march_breaks_at_the_wall_where_ours_does_not(factor_rows, article_rows):
     rows, _ = factor_rows
-    # Article's march, same points: measured 0.00% at 0.60 and at 0.85, 0.03% at 1.0 (wall 4),
-    # 2.37% at 1.2 (wall 134, stem 177, petal 85), 6.28% at 1.5 (wall 500). Ours at 1.2: 0.59%,
-    # wall 0. Its wall step is the raw gap, whose Lipschitz constant reaches ~1.45.
+    # Article's march, same points: measured 0.00% at 0.60 and at 0.85, 0.04% at 1.0 (wall 6),
+    # 2.54% at 1.2 (stem 192, wall 136, petal 103), 6.41% at 1.5 (wall 503). Ours at 1.2:
+    # 0.66%, wall 0. Its wall step is the raw gap, whose Lipschitz constant reaches ~1.45.
     art = article_rows
     assert art[0.60]["violation_pct"] <= ARTICLE_AFTER_FIX_PCT
     assert art[1.2]["by_material"]["wall"] >= 40
@@ -96,8 +97,8 @@ def test_article_march_breaks_at_the_wall_where_ours_does_not(factor_rows, artic
 def test_article_march_breaks_at_085(article_rows):
     # The article: 0.85 breaks, 0.60 is clean. On its march here (BP_EXACT_BOUNDS=0 etc.)
     # measured 0 violations of 20000 at 0.60 and 0 at 0.85 (seed 1, z 6); with 80000
-    # samples at z 6, 20, 40: 0 / 0 / 0 at 0.60 and 0.70, 0 / 1 / 0 at 0.85 (one petal),
-    # against 38 / 35 / 47 at 1.0 (wall 16 / 21 / 29):
+    # samples at z 6, 20, 40: 0 / 0 / 0 at 0.60, 0 / 1 / 0 at 0.70 and at 0.85 (one petal),
+    # against 37 / 38 / 39 at 1.0 (wall 23 / 28 / 24):
     #   bloom-passage steps --samples 80000 --z 20 --sweep 0.6 0.7 0.85 1.0 $ARTICLE
     # ($ARTICLE: the four defines of ARTICLE_MARCH). The wall gap's Lipschitz constant
     # reaches ~1.45 only where the rock protrusions are steepest, and one random direction rarely follows it far
@@ -110,7 +111,7 @@ def test_wall_step_must_subtract_the_largest_edge(factor_rows):
     # The article's pre-fix variant (wall step from the local wallEdge, not the max fineRock
     # can make) against ours, at factor 1.0 on the same points:
     #   bloom-passage steps --factor 1.0 [--define BP_WALL_STEP_LOCAL_EDGE]
-    # measured wall violations: 116 with the local edge, 0 with the fix (at 0.85: 10 against 0).
+    # measured wall violations: 112 with the local edge, 0 with the fix (at 0.85: 6 against 0).
     _, points = factor_rows
     fixed, _ = steps.run_factor(1.0, SAMPLES, 1, 6.0, 0.0, {}, points)
     local, _ = steps.run_factor(1.0, SAMPLES, 1, 6.0, 0.0, {"BP_WALL_STEP_LOCAL_EDGE": 1}, points)

@@ -35,22 +35,22 @@ def test_outputs_are_written(quick_sweep):
 def test_adaptive_default_beats_a_uniform_march_of_similar_cost(quick_sweep):
     rows = {r["label"]: r for r in json.loads((quick_sweep / "sweep.json").read_text())["rows"]}
     default, fixed = rows["default"], rows["fixed 0.16 m"]
-    # measured (shaders at 866c04f): default 49.7 evaluations/pixel, 25.98 dB, SSIM 0.874
+    # measured (shaders at e40b31a): default 49.6 evaluations/pixel, 26.05 dB, SSIM 0.878
     # (15.96 dB, 0.63 before the thin-sheet guard); fixed 0.16 m: 35.1 evaluations,
-    # 12.49 dB, SSIM 0.49
+    # 12.45 dB, SSIM 0.50
     assert default["psnr"] > fixed["psnr"] + 1.0
     assert default["ssim"] > fixed["ssim"] + 0.05
     assert 0.0 < default["ssim"] < 1.0
-    # A lower cap never costs more; measured exhausted 1.47% at cap 48 (48.7 evaluations),
+    # A lower cap never costs more; measured exhausted 1.49% at cap 48 (48.7 evaluations),
     # 0% at the default.
     assert rows["cap 48"]["evaluations"] <= default["evaluations"]
     assert rows["cap 48"]["exhausted_pct"] >= default["exhausted_pct"]
 
 
 def test_reference_has_converged(gl_context):
-    # Halving the reference's 5 mm step changes it by little: measured 58.4 dB at 192x108 (three
-    # views, sweep --check-reference at 866c04f), 57.5 dB at 96x54 and
-    # 58.1 dB at 128x72 (three views), against 13-33 dB for every setting in the sweep.
+    # Halving the reference's 5 mm step changes it by little: measured 59.2 dB for this view
+    # and 57.8 dB at 192x108 (three views, sweep --check-reference; shaders at e40b31a),
+    # against 12-36 dB for every setting in the sweep.
     from bloom_passage.diagnostics import sweep
     from bloom_passage.renderer import FrameState
 
@@ -75,8 +75,9 @@ def default_against_reference(gl_context):
 
 def test_default_march_accuracy_does_not_regress(default_against_reference):
     # bloom-passage sweep --out-dir docs/diagnostics --width 192 --height 108 (default row):
-    # measured 33.2 dB, SSIM 0.952 for this view, since the pixel-cone floor may no longer
-    # step past a petal sheet (BP_CONE_THIN_GUARD); it was 21.7 dB, SSIM 0.83 before.
+    # measured 33.06 dB, SSIM 0.951 for this view (shaders at e40b31a), since the pixel-cone
+    # floor may no longer step past a petal sheet (BP_CONE_THIN_GUARD); 21.7 dB, SSIM 0.83
+    # before it.
     psnr, ssim = default_against_reference
     assert psnr > 30.0
     assert ssim > 0.92
@@ -84,7 +85,7 @@ def test_default_march_accuracy_does_not_regress(default_against_reference):
 
 def test_cone_floor_without_thin_guard_shreds_petals(gl_context, default_against_reference):
     """The failure the sweep found: at 192x108 the cone floor (2 cm at 2 m) jumps 1 cm
-    sheets. Measured 21.6 dB, SSIM 0.828 with BP_CONE_THIN_GUARD=0 on this view."""
+    sheets. Measured 21.43 dB, SSIM 0.823 with BP_CONE_THIN_GUARD=0 on this view (e40b31a)."""
     from bloom_passage.diagnostics import sweep
     from bloom_passage.renderer import FrameState
 
