@@ -15,7 +15,7 @@ from golden_states import GOLDEN_STATES  # noqa: E402
 
 GOLDEN = Path(__file__).resolve().parent / "golden"
 # Same machine and driver: SSIM 1.0 exactly (renders are deterministic). Moving the camera
-# by 2 cm gives 0.786 and a wind clock 1 s later 0.751 (128x72, z=6), so 0.95 passes driver
+# by 2 cm gives 0.835 and a wind clock 1 s later 0.816 (128x72, z=6), so 0.95 passes driver
 # rounding differences and fails any change of the scene. Regenerate: tools/regen_golden.py
 SSIM_RULE = 0.95
 
