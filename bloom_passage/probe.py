@@ -22,6 +22,9 @@ MODE_CELL = 4
 MODE_CAMERA = 5
 MODE_WIDTH = 6
 MODE_RING = 7
+MODE_SHAPE = 8
+MODE_ACES = 9
+MODE_IGN = 10
 
 OWNERS = ("wall", "petal", "core", "calyx", "stem", "head", "cell")
 _ROW = 1024  # texels per row of the query texture
@@ -149,3 +152,21 @@ class Probe:
         return {"rotation": o0[:, 0], "center": o0[:, 1:3], "z": o0[:, 3],
                 "sector_angle": float(o1[0, 0]), "boundary_strip": float(o1[0, 1]),
                 "head_radius": float(o1[0, 2]), "cell_lz": float(o1[0, 3])}
+
+    def shapes(self, rings, sectors) -> dict[str, np.ndarray]:
+        """Per-cell shape parameters (SPEC §3-§5) of cells (ring, sector)."""
+        rings = np.asarray(rings, np.float32).ravel()
+        sectors = np.broadcast_to(np.asarray(sectors, np.float32), rings.shape)
+        o0, o1, o2, _, _ = self.run(MODE_SHAPE, np.column_stack([rings, sectors]))
+        return {"reach": o0[:, 0], "base_radius": o0[:, 1], "core_radius": o0[:, 2],
+                "width_scale": o0[:, 3], "bud_height": o1[:, 0], "inflation": o1[:, 1],
+                "crown": o1[:, 2], "droop": o1[:, 3], "tau": o2[:, 0], "eta": o2[:, 1],
+                "petal_count": np.rint(o2[:, 2]).astype(np.int64)}
+
+    def aces(self, rgb) -> np.ndarray:
+        """acesToneMap of linear RGB (N, 3), from common.glsl."""
+        return self.run(MODE_ACES, np.asarray(rgb, np.float32).reshape(-1, 3))[0][:, :3]
+
+    def ign(self, pixels) -> np.ndarray:
+        """interleavedGradientNoise at pixel coordinates (N, 2), from common.glsl."""
+        return self.run(MODE_IGN, np.asarray(pixels, np.float32).reshape(-1, 2))[0][:, 0]

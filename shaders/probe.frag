@@ -20,6 +20,9 @@ const int MODE_CELL = 4;       // in: ring, sector
 const int MODE_CAMERA = 5;     // in: camZ, gaze.xy
 const int MODE_WIDTH = 6;      // in: u, O, scale
 const int MODE_RING = 7;       // in: ring
+const int MODE_SHAPE = 8;      // in: ring, sector
+const int MODE_ACES = 9;       // in: linear rgb
+const int MODE_IGN = 10;       // in: pixel x, y
 
 void main() {
     vec4 q = texelFetch(u_input, ivec2(gl_FragCoord.xy), 0);
@@ -72,6 +75,15 @@ void main() {
         float zRing = float(ring) * CELL_LZ;
         out0 = vec4(ringRotation(ring), cavernCenter(zRing), zRing);
         out1 = vec4(SECTOR_ANGLE, BOUNDARY_STRIP, HEAD_RADIUS, CELL_LZ);
+    } else if (u_mode == MODE_SHAPE) {
+        Flower fl = makeFlower(int(q.x), int(q.y));
+        out0 = vec4(fl.reach, fl.baseRadius, fl.coreRadius, fl.widthScale);
+        out1 = vec4(fl.budHeight, fl.inflation, fl.crown, fl.droop);
+        out2 = vec4(fl.tau, fl.eta, float(fl.petalCount), fl.phase);
+    } else if (u_mode == MODE_ACES) {
+        out0 = vec4(acesToneMap(q.xyz), 0.0);
+    } else if (u_mode == MODE_IGN) {
+        out0 = vec4(interleavedGradientNoise(q.xy), 0.0, 0.0, 0.0);
     } else if (u_mode == MODE_WIDTH) {
         out0 = vec4(petalHalfWidth(q.x, q.y, q.z), 0.0, 0.0, 0.0);
     }
