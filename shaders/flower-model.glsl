@@ -627,8 +627,10 @@ WallSample evaluateWall(vec3 p) {
     float gap = cavernRadius(p.z, theta) - r;        // > 0 in the air
     WallSample w;
     w.floorMask = smootherstep01((-radial.y / r - 0.24) / 0.56);
+    // The floor mask widened by its own reach: where it is 0 no pebble can be within a step.
+    float floorReach = smootherstep01((-radial.y / r - 0.04) / 0.56);
     float pebbleClearance = 1e3;
-    float pebble = pebbleHeight(p.xz, pebbleClearance);
+    float pebble = floorReach > 0.0 ? pebbleHeight(p.xz, pebbleClearance) : 0.0;
     pebble *= w.floorMask;
     float rockDetail = fineRock(p);
     float wallEdge = WALL_EDGE_BASE + WALL_EDGE_ROCK * rockDetail;
@@ -646,7 +648,6 @@ WallSample evaluateWall(vec3 p) {
     float rockStep = gap - (WALL_EDGE_BASE + WALL_EDGE_ROCK * FINE_ROCK_MAX);
     // Pebble-raised rock lies inside a footprint: at least pebbleClearance away sideways,
     // and at least rockStep minus the tallest pebble (where the floor mask may reach).
-    float floorReach = smootherstep01((-radial.y / r - 0.04) / 0.56);
     float pebbleStep = max(pebbleClearance, rockStep - PEBBLE_HEIGHT_MAX * floorReach);
     w.step = min(rockStep, pebbleStep);
     // The radial gap changes at most gapLipschitz per metre (|dR/dθ| <= 1.23, |dR/dz| <=
