@@ -35,8 +35,8 @@ pytestmark = [
 ]
 
 
-def _serve(shaders: Path | None = None, live_reload: bool = False):
-    server = make_server("127.0.0.1", 0, web_root=web_dir(), shader_root=shaders or shader_dir(),
+def _serve(shaders: Path | None = None, live_reload: bool = False, web: Path | None = None):
+    server = make_server("127.0.0.1", 0, web_root=web or web_dir(), shader_root=shaders or shader_dir(),
                          live_reload=live_reload)
     threading.Thread(target=server.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True).start()
     return server
@@ -385,6 +385,29 @@ def test_broken_shader_shows_the_overlay_and_keeps_running(browser, open_page, t
         page.wait("bloomPassage.shaderError === null && bloomPassage.compiles === 2", timeout=30_000)
         assert page.page.is_hidden("#shader-error")
         assert page.state() == kept                   # live reload kept the camera state
+        assert page.errors == []
+    finally:
+        _close(server)
+
+
+def test_page_edit_reloads_the_page_where_it_was(browser, open_page, tmp_path):
+    """An edit under web/ reloads the page (a module cannot be swapped in place); it comes
+    back from the state the page wrote to its URL, so the view does not jump."""
+    web = tmp_path / "web"
+    shutil.copytree(web_dir(), web)
+    server = _serve(web=web, live_reload=True)
+    try:
+        page = open_page(f"{server.url}?{SMALL}&paused=1&z=8&gx=0.3&seed=5")
+        page.wait_frames(1)
+        before = page.state()
+        page.page.evaluate("window.__beforeEdit = true")
+        style = web / "style.css"
+        style.write_text(style.read_text() + "\n/* edited by the test */\n")
+        page.wait("window.__beforeEdit === undefined && window.bloomPassage && bloomPassage.frames >= 1",
+                  timeout=30_000)
+        after = page.state()
+        for key in ("seed", "z", "gx", "near", "far", "speed"):
+            assert after[key] == pytest.approx(before[key], abs=1e-6), key
         assert page.errors == []
     finally:
         _close(server)
