@@ -632,18 +632,29 @@ WallSample evaluateWall(vec3 p) {
     float pebbleClearance = 1e3;
     float pebble = floorReach > 0.0 ? pebbleHeight(p.xz, pebbleClearance) : 0.0;
     pebble *= w.floorMask;
-    float rockDetail = fineRock(p);
-    float wallEdge = WALL_EDGE_BASE + WALL_EDGE_ROCK * rockDetail;
-    float depth = wallEdge - (gap - pebble);         // > 0 inside the rock density
-    w.rock = smoothstep(0.0, 0.05, depth);
-    float nMoss = fbm2(p.xz * vec2(0.85, 0.55));
-    float nFibre = fbm2(p.xz * vec2(2.9, 1.3) + vec2(3.1, 5.7));
-    w.moss = w.rock * w.floorMask * smoothstep(0.46, 0.72, nMoss);
-    w.vein = w.rock * w.floorMask * pow(1.0 - abs(2.0 * nFibre - 1.0), 11.0) * smoothstep(0.50, 0.76, nMoss);
+    // Most samples are in the air, farther from the rock than the largest wall edge: there
+    // the density is 0 whatever fineRock is, so its noise (and the floor's) is not read.
+    float wallEdge = WALL_EDGE_BASE + WALL_EDGE_ROCK * FINE_ROCK_MAX;
+    w.rock = 0.0;
+    w.moss = 0.0;
+    w.vein = 0.0;
+    if (gap - pebble < wallEdge) {
+        wallEdge = WALL_EDGE_BASE + WALL_EDGE_ROCK * fineRock(p);
+        float depth = wallEdge - (gap - pebble);     // > 0 inside the rock density
+        w.rock = smoothstep(0.0, 0.05, depth);
+        if (w.rock > 0.0 && w.floorMask > 0.0) {
+            float nMoss = fbm2(p.xz * vec2(0.85, 0.55));
+            float nFibre = fbm2(p.xz * vec2(2.9, 1.3) + vec2(3.1, 5.7));
+            w.moss = w.rock * w.floorMask * smoothstep(0.46, 0.72, nMoss);
+            w.vein = w.rock * w.floorMask * pow(1.0 - abs(2.0 * nFibre - 1.0), 11.0)
+                   * smoothstep(0.50, 0.76, nMoss);
+        }
+    }
     // SPEC §8: the step spans an interval, so subtract the largest edge fineRock can make
     // (and the tallest pebble where the floor mask, widened by its own reach, may apply).
 #ifdef BP_WALL_STEP_LOCAL_EDGE
-    w.step = gap - wallEdge - pebble;   // the article's pre-fix step: a point, not an interval
+    // the article's pre-fix step: the local edge at a point, not the largest over an interval
+    w.step = gap - (WALL_EDGE_BASE + WALL_EDGE_ROCK * fineRock(p)) - pebble;
 #else
     float rockStep = gap - (WALL_EDGE_BASE + WALL_EDGE_ROCK * FINE_ROCK_MAX);
     // Pebble-raised rock lies inside a footprint: at least pebbleClearance away sideways,
