@@ -13,9 +13,10 @@ import time
 
 import numpy as np
 
+from bloom_passage.diagnostics import budget
 from bloom_passage.diagnostics.common import add_define_argument, defines_from_args
 from bloom_passage.gl import renderer_string
-from bloom_passage.renderer import END_STEP_CAP, FrameState, Renderer
+from bloom_passage.renderer import FrameState, Renderer
 
 POSITIONS = (0.0, 6.0, 15.0, 31.0, 52.0, 77.0)
 # SPEC §8 as the article wrote it: our four additions switched off.
@@ -53,20 +54,17 @@ def main() -> int:
     print(f"{args.width}x{args.height}, seed {args.seed}, z in {POSITIONS}, {args.repeats} renders each")
     medians = {}
     for name, renderer in renderers.items():
-        iterations, evaluations, high, near_one = [], [], [], []
-        for state in states:
-            _, debug = renderer.render_debug(state)
-            capped = debug.end_reason == END_STEP_CAP
-            iterations.append(debug.iterations.mean())
-            evaluations.append((debug.iterations + debug.material_samples).mean())
-            high.append((capped & (debug.transmittance > 0.5)).mean())
-            near_one.append((capped & (debug.transmittance > 0.9)).mean())
+        views = [budget.measure(state, configs[name], renderer=renderer)[0] for state in states]
+        pixels = sum(v["pixels"] for v in views)
+        high = sum(v["exhausted_pixels"] for v in views)
+        near_one = sum(v["exhausted_t09_pixels"] for v in views)
         medians[name] = statistics.median(times[name])
         print(f"{name} (defines {configs[name] or 'default'}):")
         print(f"  ms per frame (median): {1000 * medians[name]:.0f}")
-        print(f"  mean march iterations per pixel: {np.mean(iterations):.1f}")
-        print(f"  mean field evaluations per pixel: {np.mean(evaluations):.1f}")
-        print(f"  rays at the step cap with T > 0.5: {100 * np.mean(high):.4f}%, T > 0.9: {100 * np.mean(near_one):.4f}%")
+        print(f"  mean march iterations per pixel: {np.mean([v['mean_iterations'] for v in views]):.1f}")
+        print(f"  mean field evaluations per pixel: {np.mean([v['mean_evaluations'] for v in views]):.1f}")
+        print(f"  rays at the step cap with T > 0.5: {100 * high / pixels:.4f}%, "
+              f"T > 0.9: {100 * near_one / pixels:.4f}%")
     if args.compare_article:
         ratio = medians["article's march"] / medians["this build"]
         print(f"article's march / this build, median frame time: {ratio:.2f}")

@@ -27,8 +27,6 @@ ARTICLE = {"exhausted_before_fix": 17.21, "exhausted_after_fix": 0.00,
 def _unit_interval(text: str) -> float:
     import argparse
 
-    from ..cliutil import finite_float
-
     value = finite_float(text)
     if not 0.0 <= value < 1.0:
         raise argparse.ArgumentTypeError(f"must be in [0, 1), got {text}")

@@ -10,20 +10,16 @@ from pathlib import Path
 
 import numpy as np
 
+from ..cliutil import finite_float
+
 _DEFINE_NAME = re.compile(r"^BP_[A-Z0-9_]+$")
 
 
 def define_value(text: str):
     """A define value as the GLSL needs it: ints stay ints, anything with a point is a float."""
-    try:
-        if re.fullmatch(r"[+-]?\d+", text):
-            return int(text)
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"not a finite number: {text!r}")
-    return value
+    if re.fullmatch(r"[+-]?\d+", text):
+        return int(text)
+    return finite_float(text)
 
 
 def define_pair(text: str) -> tuple[str, object]:
