@@ -1,7 +1,8 @@
 """Shader assembly: the manifest's files behind one header, with a map back to file:line.
 
 The page (web/shader-assembly.js) builds exactly the same text: `#version`, the precision
-lines, one `#define` per setting, then each file of the program in manifest order.
+lines, one `#define` per setting given, the program's contract defines, then each file of
+the program in manifest order.
 """
 
 from __future__ import annotations
@@ -12,7 +13,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping
 
+from .contract import contract_defines
 from .resources import shader_dir
+from .settings import resolve
 
 # Mesa: "0:12(5): error: ...";  ANGLE / glslang: "ERROR: 0:12: '...' : ..."
 _MESA_LINE = re.compile(r"^\s*\d+:(\d+)\(\d+\):\s*(.*)$")
@@ -25,12 +28,19 @@ class ShaderCompileError(RuntimeError):
 
 
 def load_manifest(directory: Path | None = None) -> dict:
-    directory = directory or shader_dir()
-    with open(directory / "manifest.json", encoding="utf-8") as fh:
-        return json.load(fh)
+    path = (directory or shader_dir()) / "manifest.json"
+    try:
+        with open(path, encoding="utf-8") as fh:
+            manifest = json.load(fh)
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{path}:{exc.lineno}: not valid JSON ({exc.msg})") from None
+    if not isinstance(manifest, dict) or not isinstance(manifest.get("programs"), dict):
+        raise ValueError(f"{path}: no 'programs' table")
+    return manifest
 
 
 def format_define(value) -> str:
+    """A define's value as GLSL reads it: a float always has a point or an exponent."""
     if isinstance(value, bool):
         return "1" if value else "0"
     if isinstance(value, float):
@@ -81,25 +91,33 @@ class AssembledSource:
         return text
 
 
-def build_header(manifest: Mapping, defines: Mapping[str, object] | None = None) -> list[str]:
+def build_header(manifest: Mapping, defines: Mapping[str, object] | None = None,
+                 program: str | None = None) -> list[str]:
     lines = [f"#version {manifest['version']}"]
     lines += [f"precision {p};" for p in manifest["precision"]]
     for name, value in (defines or {}).items():
         if not _DEFINE_NAME.match(name):
             raise ValueError(f"not a valid define name: {name!r}")
         lines.append(f"#define {name} {format_define(value)}")
+    if program is not None:
+        lines += [f"#define {name} {value}" for name, value in contract_defines(manifest, program)]
     return lines
 
 
 def assemble(files: list[str], defines: Mapping[str, object] | None = None,
-             directory: Path | None = None, manifest: Mapping | None = None) -> AssembledSource:
+             directory: Path | None = None, manifest: Mapping | None = None,
+             program: str | None = None) -> AssembledSource:
     directory = directory or shader_dir()
     manifest = manifest or load_manifest(directory)
-    header = build_header(manifest, defines)
+    header = build_header(manifest, defines, program)
     text_lines = list(header)
     line_map = [("<header>", i + 1) for i in range(len(header))]
     for name in files:
-        source = (directory / name).read_text(encoding="utf-8")
+        try:
+            source = (directory / name).read_text(encoding="utf-8")
+        except OSError as exc:
+            raise ValueError(f"{directory / 'manifest.json'} lists {name}, which cannot be read "
+                             f"({exc.strerror or exc})") from None
         file_lines = source.split("\n")
         if file_lines and file_lines[-1] == "":
             file_lines.pop()
@@ -110,13 +128,16 @@ def assemble(files: list[str], defines: Mapping[str, object] | None = None,
 
 def assemble_program(program: str, defines: Mapping[str, object] | None = None,
                      directory: Path | None = None) -> tuple[AssembledSource, AssembledSource]:
+    """Vertex and fragment text of a manifest program; defines are checked against
+    settings.glsl first (an unknown name or a value out of range is a ValueError)."""
     directory = directory or shader_dir()
     manifest = load_manifest(directory)
-    try:
-        spec = manifest["programs"][program]
-    except KeyError:
+    spec = manifest["programs"].get(program)
+    if not isinstance(spec, dict) or "vertex" not in spec or "fragment" not in spec:
         known = ", ".join(sorted(manifest["programs"]))
-        raise KeyError(f"no program '{program}' in manifest.json (known: {known})") from None
-    vertex = assemble(spec["vertex"], defines, directory, manifest)
-    fragment = assemble(spec["fragment"], defines, directory, manifest)
+        raise ValueError(f"{directory / 'manifest.json'}: no program '{program}' with vertex and "
+                         f"fragment files (known: {known})")
+    resolved = resolve(defines, directory)
+    vertex = assemble(spec["vertex"], resolved, directory, manifest, program)
+    fragment = assemble(spec["fragment"], resolved, directory, manifest, program)
     return vertex, fragment

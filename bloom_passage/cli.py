@@ -2,20 +2,15 @@
 
 from __future__ import annotations
 
-import importlib
 import sys
 from pathlib import Path
 
+from . import server
 from .cliutil import OneLineParser, add_state_arguments, positive_float, positive_int, progress, state_from_args
+from .diagnostics import budget, flicker, steps, sweep
 
 # Subcommands that live in their own modules; each has register(subparsers) and sets `func`.
-_MODULE_COMMANDS = (
-    "bloom_passage.server",
-    "bloom_passage.diagnostics.flicker",
-    "bloom_passage.diagnostics.steps",
-    "bloom_passage.diagnostics.budget",
-    "bloom_passage.diagnostics.sweep",
-)
+MODULE_COMMANDS = (server, flicker, steps, budget, sweep)
 
 
 def _save_png(image, path: Path) -> None:
@@ -62,13 +57,7 @@ def build_parser() -> OneLineParser:
     render.add_argument("--out-dir", help="folder for a sequence's frame_NNNN.png files")
     render.set_defaults(func=run_render)
 
-    for name in _MODULE_COMMANDS:
-        try:
-            module = importlib.import_module(name)
-        except ModuleNotFoundError as exc:
-            if exc.name != name:
-                raise
-            continue
+    for module in MODULE_COMMANDS:
         module.register(sub)
     return parser
 

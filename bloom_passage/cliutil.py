@@ -1,13 +1,15 @@
-"""Argument types and the frame-state options shared by every subcommand."""
+"""What every subcommand shares: the one-line argument parser, every argument type (the
+validators live here and nowhere else), the frame-state options, and progress output."""
 
 from __future__ import annotations
 
 import argparse
 import math
+import re
 import sys
 from urllib.parse import parse_qs
 
-from .renderer import DEFAULT_FAR, DEFAULT_NEAR, DEFAULT_SPEED, FrameState
+from .state import DEFAULT_FAR, DEFAULT_NEAR, DEFAULT_SPEED, SEED_LIMIT, FrameState
 
 # Keys of the page's URL state (web/url-state.js writes the same ones).
 STATE_KEYS = {"seed": "seed", "z": "z", "t": "time", "speed": "speed", "near": "near",
@@ -25,6 +27,7 @@ class OneLineParser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
+# ---------------------------------------------------------------------------- argument types
 def finite_float(text: str) -> float:
     try:
         value = float(text)
@@ -49,6 +52,14 @@ def positive_float(text: str) -> float:
     return value
 
 
+def unit_interval(text: str) -> float:
+    """A number in [0, 1)."""
+    value = finite_float(text)
+    if not 0.0 <= value < 1.0:
+        raise argparse.ArgumentTypeError(f"must be in [0, 1), got {text}")
+    return value
+
+
 def positive_int(text: str) -> int:
     try:
         value = int(text)
@@ -59,25 +70,89 @@ def positive_int(text: str) -> int:
     return value
 
 
+def nonnegative_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
+    return value
+
+
 def seed_int(text: str) -> int:
     try:
         value = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"not an integer seed: {text!r}") from None
-    if not 0 <= value < 2**31:
-        raise argparse.ArgumentTypeError(f"seed must be in 0..2147483647, got {text}")
+    if not 0 <= value < SEED_LIMIT:
+        raise argparse.ArgumentTypeError(f"seed must be in 0..{SEED_LIMIT - 1}, got {text}")
     return value
 
 
-def add_state_arguments(parser: argparse.ArgumentParser, *, width=320, height=180, z=6.0) -> None:
+def port_number(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a port number: {text!r}") from None
+    if not 0 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"port must be in 0..65535 (0 picks a free one), got {text}")
+    return value
+
+
+def host_name(text: str) -> str:
+    if not text.strip() or any(c.isspace() for c in text):
+        raise argparse.ArgumentTypeError(f"not a host name or address: {text!r}")
+    return text
+
+
+def define_pair(text: str) -> tuple[str, object]:
+    """NAME=VALUE for --define, checked against shaders/settings.glsl; NAME alone switches
+    a setting on (NAME=1)."""
+    from .settings import settings
+
+    name, sep, raw = text.partition("=")
+    name, raw = name.strip(), raw.strip()
+    table = settings()
+    if name not in table:
+        raise argparse.ArgumentTypeError(f"unknown setting {name!r} (the settings are listed in "
+                                         "shaders/settings.glsl)")
+    if not sep:
+        value = 1
+    elif re.fullmatch(r"[+-]?\d+", raw):
+        value = int(raw)
+    else:
+        try:
+            value = finite_float(raw)
+        except argparse.ArgumentTypeError as exc:
+            raise argparse.ArgumentTypeError(f"{name}: {exc}") from None
+    try:
+        return name, table[name].check(value)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def add_define_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--define", type=define_pair, action="append", default=[], metavar="NAME=VALUE",
+                        help="override a setting of shaders/settings.glsl for this run (repeatable), e.g. "
+                             "--define BP_MAX_STEPS=64 or --define BP_WALL_STEP_LOCAL_EDGE")
+
+
+def defines_from_args(args) -> dict:
+    return dict(args.define)
+
+
+# ---------------------------------------------------------------------------- frame state
+def add_state_arguments(parser: argparse.ArgumentParser, *, width=320, height=180, z=6.0,
+                        speed=DEFAULT_SPEED, speed_note: str = "") -> None:
     group = parser.add_argument_group("frame state (the page's URL holds the same fields)")
     group.add_argument("--width", type=positive_int, default=width, help=f"pixels (default {width})")
     group.add_argument("--height", type=positive_int, default=height, help=f"pixels (default {height})")
     group.add_argument("--z", type=finite_float, default=z, help=f"camera travel coordinate, m (default {z})")
     group.add_argument("--time", type=nonnegative_float, default=0.0, help="wind clock, s (default 0)")
     group.add_argument("--seed", type=seed_int, default=1, help="cavern seed (default 1)")
-    group.add_argument("--speed", type=nonnegative_float, default=DEFAULT_SPEED,
-                       help=f"flight speed, m/s (default {DEFAULT_SPEED})")
+    group.add_argument("--speed", type=nonnegative_float, default=speed,
+                       help=f"flight speed, m/s (default {speed}{speed_note})")
     group.add_argument("--near", type=nonnegative_float, default=DEFAULT_NEAR,
                        help=f"near bloom distance d_near, m (default {DEFAULT_NEAR})")
     group.add_argument("--far", type=positive_float, default=DEFAULT_FAR,

@@ -2,88 +2,47 @@
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Mapping
 
 import numpy as np
 
+from .contract import enum_of, names_of
 from .gl import get_context
 from .programs import get_program, set_uniforms
+from .settings import resolve
+from .state import DEFAULT_FAR, DEFAULT_NEAR, DEFAULT_SPEED, FrameState  # noqa: F401 (re-exported)
 
-DEFAULT_SPEED = 0.50
-DEFAULT_NEAR = 1.6
-DEFAULT_FAR = 10.8
-
-END_T_CUTOFF = 0
-END_DISTANCE = 1
-END_STEP_CAP = 2
-
-
-@dataclass(frozen=True)
-class FrameState:
-    """Everything a frame depends on; the page's URL holds the same fields."""
-
-    width: int = 320
-    height: int = 180
-    z: float = 6.0
-    time: float = 0.0
-    seed: int = 1
-    speed: float = DEFAULT_SPEED
-    near: float = DEFAULT_NEAR
-    far: float = DEFAULT_FAR
-    gaze: tuple[float, float] = (0.0, 0.0)
-
-    def validate(self) -> "FrameState":
-        if not (isinstance(self.width, int) and isinstance(self.height, int)):
-            raise ValueError("width and height must be integers")
-        if not (1 <= self.width <= 8192 and 1 <= self.height <= 8192):
-            raise ValueError(f"image size must be 1..8192 pixels per side, got {self.width}x{self.height}")
-        values = [self.z, self.time, self.speed, self.near, self.far, *self.gaze]
-        if not all(math.isfinite(v) for v in values):
-            raise ValueError("frame state values must be finite numbers")
-        if self.near < 0:
-            raise ValueError(f"near bloom distance must be >= 0, got {self.near}")
-        if self.near >= self.far:
-            raise ValueError(f"near bloom distance ({self.near}) must be less than far bud limit ({self.far})")
-        if self.speed < 0:
-            raise ValueError(f"speed must be >= 0, got {self.speed}")
-        if not 0 <= self.seed < 2**31:
-            raise ValueError(f"seed must be in 0..2^31-1, got {self.seed}")
-        return self
-
-    def advanced(self, frame: int, fps: float) -> "FrameState":
-        """The state at frame index `frame` of a fixed-clock sequence starting here."""
-        return replace(self, time=self.time + frame / fps, z=self.z + self.speed * frame / fps)
-
-    def uniforms(self) -> dict:
-        return {
-            "u_resolution": (float(self.width), float(self.height)),
-            "u_camZ": float(self.z),
-            "u_gaze": (float(self.gaze[0]), float(self.gaze[1])),
-            "u_time": float(self.time),
-            "u_seed": int(self.seed),
-            "u_near": float(self.near),
-            "u_far": float(self.far),
-        }
+END = enum_of("END")                 # how a ray ended: END.T_CUTOFF, END.DISTANCE, END.STEP_CAP
+END_T_CUTOFF, END_DISTANCE, END_STEP_CAP = END.T_CUTOFF, END.DISTANCE, END.STEP_CAP
 
 
 @dataclass
 class DebugFrame:
-    """Per-pixel march statistics from render.frag's second target (rows top to bottom)."""
+    """Per-pixel march statistics from render.frag's second target (rows top to bottom),
+    one array per DEBUG_* channel of the manifest's contract."""
 
     iterations: np.ndarray
     transmittance: np.ndarray
     end_reason: np.ndarray
     material_samples: np.ndarray
 
+    @property
+    def evaluations(self) -> np.ndarray:
+        """Field evaluations per pixel: one per iteration plus the sun probe of each material sample."""
+        return self.iterations + self.material_samples
+
 
 @dataclass
 class Renderer:
-    """Renders frame states with one set of march defines; framebuffers cached per size."""
+    """Renders frame states with one set of march defines (checked against settings.glsl
+    when the renderer is made); framebuffers cached per size."""
 
     defines: Mapping[str, object] = field(default_factory=dict)
     _targets: dict = field(default_factory=dict, repr=False)
+
+    def __post_init__(self):
+        self.defines = resolve(self.defines)
 
     def _framebuffer(self, width: int, height: int, debug: bool):
         key = (width, height, debug)
@@ -110,25 +69,25 @@ class Renderer:
         vao.render(mode=ctx.TRIANGLES, vertices=3)
         ctx.finish()
         vao.release()
-        return fbo, attachments
+        return fbo
+
+    @staticmethod
+    def _image(fbo, state: FrameState) -> np.ndarray:
+        data = fbo.read(components=3, attachment=0, alignment=1)
+        return np.ascontiguousarray(np.frombuffer(data, dtype=np.uint8).reshape(state.height, state.width, 3)[::-1])
 
     def render(self, state: FrameState) -> np.ndarray:
         """RGB uint8 image, shape (height, width, 3), first row at the top."""
-        fbo, _ = self._draw(state, debug=False)
-        data = fbo.read(components=3, attachment=0, alignment=1)
-        image = np.frombuffer(data, dtype=np.uint8).reshape(state.height, state.width, 3)
-        return np.ascontiguousarray(image[::-1])
+        return self._image(self._draw(state, debug=False), state)
 
     def render_debug(self, state: FrameState) -> tuple[np.ndarray, DebugFrame]:
-        fbo, _ = self._draw(state, debug=True)
-        data = fbo.read(components=3, attachment=0, alignment=1)
-        image = np.frombuffer(data, dtype=np.uint8).reshape(state.height, state.width, 3)[::-1]
+        fbo = self._draw(state, debug=True)
+        image = self._image(fbo, state)
         raw = fbo.read(components=4, attachment=1, dtype="f4")
         stats = np.frombuffer(raw, dtype=np.float32).reshape(state.height, state.width, 4)[::-1]
-        debug = DebugFrame(iterations=stats[..., 0].copy(), transmittance=stats[..., 1].copy(),
-                           end_reason=np.rint(stats[..., 2]).astype(np.int8),
-                           material_samples=stats[..., 3].copy())
-        return np.ascontiguousarray(image), debug
+        channels = {name: stats[..., i].copy() for i, name in enumerate(names_of("DEBUG"))}
+        channels["end_reason"] = np.rint(channels["end_reason"]).astype(np.int8)
+        return image, DebugFrame(**channels)
 
 
 def luminance(image: np.ndarray) -> np.ndarray:

@@ -23,6 +23,7 @@ from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
 from urllib.parse import unquote, urlsplit
 
+from .cliutil import host_name, port_number
 from .resources import shader_dir, web_dir
 
 CONTENT_TYPES = {
@@ -276,26 +277,6 @@ def make_server(host: str = "127.0.0.1", port: int = 8000, web_root: Path | None
     """A bound server (not yet serving); port 0 picks a free port (see .url)."""
     return BloomServer((host, port), web_root or web_dir(), shader_root or shader_dir(),
                        live_reload=live_reload, verbose=verbose)
-
-
-def port_number(text: str) -> int:
-    import argparse
-
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a port number: {text!r}") from None
-    if not 0 <= value <= 65535:
-        raise argparse.ArgumentTypeError(f"port must be in 0..65535 (0 picks a free one), got {text}")
-    return value
-
-
-def host_name(text: str) -> str:
-    import argparse
-
-    if not text.strip() or any(c.isspace() for c in text):
-        raise argparse.ArgumentTypeError(f"not a host name or address: {text!r}")
-    return text
 
 
 def run_serve(args) -> int:

@@ -1,11 +1,14 @@
-// common.glsl: pure helpers (hashes, noise, primitives, easing, tone mapping, dither).
-// Nothing here knows about the scene. Assembled after the header built by
-// bloom_passage/assembly.py and web/shader-assembly.js (version, precision, defines).
+// common.glsl: pure helpers (hashes, noise, primitives, easing, tone mapping, dither), and
+// the Proximity record a scene fills in for a march. Nothing here knows about the scene.
+// provides: PI TAU smootherstep01 gCubic pcgHash hash3i valueNoise3 valueNoise2 fbm2
+//           sdCapsule sdEllipsoid acesToneMap interleavedGradientNoise, Proximity and its helpers
+// uses: nothing (assembled right after the header: version, precision, defines)
 
 const float PI = 3.14159265358979;
 const float TAU = 6.28318530717959;
 
-// SPEC preamble: smootherstep(x) = x^3 (6x^2 - 15x + 10) on the clamped input.
+// SPEC preamble: smootherstep(x) = x^3 (6x^2 - 15x + 10) on the clamped input: the quintic
+// fade, C2 (value, slope and curvature 0 at both ends).
 float smootherstep01(float x) {
     x = clamp(x, 0.0, 1.0);
     return x * x * x * (x * (6.0 * x - 15.0) + 10.0);
@@ -32,11 +35,11 @@ float hash3i(int a, int b, int salt) {
     return float(h >> 8u) * (1.0 / 16777216.0);
 }
 
-// Value noise for the rock: smooth (C1 quintic fade), in [0, 1].
+// Value noise for the rock: C2 (the quintic fade between lattice values), in [0, 1].
 float valueNoise3(vec3 p) {
     vec3 cell = floor(p);
     vec3 f = p - cell;
-    vec3 w = f * f * f * (f * (f * 6.0 - 15.0) + 10.0);
+    vec3 w = vec3(smootherstep01(f.x), smootherstep01(f.y), smootherstep01(f.z));
     ivec3 c = ivec3(cell);
     float n000 = hash3i(c.x,     c.y * 131 + c.z,           17);
     float n100 = hash3i(c.x + 1, c.y * 131 + c.z,           17);
@@ -56,7 +59,7 @@ float valueNoise3(vec3 p) {
 float valueNoise2(vec2 p) {
     vec2 cell = floor(p);
     vec2 f = p - cell;
-    vec2 w = f * f * f * (f * (f * 6.0 - 15.0) + 10.0);
+    vec2 w = vec2(smootherstep01(f.x), smootherstep01(f.y));
     ivec2 c = ivec2(cell);
     float n00 = hash3i(c.x,     c.y,     29);
     float n10 = hash3i(c.x + 1, c.y,     29);
@@ -98,4 +101,50 @@ vec3 acesToneMap(vec3 x) {
 // Jimenez (2014) interleaved gradient noise, in [0, 1).
 float interleavedGradientNoise(vec2 pixel) {
     return fract(52.9829189 * fract(dot(pixel, vec2(0.06711056, 0.00583715))));
+}
+
+// ---------------------------------------------------------------- proximity
+// What a scene tells a march about the empty space around a point (SPEC §8), so that the
+// march alone decides how far to step: terms with only a proximity estimate (petal sheets,
+// ellipsoids: the march scales them by its measured factor), terms with a true lower bound
+// on the distance to material (spheres, the stem capsule, cell planes, the wall gap over its
+// Lipschitz constant: these may be stepped in full), every term as the article's d_macro
+// takes it, and the thin sheets alone. Each minimum keeps the owner id of the term that set it.
+const float NO_PROXIMITY = 1e9;
+
+struct Proximity {
+    float estimate;
+    int estimateOwner;
+    float bound;
+    int boundOwner;
+    float article;
+    int articleOwner;
+    float thinEstimate;   // the thin sheets (petals, sepals): what the pixel-cone floor may not jump
+    float thinBound;
+};
+
+Proximity noProximity() {
+    return Proximity(NO_PROXIMITY, -1, NO_PROXIMITY, -1, NO_PROXIMITY, -1, NO_PROXIMITY, NO_PROXIMITY);
+}
+
+void addEstimate(inout Proximity x, float d, int owner) {
+    if (d < x.estimate) { x.estimate = d; x.estimateOwner = owner; }
+    if (d < x.article) { x.article = d; x.articleOwner = owner; }
+}
+
+// A true bound, and what the article's d_macro takes for the same term (often the bound).
+void addBound(inout Proximity x, float bound, float articleEstimate, int owner) {
+    if (bound < x.bound) { x.bound = bound; x.boundOwner = owner; }
+    if (articleEstimate < x.article) { x.article = articleEstimate; x.articleOwner = owner; }
+}
+
+// Commutative up to ties, which go to a.
+Proximity unionProximity(Proximity a, Proximity b) {
+    Proximity o = a;
+    if (b.estimate < a.estimate) { o.estimate = b.estimate; o.estimateOwner = b.estimateOwner; }
+    if (b.bound < a.bound) { o.bound = b.bound; o.boundOwner = b.boundOwner; }
+    if (b.article < a.article) { o.article = b.article; o.articleOwner = b.articleOwner; }
+    o.thinEstimate = min(a.thinEstimate, b.thinEstimate);
+    o.thinBound = min(a.thinBound, b.thinBound);
+    return o;
 }

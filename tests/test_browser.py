@@ -18,12 +18,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from bloom_passage.chromium import CHROMIUM, launch
 from bloom_passage.resources import shader_dir, web_dir
 from bloom_passage.server import make_server
-
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--no-sandbox",
-                 "--disable-background-networking", "--disable-component-update", "--no-first-run"]
 VIEW = {"width": 160, "height": 90}
 SMALL = "w=64&h=36"                  # fixed framebuffer for the interaction tests
 FRAME_TIMEOUT_MS = 90_000            # first frame measured at 2-5 s; a loaded CI box is slower
@@ -58,7 +55,7 @@ def server():
 def browser():
     sync_api = pytest.importorskip("playwright.sync_api")
     with sync_api.sync_playwright() as playwright:
-        browser = playwright.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        browser = launch(playwright)
         yield browser
         browser.close()
 

@@ -64,7 +64,7 @@ def _broken_copy(tmp_path, file_name, needle, replacement):
 
 
 def test_compile_error_names_file_and_line(tmp_path):
-    target, line = _broken_copy(tmp_path, "flower-model.glsl", "float gap = cavernRadius(p.z, theta) - r;",
+    target, line = _broken_copy(tmp_path, "cavern.glsl", "float gap = cavernRadius(p.z, theta) - r;",
                                 "float gap = cavernRadius(p.z, theta) - r  // missing semicolon")
     env = {"BLOOM_PASSAGE_SHADER_DIR": str(target), "PATH": "/usr/bin:/bin"}
     result = subprocess.run([sys.executable, "-m", "bloom_passage", "render", "--width", "8", "--height", "8",
@@ -72,7 +72,7 @@ def test_compile_error_names_file_and_line(tmp_path):
     assert result.returncode == 1
     assert "Traceback" not in result.stderr
     # Mesa reports the error on the statement after the broken line, at most a line later.
-    assert f"flower-model.glsl:{line}" in result.stderr or f"flower-model.glsl:{line + 1}" in result.stderr
+    assert f"cavern.glsl:{line}" in result.stderr or f"cavern.glsl:{line + 1}" in result.stderr
     assert "| " in result.stderr  # an excerpt of the source follows
     assert not (tmp_path / "x.png").exists()
 

@@ -30,12 +30,13 @@ def _jumps(probe, side_a, side_b):
 
 def _sector_plane_points(probe, rings):
     info = probe.rings(rings)
+    sector_angle = probe.constants()["sector_angle"]
     side_a, side_b = [], []
     radii, heights = np.meshgrid(np.linspace(0.3, 2.4, 110), np.linspace(-1.3, 1.3, 70))
     for index in range(len(rings)):
         centre, ring_z = info["center"][index], info["z"][index]
         for sector in range(6):
-            angle = info["rotation"][index] + (sector + 0.5) * info["sector_angle"]
+            angle = info["rotation"][index] + (sector + 0.5) * sector_angle
             along = np.array([np.cos(angle), np.sin(angle)])
             normal = np.array([-along[1], along[0], 0.0])
             base = np.stack([centre[0] + radii * along[0], centre[1] + radii * along[1],
@@ -143,7 +144,7 @@ def test_flower_density_fades_before_the_head_bound(gl_context, cam_z):
     probe = Probe(seed=6, cam_z=cam_z)
     rings = np.repeat(np.arange(0, 3), 6)
     cells = probe.cells(rings, np.tile(np.arange(6), 3))
-    head_radius = probe.rings([0])["head_radius"]
+    head_radius = probe.constants()["head_radius"]
     rng = np.random.default_rng(3)
     direction = rng.normal(size=(len(rings), 3000, 3))
     direction /= np.linalg.norm(direction, axis=-1, keepdims=True)

@@ -98,10 +98,10 @@ def test_bloom_ignores_time(gl_context):
 def test_single_axial_owner_invariant_for_every_cell(gl_context):
     rings = np.repeat(np.arange(-20, 60), 6)
     sectors = np.tile(np.arange(6), 80)
-    checked = 0
+    widest = 0.0
     for seed in range(0, 40, 3):
         pr = Probe(seed=seed, cam_z=0.0)
-        info = pr.rings([0])
+        info = pr.constants()
         cells = pr.cells(rings, sectors)
         head_radius, half_period = info["head_radius"], info["cell_lz"] / 2
         # The head's real reach (control hull + widest petal) stays inside the bound ...
@@ -112,9 +112,38 @@ def test_single_axial_owner_invariant_for_every_cell(gl_context):
         # the head centre really sits within its own ring, measured, not only bounded
         ring_z = rings * info["cell_lz"]
         assert np.all(np.abs(cells["center"][:, 2] - ring_z) + head_radius < half_period)
-        checked += len(rings)
-    assert checked == 14 * 480
+        widest = max(widest, float(cells["extent"].max()))
+    # The open heads among these cells come close to the largest bound, so the checks above
+    # are made where they are tight (measured: widest bound 0.584 of 0.60 m).
+    assert widest > 0.9 * head_radius
     assert set(np.unique(cells["petal_count"])) <= {28, 30, 32, 34}
+
+
+# ------------------------------------------------------------------ SPEC §7 materials
+def test_dominant_term_names_the_only_material_present(gl_context):
+    """materials.glsl's dominantTerm, read through the probe's `term`: where one material
+    alone has density, it is that material (the step diagnostic breaks violations down by it)."""
+    from bloom_passage.probe import terms
+
+    probe = Probe(seed=1, cam_z=6.0)
+    rng = np.random.default_rng(11)
+    centre = probe.camera(np.linspace(5.0, 18.0, 400))["origin"]
+    cells = probe.cells(np.repeat(np.arange(2, 7), 6), np.tile(np.arange(6), 5))
+    points = np.vstack([centre + rng.uniform(-2.8, 2.8, size=(len(centre), 3)) * [1, 1, 0.2]
+                        for _ in range(40)]
+                       + [np.repeat(cells["center"], 2000, axis=0) + rng.normal(size=(60000, 3)) * 0.2])
+    fields = probe.scene(points)
+    names = terms()
+    checked = set()
+    for name in names:
+        only = fields[name] > 0.05
+        for other in names:
+            if other != name:
+                only &= fields[other] == 0.0
+        if only.any():
+            assert np.all(np.asarray(names)[fields["term"][only]] == name), name
+            checked.add(name)
+    assert {"wall", "petal", "stem"} <= checked     # measured: all five
 
 
 # ------------------------------------------------------------------ SPEC §11 self-fold

@@ -1,6 +1,6 @@
 """Rendered frames: content, the march's budget, and golden references with an SSIM rule."""
 
-import sys
+import json
 from pathlib import Path
 
 import numpy as np
@@ -10,10 +10,9 @@ from skimage.metrics import structural_similarity
 
 from bloom_passage.renderer import END_STEP_CAP, FrameState, Renderer, luminance
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tools"))
-from golden_states import GOLDEN_STATES  # noqa: E402
-
 GOLDEN = Path(__file__).resolve().parent / "golden"
+GOLDEN_STATES = {name: FrameState.from_mapping(fields)
+                 for name, fields in json.loads((GOLDEN / "states.json").read_text()).items() if name != "comment"}
 # Same machine and driver: SSIM 1.0 exactly (renders are deterministic). Moving the camera
 # by 2 cm gives 0.835 and a wind clock 1 s later 0.816 (128x72, z=6), so 0.95 passes driver
 # rounding differences and fails any change of the scene. Regenerate: tools/regen_golden.py

@@ -20,13 +20,13 @@ STATE = FrameState(width=96, height=54, z=12.0, seed=1, speed=0.82)
 @pytest.fixture(scope="module")
 def dt_rows(gl_context):
     # bloom-passage flicker --width 96 --height 54 --z 12 --frames 13 --sweep dt
-    return {fps: r for fps, _, r in flicker.sweep_dt(STATE, 13)}
+    return {row.fps: row.result for row in flicker.sweep_dt(STATE, 13)}
 
 
 @pytest.fixture(scope="module")
 def speed_rows(gl_context):
     # bloom-passage flicker --width 96 --height 54 --z 12 --frames 12 --sweep speed
-    return dict(flicker.sweep_speed(STATE, 12, 60.0))
+    return {row.speed: row.result for row in flicker.sweep_speed(STATE, 12, 60.0)}
 
 
 def test_popping_falls_as_dt_shrinks(dt_rows):

@@ -4,11 +4,9 @@ import numpy as np
 import pytest
 
 from bloom_passage.diagnostics.metrics import (
-    MATERIAL_TERMS,
     FlickerAccumulator,
     breakdown,
     dark_bright_split,
-    dominant_term,
     exhausted_mask,
     first_material_index,
     flicker_metrics,
@@ -130,15 +128,11 @@ def test_first_material_index_and_violations():
     assert clean.violations == 0 and clean.worst_ratio is None
 
 
-def test_dominant_term_and_breakdown():
-    comps = {name: np.zeros(3) for name in MATERIAL_TERMS}
-    comps["wall"][:] = [1.0, 0.1, 0.0]
-    comps["petal"][:] = [0.5, 2.0, 0.0]
-    comps["stem"][:] = [0.0, 0.0, 0.3]
-    labels = dominant_term(comps)
-    assert [MATERIAL_TERMS[i] for i in labels] == ["wall", "petal", "stem"]
-    counts = breakdown(labels, MATERIAL_TERMS, mask=[True, False, True])
+def test_breakdown_counts_labels_under_a_mask():
+    names = ("wall", "petal", "core", "calyx", "stem")
+    counts = breakdown(np.array([0, 1, 4]), names, mask=[True, False, True])
     assert counts == {"wall": 1, "petal": 0, "core": 0, "calyx": 0, "stem": 1}
+    assert breakdown(np.array([1, 1]), names) == {"wall": 0, "petal": 2, "core": 0, "calyx": 0, "stem": 0}
 
 
 def test_exhausted_needs_step_cap_and_high_transmittance():

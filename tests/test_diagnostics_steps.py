@@ -15,12 +15,14 @@ core and calyx ellipsoids). The article's march scales everything, the wall gap 
 
 import pytest
 
+from bloom_passage import settings
 from bloom_passage.diagnostics import steps
 
 SAMPLES = 20000
-# The article's march; of its four defines only these two change the probe (the fog cone
-# and the thin-sheet guard act on the pixel cone, which the step test leaves out).
-ARTICLE_MARCH = {"BP_EXACT_BOUNDS": 0, "BP_FOG_CONE": 0, "BP_FIXED_HEAD_BOUND": 1, "BP_CONE_THIN_GUARD": 0}
+# The article's march; of its four additions off only the exact bounds and the head bound
+# change the probe (the fog cone and the thin-sheet guard act on the pixel cone, which the
+# step test leaves out).
+ARTICLE_MARCH = settings.article_march()
 ARTICLE_AFTER_FIX_PCT = 0.29
 
 
@@ -43,11 +45,11 @@ def test_distance_claim_holds_at_the_default_factor(factor_rows):
     rows, _ = factor_rows
     r = rows[0.60]
     # The article's figure after its wall fix is 0.29%; ours is measured 0.00% (0 of 20000).
-    assert r["violation_pct"] <= ARTICLE_AFTER_FIX_PCT
-    assert r["violation_pct"] <= 0.05
-    assert r["tunnel_pct"] <= 0.05            # measured 0.00%: no claim crossed material
-    assert sum(r["by_material"].values()) == r["violations"]
-    assert sum(s["samples"] for s in r["by_stratum"].values()) == SAMPLES
+    assert r.violation_pct <= ARTICLE_AFTER_FIX_PCT
+    assert r.violation_pct <= 0.05
+    assert r.tunnel_pct <= 0.05            # measured 0.00%: no claim crossed material
+    assert sum(r.by_material.values()) == r.violations
+    assert sum(s["samples"] for s in r.by_stratum.values()) == SAMPLES
 
 
 def test_minimum_step_landing_in_material_is_reported_apart(factor_rows):
@@ -56,10 +58,10 @@ def test_minimum_step_landing_in_material_is_reported_apart(factor_rows):
     # Where 0.60 * d_macro is below 7 mm the march steps 7 mm, below the 9.9 mm sheet, and
     # lands in material: measured 0.89% (178 of 20000: stem 97, calyx 34, wall 28), 3.00% in
     # the stem stratum, 0.12% in the air stratum. None of it counts in violation_pct.
-    assert 0.3 <= r["min_step_pct"] <= 1.3
-    assert r["by_stratum"]["stem"]["min_step_pct"] > r["by_stratum"]["air"]["min_step_pct"]
-    assert sum(r["min_step_by_material"].values()) == r["min_step_violations"]
-    assert r["min_step_violations"] + r["violations"] <= SAMPLES
+    assert 0.3 <= r.min_step_pct <= 1.3
+    assert r.by_stratum["stem"]["min_step_pct"] > r.by_stratum["air"]["min_step_pct"]
+    assert sum(r.min_step_by_material.values()) == r.min_step_violations
+    assert r.min_step_violations + r.violations <= SAMPLES
 
 
 def test_larger_factors_are_detected_on_our_march(factor_rows):
@@ -67,17 +69,17 @@ def test_larger_factors_are_detected_on_our_march(factor_rows):
     # Same points and directions, longer claims: measured 0.00% at 0.60 and 0.85 (the exact
     # bounds make 0.85 as clean as 0.60), 0.01% at 1.0, 0.66% at 1.2 (petal 70, calyx 52,
     # core 10), 1.44% at 1.5 (petal 155, calyx 109, core 23; worst ratio 0.656).
-    assert rows[0.85]["violation_pct"] <= 0.05
-    assert rows[1.2]["violation_pct"] >= 0.25
-    assert rows[1.5]["violation_pct"] > rows[1.2]["violation_pct"] >= rows[0.85]["violation_pct"]
-    hit = rows[1.5]["by_material"]
+    assert rows[0.85].violation_pct <= 0.05
+    assert rows[1.2].violation_pct >= 0.25
+    assert rows[1.5].violation_pct > rows[1.2].violation_pct >= rows[0.85].violation_pct
+    hit = rows[1.5].by_material
     assert hit["petal"] >= 30 and hit["calyx"] >= 30
     # No wall violations at any factor: the wall gap is stepped as gap / L, not scaled.
-    assert rows[1.2]["by_material"]["wall"] == 0 and hit["wall"] <= 5
+    assert rows[1.2].by_material["wall"] == 0 and hit["wall"] <= 5
     # A true distance bound would put the worst ratio at 1/1.5 = 0.67; measured 0.656 (0.812
     # at 1.2, 0.984 at 1.0), so the petal and ellipsoid estimates over-claim by up to ~3%
     # (hence the 2 violations at 1.0; ~12% with the bud shapes before e40b31a).
-    assert rows[1.5]["worst_ratio"] is not None and rows[1.5]["worst_ratio"] <= 0.75
+    assert rows[1.5].worst_ratio is not None and rows[1.5].worst_ratio <= 0.75
 
 
 def test_article_march_breaks_at_the_wall_where_ours_does_not(factor_rows, article_rows):
@@ -86,10 +88,10 @@ def test_article_march_breaks_at_the_wall_where_ours_does_not(factor_rows, artic
     # 2.54% at 1.2 (stem 192, wall 136, petal 103), 6.41% at 1.5 (wall 503). Ours at 1.2:
     # 0.66%, wall 0. Its wall step is the raw gap, whose Lipschitz constant reaches ~1.45.
     art = article_rows
-    assert art[0.60]["violation_pct"] <= ARTICLE_AFTER_FIX_PCT
-    assert art[1.2]["by_material"]["wall"] >= 40
-    assert art[1.2]["by_material"]["stem"] >= 40
-    assert art[1.2]["violation_pct"] > 2 * rows[1.2]["violation_pct"]
+    assert art[0.60].violation_pct <= ARTICLE_AFTER_FIX_PCT
+    assert art[1.2].by_material["wall"] >= 40
+    assert art[1.2].by_material["stem"] >= 40
+    assert art[1.2].violation_pct > 2 * rows[1.2].violation_pct
 
 
 @pytest.mark.xfail(strict=True, reason="the article's '0.85 breaks' does not reproduce in this scene: "
@@ -104,7 +106,7 @@ def test_article_march_breaks_at_085(article_rows):
     # reaches ~1.45 only where the rock protrusions are steepest, and one random direction rarely follows it far
     # enough; the step also subtracts the largest fineRock edge. Strict: it flags the day
     # 0.85 does break here.
-    assert article_rows[0.85]["violations"] > article_rows[0.60]["violations"]
+    assert article_rows[0.85].violations > article_rows[0.60].violations
 
 
 def test_wall_step_must_subtract_the_largest_edge(factor_rows):
@@ -115,9 +117,9 @@ def test_wall_step_must_subtract_the_largest_edge(factor_rows):
     _, points = factor_rows
     fixed, _ = steps.run_factor(1.0, SAMPLES, 1, 6.0, 0.0, {}, points)
     local, _ = steps.run_factor(1.0, SAMPLES, 1, 6.0, 0.0, {"BP_WALL_STEP_LOCAL_EDGE": 1}, points)
-    assert local["by_material"]["wall"] >= 40
-    assert fixed["by_material"]["wall"] <= 20
-    assert local["by_material"]["wall"] > 4 * max(fixed["by_material"]["wall"], 1)
+    assert local.by_material["wall"] >= 40
+    assert fixed.by_material["wall"] <= 20
+    assert local.by_material["wall"] > 4 * max(fixed.by_material["wall"], 1)
 
 
 def test_samples_are_empty_and_cover_every_stratum(factor_rows, gl_context):
@@ -125,6 +127,6 @@ def test_samples_are_empty_and_cover_every_stratum(factor_rows, gl_context):
 
     _, points = factor_rows
     sigma = Probe(seed=1, cam_z=6.0).scene(points.points)["sigma"]
-    assert (sigma <= steps.SIGMA_MATERIAL).all()
+    assert (sigma <= settings.value("BP_SIGMA_MATERIAL")).all()
     counts = [int((points.stratum == i).sum()) for i in range(len(steps.STRATA))]
     assert counts == [SAMPLES // 4] * 4

@@ -55,9 +55,9 @@ def test_reference_has_converged(gl_context):
     from bloom_passage.renderer import FrameState
 
     states = [FrameState(width=64, height=36, z=14.0)]
-    _, ref, _, _, _ = sweep.render_views(sweep.REFERENCE, states, warm=False)
-    _, finer, _, _, _ = sweep.render_views(sweep.REFERENCE_CHECK, states, warm=False)
-    psnr, ssim = sweep.image_error(ref, finer)
+    ref = sweep.render_views(sweep.fixed_march(sweep.REFERENCE_STEP), states, warm=False)
+    finer = sweep.render_views(sweep.fixed_march(sweep.REFERENCE_CHECK_STEP), states, warm=False)
+    psnr, ssim = sweep.image_error(ref.images, finer.images)
     assert psnr > 45.0
     assert ssim > 0.99
 
@@ -68,9 +68,9 @@ def default_against_reference(gl_context):
     from bloom_passage.renderer import FrameState
 
     states = [FrameState(width=192, height=108, z=6.0)]
-    _, ref, _, _, _ = sweep.render_views(sweep.REFERENCE, states, warm=False)
-    _, default, _, _, _ = sweep.render_views({}, states, warm=False)
-    return sweep.image_error(default, ref)
+    ref = sweep.render_views(sweep.fixed_march(sweep.REFERENCE_STEP), states, warm=False)
+    default = sweep.render_views({}, states, warm=False)
+    return sweep.image_error(default.images, ref.images)
 
 
 def test_default_march_accuracy_does_not_regress(default_against_reference):
@@ -90,8 +90,8 @@ def test_cone_floor_without_thin_guard_shreds_petals(gl_context, default_against
     from bloom_passage.renderer import FrameState
 
     states = [FrameState(width=192, height=108, z=6.0)]
-    _, ref, _, _, _ = sweep.render_views(sweep.REFERENCE, states, warm=False)
-    _, unguarded, _, _, _ = sweep.render_views({"BP_CONE_THIN_GUARD": 0}, states, warm=False)
-    psnr, _ = sweep.image_error(unguarded, ref)
+    ref = sweep.render_views(sweep.fixed_march(sweep.REFERENCE_STEP), states, warm=False)
+    unguarded = sweep.render_views({"BP_CONE_THIN_GUARD": 0}, states, warm=False)
+    psnr, _ = sweep.image_error(unguarded.images, ref.images)
     assert psnr < 25.0
     assert psnr < default_against_reference[0] - 5.0

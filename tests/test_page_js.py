@@ -45,20 +45,26 @@ ANGLE_LOG = "ERROR: 0:{line}: 'foo' : undeclared identifier\nERROR: 0:{line}: '=
 MESA_LOG = "0:{line}(7): error: `foo' undeclared\n"
 
 
+# Integral values for float settings must come out as floats on both sides.
+ASSEMBLY_DEFINES = {"BP_STEP_FACTOR": 1, "BP_MAX_STEPS": 64, "BP_MIN_STEP": 0.007, "BP_FOG_CONE": 0}
+
+
 @needs_node
-def test_js_assembly_is_byte_identical_to_python():
-    vertex, fragment = assemble_program("render")
-    # A line well inside the second file, so the map has to cross a file boundary.
-    line = next(i for i, (name, _) in enumerate(fragment.line_map, 1) if name == "flower-model.glsl") + 40
+@pytest.mark.parametrize("program", ["render", "probe"])
+def test_js_assembly_is_byte_identical_to_python(program):
+    vertex, fragment = assemble_program(program, ASSEMBLY_DEFINES)
+    assert "#define BP_STEP_FACTOR 1.0\n" in fragment.text
+    # A line well inside a later file, so the map has to cross file boundaries.
+    line = next(i for i, (name, _) in enumerate(fragment.line_map, 1) if name == "flower.glsl") + 40
     code = f"""
 import {{ readFileSync }} from "node:fs";
 import {{ assembleProgram }} from "WEB/shader-assembly.js";
 const dir = {json.dumps(str(shader_dir()))};
 const manifest = JSON.parse(readFileSync(dir + "/manifest.json", "utf8"));
-const spec = manifest.programs.render;
+const spec = manifest.programs[{json.dumps(program)}];
 const texts = {{}};
 for (const name of [...spec.vertex, ...spec.fragment]) texts[name] = readFileSync(dir + "/" + name, "utf8");
-const {{ vertex, fragment }} = assembleProgram(manifest, texts, "render");
+const {{ vertex, fragment }} = assembleProgram(manifest, texts, {json.dumps(program)}, {json.dumps(ASSEMBLY_DEFINES)});
 process.stdout.write(JSON.stringify({{
   vertex: vertex.text, fragment: fragment.text,
   angle: fragment.explain({json.dumps(ANGLE_LOG.format(line=line))}, "fragment"),
@@ -72,7 +78,33 @@ process.stdout.write(JSON.stringify({{
     assert out["vertexLines"] == len(vertex.line_map)
     assert out["angle"] == fragment.explain(ANGLE_LOG.format(line=line), "fragment")
     assert out["mesa"] == fragment.explain(MESA_LOG.format(line=line), "fragment")
-    assert out["angle"].startswith("fragment shader: flower-model.glsl:41: 'foo'")
+    assert out["angle"].startswith("fragment shader: flower.glsl:41: 'foo'")
+
+
+@needs_node
+def test_page_constants_are_the_shaders_and_the_clis(gl_context):
+    """The page's copies of numbers that live elsewhere: the camera's focal length and
+    look-ahead (cavern.glsl, read through the probe), and the frame-state defaults and
+    limits (bloom_passage/state.py)."""
+    from dataclasses import fields
+
+    from bloom_passage import state as frame_state
+    from bloom_passage.probe import Probe
+
+    page = json.loads(run_node_module("""
+import { FOCAL, LOOK_AHEAD } from "WEB/flight.js";
+import { DEFAULTS, MAX_SIZE, SEED_LIMIT, SPEED_MAX } from "WEB/url-state.js";
+process.stdout.write(JSON.stringify({ FOCAL, LOOK_AHEAD, DEFAULTS, MAX_SIZE, SEED_LIMIT, SPEED_MAX }));
+"""))
+    shader = Probe().constants()
+    assert page["FOCAL"] == pytest.approx(shader["camera_focal"], rel=1e-7)
+    assert page["LOOK_AHEAD"] == pytest.approx(shader["camera_look_ahead"], rel=1e-7)
+    defaults = {f.name: f.default for f in fields(frame_state.FrameState)}
+    assert {key: page["DEFAULTS"][key] for key in ("seed", "z", "speed", "near", "far")} == \
+        {key: defaults[key] for key in ("seed", "z", "speed", "near", "far")}
+    assert (page["DEFAULTS"]["t"], page["DEFAULTS"]["gx"], page["DEFAULTS"]["gy"]) == \
+        (defaults["time"], *defaults["gaze"])
+    assert page["MAX_SIZE"] == frame_state.MAX_SIZE and page["SEED_LIMIT"] == frame_state.SEED_LIMIT
 
 
 def _render_args(**overrides) -> Namespace:

@@ -182,7 +182,7 @@ def test_symlink_inside_the_folder_is_served(site):
 # --------------------------------------------------------------------------- concurrency
 
 def test_200_concurrent_gets(real_server):
-    paths = ["/", "/main.js", "/style.css", "/shaders/manifest.json", "/shaders/flower-model.glsl"]
+    paths = ["/", "/main.js", "/style.css", "/shaders/manifest.json", "/shaders/flower.glsl"]
     expected = {p: urllib.request.urlopen(real_server.url + p.lstrip("/"), timeout=10).read() for p in paths}
     barrier = threading.Barrier(200, timeout=30)
 

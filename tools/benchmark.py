@@ -7,28 +7,27 @@ target, and the share of rays that reach the step cap with light left (T > 0.5, 
 Timings are this machine's only; iterations and evaluations do not depend on it.
 """
 
-import argparse
 import statistics
 import time
 
 import numpy as np
 
+from bloom_passage import settings
+from bloom_passage.cliutil import OneLineParser, add_define_argument, defines_from_args, positive_int, seed_int
 from bloom_passage.diagnostics import budget
-from bloom_passage.diagnostics.common import add_define_argument, defines_from_args
 from bloom_passage.gl import renderer_string
-from bloom_passage.renderer import FrameState, Renderer
+from bloom_passage.renderer import Renderer
+from bloom_passage.state import FrameState
 
 POSITIONS = (0.0, 6.0, 15.0, 31.0, 52.0, 77.0)
-# SPEC §8 as the article wrote it: our four additions switched off.
-ARTICLE_MARCH = {"BP_EXACT_BOUNDS": 0, "BP_FOG_CONE": 0, "BP_FIXED_HEAD_BOUND": 1, "BP_CONE_THIN_GUARD": 0}
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--width", type=int, default=320)
-    parser.add_argument("--height", type=int, default=180)
-    parser.add_argument("--repeats", type=int, default=5)
-    parser.add_argument("--seed", type=int, default=1)
+    parser = OneLineParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--width", type=positive_int, default=320)
+    parser.add_argument("--height", type=positive_int, default=180)
+    parser.add_argument("--repeats", type=positive_int, default=5)
+    parser.add_argument("--seed", type=seed_int, default=1)
     add_define_argument(parser)
     parser.add_argument("--compare-article", action="store_true",
                         help="also measure the article's march, interleaved with the default")
@@ -36,9 +35,13 @@ def main() -> int:
 
     configs = {"this build": defines_from_args(args)}
     if args.compare_article:
-        configs["article's march"] = ARTICLE_MARCH
+        configs["article's march"] = settings.article_march()
+    try:
+        states = [FrameState(width=args.width, height=args.height, z=z, seed=args.seed).validate()
+                  for z in POSITIONS]
+    except ValueError as exc:
+        parser.error(str(exc))
     renderers = {name: Renderer(defines=defines) for name, defines in configs.items()}
-    states = [FrameState(width=args.width, height=args.height, z=z, seed=args.seed) for z in POSITIONS]
     for renderer in renderers.values():
         renderer.render(states[0])                      # compile and warm up
 
@@ -54,15 +57,15 @@ def main() -> int:
     print(f"{args.width}x{args.height}, seed {args.seed}, z in {POSITIONS}, {args.repeats} renders each")
     medians = {}
     for name, renderer in renderers.items():
-        views = [budget.measure(state, configs[name], renderer=renderer)[0] for state in states]
-        pixels = sum(v["pixels"] for v in views)
-        high = sum(v["exhausted_pixels"] for v in views)
-        near_one = sum(v["exhausted_t09_pixels"] for v in views)
+        views = [budget.measure(state, renderer=renderer).figures for state in states]
+        pixels = sum(v.pixels for v in views)
+        high = sum(v.exhausted_pixels for v in views)
+        near_one = sum(v.exhausted_t09_pixels for v in views)
         medians[name] = statistics.median(times[name])
         print(f"{name} (defines {configs[name] or 'default'}):")
         print(f"  ms per frame (median): {1000 * medians[name]:.0f}")
-        print(f"  mean march iterations per pixel: {np.mean([v['mean_iterations'] for v in views]):.1f}")
-        print(f"  mean field evaluations per pixel: {np.mean([v['mean_evaluations'] for v in views]):.1f}")
+        print(f"  mean march iterations per pixel: {np.mean([v.mean_iterations for v in views]):.1f}")
+        print(f"  mean field evaluations per pixel: {np.mean([v.mean_evaluations for v in views]):.1f}")
         print(f"  rays at the step cap with T > 0.5: {100 * high / pixels:.4f}%, "
               f"T > 0.9: {100 * near_one / pixels:.4f}%")
     if args.compare_article:

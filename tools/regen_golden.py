@@ -1,28 +1,26 @@
 """Regenerate the golden references: python tools/regen_golden.py
 
 Run it only when a change to the look is intended, look at every PNG it writes, and commit
-them with the change that explains why they moved.
+them with the change that explains why they moved. The states are tests/golden/states.json.
 """
 
-import sys
+import json
 from pathlib import Path
 
 from PIL import Image
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from golden_states import GOLDEN_STATES  # noqa: E402
+from bloom_passage.gl import renderer_string
+from bloom_passage.renderer import Renderer
+from bloom_passage.state import FrameState
 
-from bloom_passage.gl import renderer_string  # noqa: E402
-from bloom_passage.renderer import Renderer  # noqa: E402
-
-OUT = Path(__file__).resolve().parent.parent / "tests" / "golden"
+GOLDEN = Path(__file__).resolve().parent.parent / "tests" / "golden"
 
 
 def main() -> int:
-    OUT.mkdir(parents=True, exist_ok=True)
+    table = json.loads((GOLDEN / "states.json").read_text())
     renderer = Renderer()
-    for name, state in GOLDEN_STATES.items():
-        path = OUT / f"{name}.png"
+    for name, state in ((n, FrameState.from_mapping(v)) for n, v in table.items() if n != "comment"):
+        path = GOLDEN / f"{name}.png"
         Image.fromarray(renderer.render(state)).save(path)
         print(f"wrote {path}")
     print(f"renderer: {renderer_string()}")

@@ -1,5 +1,5 @@
 // render-scale.js: adaptive internal render scale (SPEC §8). No DOM: main.js feeds it frame
-// times and reads the scale back; tests/js/render-scale.test.js drives it with model GPUs.
+// times and reads the scale back; tests/js/render-scale.test.mjs drives it with model GPUs.
 //
 // Rules: the scale lives in [MIN, MAX] of the screen. A tick whose fps is below DROP_FPS drops
 // the scale at once and lowers the ceiling to just under the scale that was too slow (a

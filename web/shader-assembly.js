@@ -1,6 +1,7 @@
 // shader-assembly.js: the manifest's files behind one header, with a map back to file:line.
-// Builds byte-for-byte the text of bloom_passage/assembly.py (tests/test_shader_assembly_js.py
-// compares them), so the page and the headless renderer compile the same program.
+// Builds byte-for-byte the text of bloom_passage/assembly.py (tests/test_page_js.py compares
+// them), so the page and the headless renderer compile the same program: version,
+// precision, the defines given, the program's contract defines, then its files in order.
 // No DOM and no fetch: the caller passes the file texts in.
 
 // Mesa: "0:12(5): error: ...";  ANGLE / glslang: "ERROR: 0:12: '...' : ..."
@@ -8,19 +9,62 @@ const MESA_LINE = /^\s*\d+:(\d+)\(\d+\):\s*(.*)$/;
 const ANGLE_LINE = /^\s*(?:ERROR|WARNING):\s*\d+:(\d+):\s*(.*)$/;
 const DEFINE_NAME = /^[A-Za-z_][A-Za-z0-9_]*$/;
 
-// Python's format_define for booleans (1/0). JavaScript has no separate float type, so a
-// define that must read as a float with an integral value is passed as a string ("1.0").
-export function formatDefine(value) {
+const SETTING_LINE = /^#define\s+(BP_[A-Z0-9_]+)\s+\S+\s*\/\/\s*(\w+)/gm;
+export const SETTINGS_FILE = "settings.glsl";
+
+// Which settings are floats, from settings.glsl's "// float LO..HI:" lines (the one list of
+// settings; bloom_passage/settings.py reads the same lines).
+export function floatSettings(settingsText = "") {
+  const floats = new Set();
+  for (const match of settingsText.matchAll(SETTING_LINE)) {
+    if (match[2] === "float") floats.add(match[1]);
+  }
+  return floats;
+}
+
+// Python's format_define: booleans as 1/0, and a float setting always with a point, so that
+// an integral value such as 1 still reads as a float in GLSL ES.
+export function formatDefine(value, isFloat = false) {
   if (typeof value === "boolean") return value ? "1" : "0";
+  if (isFloat && Number.isInteger(value)) return value.toFixed(1);
   return String(value);
 }
 
-export function buildHeader(manifest, defines = {}) {
+// An enum (a list of names) gives PREFIX_NAME = index; the probe layout gives its target
+// count, each mode's id and each output field's first slot ("name:K" spans K slots).
+export function contractDefines(manifest, program) {
+  const contract = manifest.contract || {};
+  const out = [];
+  for (const group of manifest.programs[program].contract || []) {
+    const spec = contract[group];
+    if (spec === undefined) throw new Error(`manifest: program '${program}' takes contract group '${group}', which is not defined`);
+    if (Array.isArray(spec)) {
+      spec.forEach((name, i) => out.push([`${group}_${name.toUpperCase()}`, i]));
+      continue;
+    }
+    out.push([`${group}_TARGETS`, spec.targets], [`${group}_SLOTS`, 4 * spec.targets]);
+    Object.entries(spec.modes).forEach(([mode, { out: fields }], index) => {
+      out.push([`${group}_MODE_${mode.toUpperCase()}`, index]);
+      let slot = 0;
+      for (const field of fields) {
+        const [name, kind = ""] = field.split(":");
+        out.push([`${group}_${mode.toUpperCase()}_${name.toUpperCase()}`, slot]);
+        slot += kind === "int" || kind === "" ? 1 : Number(kind);
+      }
+    });
+  }
+  return out;
+}
+
+export function buildHeader(manifest, defines = {}, program = null, floats = new Set()) {
   const lines = [`#version ${manifest.version}`];
   for (const precision of manifest.precision) lines.push(`precision ${precision};`);
   for (const [name, value] of Object.entries(defines)) {
     if (!DEFINE_NAME.test(name)) throw new Error(`not a valid define name: ${name}`);
-    lines.push(`#define ${name} ${formatDefine(value)}`);
+    lines.push(`#define ${name} ${formatDefine(value, floats.has(name))}`);
+  }
+  if (program !== null) {
+    for (const [name, value] of contractDefines(manifest, program)) lines.push(`#define ${name} ${value}`);
   }
   return lines;
 }
@@ -69,8 +113,8 @@ export class AssembledSource {
 }
 
 // files: names in manifest order; texts: {name: file contents}.
-export function assemble(files, texts, manifest, defines = {}) {
-  const header = buildHeader(manifest, defines);
+export function assemble(files, texts, manifest, defines = {}, program = null) {
+  const header = buildHeader(manifest, defines, program, floatSettings(texts[SETTINGS_FILE]));
   const textLines = [...header];
   const lineMap = header.map((_, i) => ["<header>", i + 1]);
   for (const name of files) {
@@ -97,7 +141,7 @@ export function programFiles(manifest, program) {
 export function assembleProgram(manifest, texts, program, defines = {}) {
   const spec = programFiles(manifest, program);
   return {
-    vertex: assemble(spec.vertex, texts, manifest, defines),
-    fragment: assemble(spec.fragment, texts, manifest, defines),
+    vertex: assemble(spec.vertex, texts, manifest, defines, program),
+    fragment: assemble(spec.fragment, texts, manifest, defines, program),
   };
 }

@@ -2,6 +2,8 @@
 // reads (bloom_passage/cliutil.py STATE_KEYS), so a shared link and the CLI give the same frame.
 // No DOM: parse a query string, format one.
 
+import { SCALE_MAX, SCALE_MIN } from "./render-scale.js";
+
 export const DEFAULTS = Object.freeze({
   seed: 1, z: 6.0, t: 0.0, speed: 0.5, near: 1.6, far: 10.8, gx: 0.0, gy: 0.0,
   w: null, h: null,            // fixed framebuffer size (pixels); null: follow the window
@@ -12,7 +14,7 @@ export const DEFAULTS = Object.freeze({
 export const SEED_LIMIT = 2 ** 31;           // seeds are 0..2^31-1, as in the CLI
 export const SPEED_MAX = 1.25;               // the slider's top (SPEC §9)
 export const MAX_SIZE = 8192;                // FrameState.validate's bound
-export const SCALE_RANGE = [0.34, 1.0];      // SPEC §8
+export const SCALE_RANGE = [SCALE_MIN, SCALE_MAX];   // SPEC §8
 
 const finite = (x) => Number.isFinite(x);
 
@@ -28,7 +30,7 @@ const FIELDS = {
   gy: { read: Number, ok: finite, rule: "a finite number" },
   w: { read: readInt, ok: (v) => v >= 1 && v <= MAX_SIZE, rule: `an integer in 1..${MAX_SIZE}` },
   h: { read: readInt, ok: (v) => v >= 1 && v <= MAX_SIZE, rule: `an integer in 1..${MAX_SIZE}` },
-  scale: { read: Number, ok: (v) => v >= SCALE_RANGE[0] && v <= SCALE_RANGE[1], rule: "a number in 0.34..1" },
+  scale: { read: Number, ok: (v) => v >= SCALE_RANGE[0] && v <= SCALE_RANGE[1], rule: `a number in ${SCALE_MIN}..${SCALE_MAX}` },
   paused: { read: readFlag, ok: (v) => v !== null, rule: "0 or 1" },
 };
 

@@ -11,10 +11,14 @@ how it ruled out shading as the cause of the shredded flowers).
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field, replace
+
 import numpy as np
 
-from ..cliutil import add_state_arguments, finite_float, state_from_args
-from .common import add_define_argument, colour_scale, defines_from_args, save_png, upscale, write_json
+from .. import settings
+from ..cliutil import (add_define_argument, add_state_arguments, defines_from_args, finite_float,
+                       state_from_args, unit_interval)
+from .common import colour_scale, save_png, upscale, write_json
 from .metrics import dark_bright_split, exhausted_mask
 
 DEFAULT_T_HIGH = 0.5
@@ -24,48 +28,76 @@ ARTICLE = {"exhausted_before_fix": 17.21, "exhausted_after_fix": 0.00,
            "bright": {"transmittance": 0.011, "material_samples": 24.5}}
 
 
-def _unit_interval(text: str) -> float:
-    import argparse
+@dataclass
+class BudgetFigures:
+    """The budget of one frame, or of several views counted together (views holds each)."""
 
-    value = finite_float(text)
-    if not 0.0 <= value < 1.0:
-        raise argparse.ArgumentTypeError(f"must be in [0, 1), got {text}")
-    return value
+    exhausted_pixels: int
+    pixels: int
+    exhausted_t09_pixels: int                  # of those, still nearly transparent (T > 0.9)
+    max_capped_transmittance: float | None
+    step_cap_pct: float
+    mean_iterations: float
+    mean_evaluations: float
+    t_high: float
+    width: int
+    height: int
+    seed: int
+    z: float | list[float]
+    defines: dict
+    time: float = 0.0
+    end_pct: dict[str, float] = field(default_factory=dict)
+    max_iterations: int = 0
+    mean_material_samples: float = 0.0
+    mean_transmittance: float = 0.0
+    dark_bright: dict = field(default_factory=dict)
+    views: list["BudgetFigures"] = field(default_factory=list)
+
+    @property
+    def exhausted_pct(self) -> float:
+        return 100.0 * self.exhausted_pixels / self.pixels
+
+    def to_json(self) -> dict:
+        out = {name: getattr(self, name) for name in self.__dataclass_fields__ if name != "views"}
+        out["exhausted_pct"] = self.exhausted_pct
+        if self.views:
+            out["views"] = [v.to_json() for v in self.views]
+        return out
 
 
-def measure(state, defines=None, t_high: float = DEFAULT_T_HIGH, renderer=None):
-    """(figures, RGB frame, exhausted mask, DebugFrame) for one frame."""
-    from ..renderer import END_DISTANCE, END_STEP_CAP, END_T_CUTOFF, Renderer, luminance
+@dataclass
+class BudgetFrame:
+    """One frame's figures with what they were measured on."""
+
+    figures: BudgetFigures
+    rgb: np.ndarray
+    exhausted: np.ndarray      # (H, W) bool
+    debug: object              # renderer.DebugFrame
+
+
+def measure(state, defines=None, t_high: float = DEFAULT_T_HIGH, renderer=None) -> BudgetFrame:
+    from ..renderer import END, Renderer, luminance
 
     renderer = renderer or Renderer(defines=dict(defines or {}))
     rgb, dbg = renderer.render_debug(state)
-    lum = luminance(rgb)
-    exhausted = exhausted_mask(dbg.end_reason, dbg.transmittance, END_STEP_CAP, t_high)
-    evaluations = dbg.iterations + dbg.material_samples
-    split = dark_bright_split(lum, {"transmittance": dbg.transmittance, "material_samples": dbg.material_samples,
-                                    "iterations": dbg.iterations}, DARK_BRIGHT_SHARE)
-    ends = {name: 100.0 * float((dbg.end_reason == code).mean())
-            for name, code in (("t_cutoff", END_T_CUTOFF), ("distance", END_DISTANCE), ("step_cap", END_STEP_CAP))}
-    capped = dbg.end_reason == END_STEP_CAP
-    result = {
-        "exhausted_pct": 100.0 * float(exhausted.mean()),
-        "exhausted_pixels": int(exhausted.sum()),
-        "pixels": int(exhausted.size),
-        "exhausted_t09_pixels": int((capped & (dbg.transmittance > 0.9)).sum()),
-        "max_capped_transmittance": float(dbg.transmittance[capped].max()) if capped.any() else None,
-        "step_cap_pct": ends["step_cap"],
-        "end_pct": ends,
-        "mean_iterations": float(dbg.iterations.mean()),
-        "max_iterations": int(dbg.iterations.max()),
-        "mean_material_samples": float(dbg.material_samples.mean()),
-        "mean_evaluations": float(evaluations.mean()),
-        "mean_transmittance": float(dbg.transmittance.mean()),
-        "dark_bright": split,
-        "t_high": t_high,
-        "width": state.width, "height": state.height, "z": state.z, "time": state.time, "seed": state.seed,
-        "defines": dict(defines or {}),
-    }
-    return result, rgb, exhausted, dbg
+    exhausted = exhausted_mask(dbg.end_reason, dbg.transmittance, END.STEP_CAP, t_high)
+    split = dark_bright_split(luminance(rgb), {"transmittance": dbg.transmittance,
+                                               "material_samples": dbg.material_samples,
+                                               "iterations": dbg.iterations}, DARK_BRIGHT_SHARE)
+    ends = {end.name.lower(): 100.0 * float((dbg.end_reason == end).mean()) for end in END}
+    capped = dbg.end_reason == END.STEP_CAP
+    figures = BudgetFigures(
+        exhausted_pixels=int(exhausted.sum()), pixels=int(exhausted.size),
+        exhausted_t09_pixels=int((capped & (dbg.transmittance > 0.9)).sum()),
+        max_capped_transmittance=float(dbg.transmittance[capped].max()) if capped.any() else None,
+        step_cap_pct=ends["step_cap"], end_pct=ends,
+        mean_iterations=float(dbg.iterations.mean()), max_iterations=int(dbg.iterations.max()),
+        mean_material_samples=float(dbg.material_samples.mean()),
+        mean_evaluations=float(dbg.evaluations.mean()),
+        mean_transmittance=float(dbg.transmittance.mean()), dark_bright=split, t_high=t_high,
+        width=state.width, height=state.height, z=state.z, time=state.time, seed=state.seed,
+        defines=dict(renderer.defines))
+    return BudgetFrame(figures, rgb, exhausted, dbg)
 
 
 def budget_map(rgb: np.ndarray, exhausted: np.ndarray, iterations: np.ndarray, max_steps: int) -> np.ndarray:
@@ -81,32 +113,33 @@ def budget_map(rgb: np.ndarray, exhausted: np.ndarray, iterations: np.ndarray, m
     return np.concatenate([left, gap, right], axis=1)
 
 
-def measure_views(state, zs, defines=None, t_high: float = DEFAULT_T_HIGH) -> dict:
+def measure_views(state, zs, defines=None, t_high: float = DEFAULT_T_HIGH) -> BudgetFigures:
     """The budget over several camera positions: exhausted pixels counted over all views
     together (so one pixel in 345600 shows), the other figures per view."""
-    from dataclasses import replace
-
     from ..renderer import Renderer
 
     renderer = Renderer(defines=dict(defines or {}))
-    views = [measure(replace(state, z=float(z)), defines, t_high, renderer)[0] for z in zs]
-    pixels = sum(v["pixels"] for v in views)
-    exhausted = sum(v["exhausted_pixels"] for v in views)
-    capped_t = [v["max_capped_transmittance"] for v in views if v["max_capped_transmittance"] is not None]
-    return {"exhausted_pct": 100.0 * exhausted / pixels, "exhausted_pixels": exhausted, "pixels": pixels,
-            "exhausted_t09_pixels": sum(v["exhausted_t09_pixels"] for v in views),
-            "max_capped_transmittance": max(capped_t) if capped_t else None,
-            "step_cap_pct": sum(v["step_cap_pct"] * v["pixels"] for v in views) / pixels,
-            "mean_iterations": sum(v["mean_iterations"] * v["pixels"] for v in views) / pixels,
-            "mean_evaluations": sum(v["mean_evaluations"] * v["pixels"] for v in views) / pixels,
-            "t_high": t_high, "width": state.width, "height": state.height, "seed": state.seed,
-            "z": [float(z) for z in zs], "defines": dict(defines or {}), "views": views}
+    views = [measure(replace(state, z=float(z)), t_high=t_high, renderer=renderer).figures for z in zs]
+    pixels = sum(v.pixels for v in views)
+    capped_t = [v.max_capped_transmittance for v in views if v.max_capped_transmittance is not None]
+
+    def weighted(name):
+        return sum(getattr(v, name) * v.pixels for v in views) / pixels
+
+    return BudgetFigures(
+        exhausted_pixels=sum(v.exhausted_pixels for v in views), pixels=pixels,
+        exhausted_t09_pixels=sum(v.exhausted_t09_pixels for v in views),
+        max_capped_transmittance=max(capped_t) if capped_t else None,
+        step_cap_pct=weighted("step_cap_pct"), mean_iterations=weighted("mean_iterations"),
+        mean_evaluations=weighted("mean_evaluations"), t_high=t_high, width=state.width,
+        height=state.height, seed=state.seed, z=[float(z) for z in zs], defines=dict(renderer.defines),
+        views=views)
 
 
-def exhausted_text(r: dict) -> str:
+def exhausted_text(r: BudgetFigures) -> str:
     """Four decimals and the count: one pixel in 345600 is 0.0003%, which 0.00% would hide."""
-    return (f"exhausted {r['exhausted_pct']:.4f}% ({r['exhausted_pixels']} of {r['pixels']} px; "
-            f"{r['exhausted_t09_pixels']} with T > 0.9)")
+    return (f"exhausted {r.exhausted_pct:.4f}% ({r.exhausted_pixels} of {r.pixels} px; "
+            f"{r.exhausted_t09_pixels} with T > 0.9)")
 
 
 def run(args) -> int:
@@ -117,27 +150,29 @@ def run(args) -> int:
             raise ValueError("--map draws one view: leave out --views or --map")
         result = measure_views(state, args.views, defines, args.t_high)
         print(f"budget: {exhausted_text(result)} (step cap with T > {args.t_high:g}; article 0.00%, 17.21% "
-              f"before the fix), step cap reached {result['step_cap_pct']:.2f}%, mean iterations "
-              f"{result['mean_iterations']:.1f}, evaluations/pixel {result['mean_evaluations']:.1f} "
+              f"before the fix), step cap reached {result.step_cap_pct:.2f}%, mean iterations "
+              f"{result.mean_iterations:.1f}, evaluations/pixel {result.mean_evaluations:.1f} "
               f"({len(args.views)} views {state.width}x{state.height}, z {' '.join(f'{z:g}' for z in args.views)}, "
               f"seed {state.seed})")
-        for v in result["views"]:
-            print(f"  z {v['z']:g}: {exhausted_text(v)}, mean iterations {v['mean_iterations']:.1f}, "
-                  f"evaluations/pixel {v['mean_evaluations']:.1f}")
+        for v in result.views:
+            print(f"  z {v.z:g}: {exhausted_text(v)}, mean iterations {v.mean_iterations:.1f}, "
+                  f"evaluations/pixel {v.mean_evaluations:.1f}")
         if args.json:
             print(f"wrote {write_json(args.json, result)}")
         return 0
-    result, rgb, exhausted, dbg = measure(state, defines, args.t_high)
-    d, b = result["dark_bright"]["dark"], result["dark_bright"]["bright"]
+    frame = measure(state, defines, args.t_high)
+    result = frame.figures
+    d, b = result.dark_bright["dark"], result.dark_bright["bright"]
     print(f"budget: {exhausted_text(result)} (step cap with T > {args.t_high:g}; article 0.00%, "
-          f"17.21% before the fix), step cap reached {result['step_cap_pct']:.2f}%, "
-          f"mean iterations {result['mean_iterations']:.1f}, evaluations/pixel {result['mean_evaluations']:.1f}; "
+          f"17.21% before the fix), step cap reached {result.step_cap_pct:.2f}%, "
+          f"mean iterations {result.mean_iterations:.1f}, evaluations/pixel {result.mean_evaluations:.1f}; "
           f"dark vs bright quarter: T {d['transmittance']:.3f} vs {b['transmittance']:.3f}, "
           f"material samples {d['material_samples']:.1f} vs {b['material_samples']:.1f} "
           f"({state.width}x{state.height}, z {state.z:g}, seed {state.seed})")
     if args.map:
-        max_steps = int(defines.get("BP_MAX_STEPS", 128))
-        path = save_png(upscale(budget_map(rgb, exhausted, dbg.iterations, max_steps), 640), args.map)
+        max_steps = settings.value("BP_MAX_STEPS", defines)
+        path = save_png(upscale(budget_map(frame.rgb, frame.exhausted, frame.debug.iterations, max_steps), 640),
+                        args.map)
         print(f"wrote {path} (left: exhausted pixels in red; right: iterations, yellow = {max_steps})")
     if args.json:
         print(f"wrote {write_json(args.json, result)}")
@@ -148,7 +183,7 @@ def register(sub) -> None:
     p = sub.add_parser("budget", help="march budget: exhausted rays, iterations, dark vs bright statistics",
                        description=__doc__)
     add_state_arguments(p, width=192, height=108)
-    p.add_argument("--t-high", type=_unit_interval, default=DEFAULT_T_HIGH,
+    p.add_argument("--t-high", type=unit_interval, default=DEFAULT_T_HIGH,
                    help=f"transmittance above which a capped ray counts as exhausted (default {DEFAULT_T_HIGH})")
     p.add_argument("--json", help="write the figures to this JSON file")
     p.add_argument("--map", help="write a PNG: exhausted pixels, and iterations per pixel")

@@ -1,47 +1,18 @@
-"""What the diagnostic commands share: march-define options, JSON and picture output."""
+"""What the diagnostic commands share: JSON and picture output."""
 
 from __future__ import annotations
 
-import argparse
+import dataclasses
 import json
 import math
-import re
 from pathlib import Path
 
 import numpy as np
 
-from ..cliutil import finite_float
-
-_DEFINE_NAME = re.compile(r"^BP_[A-Z0-9_]+$")
-
-
-def define_value(text: str):
-    """A define value as the GLSL needs it: ints stay ints, anything with a point is a float."""
-    if re.fullmatch(r"[+-]?\d+", text):
-        return int(text)
-    return finite_float(text)
-
-
-def define_pair(text: str) -> tuple[str, object]:
-    """NAME=VALUE for --define; NAME alone defines a flag such as BP_WALL_STEP_LOCAL_EDGE."""
-    name, sep, value = text.partition("=")
-    name = name.strip()
-    if not _DEFINE_NAME.match(name):
-        raise argparse.ArgumentTypeError(f"define names look like BP_STEP_FACTOR, got {name!r}")
-    return name, (define_value(value.strip()) if sep else 1)
-
-
-def add_define_argument(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--define", type=define_pair, action="append", default=[], metavar="NAME=VALUE",
-                        help="override a march define for this run (repeatable), e.g. "
-                             "--define BP_MAX_STEPS=64 or --define BP_WALL_STEP_LOCAL_EDGE")
-
-
-def defines_from_args(args) -> dict:
-    return dict(args.define)
-
 
 def _jsonable(value):
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return _jsonable(value.to_json() if hasattr(value, "to_json") else dataclasses.asdict(value))
     if isinstance(value, dict):
         return {str(k): _jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):

@@ -9,11 +9,14 @@ hard edge that jumps whole pixels has d2 = 2 d1, which is what a strobing petal 
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
-from ..cliutil import add_state_arguments, positive_float, positive_int, progress, state_from_args
-from .common import add_define_argument, defines_from_args, overlay, save_png, upscale, write_json
-from .metrics import POP_THRESHOLD, FlickerAccumulator
+import numpy as np
+
+from ..cliutil import (add_define_argument, add_state_arguments, defines_from_args, positive_float, positive_int,
+                       progress, state_from_args)
+from .common import overlay, save_png, upscale, write_json
+from .metrics import POP_THRESHOLD, FlickerAccumulator, FlickerResult
 
 # The article measured flicker at its original flight speed; the page now flies at 0.50.
 ARTICLE_SPEED = 0.82
@@ -25,9 +28,28 @@ ARTICLE_DT = {60.0: (1.87, 2.90, 1.55, 4.73), 240.0: (0.62, 0.67, 1.09, 1.19), 9
 ARTICLE_SPEED_POP = {0.0: 0.03, 0.35: 0.94, 0.55: 3.49, 0.82: 4.28}
 
 
+@dataclass
+class FlickerRun:
+    result: FlickerResult
+    middle: np.ndarray | None     # luminance of the middle frame, when asked for
+
+
+@dataclass
+class DtRow:
+    fps: float
+    frames: int
+    result: FlickerResult
+
+
+@dataclass
+class SpeedRow:
+    speed: float
+    result: FlickerResult
+
+
 def measure(state, frames: int, fps: float, defines=None, threshold: float = POP_THRESHOLD,
-            renderer=None, desc: str = "flicker", keep_frame: bool = False):
-    """Render the sequence and return (FlickerResult, middle frame luminance or None)."""
+            renderer=None, desc: str = "flicker", keep_frame: bool = False) -> FlickerRun:
+    """Render the sequence on its fixed clock and measure it."""
     from ..renderer import Renderer, luminance
 
     renderer = renderer or Renderer(defines=dict(defines or {}))
@@ -38,7 +60,7 @@ def measure(state, frames: int, fps: float, defines=None, threshold: float = POP
         acc.add(lum)
         if keep_frame and index == frames // 2:
             middle = lum
-    return acc.result(), middle
+    return FlickerRun(acc.result(), middle)
 
 
 def _payload(result, state, frames, fps, threshold, defines) -> dict:
@@ -48,7 +70,7 @@ def _payload(result, state, frames, fps, threshold, defines) -> dict:
             "threshold": threshold, "defines": dict(defines)}
 
 
-def sweep_dt(state, frames_at_60: int, defines=None, threshold: float = POP_THRESHOLD):
+def sweep_dt(state, frames_at_60: int, defines=None, threshold: float = POP_THRESHOLD) -> list[DtRow]:
     """The article's dt table. Every run covers the same stretch of flight (the duration of
     frames_at_60 frames at 1/60 s), so only the sampling rate changes, not the scene."""
     from ..renderer import Renderer
@@ -58,21 +80,20 @@ def sweep_dt(state, frames_at_60: int, defines=None, threshold: float = POP_THRE
     rows = []
     for fps in SWEEP_FPS:
         frames = int(round(duration * fps)) + 1
-        result, _ = measure(state, frames, fps, threshold=threshold, renderer=renderer,
-                            desc=f"dt 1/{fps:g}")
-        rows.append((fps, frames, result))
+        run = measure(state, frames, fps, threshold=threshold, renderer=renderer, desc=f"dt 1/{fps:g}")
+        rows.append(DtRow(fps, frames, run.result))
     return rows
 
 
-def sweep_speed(state, frames: int, fps: float, defines=None, threshold: float = POP_THRESHOLD):
+def sweep_speed(state, frames: int, fps: float, defines=None, threshold: float = POP_THRESHOLD) -> list[SpeedRow]:
     from ..renderer import Renderer
 
     renderer = Renderer(defines=dict(defines or {}))
     rows = []
     for speed in SWEEP_SPEEDS:
-        result, _ = measure(replace(state, speed=speed), frames, fps, threshold=threshold,
-                            renderer=renderer, desc=f"speed {speed:g}")
-        rows.append((speed, result))
+        run = measure(replace(state, speed=speed), frames, fps, threshold=threshold,
+                      renderer=renderer, desc=f"speed {speed:g}")
+        rows.append(SpeedRow(speed, run.result))
     return rows
 
 
@@ -93,30 +114,32 @@ def run(args) -> int:
         print(f"flicker dt sweep: {state.width}x{state.height}, speed {state.speed:g} m/s, "
               f"z {state.z:g}, seed {state.seed}, {(args.frames - 1) / 60.0:.3f} s of flight each")
         print("dt      frames |   d1     d2   d2/d1  popPct | article: d1    d2   d2/d1  popPct")
-        for fps, frames, r in rows:
+        for row in rows:
+            fps, frames, r = row.fps, row.frames, row.result
             a = ARTICLE_DT[fps]
             print(f"1/{fps:<5g} {frames:6d} | {r.d1:5.3f}  {r.d2:5.3f}  {_fmt_ratio(r.ratio)}  {r.pop_pct:5.2f}% |"
                   f"        {a[0]:5.3f} {a[1]:5.3f} {a[2]:4.2f}  {a[3]:5.2f}%")
         payload = {"sweep": "dt", "width": state.width, "height": state.height, "speed": state.speed,
                    "z": state.z, "seed": state.seed, "threshold": args.threshold, "defines": defines,
-                   "rows": [_payload(r, state, frames, fps, args.threshold, defines)
-                            for fps, frames, r in rows]}
+                   "rows": [_payload(row.result, state, row.frames, row.fps, args.threshold, defines)
+                            for row in rows]}
     elif args.sweep == "speed":
         rows = sweep_speed(state, args.frames, args.fps, defines, args.threshold)
         print(f"flicker speed sweep: {state.width}x{state.height}, dt 1/{args.fps:g} s, {args.frames} frames, "
               f"z {state.z:g}, seed {state.seed}")
         print("speed |   d1     d2   d2/d1  popPct | article popPct")
-        for speed, r in rows:
-            print(f"{speed:5.2f} | {r.d1:5.3f}  {r.d2:5.3f}  {_fmt_ratio(r.ratio)}  {r.pop_pct:5.2f}% |"
-                  f" {ARTICLE_SPEED_POP[speed]:5.2f}%")
+        for row in rows:
+            r = row.result
+            print(f"{row.speed:5.2f} | {r.d1:5.3f}  {r.d2:5.3f}  {_fmt_ratio(r.ratio)}  {r.pop_pct:5.2f}% |"
+                  f" {ARTICLE_SPEED_POP[row.speed]:5.2f}%")
         payload = {"sweep": "speed", "width": state.width, "height": state.height, "fps": args.fps,
                    "dt": 1.0 / args.fps, "frames": args.frames, "z": state.z, "seed": state.seed,
                    "threshold": args.threshold, "defines": defines,
-                   "rows": [_payload(r, replace(state, speed=speed), args.frames, args.fps, args.threshold,
-                                     defines) for speed, r in rows]}
+                   "rows": [_payload(row.result, replace(state, speed=row.speed), args.frames, args.fps,
+                                     args.threshold, defines) for row in rows]}
     else:
-        result, middle = measure(state, args.frames, args.fps, defines, args.threshold,
-                                 keep_frame=bool(args.heatmap))
+        run = measure(state, args.frames, args.fps, defines, args.threshold, keep_frame=bool(args.heatmap))
+        result, middle = run.result, run.middle
         payload = _payload(result, state, args.frames, args.fps, args.threshold, defines)
         print(f"flicker: popPct {result.pop_pct:.2f}%  d1 {result.d1:.3f}  d2 {result.d2:.3f}  "
               f"d2/d1 {_fmt_ratio(result.ratio).strip()}  ({args.frames} frames {state.width}x{state.height}, "
@@ -134,12 +157,8 @@ def run(args) -> int:
 def register(sub) -> None:
     p = sub.add_parser("flicker", help="temporal popping (popPct, d1, d2) of a fixed-clock sequence",
                        description=__doc__)
-    add_state_arguments(p, width=160, height=90)
-    p.set_defaults(speed=ARTICLE_SPEED)
-    for action in p._actions:
-        if action.dest == "speed":
-            action.help = (f"flight speed, m/s (default {ARTICLE_SPEED}, the speed of the article's "
-                           "measurements; the page flies at 0.50)")
+    add_state_arguments(p, width=160, height=90, speed=ARTICLE_SPEED,
+                        speed_note=", the speed of the article's measurements; the page flies at 0.50")
     p.add_argument("--frames", type=positive_int, default=24,
                    help="frames in the sequence (default 24); with --sweep dt, frames at 1/60 s, "
                         "and the finer clocks cover the same flight time")

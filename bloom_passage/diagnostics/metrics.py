@@ -15,9 +15,6 @@ import numpy as np
 # SPEC §10: a pixel "pops" when |L(k+1) - 2 L(k) + L(k-1)| exceeds 12 on 0-255 luminance.
 POP_THRESHOLD = 12.0
 
-# SPEC §7 extinction weights; the step diagnostic names the term with the largest share.
-MATERIAL_TERMS = ("wall", "petal", "core", "calyx", "stem")
-
 
 # ---------------------------------------------------------------------------- flicker
 @dataclass
@@ -92,12 +89,6 @@ def first_material_index(material: np.ndarray) -> np.ndarray:
     material = np.asarray(material, dtype=bool)
     first = np.argmax(material, axis=1) + 1
     return np.where(material.any(axis=1), first, 0)
-
-
-def dominant_term(components: Mapping[str, np.ndarray]) -> np.ndarray:
-    """Index into MATERIAL_TERMS of the largest extinction share, per sample."""
-    stacked = np.stack([np.asarray(components[name], dtype=np.float64) for name in MATERIAL_TERMS])
-    return np.argmax(stacked, axis=0)
 
 
 @dataclass

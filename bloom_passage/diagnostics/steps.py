@@ -21,27 +21,22 @@ tested, not only empty air.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..cliutil import finite_float, nonnegative_float, positive_float, positive_int, progress, seed_int
-from .common import add_define_argument, defines_from_args, write_json
-from .metrics import MATERIAL_TERMS, breakdown, dominant_term, first_material_index, step_violations
+from .. import settings
+from ..cliutil import (add_define_argument, defines_from_args, finite_float, nonnegative_float, positive_float,
+                       positive_int, progress, seed_int)
+from .common import write_json
+from .metrics import breakdown, first_material_index, step_violations
 
 SUBSTEPS = 64
 DEFAULT_SAMPLES = 20000
 SWEEP_FACTORS = (0.45, 0.60, 0.75, 0.85)
 STRATA = ("head", "stem", "wall", "air")
-# SPEC §1 placement (only to choose which rings to sample; the scene itself comes from GLSL).
-CELL_LZ = 2.65
-SECTORS = 6
-HEAD_BOUND = 0.58          # head bound radius around a flower's centre (flower-model.glsl)
-SIGMA_MATERIAL = 0.025     # BP_SIGMA_MATERIAL default: what counts as material
 ARTICLE = {"before wall fix": (8.06, 0.016), "after wall fix": (0.29, None),
            "local wallEdge": (0.47, None)}
-# SPEC §7 extinction weights, to name the term with the largest share of sigma_t.
-_WEIGHTS = {"wall": 44.0, "core": 72.0, "calyx": 54.0, "stem": 58.0}
 
 
 @dataclass
@@ -68,8 +63,9 @@ def _perpendicular_basis(axis):
 
 def _candidates(probe, stratum: str, n: int, z_lo: float, z_hi: float, cells: dict, rng) -> np.ndarray:
     if stratum == "head":
+        # uniform inside each head's bound as the march takes it (the probe's extent)
         pick = rng.integers(0, len(cells["center"]), n)
-        radius = HEAD_BOUND * rng.random(n) ** (1.0 / 3.0)
+        radius = cells["extent"][pick] * rng.random(n) ** (1.0 / 3.0)
         return cells["center"][pick] + _unit_vectors(rng, n) * radius[:, None]
     if stratum == "stem":
         pick = rng.integers(0, len(cells["center"]), n)
@@ -93,8 +89,11 @@ def _candidates(probe, stratum: str, n: int, z_lo: float, z_hi: float, cells: di
 def sample_points(probe, samples: int, z: float, rng, depth: float = 11.0) -> StepSamples:
     """`samples` empty points in the passage from z - 1 to z + depth, a quarter per stratum."""
     z_lo, z_hi = z - 1.0, z + depth
-    rings = np.arange(math.floor(z_lo / CELL_LZ + 0.5), math.floor(z_hi / CELL_LZ + 0.5) + 1)
-    cells = probe.cells(np.repeat(rings, SECTORS), np.tile(np.arange(SECTORS), len(rings)))
+    constants = probe.constants()
+    cell_lz, sectors = constants["cell_lz"], constants["sectors"]
+    sigma_material = settings.value("BP_SIGMA_MATERIAL", probe.defines)
+    rings = np.arange(math.floor(z_lo / cell_lz + 0.5), math.floor(z_hi / cell_lz + 0.5) + 1)
+    cells = probe.cells(np.repeat(rings, sectors), np.tile(np.arange(sectors), len(rings)))
     quotas = [samples // len(STRATA) + (1 if i < samples % len(STRATA) else 0) for i in range(len(STRATA))]
     points, labels = [], []
     for index, (stratum, quota) in enumerate(zip(STRATA, quotas)):
@@ -104,7 +103,7 @@ def sample_points(probe, samples: int, z: float, rng, depth: float = 11.0) -> St
                 break
             cand = _candidates(probe, stratum, max(2 * (quota - len(kept)), 64), z_lo, z_hi, cells, rng)
             sigma = probe.scene(cand)["sigma"]
-            kept = np.vstack([kept, cand[sigma <= SIGMA_MATERIAL]])
+            kept = np.vstack([kept, cand[sigma <= sigma_material]])
         if len(kept) < quota:
             raise ValueError(f"could not find {quota} empty points in the {stratum} stratum")
         points.append(kept[:quota])
@@ -114,16 +113,11 @@ def sample_points(probe, samples: int, z: float, rng, depth: float = 11.0) -> St
                        stratum=np.concatenate(labels))
 
 
-def _term_shares(fields: dict) -> dict:
-    shares = {name: _WEIGHTS[name] * fields[name] for name in _WEIGHTS}
-    shares["petal"] = fields["petal"] * (112.0 + 14.0 * fields["ridge"] + 4.0 * fields["margin"])
-    return shares
-
-
 def _first_material(probe, points, directions, length, chunk, desc):
     """Split `length` (per point) into SUBSTEPS sub-steps along `directions`: the first
     sub-step with material (1-based, 0 if none), whether the end point is empty, and the
-    index into MATERIAL_TERMS of the term with the largest share of sigma_t at that sub-step."""
+    material with the largest share of sigma_t at that sub-step (an index into probe.terms())."""
+    sigma_material = settings.value("BP_SIGMA_MATERIAL", probe.defines)
     n = len(points)
     first = np.zeros(n, dtype=np.int64)
     term = np.zeros(n, dtype=np.int64)
@@ -135,18 +129,55 @@ def _first_material(probe, points, directions, length, chunk, desc):
         m = sl.stop - sl.start
         sub = points[sl, None, :] + directions[sl, None, :] * (length[sl, None, None] * fractions[None, :, None])
         fields = probe.scene(sub.reshape(-1, 3))
-        material = (fields["sigma"] > SIGMA_MATERIAL).reshape(m, SUBSTEPS)
+        material = (fields["sigma"] > sigma_material).reshape(m, SUBSTEPS)
         first[sl] = first_material_index(material)
         end_empty[sl] = ~material[:, -1]
         hit = np.flatnonzero(first[sl] > 0)
         if hit.size:
-            flat = hit * SUBSTEPS + (first[sl][hit] - 1)
-            shares = {k: v[flat] for k, v in _term_shares(fields).items()}
-            term[sl.start + hit] = dominant_term(shares)
+            term[sl.start + hit] = fields["term"][hit * SUBSTEPS + (first[sl][hit] - 1)]
     return first, end_empty, term
 
 
-def measure(probe, s: StepSamples, chunk: int = 16384, desc: str = "steps") -> dict:
+@dataclass
+class StepReport:
+    """The step test over a set of samples (see measure)."""
+
+    samples: int
+    violations: int
+    worst_ratio: float | None
+    median_ratio: float | None
+    tunnel_pct: float
+    by_material: dict[str, int]
+    by_owner: dict[str, int]
+    min_step_violations: int
+    min_step_by_material: dict[str, int]
+    min_step_share: float
+    mean_claimed: float
+    mean_step: float
+    by_stratum: dict[str, dict]
+    worst: dict | None
+    factor: float = 0.0
+    seed: int = 0
+    z: float = 0.0
+    time: float = 0.0
+    substeps: int = SUBSTEPS
+    defines: dict = field(default_factory=dict)
+
+    @property
+    def violation_pct(self) -> float:
+        return 100.0 * self.violations / self.samples if self.samples else float("nan")
+
+    @property
+    def min_step_pct(self) -> float:
+        return 100.0 * self.min_step_violations / self.samples if self.samples else float("nan")
+
+    def to_json(self) -> dict:
+        out = {name: getattr(self, name) for name in self.__dataclass_fields__}
+        out.update(violation_pct=self.violation_pct, min_step_pct=self.min_step_pct)
+        return out
+
+
+def measure(probe, s: StepSamples, chunk: int = 16384, desc: str = "steps") -> StepReport:
     """The article's test at each point, plus what the march's minimum step adds.
 
     violation_pct (the article's definition): the claimed distance, factor * d_macro (the
@@ -159,8 +190,9 @@ def measure(probe, s: StepSamples, chunk: int = 16384, desc: str = "steps") -> d
     so it is reported apart. (A claim above BP_MAX_STEP only makes the step shorter.)
     tunnel_pct: claim violations whose end point is empty again: the claim crossed material.
     """
-    from ..probe import OWNERS
+    from ..probe import owners, terms
 
+    owner_names, term_names = owners(), terms()
     at = probe.scene(s.points)
     # d_macro < 0 (inside the wall's edge margin, still below the material threshold) claims
     # nothing: no distance to test, and the floor step is all the march takes there.
@@ -180,7 +212,6 @@ def measure(probe, s: StepSamples, chunk: int = 16384, desc: str = "steps") -> d
         f, _, t = _first_material(probe, s.points[extra], s.directions[extra], step[extra], chunk, desc + " floor")
         floor_first[extra], floor_term[extra] = f, t
     min_step_hit = floor_first > 0
-    pct = 100.0 / max(n, 1)
     by_stratum = {}
     for index, name in enumerate(STRATA):
         mask = s.stratum == index
@@ -192,37 +223,33 @@ def measure(probe, s: StepSamples, chunk: int = 16384, desc: str = "steps") -> d
     if summary.violations:
         i = int(np.flatnonzero(violating)[np.argmin(first[violating])])
         worst = {"point": s.points[i], "direction": s.directions[i], "claimed": claimed[i], "step": step[i],
-                 "d_macro": float(at["d_macro"][i]), "owner": OWNERS[owner[i]],
-                 "material": MATERIAL_TERMS[term[i]], "ratio": first[i] / SUBSTEPS}
-    return {
-        "violation_pct": summary.violation_pct, "violations": summary.violations,
-        "worst_ratio": summary.worst_ratio, "samples": summary.samples,
-        "tunnel_pct": pct * int((violating & end_empty).sum()),
-        "median_ratio": float(np.median(summary.ratios)) if summary.violations else None,
-        "by_material": breakdown(term, MATERIAL_TERMS, violating),
-        "by_owner": breakdown(owner, OWNERS, violating),
-        "min_step_pct": pct * int(min_step_hit.sum()), "min_step_violations": int(min_step_hit.sum()),
-        "min_step_by_material": breakdown(floor_term, MATERIAL_TERMS, min_step_hit),
-        "min_step_share": float(floor.mean()),
-        "mean_claimed": float(claimed.mean()),
-        "mean_step": float(step.mean()),
-        "by_stratum": by_stratum,
-        "worst": worst,
-    }
+                 "d_macro": float(at["d_macro"][i]), "owner": owner_names[owner[i]],
+                 "material": term_names[term[i]], "ratio": first[i] / SUBSTEPS}
+    return StepReport(
+        samples=summary.samples, violations=summary.violations, worst_ratio=summary.worst_ratio,
+        median_ratio=float(np.median(summary.ratios)) if summary.violations else None,
+        tunnel_pct=100.0 * int((violating & end_empty).sum()) / max(n, 1),
+        by_material=breakdown(term, term_names, violating), by_owner=breakdown(owner, owner_names, violating),
+        min_step_violations=int(min_step_hit.sum()),
+        min_step_by_material=breakdown(floor_term, term_names, min_step_hit),
+        min_step_share=float(floor.mean()), mean_claimed=float(claimed.mean()), mean_step=float(step.mean()),
+        by_stratum=by_stratum, worst=worst)
 
 
 def run_factor(factor: float, samples: int, seed: int, z: float, time: float, defines=None,
-               points: StepSamples | None = None) -> tuple[dict, StepSamples]:
+               points: StepSamples | None = None) -> tuple[StepReport, StepSamples]:
+    """The step test at one factor; pass the points of an earlier run to compare factors
+    on the same points and directions."""
     from ..probe import Probe
 
     defines = dict(defines or {})
     defines["BP_STEP_FACTOR"] = float(factor)
-    probe = Probe(seed=seed, cam_z=z, time=time, defines=defines)
+    probe = Probe(seed=seed, z=z, time=time, defines=defines)
     if points is None:
         points = sample_points(probe, samples, z, np.random.default_rng(seed))
     result = measure(probe, points, desc=f"factor {factor:g}")
-    result.update({"factor": float(factor), "seed": seed, "z": z, "time": time, "substeps": SUBSTEPS,
-                   "defines": defines})
+    result.factor, result.seed, result.z, result.time = float(factor), seed, z, time
+    result.defines = dict(probe.defines)
     return result, points
 
 
@@ -230,12 +257,12 @@ def _ratio_text(value) -> str:
     return "—" if value is None else f"{value:.3f}"
 
 
-def _line(r: dict) -> str:
-    mats = ", ".join(f"{k} {v}" for k, v in r["by_material"].items() if v)
-    return (f"factor {r['factor']:.2f}: {r['violation_pct']:.2f}% of {r['samples']} samples violate the claimed "
-            f"distance (tunnels {r['tunnel_pct']:.2f}%), worst ratio {_ratio_text(r['worst_ratio'])}"
+def _line(r: StepReport) -> str:
+    mats = ", ".join(f"{k} {v}" for k, v in r.by_material.items() if v)
+    return (f"factor {r.factor:.2f}: {r.violation_pct:.2f}% of {r.samples} samples violate the claimed "
+            f"distance (tunnels {r.tunnel_pct:.2f}%), worst ratio {_ratio_text(r.worst_ratio)}"
             + (f"; material hit: {mats}" if mats else "")
-            + f"; apart from that, the 7 mm minimum step lands in material at {r['min_step_pct']:.2f}%")
+            + f"; apart from that, the 7 mm minimum step lands in material at {r.min_step_pct:.2f}%")
 
 
 def run(args) -> int:
@@ -255,10 +282,10 @@ def run(args) -> int:
         print("factor | claim violated  tunnel  worst | material hit: wall petal core calyx stem |"
               " min step lands | mean claim")
         for r in rows:
-            m = r["by_material"]
-            print(f" {r['factor']:.2f}  | {r['violation_pct']:13.2f}% {r['tunnel_pct']:6.2f}%  "
-                  f"{_ratio_text(r['worst_ratio']):>5} |               {m['wall']:4d} {m['petal']:5d} {m['core']:4d}"
-                  f" {m['calyx']:5d} {m['stem']:4d} | {r['min_step_pct']:13.2f}% | {r['mean_claimed']:.3f} m")
+            m = r.by_material
+            print(f" {r.factor:.2f}  | {r.violation_pct:13.2f}% {r.tunnel_pct:6.2f}%  "
+                  f"{_ratio_text(r.worst_ratio):>5} |               {m['wall']:4d} {m['petal']:5d} {m['core']:4d}"
+                  f" {m['calyx']:5d} {m['stem']:4d} | {r.min_step_pct:13.2f}% | {r.mean_claimed:.3f} m")
         print("article: factor 0.60 0.29% after the wall fix (8.06%, worst 0.016, before it); 0.85 breaks")
         payload = {"sweep": "factor", "samples": args.samples, "seed": args.seed, "z": args.z,
                    "defines": defines, "rows": rows}

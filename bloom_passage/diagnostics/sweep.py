@@ -19,26 +19,27 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cliutil import finite_float, positive_int, progress, seed_int
+from .. import settings as build_settings
+from ..cliutil import finite_float, nonnegative_int, positive_int, progress, seed_int
 from .common import save_png, upscale, write_json
-from .metrics import pareto_front
+from .metrics import exhausted_mask, pareto_front
 
-# Defaults of march.glsl, named here only to label the rows.
-DEFAULTS = {"BP_STEP_FACTOR": 0.60, "BP_MAX_STEPS": 128, "BP_MIN_STEP": 0.007}
-# Converged reference: a uniform 5 mm march (half the petal sheet's FWHM) whose cap reaches
-# BP_MAX_DIST. Not the adaptive rule made finer: its pixel-cone floor keeps steps a pixel
-# wide at any factor, so it converges to itself, not to the integral (see README).
-REFERENCE = {"BP_FIXED_STEP": 0.005, "BP_MAX_STEPS": 4002}
-# Half that step, only to show the reference has converged (its PSNR to REFERENCE).
-REFERENCE_CHECK = {"BP_FIXED_STEP": 0.0025, "BP_MAX_STEPS": 8002}
-MAX_DIST = 20.0            # BP_MAX_DIST default: a fixed-step march gets the cap to reach it
-# The march's additions to the article's, each switched off alone (BP_FIXED_HEAD_BOUND
-# restores the article's one-size head bound in place of the per-bloom one).
-VARIANTS = (("exact bounds off", {"BP_EXACT_BOUNDS": 0}),
-            ("fog cone off", {"BP_FOG_CONE": 0}),
-            ("fixed head bound", {"BP_FIXED_HEAD_BOUND": 1}),
-            ("thin guard off", {"BP_CONE_THIN_GUARD": 0}))
-ARTICLE_MARCH = {"BP_EXACT_BOUNDS": 0, "BP_FOG_CONE": 0, "BP_FIXED_HEAD_BOUND": 1, "BP_CONE_THIN_GUARD": 0}
+
+def fixed_march(length: float) -> dict:
+    """A uniform march of `length` steps whose cap lets it reach BP_MAX_DIST."""
+    cap = int(math.ceil(build_settings.value("BP_MAX_DIST") / length)) + 2
+    return {"BP_FIXED_STEP": float(length), "BP_MAX_STEPS": cap}
+
+
+# Converged reference: a uniform 5 mm march (half the petal sheet's FWHM). Not the adaptive
+# rule made finer: its pixel-cone floor keeps steps a pixel wide at any factor, so it
+# converges to itself, not to the integral (see README).
+REFERENCE_STEP = 0.005
+# Half that step, only to show the reference has converged (its PSNR to the reference).
+REFERENCE_CHECK_STEP = 0.0025
+# The label of each of the march's additions switched off alone (settings.glsl's "addition"s).
+VARIANT_LABELS = {"BP_EXACT_BOUNDS": "exact bounds off", "BP_FOG_CONE": "fog cone off",
+                  "BP_BLOOM_HEAD_BOUND": "fixed head bound", "BP_CONE_THIN_GUARD": "thin guard off"}
 
 
 @dataclass
@@ -48,12 +49,56 @@ class Setting:
     defines: dict = field(default_factory=dict)
 
     def value(self, name: str):
-        return self.defines.get(name, DEFAULTS.get(name))
+        return build_settings.value(name, self.defines)
 
 
 def fixed_step(length: float) -> Setting:
-    cap = int(math.ceil(MAX_DIST / length)) + 2
-    return Setting(f"fixed {length:g} m", "fixed", {"BP_FIXED_STEP": float(length), "BP_MAX_STEPS": cap})
+    return Setting(f"fixed {length:g} m", "fixed", fixed_march(length))
+
+
+@dataclass
+class ViewSet:
+    """One setting rendered over the views: the images and what the march spent on them."""
+
+    renderer: object
+    images: list[np.ndarray]
+    evaluations: float       # mean field evaluations per pixel
+    iterations: float
+    exhausted_pct: float
+
+
+@dataclass
+class SweepRow:
+    label: str
+    family: str
+    step_factor: float
+    max_steps: int
+    min_step: float
+    fixed_step: float
+    evaluations: float
+    iterations: float
+    psnr: float
+    ssim: float
+    exhausted_pct: float
+    defines: dict
+    ms: float = float("nan")
+    on_front: bool = False
+
+
+@dataclass
+class SweepResult:
+    reference: dict
+    rows: list[SweepRow]
+    images: dict[str, list[np.ndarray]]
+    reference_check: dict | None = None
+
+    def to_json(self) -> dict:
+        from dataclasses import asdict
+
+        out = {"reference": self.reference, "rows": [asdict(r) for r in self.rows]}
+        if self.reference_check is not None:
+            out["reference_check"] = self.reference_check
+        return out
 
 
 def settings(quick: bool = False) -> list[Setting]:
@@ -72,27 +117,30 @@ def settings(quick: bool = False) -> list[Setting]:
                                                          "BP_MAX_STEPS": 512})]
     # The march's four additions to the article's (README "The march"), off one at a time,
     # then all four off: the article's march.
-    out += [Setting(label, "variant", dict(defines)) for label, defines in VARIANTS]
-    out += [Setting("article's march", "article", dict(ARTICLE_MARCH))]
+    out += [Setting(VARIANT_LABELS[name], "variant", {name: 0}) for name in build_settings.additions()]
+    out += [Setting("article's march", "article", build_settings.article_march())]
     out += [fixed_step(s) for s in (0.32, 0.16, 0.08, 0.04, 0.02)]
     return out
 
 
-def render_views(defines: dict, states, warm: bool = True):
-    """(renderer, images, mean evaluations/pixel, mean iterations, exhausted %) over the views."""
-    from ..renderer import END_STEP_CAP, Renderer
+def render_views(defines: dict, states, warm: bool = True) -> ViewSet:
+    """One setting over the views (exhausted: the budget diagnostic's rule, T > 0.5)."""
+    from ..renderer import END, Renderer
+    from .budget import DEFAULT_T_HIGH
 
     renderer = Renderer(defines=dict(defines))
     images, evaluations, iterations, exhausted = [], [], [], []
     for state in states:
         rgb, dbg = renderer.render_debug(state)
         images.append(rgb)
-        evaluations.append(float((dbg.iterations + dbg.material_samples).mean()))
+        evaluations.append(float(dbg.evaluations.mean()))
         iterations.append(float(dbg.iterations.mean()))
-        exhausted.append(100.0 * float(((dbg.end_reason == END_STEP_CAP) & (dbg.transmittance > 0.5)).mean()))
+        exhausted.append(100.0 * float(exhausted_mask(dbg.end_reason, dbg.transmittance, END.STEP_CAP,
+                                                      DEFAULT_T_HIGH).mean()))
         if warm:
             renderer.render(state)        # compile the plain program outside any clock
-    return renderer, images, float(np.mean(evaluations)), float(np.mean(iterations)), float(np.mean(exhausted))
+    return ViewSet(renderer, images, float(np.mean(evaluations)), float(np.mean(iterations)),
+                   float(np.mean(exhausted)))
 
 
 def time_renders(renderers, states, repeats: int) -> list[float]:
@@ -122,38 +170,38 @@ def image_error(images, references) -> tuple[float, float]:
     return psnr, ssim
 
 
-def run_sweep(states, rows: list[Setting], repeats: int = 5, check_reference: bool = False) -> dict:
-    _, reference_images, ref_evals, _, _ = render_views(REFERENCE, states, warm=False)
-    result = {"reference": {"defines": REFERENCE, "evaluations": ref_evals}, "rows": []}
+def run_sweep(states, rows: list[Setting], repeats: int = 5, check_reference: bool = False) -> SweepResult:
+    reference = render_views(fixed_march(REFERENCE_STEP), states, warm=False)
+    result = SweepResult(reference={"defines": fixed_march(REFERENCE_STEP), "evaluations": reference.evaluations},
+                         rows=[], images={"reference": reference.images})
     if check_reference:
-        _, check_images, check_evals, _, _ = render_views(REFERENCE_CHECK, states, warm=False)
-        psnr, ssim = image_error(reference_images, check_images)
-        result["reference_check"] = {"defines": REFERENCE_CHECK, "evaluations": check_evals,
-                                     "psnr": psnr, "ssim": ssim}
+        check = render_views(fixed_march(REFERENCE_CHECK_STEP), states, warm=False)
+        psnr, ssim = image_error(reference.images, check.images)
+        result.reference_check = {"defines": fixed_march(REFERENCE_CHECK_STEP), "evaluations": check.evaluations,
+                                  "psnr": psnr, "ssim": ssim}
     renderers = []
     for setting in progress(rows, len(rows), "sweep"):
-        renderer, images, evals, iters, exhausted = render_views(setting.defines, states)
-        renderers.append(renderer)
-        result.setdefault("images", {"reference": reference_images})
+        views = render_views(setting.defines, states)
+        renderers.append(views.renderer)
         if setting.family == "default":
-            result["images"]["default"] = images
-        elif setting.label == "thin guard off":
-            result["images"]["thin guard off"] = images
-        psnr, ssim = image_error(images, reference_images)
-        result["rows"].append({
-            "label": setting.label, "family": setting.family,
-            "step_factor": setting.value("BP_STEP_FACTOR"), "max_steps": setting.value("BP_MAX_STEPS"),
-            "min_step": setting.value("BP_MIN_STEP"), "fixed_step": setting.defines.get("BP_FIXED_STEP", 0.0),
-            "evaluations": evals, "iterations": iters, "psnr": psnr, "ssim": ssim,
-            "exhausted_pct": exhausted, "defines": setting.defines})
-    for row, ms in zip(result["rows"], time_renders(renderers, states, repeats)):
-        row["ms"] = ms
-    adaptive = [i for i, r in enumerate(result["rows"]) if r["family"] != "fixed"]
-    front = pareto_front(np.array([result["rows"][i]["evaluations"] for i in adaptive]),
-                         np.array([-result["rows"][i]["psnr"] for i in adaptive]))
+            result.images["default"] = views.images
+        elif setting.label == VARIANT_LABELS["BP_CONE_THIN_GUARD"]:
+            result.images["thin guard off"] = views.images
+        psnr, ssim = image_error(views.images, reference.images)
+        result.rows.append(SweepRow(
+            label=setting.label, family=setting.family, step_factor=setting.value("BP_STEP_FACTOR"),
+            max_steps=setting.value("BP_MAX_STEPS"), min_step=setting.value("BP_MIN_STEP"),
+            fixed_step=setting.value("BP_FIXED_STEP"), evaluations=views.evaluations,
+            iterations=views.iterations, psnr=psnr, ssim=ssim, exhausted_pct=views.exhausted_pct,
+            defines=dict(views.renderer.defines)))
+    for row, ms in zip(result.rows, time_renders(renderers, states, repeats)):
+        row.ms = ms
+    adaptive = [i for i, r in enumerate(result.rows) if r.family != "fixed"]
+    front = pareto_front(np.array([result.rows[i].evaluations for i in adaptive]),
+                         np.array([-result.rows[i].psnr for i in adaptive]))
     on_front = {adaptive[i] for i in front}
-    for i, row in enumerate(result["rows"]):
-        row["on_front"] = i in on_front
+    for i, row in enumerate(result.rows):
+        row.on_front = i in on_front
     return result
 
 
@@ -161,12 +209,13 @@ CSV_FIELDS = ("label", "family", "step_factor", "max_steps", "min_step", "fixed_
               "iterations", "ms", "psnr", "ssim", "exhausted_pct", "on_front")
 
 
-def write_csv(path: Path, rows: list[dict]) -> Path:
+def write_csv(path: Path, rows: list[SweepRow]) -> Path:
     with open(path, "w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=CSV_FIELDS, extrasaction="ignore")
+        writer = csv.DictWriter(fh, fieldnames=CSV_FIELDS)
         writer.writeheader()
         for row in rows:
-            writer.writerow({k: (f"{row[k]:.4f}" if isinstance(row[k], float) else row[k]) for k in CSV_FIELDS})
+            values = {k: getattr(row, k) for k in CSV_FIELDS}
+            writer.writerow({k: (f"{v:.4f}" if isinstance(v, float) else v) for k, v in values.items()})
     return path
 
 
@@ -179,17 +228,17 @@ FAMILY_STYLE = {  # family: (colour, legend name)
     "article": ("tab:pink", "article's march (all four off)"),
     "fixed": ("tab:red", "uniform fixed step"),
 }
-VARIANT_MARKERS = {"exact bounds off": "v", "fog cone off": "^", "fixed head bound": "D",
-                   "thin guard off": "X"}
+VARIANT_MARKERS = {"BP_EXACT_BOUNDS": "v", "BP_FOG_CONE": "^", "BP_BLOOM_HEAD_BOUND": "D",
+                   "BP_CONE_THIN_GUARD": "X"}
 
 
-def _short_label(row: dict) -> str:
-    words = row["label"].split()
-    if row["family"] == "fixed":
+def _short_label(row: SweepRow) -> str:
+    words = row.label.split()
+    if row.family == "fixed":
         return words[1]
-    if row["family"] in ("variant", "article", "combined"):
-        return row["label"]
-    return row["label"].replace("min step ", "min ")
+    if row.family in ("variant", "article", "combined"):
+        return row.label
+    return row.label.replace("min step ", "min ")
 
 
 def _place_labels(ax, points, texts, colours, fontsize=7.0):
@@ -224,15 +273,15 @@ def _place_labels(ax, points, texts, colours, fontsize=7.0):
                                     shrinkA=0, shrinkB=2) if math.hypot(dx, dy) > 12 else None)
 
 
-def plot(path: Path, result: dict, title: str) -> Path:
+def plot(path: Path, result: SweepResult, title: str) -> Path:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     import matplotlib.ticker
 
-    rows = result["rows"]
-    default = next(r for r in rows if r["family"] == "default")
+    rows = result.rows
+    default = next(r for r in rows if r.family == "default")
     fig, axes = plt.subplots(2, 2, figsize=(15, 10.5))
     panels = ((axes[0, 0], "psnr", "PSNR to reference (dB)", "all settings", False),
               (axes[0, 1], "psnr", "PSNR to reference (dB)", "adaptive settings only (zoom), each labelled", True),
@@ -241,37 +290,37 @@ def plot(path: Path, result: dict, title: str) -> Path:
     labels_to_place = []
     for ax, key, ylabel, subtitle, zoom in panels:
         for family, (colour, name) in FAMILY_STYLE.items():
-            pts = sorted((r for r in rows if r["family"] == family), key=lambda r: r["evaluations"])
+            pts = sorted((r for r in rows if r.family == family), key=lambda r: r.evaluations)
             if not pts or (zoom and family == "fixed"):
                 continue
             if family == "fixed":
-                ax.plot([r["evaluations"] for r in pts], [r[key] for r in pts], "-s", color=colour,
+                ax.plot([r.evaluations for r in pts], [getattr(r, key) for r in pts], "-s", color=colour,
                         label=name, ms=5, alpha=0.85)
             elif family == "variant":
                 for r in pts:
-                    ax.plot([r["evaluations"]], [r[key]], VARIANT_MARKERS.get(r["label"], "o"), color=colour,
+                    ax.plot([r.evaluations], [getattr(r, key)], VARIANT_MARKERS.get(next(iter(r.defines), ""), "o"), color=colour,
                             ms=7, alpha=0.9, label=f"{r['label']}")
             elif family == "article":
-                ax.plot([r["evaluations"] for r in pts], [r[key] for r in pts], "P", color=colour, ms=10,
+                ax.plot([r.evaluations for r in pts], [getattr(r, key) for r in pts], "P", color=colour, ms=10,
                         mec="black", mew=0.6, label=name)
             else:
-                ax.plot([r["evaluations"] for r in pts], [r[key] for r in pts], "o", color=colour,
+                ax.plot([r.evaluations for r in pts], [getattr(r, key) for r in pts], "o", color=colour,
                         label=name, ms=5, alpha=0.85)
-        front = sorted((r for r in rows if r["on_front"]), key=lambda r: r["evaluations"])
+        front = sorted((r for r in rows if r.on_front), key=lambda r: r.evaluations)
         if key != "ms" and front:
-            ax.plot([r["evaluations"] for r in front], [r[key] for r in front], "--", color="grey",
+            ax.plot([r.evaluations for r in front], [getattr(r, key) for r in front], "--", color="grey",
                     lw=1, label="adaptive front", zorder=1)
-        ax.plot([default["evaluations"]], [default[key]], "*", color="gold", mec="black", mew=1.0, ms=20,
+        ax.plot([default.evaluations], [getattr(default, key)], "*", color="gold", mec="black", mew=1.0, ms=20,
                 label="default (0.60, 128, 7 mm, all four additions on)", zorder=5)
-        labelled = [r for r in rows if r["family"] != "default" and (not zoom or r["family"] != "fixed")]
+        labelled = [r for r in rows if r.family != "default" and (not zoom or r.family != "fixed")]
         if zoom:
-            labelled = [r for r in labelled if r["family"] != "fixed"]
-            pts = [(r["evaluations"], r[key]) for r in labelled] + [(default["evaluations"], default[key])]
+            labelled = [r for r in labelled if r.family != "fixed"]
+            pts = [(r.evaluations, getattr(r, key)) for r in labelled] + [(default.evaluations, getattr(default, key))]
             texts = [_short_label(r) for r in labelled] + ["DEFAULT"]
-            colours = [FAMILY_STYLE[r["family"]][0] for r in labelled] + ["black"]
+            colours = [FAMILY_STYLE[r.family][0] for r in labelled] + ["black"]
         else:
-            fixed = [r for r in labelled if r["family"] == "fixed"]
-            pts = [(r["evaluations"], r[key]) for r in fixed]
+            fixed = [r for r in labelled if r.family == "fixed"]
+            pts = [(r.evaluations, getattr(r, key)) for r in fixed]
             texts = [_short_label(r) + " m" for r in fixed]
             colours = [FAMILY_STYLE["fixed"][0]] * len(fixed)
         ax.set_xscale("log")
@@ -313,26 +362,27 @@ def plot(path: Path, result: dict, title: str) -> Path:
 
 
 def run(args) -> int:
-    from ..renderer import FrameState
+    from ..state import FrameState
 
     out_dir = Path(args.out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     states = [FrameState(width=args.width, height=args.height, z=z, seed=args.seed).validate() for z in args.z]
     result = run_sweep(states, settings(args.quick), repeats=args.repeats, check_reference=args.check_reference)
-    result.update({"width": args.width, "height": args.height, "z": list(args.z), "seed": args.seed,
-                   "repeats": args.repeats})
-    images = result.pop("images", None)
-    rows = result["rows"]
+    images = result.images
+    rows = result.rows
     print(f"sweep: {len(rows)} settings, {len(states)} views {args.width}x{args.height}, seed {args.seed}; "
-          f"reference {result['reference']['evaluations']:.0f} evaluations/pixel"
-          + (f", its PSNR to a finer one {result['reference_check']['psnr']:.1f} dB"
-             if "reference_check" in result else ""))
+          f"reference {result.reference['evaluations']:.0f} evaluations/pixel"
+          + (f", its PSNR to a finer one {result.reference_check['psnr']:.1f} dB"
+             if result.reference_check else ""))
     print("setting                 evals/px   ms/frame   PSNR dB   SSIM    exhausted  front")
     for r in rows:
-        print(f"{r['label']:<22} {r['evaluations']:8.1f} {r['ms']:9.1f} {r['psnr']:9.2f} {r['ssim']:7.4f}"
-              f" {r['exhausted_pct']:8.2f}%  {'*' if r['on_front'] else ''}")
+        print(f"{r.label:<22} {r.evaluations:8.1f} {r.ms:9.1f} {r.psnr:9.2f} {r.ssim:7.4f}"
+              f" {r.exhausted_pct:8.2f}%  {'*' if r.on_front else ''}")
     write_csv(out_dir / "sweep.csv", rows)
-    write_json(out_dir / "sweep.json", result)
+    payload = result.to_json()
+    payload.update({"width": args.width, "height": args.height, "z": list(args.z), "seed": args.seed,
+                    "repeats": args.repeats})
+    write_json(out_dir / "sweep.json", payload)
     plot(out_dir / "sweep.png", result,
          f"March settings against a converged reference: {len(states)} views {args.width}x{args.height}, "
          f"seed {args.seed}, z {', '.join(f'{z:g}' for z in args.z)}")
@@ -349,18 +399,6 @@ def run(args) -> int:
     return 0
 
 
-def _count(text: str) -> int:
-    import argparse
-
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
-    return value
-
-
 def register(sub) -> None:
     p = sub.add_parser("sweep", help="march settings: cost (evaluations, ms) against error to a reference",
                        description=__doc__)
@@ -370,7 +408,7 @@ def register(sub) -> None:
     p.add_argument("--z", type=finite_float, nargs="+", default=[6.0, 14.0, 23.0],
                    help="camera z of each view (default 6 14 23)")
     p.add_argument("--seed", type=seed_int, default=1, help="cavern seed (default 1)")
-    p.add_argument("--repeats", type=_count, default=5, help="timed renders per view, median kept (default 5; 0 skips)")
+    p.add_argument("--repeats", type=nonnegative_int, default=5, help="timed renders per view, median kept (default 5; 0 skips)")
     p.add_argument("--quick", action="store_true", help="four settings only (a smoke run)")
     p.add_argument("--check-reference", action="store_true",
                    help="also render a reference with half the step and report its PSNR to the reference")

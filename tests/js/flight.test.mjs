@@ -31,8 +31,8 @@ test("a long frame is clamped: the camera slows, it does not jump", () => {
   assert.equal(flight.advance(Number.NaN), false);
 });
 
-test("a drag moves the look-ahead target by what the pixels subtend at 3.35 m", () => {
-  assert.equal(LOOK_AHEAD, 3.35);
+// LOOK_AHEAD and FOCAL are the shader's (tests/test_page_js.py checks them against the probe).
+test("a drag moves the look-ahead target by what the pixels subtend at the look-ahead distance", () => {
   const flight = new Flight();
   flight.drag(10, 0, 500);
   close(flight.gx, (10 * 2 * LOOK_AHEAD) / (500 * FOCAL));

@@ -2,7 +2,9 @@
 // (tests/test_shader_assembly_js.py checks the assembled text against Python's.)
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { assemble, assembleProgram, buildHeader, formatDefine } from "../../web/shader-assembly.js";
+import {
+  assemble, assembleProgram, buildHeader, contractDefines, floatSettings, formatDefine,
+} from "../../web/shader-assembly.js";
 
 const manifest = {
   version: "300 es",
@@ -22,6 +24,34 @@ test("header: version, precision, then defines", () => {
   ]);
   assert.throws(() => buildHeader(manifest, { "BAD NAME": 1 }), /not a valid define name/);
   assert.equal(formatDefine(false), "0");
+});
+
+test("a float setting keeps its point; settings.glsl says which are floats", () => {
+  const floats = floatSettings("#define BP_F 0.60   // float 0..2: a factor\n"
+    + "#define BP_N 128   // int 1..9: a count\n#define BP_S 1 // addition: a switch\n");
+  assert.deepEqual([...floats], ["BP_F"]);
+  assert.equal(formatDefine(1, true), "1.0");
+  assert.equal(formatDefine(0.75, true), "0.75");
+  assert.equal(formatDefine(64, false), "64");
+  const header = buildHeader(manifest, { BP_F: 1, BP_N: 64 }, null, floats);
+  assert.deepEqual(header.slice(3), ["#define BP_F 1.0", "#define BP_N 64"]);
+});
+
+test("contract: enums and the probe layout become defines", () => {
+  const withContract = {
+    ...manifest,
+    programs: { p: { vertex: [], fragment: [], contract: ["END", "PROBE"] } },
+    contract: {
+      END: ["t_cutoff", "step_cap"],
+      PROBE: { targets: 2, modes: { scene: { in: ["x"], out: ["d", "ids:int", "rgb:3", "e"] }, one: { in: [], out: ["v"] } } },
+    },
+  };
+  assert.deepEqual(contractDefines(withContract, "p"), [
+    ["END_T_CUTOFF", 0], ["END_STEP_CAP", 1], ["PROBE_TARGETS", 2], ["PROBE_SLOTS", 8],
+    ["PROBE_MODE_SCENE", 0], ["PROBE_SCENE_D", 0], ["PROBE_SCENE_IDS", 1], ["PROBE_SCENE_RGB", 2],
+    ["PROBE_SCENE_E", 5], ["PROBE_MODE_ONE", 1], ["PROBE_ONE_V", 0],
+  ]);
+  assert.throws(() => contractDefines({ ...withContract, contract: {} }, "p"), /END.*not defined/);
 });
 
 test("files joined in order, trailing newlines dropped, one final newline", () => {

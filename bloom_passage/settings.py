@@ -1,0 +1,112 @@
+"""The build settings, read from shaders/settings.glsl: the one list of BP_* defines.
+
+Each `#define BP_NAME DEFAULT  // KIND[ LO..HI]: meaning` line there is a setting. Kinds:
+`float LO..HI`, `int LO..HI`, and the switches `addition` (one of the march's four
+additions to the article's), `variant` (a failure the article met, brought back) and
+`switch`; a switch is 0 or 1 and 0 always means off. `resolve()` checks names and values
+before any work and writes a float setting as a float, so `BP_STEP_FACTOR=1` compiles.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Mapping
+
+from .resources import shader_dir
+
+SETTINGS_FILE = "settings.glsl"
+_LINE = re.compile(r"^#define\s+(BP_[A-Z0-9_]+)\s+(\S+)\s*//\s*(\w+)(?:\s+(\S+)\.\.(\S+))?:\s*(.+)$")
+SWITCH_ROLES = ("addition", "variant", "switch")
+
+
+@dataclass(frozen=True)
+class Setting:
+    name: str
+    kind: str            # "float", "int" or "switch"
+    role: str            # "tuning" for valued settings, else one of SWITCH_ROLES
+    default: float | int
+    low: float | int
+    high: float | int
+    meaning: str
+
+    def check(self, value) -> float | int:
+        """The value as the shader takes it, or ValueError naming the setting and its range."""
+        if self.kind == "switch":
+            if isinstance(value, bool) or value in (0, 1):
+                return int(value)
+            raise ValueError(f"{self.name} is a switch: 0 (off) or 1 (on), got {value!r}")
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ValueError(f"{self.name} must be a number in {self.low:g}..{self.high:g}, got {value!r}")
+        if self.kind == "int":
+            if isinstance(value, float) and not value.is_integer():
+                raise ValueError(f"{self.name} must be an integer in {self.low}..{self.high}, got {value!r}")
+            value = int(value)
+        elif not math.isfinite(value):
+            raise ValueError(f"{self.name} must be a finite number in {self.low:g}..{self.high:g}, got {value!r}")
+        if not self.low <= value <= self.high:
+            raise ValueError(f"{self.name} must be in {self.low:g}..{self.high:g}, got {value:g}")
+        return float(value) if self.kind == "float" else value
+
+
+def _number(text: str):
+    return float(text) if any(c in text for c in ".eE") else int(text)
+
+
+def parse_settings(text: str) -> dict[str, Setting]:
+    table = {}
+    for line in text.splitlines():
+        match = _LINE.match(line.strip())
+        if not match:
+            continue
+        name, default, kind, low, high, meaning = match.groups()
+        if kind in ("float", "int"):
+            if low is None:
+                raise ValueError(f"{SETTINGS_FILE}: {name} needs a range, e.g. 'float 0..1:'")
+            table[name] = Setting(name, kind, "tuning", _number(default), _number(low), _number(high), meaning)
+        elif kind in SWITCH_ROLES:
+            table[name] = Setting(name, "switch", kind, int(default), 0, 1, meaning)
+        else:
+            raise ValueError(f"{SETTINGS_FILE}: {name} has an unknown kind {kind!r}")
+    return table
+
+
+@functools.lru_cache(maxsize=8)
+def _load(path: Path, mtime: int) -> dict[str, Setting]:
+    return parse_settings(path.read_text(encoding="utf-8"))
+
+
+def settings(directory: Path | None = None) -> dict[str, Setting]:
+    """Name -> Setting, in settings.glsl's order."""
+    path = (directory or shader_dir()) / SETTINGS_FILE
+    return _load(path, path.stat().st_mtime_ns)
+
+
+def resolve(defines: Mapping[str, object] | None, directory: Path | None = None) -> dict[str, float | int]:
+    """Defines checked against the settings: an unknown name or a value out of range is a
+    ValueError with one line; floats are written as floats."""
+    table = settings(directory)
+    out = {}
+    for name, value in (defines or {}).items():
+        if name not in table:
+            raise ValueError(f"unknown setting {name} (the settings are listed in shaders/{SETTINGS_FILE})")
+        out[name] = table[name].check(value)
+    return out
+
+
+def value(name: str, defines: Mapping[str, object] | None = None, directory: Path | None = None):
+    """A setting's value in a build with these defines."""
+    resolved = resolve(defines, directory)
+    return resolved[name] if name in resolved else settings(directory)[name].default
+
+
+def additions(directory: Path | None = None) -> tuple[str, ...]:
+    return tuple(s.name for s in settings(directory).values() if s.role == "addition")
+
+
+def article_march(directory: Path | None = None) -> dict[str, int]:
+    """SPEC §8 as the article wrote it: every one of the march's additions switched off."""
+    return {name: 0 for name in additions(directory)}

@@ -1,0 +1,199 @@
+// cavern.glsl: the frame state, the cavern's centre line and radius, the camera, and the
+// rock wall with its floor (SPEC §1, §6, §9).
+// provides: u_seed u_time u_camZ u_gaze u_near u_far, cavernCenter cavernRadius cavernPath
+//           cameraBasis cameraOrigin CAMERA_FOCAL CAMERA_LOOK_AHEAD, WallSample evaluateWall
+// uses: common.glsl (hashes, noise, smootherstep01), settings.glsl (BP_WALL_STEP_LOCAL_EDGE)
+
+// The frame state (the page's URL and the CLI's options hold the same fields).
+uniform int u_seed;     // "New cavern": positions and shapes
+uniform float u_time;   // wind and petal oscillation only (SPEC §2: never the bloom state)
+uniform float u_camZ;   // camera travel coordinate (SPEC §9)
+uniform vec2 u_gaze;    // drag offset of the look-ahead target along s and u, metres
+uniform float u_near;   // d_near, "Near bloom"
+uniform float u_far;    // d_far, "Far bud limit"
+
+// ---------------------------------------------------------------- SPEC §1 centre line, radius
+// Each wave is (amplitude, frequency, phase): amplitude * sin(frequency * z + phase).
+const vec3 PATH_X_WAVE_1 = vec3(0.82, 0.18, 0.00);
+const vec3 PATH_X_WAVE_2 = vec3(0.24, 0.47, 1.30);
+const vec3 PATH_Y_WAVE_1 = vec3(0.55, 0.15, 0.40);   // a cosine
+const vec3 PATH_Y_WAVE_2 = vec3(0.20, 0.39, -0.70);
+const float RADIUS_MEAN = 2.28;
+const vec3 RADIUS_BREATH_1 = vec3(0.16, 0.21, 0.50);  // (amplitude, z frequency, phase)
+const vec3 RADIUS_BREATH_2 = vec3(0.07, 0.53, -0.80);
+// Rock lobes: amplitude * sin(lobes * theta + twist * z), as (amplitude, lobes, twist).
+const vec3 RADIUS_LOBE_3 = vec3(0.13, 3.0, 0.31);
+const vec3 RADIUS_LOBE_7 = vec3(0.065, 7.0, -0.47);
+const vec3 RADIUS_LOBE_11 = vec3(0.035, 11.0, 0.29);
+
+float sineWave(vec3 wave, float z) {
+    return wave.x * sin(wave.y * z + wave.z);
+}
+
+float lobeWave(vec3 lobe, float theta, float z) {
+    return lobe.x * sin(lobe.y * theta + lobe.z * z);
+}
+
+// SPEC §1: C(z) = (0.82 sin(0.18z) + 0.24 sin(0.47z + 1.30), 0.55 cos(0.15z + 0.40) + 0.20 sin(0.39z - 0.70))
+vec2 cavernCenter(float z) {
+    return vec2(sineWave(PATH_X_WAVE_1, z) + sineWave(PATH_X_WAVE_2, z),
+                PATH_Y_WAVE_1.x * cos(PATH_Y_WAVE_1.y * z + PATH_Y_WAVE_1.z) + sineWave(PATH_Y_WAVE_2, z));
+}
+
+// SPEC §1: R(z, θ) = 2.28 + 0.16 sin(0.21z + 0.50) + 0.07 sin(0.53z - 0.80)
+//                 + 0.13 sin(3θ + 0.31z) + 0.065 sin(7θ - 0.47z) + 0.035 sin(11θ + 0.29z)
+float cavernRadius(float z, float theta) {
+    return RADIUS_MEAN + sineWave(RADIUS_BREATH_1, z) + sineWave(RADIUS_BREATH_2, z)
+         + lobeWave(RADIUS_LOBE_3, theta, z) + lobeWave(RADIUS_LOBE_7, theta, z)
+         + lobeWave(RADIUS_LOBE_11, theta, z);
+}
+
+// Bounds on R and C that the wall's distance bound rests on (evaluateWall).
+const float CAVERN_RADIUS_MIN = 1.82;         // smallest R(z, θ): 2.28 - 0.16 - 0.07 - 0.13 - 0.065 - 0.035
+const float RADIUS_THETA_SLOPE = 1.23;        // |dR/dθ| <= 3 * 0.13 + 7 * 0.065 + 11 * 0.035
+const float RADIUS_Z_SLOPE_WITH_PATH = 0.462; // |dR/dz| <= 0.152, plus |C'| <= 0.31 carried into the gap
+const float PATH_THETA_COUPLING = 0.38;       // |dθ/dz| r <= |C'| |dR/dθ| = 0.31 * 1.23
+const float PATH_SLOPE_NORM = 1.047;          // |grad r| <= sqrt(1 + |C'|^2) = sqrt(1 + 0.31^2)
+
+vec3 cavernPath(float z) {
+    return vec3(cavernCenter(z), z);
+}
+
+// ---------------------------------------------------------------- SPEC §9 camera
+const float CAMERA_LOOK_AHEAD = 3.35;   // the camera looks at path(z + 3.35)
+const float CAMERA_FOCAL = 1.78;        // pinhole focal length, in half-heights of the image
+
+// Look-ahead + roll camera. Columns: right s, up u, forward f.
+mat3 cameraBasis(float camZ, vec2 gaze, out vec3 origin) {
+    origin = cavernPath(camZ);
+    vec3 target = cavernPath(camZ + CAMERA_LOOK_AHEAD);
+    vec3 f0 = normalize(target - origin);
+    vec3 s0 = normalize(cross(f0, vec3(0.0, 1.0, 0.0)));
+    vec3 u0 = normalize(cross(s0, f0));
+    // Dragging moves only the look-ahead target, along the unrolled s and u.
+    target += gaze.x * s0 + gaze.y * u0;
+    vec3 f = normalize(target - origin);
+    vec3 s = normalize(cross(f, vec3(0.0, 1.0, 0.0)));
+    vec3 u = normalize(cross(s, f));
+    float roll = 0.23 * sin(0.17 * camZ) + 0.09 * sin(0.43 * camZ + 1.20);
+    vec3 uRolled = u * cos(roll) + s * sin(roll);
+    vec3 sRolled = s * cos(roll) - u * sin(roll);
+    return mat3(sRolled, uRolled, f);
+}
+
+vec3 cameraOrigin() {
+    return cavernPath(u_camZ);
+}
+
+// ---------------------------------------------------------------- SPEC §6 wall and floor
+const float WALL_EDGE_BASE = 0.105;   // wallEdge = 0.105 + 0.035 fineRock
+const float WALL_EDGE_ROCK = 0.035;
+const float FINE_ROCK_MAX = 1.0;      // fineRock is in [0, 1]
+const float WALL_EDGE_MAX = WALL_EDGE_BASE + WALL_EDGE_ROCK * FINE_ROCK_MAX;
+const float PEBBLE_CELL_X = 0.58;
+const float PEBBLE_CELL_Z = 0.76;
+const float PEBBLE_HEIGHT_MIN = 0.030;
+const float PEBBLE_HEIGHT_MAX = 0.095;
+const float PEBBLE_EDGE_CLEAR = 0.09;   // 0.5 - 0.22/2 - 0.30: footprint margin in its cell
+const float PEBBLE_REACH_SLOPE = 0.32;  // |d(h_max floorReach)/dp| r <= 0.095 * 1.875 / 0.56
+const int SALT_PEBBLE = 24;
+
+struct WallSample {
+    float rock;       // rho_w
+    float moss;       // rho_moss
+    float vein;       // rho_vein
+    float floorMask;
+    float gap;        // the article's wall term: the gap less the largest edge and pebble (an estimate)
+    bool hasBound;    // false only in the BP_WALL_STEP_LOCAL_EDGE variant
+    float bound;      // a true lower bound on the distance to rock density (gap / Lipschitz)
+};
+
+float fineRock(vec3 p) {
+    return 0.6 * valueNoise3(p * 9.0) + 0.4 * valueNoise3(p * 23.0 + 7.3);
+}
+
+// Pebble under xz: its height, and a lower bound on the horizontal distance to any
+// pebble footprint (own cell's ellipse, or the next cell: footprints keep 0.09 cell
+// units clear of their cell's edges).
+float pebbleHeight(vec2 xz, out float clearance) {
+    vec2 cellSize = vec2(PEBBLE_CELL_X, PEBBLE_CELL_Z);
+    vec2 cellCoord = xz / cellSize;
+    vec2 cell = floor(cellCoord);
+    vec2 f = cellCoord - cell;
+    vec2 toEdge = min(f, 1.0 - f) * cellSize;
+    clearance = min(toEdge.x, toEdge.y) + PEBBLE_EDGE_CLEAR * min(cellSize.x, cellSize.y);
+    ivec2 c = ivec2(cell);
+    float present = hash3i(c.x, c.y + 4096 * u_seed, SALT_PEBBLE);
+    if (present < 0.35) {
+        return 0.0;
+    }
+    vec2 centre = cell + 0.5 + 0.22 * vec2(hash3i(c.x, c.y + 4096 * u_seed, SALT_PEBBLE + 100) - 0.5,
+                                           hash3i(c.x, c.y + 4096 * u_seed, SALT_PEBBLE + 200) - 0.5);
+    vec2 radii = mix(vec2(0.18, 0.14), vec2(0.30, 0.26),
+                     vec2(hash3i(c.x, c.y + 4096 * u_seed, SALT_PEBBLE + 300),
+                          hash3i(c.x, c.y + 4096 * u_seed, SALT_PEBBLE + 400)));
+    float height = mix(PEBBLE_HEIGHT_MIN, PEBBLE_HEIGHT_MAX, hash3i(c.x, c.y + 4096 * u_seed, SALT_PEBBLE + 500));
+    float e = length((cellCoord - centre) / radii);
+    // distance to the own ellipse: normalised excess times the smallest semi-axis in metres
+    vec2 semiAxes = radii * cellSize;
+    clearance = min(clearance, max(e - 1.0, 0.0) * min(semiAxes.x, semiAxes.y));
+    return height * sqrt(max(1.0 - e * e, 0.0));
+}
+
+WallSample evaluateWall(vec3 p) {
+    vec2 radial = p.xy - cavernCenter(p.z);
+    float r = max(length(radial), 1e-5);
+    float theta = atan(radial.y, radial.x);
+    float gap = cavernRadius(p.z, theta) - r;        // > 0 in the air
+    WallSample w;
+    w.floorMask = smootherstep01((-radial.y / r - 0.24) / 0.56);
+    // The floor mask widened by its own reach: where it is 0 no pebble can be within a step.
+    float floorReach = smootherstep01((-radial.y / r - 0.04) / 0.56);
+    float pebbleClearance = 1e3;
+    float pebble = floorReach > 0.0 ? pebbleHeight(p.xz, pebbleClearance) : 0.0;
+    pebble *= w.floorMask;
+    // Most samples are in the air, farther from the rock than the largest wall edge: there
+    // the density is 0 whatever fineRock is, so its noise (and the floor's) is not read.
+    float wallEdge = WALL_EDGE_MAX;
+    w.rock = 0.0;
+    w.moss = 0.0;
+    w.vein = 0.0;
+    if (gap - pebble < wallEdge) {
+        wallEdge = WALL_EDGE_BASE + WALL_EDGE_ROCK * fineRock(p);
+        float depth = wallEdge - (gap - pebble);     // > 0 inside the rock density
+        w.rock = smoothstep(0.0, 0.05, depth);
+        if (w.rock > 0.0 && w.floorMask > 0.0) {
+            float nMoss = fbm2(p.xz * vec2(0.85, 0.55));
+            float nFibre = fbm2(p.xz * vec2(2.9, 1.3) + vec2(3.1, 5.7));
+            w.moss = w.rock * w.floorMask * smoothstep(0.46, 0.72, nMoss);
+            w.vein = w.rock * w.floorMask * pow(1.0 - abs(2.0 * nFibre - 1.0), 11.0)
+                   * smoothstep(0.50, 0.76, nMoss);
+        }
+    }
+    if (BP_WALL_STEP_LOCAL_EDGE != 0) {
+        // the article's pre-fix step: the local edge at a point, not the largest over an interval
+        w.gap = gap - (WALL_EDGE_BASE + WALL_EDGE_ROCK * fineRock(p)) - pebble;
+        w.hasBound = false;
+        w.bound = w.gap;
+        return w;
+    }
+    // SPEC §8: a step spans an interval, so subtract the largest edge fineRock can make
+    // (and the tallest pebble where the floor mask, widened by its own reach, may apply).
+    float rockStep = gap - WALL_EDGE_MAX;
+    // Pebble-raised rock lies inside a footprint: at least pebbleClearance away sideways,
+    // and at least rockStep minus the tallest pebble (where the floor mask may reach).
+    float pebbleStep = max(pebbleClearance, rockStep - PEBBLE_HEIGHT_MAX * floorReach);
+    w.gap = min(rockStep, pebbleStep);
+    // The radial gap changes at most gapLipschitz per metre (|dR/dθ|, |dR/dz| and |C'|,
+    // plus the floor reach of the pebble term), so gap / L is a bound.
+    float gapLipschitz = sqrt(1.0 + (RADIUS_THETA_SLOPE / r) * (RADIUS_THETA_SLOPE / r)
+                              + (RADIUS_Z_SLOPE_WITH_PATH + PATH_THETA_COUPLING / r)
+                              * (RADIUS_Z_SLOPE_WITH_PATH + PATH_THETA_COUPLING / r))
+                       + PEBBLE_REACH_SLOPE / r;
+    // Near the axis 1/r blows up, but no wall is closer than the smallest radius R can take.
+    float axisBound = (CAVERN_RADIUS_MIN - r - WALL_EDGE_BASE - WALL_EDGE_ROCK * FINE_ROCK_MAX
+                       - PEBBLE_HEIGHT_MAX) / PATH_SLOPE_NORM;
+    w.hasBound = true;
+    w.bound = max(w.gap / gapLipschitz, axisBound);
+    return w;
+}

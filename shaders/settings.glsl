@@ -1,0 +1,83 @@
+// settings.glsl: every build setting, in one place (lygia's "options:" block).
+// provides: the BP_* defines below, each overridable from the header
+// uses: nothing
+//
+// Tests, sweeps and `--define NAME=VALUE` inject values instead of editing files;
+// bloom_passage/settings.py reads this block (name, default, kind, range, meaning from each
+// #define line), so Python accepts exactly these names and ranges, and writes a float
+// setting as a float. Kinds:
+//   float LO..HI, int LO..HI   a value in that range
+//   addition   one of the march's four additions to the article's (README "The march"):
+//              on by default; all four at 0 give the article's march
+//   variant    brings back a failure the article met, so a test can show its check catches
+//              it (SPEC §11); off by default
+//   switch     any other on/off setting
+// Every switch is 0 (off) or 1 (on) and is read as `!= 0`: =0 always means off.
+
+// ---------------------------------------------------------------- SPEC §8 the march
+#ifndef BP_STEP_FACTOR
+#define BP_STEP_FACTOR 0.60       // float 0.05..2: scale on proximity estimates (article: 0.85 breaks, 0.60 clean)
+#endif
+#ifndef BP_MIN_STEP
+#define BP_MIN_STEP 0.007         // float 0.0005..0.5: shortest step, m (7 mm, below the petal sheet's FWHM)
+#endif
+#ifndef BP_MAX_STEP
+#define BP_MAX_STEP 1.60          // float 0.01..10: longest step, m
+#endif
+#ifndef BP_MAX_STEPS
+#define BP_MAX_STEPS 128          // int 1..100000: hard cap on iterations per ray
+#endif
+#ifndef BP_T_MIN
+#define BP_T_MIN 0.012            // float 0..0.5: early exit once transmittance is below this
+#endif
+#ifndef BP_MAX_DIST
+#define BP_MAX_DIST 20.0          // float 0.5..1000: ray length, m (fog exp(-0.008 d^2) is 0.96 at 20 m)
+#endif
+#ifndef BP_OPTICAL_STEP
+#define BP_OPTICAL_STEP 0.35      // float 0.01..10: optical depth allowed per step inside material
+#endif
+#ifndef BP_SIGMA_MATERIAL
+#define BP_SIGMA_MATERIAL 0.025   // float 0.0001..100: extinction above which a sample is material
+#endif
+#ifndef BP_FIXED_STEP
+#define BP_FIXED_STEP 0.0         // float 0..2: > 0 marches uniformly with that step, m (the sweep's reference)
+#endif
+#ifndef BP_FOG_CONE_MAX
+#define BP_FOG_CONE_MAX 8.0       // float 1..64: most the fog may widen the pixel cone (BP_FOG_CONE)
+#endif
+
+// ---------------------------------------------------------------- the march's additions
+#ifndef BP_EXACT_BOUNDS
+#define BP_EXACT_BOUNDS 1         // addition: true bounds (spheres, capsule, cell planes, wall gap / L) step in full
+#endif
+#ifndef BP_BLOOM_HEAD_BOUND
+#define BP_BLOOM_HEAD_BOUND 1     // addition: head bounds follow the bloom (0: the article's one-size 0.60 m sphere)
+#endif
+#ifndef BP_CONE_THIN_GUARD
+#define BP_CONE_THIN_GUARD 1      // addition: the pixel-cone floor may not step past a petal or sepal sheet
+#endif
+#ifndef BP_FOG_CONE
+#define BP_FOG_CONE 1             // addition: widen the pixel cone by 1/fog (detail the fog hides needs no samples)
+#endif
+
+// ---------------------------------------------------------------- SPEC §11 failure variants
+#ifndef BP_RAW_CELL_IDS
+#define BP_RAW_CELL_IDS 0         // variant: raw angular cell ids, so the atan branch cut splits flowers
+#endif
+#ifndef BP_NO_SECTOR_NEIGHBOUR
+#define BP_NO_SECTOR_NEIGHBOUR 0  // variant: one angular sector per point, so corollas are clipped at sector planes
+#endif
+#ifndef BP_NO_PETAL_NEIGHBOUR
+#define BP_NO_PETAL_NEIGHBOUR 0   // variant: one petal per angular slot, so petals are clipped at their sector lines
+#endif
+#ifndef BP_NEAREST_SINGLE_START
+#define BP_NEAREST_SINGLE_START 0 // variant: Newton from a height guess alone, which lands on the wrong branch
+#endif
+#ifndef BP_WALL_STEP_LOCAL_EDGE
+#define BP_WALL_STEP_LOCAL_EDGE 0 // variant: the article's pre-fix wall step (local wallEdge, not its largest)
+#endif
+
+// ---------------------------------------------------------------- outputs
+#ifndef BP_DEBUG_OUTPUT
+#define BP_DEBUG_OUTPUT 0         // switch: render.frag writes how each ray went to a second float target
+#endif
