@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from . import server
+from . import sequence, server
 from .cliutil import OneLineParser, add_state_arguments, positive_float, positive_int, progress, state_from_args
 from .diagnostics import budget, flicker, steps, sweep
 
@@ -35,9 +35,9 @@ def run_render(args) -> int:
     if args.out_dir is None:
         raise ValueError("--frames needs --out-dir DIR")
     out_dir = Path(args.out_dir)
-    for index in progress(range(args.frames), args.frames, "render"):
-        frame = state.advanced(index, args.fps)
-        _save_png(renderer.render(frame), out_dir / f"frame_{index:04d}.png")
+    images = sequence.frames(state, args.frames, args.fps, renderer=renderer)
+    for index, image in enumerate(progress(images, args.frames, "render")):
+        _save_png(image, out_dir / f"frame_{index:04d}.png")
     print(f"wrote {args.frames} frames to {out_dir} ({state.width}x{state.height}, "
           f"dt=1/{args.fps:g} s, speed={state.speed:g} m/s)")
     return 0

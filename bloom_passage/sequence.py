@@ -1,0 +1,66 @@
+"""Frame sequences on a fixed clock: what `render --frames`, `video` and the diagnostics
+draw their frames from. Frame k is the state at time k/fps after the start (wind clock
+time + k/fps, camera z + speed k/fps), never the wall clock.
+
+Pipelines (PIPELINES): "raw" is one sample per pixel at the frame instant. The film
+(film_frames) is the offline reference: each frame integrates its frame interval, centred
+on the frame's instant, over `instants` stratified times, each rendered at `supersample`
+times the resolution and box-filtered.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import Iterator
+
+import numpy as np
+
+from .state import FrameState
+
+PIPELINES = ("raw",)
+DEFAULT_PIPELINE = "raw"
+FILM_INSTANTS = 8
+FILM_SUPERSAMPLE = 2
+FILM_SHUTTER_ANGLE = 360.0
+
+
+def frame_times(k: int, fps: float, instants: int, shutter_angle: float) -> np.ndarray:
+    """The frame-index times of frame k's film instants: stratified over the fraction
+    shutter_angle/360 of the frame interval, centred on k (360: t_j = k - 1/2 + (j + 1/2)/N)."""
+    open_fraction = shutter_angle / 360.0
+    return k + open_fraction * ((np.arange(instants) + 0.5) / instants - 0.5)
+
+
+def frames(state: FrameState, count: int, fps: float, *, pipeline: str = DEFAULT_PIPELINE,
+           renderer=None, start: int = 0) -> Iterator[np.ndarray]:
+    """RGB uint8 frames start .. start+count-1 of the fixed-clock sequence from `state`."""
+    from .renderer import Renderer
+
+    if pipeline not in PIPELINES:
+        raise ValueError(f"--pipeline must be one of {', '.join(PIPELINES)}, got {pipeline!r}")
+    renderer = renderer or Renderer()
+    for k in range(start, start + count):
+        yield renderer.render(state.advanced(k, fps))
+
+
+def film_frame(renderer, state: FrameState, k: int, fps: float, *, instants: int = FILM_INSTANTS,
+               supersample: int = FILM_SUPERSAMPLE, shutter_angle: float = FILM_SHUTTER_ANGLE) -> np.ndarray:
+    """Frame k of the film: the mean over its instants of frames rendered at supersample x
+    the size and box-filtered down (display values, rounded once at the end)."""
+    big = replace(state, width=state.width * supersample, height=state.height * supersample).validate()
+    total = np.zeros((state.height, state.width, 3), np.float64)
+    for t in frame_times(k, fps, instants, shutter_angle):
+        image = renderer.render(big.advanced(float(t), fps)).astype(np.float64)
+        total += image.reshape(state.height, supersample, state.width, supersample, 3).mean(axis=(1, 3))
+    return np.clip(np.rint(total / instants), 0, 255).astype(np.uint8)
+
+
+def film_frames(state: FrameState, count: int, fps: float, *, instants: int = FILM_INSTANTS,
+                supersample: int = FILM_SUPERSAMPLE, shutter_angle: float = FILM_SHUTTER_ANGLE,
+                renderer=None, start: int = 0) -> Iterator[np.ndarray]:
+    from .renderer import Renderer
+
+    renderer = renderer or Renderer()
+    for k in range(start, start + count):
+        yield film_frame(renderer, state, k, fps, instants=instants, supersample=supersample,
+                         shutter_angle=shutter_angle)
