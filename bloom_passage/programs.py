@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import functools
+from pathlib import Path
 from typing import Mapping
 
 from .assembly import ShaderCompileError, assemble_program
 from .gl import get_context
+from .resources import shader_dir
 
 
 def _explain(exc: Exception, vertex, fragment) -> str:
@@ -20,11 +22,11 @@ def _explain(exc: Exception, vertex, fragment) -> str:
 
 
 @functools.lru_cache(maxsize=32)
-def _compile(program: str, define_items: tuple):
+def _compile(program: str, define_items: tuple, directory: Path):
     import moderngl
 
     ctx = get_context()
-    vertex, fragment = assemble_program(program, dict(define_items))
+    vertex, fragment = assemble_program(program, dict(define_items), directory)
     try:
         return ctx.program(vertex_shader=vertex.text, fragment_shader=fragment.text)
     except moderngl.Error as exc:
@@ -32,8 +34,9 @@ def _compile(program: str, define_items: tuple):
 
 
 def get_program(program: str, defines: Mapping[str, object] | None = None):
-    """A compiled program, cached by its name and defines."""
-    return _compile(program, tuple(sorted((defines or {}).items())))
+    """A compiled program, cached by its name, defines and shader folder (which
+    BLOOM_PASSAGE_SHADER_DIR may point at a working copy)."""
+    return _compile(program, tuple(sorted((defines or {}).items())), shader_dir())
 
 
 def set_uniforms(prog, values: Mapping[str, object]) -> None:

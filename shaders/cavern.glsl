@@ -48,12 +48,20 @@ float cavernRadius(float z, float theta) {
          + lobeWave(RADIUS_LOBE_11, theta, z);
 }
 
-// Bounds on R and C that the wall's distance bound rests on (evaluateWall).
-const float CAVERN_RADIUS_MIN = 1.82;         // smallest R(z, θ): 2.28 - 0.16 - 0.07 - 0.13 - 0.065 - 0.035
-const float RADIUS_THETA_SLOPE = 1.23;        // |dR/dθ| <= 3 * 0.13 + 7 * 0.065 + 11 * 0.035
-const float RADIUS_Z_SLOPE_WITH_PATH = 0.462; // |dR/dz| <= 0.152, plus |C'| <= 0.31 carried into the gap
-const float PATH_THETA_COUPLING = 0.38;       // |dθ/dz| r <= |C'| |dR/dθ| = 0.31 * 1.23
-const float PATH_SLOPE_NORM = 1.047;          // |grad r| <= sqrt(1 + |C'|^2) = sqrt(1 + 0.31^2)
+// Bounds on R and C that the wall's distance bound rests on (evaluateWall), from the waves'
+// coefficients: a sum of sines is at most the sum of its amplitudes, its slope at most the
+// sum of amplitude x frequency.
+const float CAVERN_RADIUS_MIN = RADIUS_MEAN - abs(RADIUS_BREATH_1.x) - abs(RADIUS_BREATH_2.x)
+    - abs(RADIUS_LOBE_3.x) - abs(RADIUS_LOBE_7.x) - abs(RADIUS_LOBE_11.x);          // 1.82
+const float RADIUS_THETA_SLOPE = abs(RADIUS_LOBE_3.x * RADIUS_LOBE_3.y) + abs(RADIUS_LOBE_7.x * RADIUS_LOBE_7.y)
+    + abs(RADIUS_LOBE_11.x * RADIUS_LOBE_11.y);                                       // |dR/dθ| <= 1.23
+const float RADIUS_Z_SLOPE = abs(RADIUS_BREATH_1.x * RADIUS_BREATH_1.y) + abs(RADIUS_BREATH_2.x * RADIUS_BREATH_2.y)
+    + abs(RADIUS_LOBE_3.x * RADIUS_LOBE_3.z) + abs(RADIUS_LOBE_7.x * RADIUS_LOBE_7.z)
+    + abs(RADIUS_LOBE_11.x * RADIUS_LOBE_11.z);                                       // |dR/dz| at fixed θ <= 0.152
+const float PATH_SLOPE = length(vec2(abs(PATH_X_WAVE_1.x * PATH_X_WAVE_1.y) + abs(PATH_X_WAVE_2.x * PATH_X_WAVE_2.y),
+                                     abs(PATH_Y_WAVE_1.x * PATH_Y_WAVE_1.y) + abs(PATH_Y_WAVE_2.x * PATH_Y_WAVE_2.y)));
+                                                                                      // |C'| <= 0.306
+const float PATH_SLOPE_NORM = sqrt(1.0 + PATH_SLOPE * PATH_SLOPE);                   // |grad r| <= 1.046
 
 vec3 cavernPath(float z) {
     return vec3(cavernCenter(z), z);
@@ -95,8 +103,14 @@ const float PEBBLE_CELL_Z = 0.76;
 const float PEBBLE_HEIGHT_MIN = 0.030;
 const float PEBBLE_HEIGHT_MAX = 0.095;
 const float PEBBLE_EDGE_CLEAR = 0.09;   // 0.5 - 0.22/2 - 0.30: footprint margin in its cell
-const float PEBBLE_REACH_SLOPE = 0.32;  // |d(h_max floorReach)/dp| r <= 0.095 * 1.875 / 0.56
 const int SALT_PEBBLE = 24;
+// SPEC §6 floor mask: smootherstep((-r_y/|r| - 0.24) / 0.56); widened by its own reach
+// (from 0.04) where pebbles may be.
+const float FLOOR_MASK_START = 0.24;
+const float FLOOR_REACH_START = 0.04;
+const float FLOOR_MASK_WIDTH = 0.56;
+// |grad(h_max floorReach)| r <= h_max * (largest slope of smootherstep) / width
+const float PEBBLE_REACH_SLOPE = PEBBLE_HEIGHT_MAX * SMOOTHERSTEP_MAX_SLOPE / FLOOR_MASK_WIDTH;  // 0.318
 
 struct WallSample {
     float rock;       // rho_w
@@ -146,9 +160,9 @@ WallSample evaluateWall(vec3 p) {
     float theta = atan(radial.y, radial.x);
     float gap = cavernRadius(p.z, theta) - r;        // > 0 in the air
     WallSample w;
-    w.floorMask = smootherstep01((-radial.y / r - 0.24) / 0.56);
+    w.floorMask = smootherstep01((-radial.y / r - FLOOR_MASK_START) / FLOOR_MASK_WIDTH);
     // The floor mask widened by its own reach: where it is 0 no pebble can be within a step.
-    float floorReach = smootherstep01((-radial.y / r - 0.04) / 0.56);
+    float floorReach = smootherstep01((-radial.y / r - FLOOR_REACH_START) / FLOOR_MASK_WIDTH);
     float pebbleClearance = 1e3;
     float pebble = floorReach > 0.0 ? pebbleHeight(p.xz, pebbleClearance) : 0.0;
     pebble *= w.floorMask;
@@ -184,11 +198,12 @@ WallSample evaluateWall(vec3 p) {
     // and at least rockStep minus the tallest pebble (where the floor mask may reach).
     float pebbleStep = max(pebbleClearance, rockStep - PEBBLE_HEIGHT_MAX * floorReach);
     w.gap = min(rockStep, pebbleStep);
-    // The radial gap changes at most gapLipschitz per metre (|dR/dθ|, |dR/dz| and |C'|,
-    // plus the floor reach of the pebble term), so gap / L is a bound.
-    float gapLipschitz = sqrt(1.0 + (RADIUS_THETA_SLOPE / r) * (RADIUS_THETA_SLOPE / r)
-                              + (RADIUS_Z_SLOPE_WITH_PATH + PATH_THETA_COUPLING / r)
-                              * (RADIUS_Z_SLOPE_WITH_PATH + PATH_THETA_COUPLING / r))
+    // The radial gap R(z, θ) - r changes at most gapLipschitz per metre, so gap / L is a
+    // bound: across the axis R moves by |dR/dθ| / r and r by 1; along it by |dR/dz|, by
+    // |C'| (r follows the moving centre) and by |dR/dθ| |C'| / r (so does θ); the pebble
+    // term adds the floor reach's slope.
+    float zSlope = RADIUS_Z_SLOPE + PATH_SLOPE + RADIUS_THETA_SLOPE * PATH_SLOPE / r;
+    float gapLipschitz = sqrt(1.0 + (RADIUS_THETA_SLOPE / r) * (RADIUS_THETA_SLOPE / r) + zSlope * zSlope)
                        + PEBBLE_REACH_SLOPE / r;
     // Near the axis 1/r blows up, but no wall is closer than the smallest radius R can take.
     float axisBound = (CAVERN_RADIUS_MIN - r - WALL_EDGE_BASE - WALL_EDGE_ROCK * FINE_ROCK_MAX

@@ -1,6 +1,7 @@
 // common.glsl: pure helpers (hashes, noise, primitives, easing, tone mapping, dither), and
 // the Proximity record a scene fills in for a march. Nothing here knows about the scene.
-// provides: PI TAU smootherstep01 gCubic pcgHash hash3i valueNoise3 valueNoise2 fbm2
+// provides: PI TAU smootherstep01 SMOOTHERSTEP_MAX_SLOPE gCubic pcgHash hash3i hash4i
+//           valueNoise3 valueNoise2 fbm2
 //           sdCapsule sdEllipsoid acesToneMap interleavedGradientNoise, Proximity and its helpers
 // uses: nothing (assembled right after the header: version, precision, defines)
 
@@ -13,6 +14,8 @@ float smootherstep01(float x) {
     x = clamp(x, 0.0, 1.0);
     return x * x * x * (x * (6.0 * x - 15.0) + 10.0);
 }
+
+const float SMOOTHERSTEP_MAX_SLOPE = 1.875;   // 30 x^2 (1 - x)^2 at x = 1/2
 
 // SPEC preamble: g(x) = x^2 (3 - 2x), the cubic release curve (value and slope 0 at 0).
 float gCubic(float x) {
@@ -35,20 +38,29 @@ float hash3i(int a, int b, int salt) {
     return float(h >> 8u) * (1.0 / 16777216.0);
 }
 
+// The same from a 3-D lattice point: each coordinate enters the chain on its own.
+float hash4i(ivec3 c, int salt) {
+    uint h = pcgHash(uint(c.x) * 1664525u + 1013904223u);
+    h = pcgHash(h ^ (uint(c.y) * 2246822519u + 3266489917u));
+    h = pcgHash(h ^ (uint(c.z) * 3323202139u + 1103515245u));
+    h = pcgHash(h ^ (uint(salt) * 668265263u + 374761393u));
+    return float(h >> 8u) * (1.0 / 16777216.0);
+}
+
 // Value noise for the rock: C2 (the quintic fade between lattice values), in [0, 1].
 float valueNoise3(vec3 p) {
     vec3 cell = floor(p);
     vec3 f = p - cell;
     vec3 w = vec3(smootherstep01(f.x), smootherstep01(f.y), smootherstep01(f.z));
     ivec3 c = ivec3(cell);
-    float n000 = hash3i(c.x,     c.y * 131 + c.z,           17);
-    float n100 = hash3i(c.x + 1, c.y * 131 + c.z,           17);
-    float n010 = hash3i(c.x,     (c.y + 1) * 131 + c.z,     17);
-    float n110 = hash3i(c.x + 1, (c.y + 1) * 131 + c.z,     17);
-    float n001 = hash3i(c.x,     c.y * 131 + c.z + 1,       17);
-    float n101 = hash3i(c.x + 1, c.y * 131 + c.z + 1,       17);
-    float n011 = hash3i(c.x,     (c.y + 1) * 131 + c.z + 1, 17);
-    float n111 = hash3i(c.x + 1, (c.y + 1) * 131 + c.z + 1, 17);
+    float n000 = hash4i(c,                17);
+    float n100 = hash4i(c + ivec3(1, 0, 0), 17);
+    float n010 = hash4i(c + ivec3(0, 1, 0), 17);
+    float n110 = hash4i(c + ivec3(1, 1, 0), 17);
+    float n001 = hash4i(c + ivec3(0, 0, 1), 17);
+    float n101 = hash4i(c + ivec3(1, 0, 1), 17);
+    float n011 = hash4i(c + ivec3(0, 1, 1), 17);
+    float n111 = hash4i(c + ivec3(1, 1, 1), 17);
     float x00 = mix(n000, n100, w.x);
     float x10 = mix(n010, n110, w.x);
     float x01 = mix(n001, n101, w.x);

@@ -456,7 +456,7 @@ struct FlowerSample {
 FlowerSample evaluateFlower(Flower fl, vec3 p, float detailShell) {
     FlowerSample fs;
     fs.comp = noComponents();
-    fs.comp.flowerId = float(fl.ring * SECTORS + fl.sector);
+    fs.comp.flowerId = float(cellKey(fl.ring, fl.sector));
     fs.comp.open = fl.open;
     fs.prox = noProximity();
 

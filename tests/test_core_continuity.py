@@ -153,3 +153,59 @@ def test_flower_density_fades_before_the_head_bound(gl_context, cam_z):
     fields = probe.scene(points)
     assert fields["petal"].max() < 1e-3
     assert fields["core"].max() < 1e-3 and fields["calyx"].max() < 1e-3
+
+
+def _density_just_outside_head_bounds(seeds=(1, 4, 9), cam_zs=np.linspace(-4.0, 30.0, 9)):
+    """Largest petal, core or calyx density within 2 cm outside each head's bound (the one
+    the march uses at the head's bloom), with the detailed model evaluated there too, over
+    bloom states from bud to open; points inside another head's bound are left out."""
+    rng = np.random.default_rng(2)
+    worst, points = 0.0, 0
+    for seed in seeds:
+        for cam_z in cam_zs:
+            probe = Probe(seed=seed, cam_z=float(cam_z), detail_shell=0.2)
+            first = int(np.floor(cam_z / probe.constants()["cell_lz"]))
+            rings = np.repeat(np.arange(first - 1, first + 6), 6)
+            cells = probe.cells(rings, np.tile(np.arange(6), len(rings) // 6))
+            direction = rng.normal(size=(len(rings), 600, 3))
+            direction /= np.linalg.norm(direction, axis=-1, keepdims=True)
+            radius = cells["extent"][:, None, None] + rng.uniform(0.0, 0.02, size=(len(rings), 600, 1))
+            pts = (cells["center"][:, None, :] + direction * radius).reshape(-1, 3)
+            own = np.repeat(np.arange(len(rings)), 600)
+            apart = np.linalg.norm(pts[:, None, :] - cells["center"][None], axis=-1)
+            apart[np.arange(len(pts)), own] = np.inf
+            pts = pts[np.all(apart > cells["extent"][None] + 0.05, axis=1)]
+            fields = probe.scene(pts)
+            worst = max(worst, float(np.max([fields["petal"], fields["core"], fields["calyx"]])))
+            points += len(pts)
+    return worst, points
+
+
+# Measured (python -m pytest tests/test_core_continuity.py -k bound): at most 8e-34 over
+# 677000 points (3 seeds x 9 camera positions, bloom 0..1); with the per-petal length,
+# width and droop spreads tripled in the sheet but not in the bound (the copy that went
+# unchecked before petalVariation), 0.983.
+OUTSIDE_BOUND_DENSITY = 1e-3
+
+
+def test_head_bound_holds_the_whole_head_at_every_bloom(gl_context):
+    worst, points = _density_just_outside_head_bounds()
+    assert points > 300_000
+    assert worst < OUTSIDE_BOUND_DENSITY
+
+
+def test_bound_check_catches_a_sheet_that_outgrows_its_bound(gl_context, tmp_path, monkeypatch):
+    import shutil
+
+    from bloom_passage.resources import shader_dir
+
+    mutated = tmp_path / "shaders"
+    shutil.copytree(shader_dir(), mutated)
+    source = (mutated / "flower.glsl").read_text()
+    needle = "PetalShape shape = petalVariation(fl, 2.0 * vec3(hl, hw, hd) - 1.0);"
+    assert needle in source
+    (mutated / "flower.glsl").write_text(
+        source.replace(needle, "PetalShape shape = petalVariation(fl, 3.0 * (2.0 * vec3(hl, hw, hd) - 1.0));"))
+    monkeypatch.setenv("BLOOM_PASSAGE_SHADER_DIR", str(mutated))
+    worst, _ = _density_just_outside_head_bounds(seeds=(1,), cam_zs=np.linspace(-4.0, 30.0, 5))
+    assert worst > 0.3

@@ -130,3 +130,21 @@ def test_samples_are_empty_and_cover_every_stratum(factor_rows, gl_context):
     assert (sigma <= settings.value("BP_SIGMA_MATERIAL")).all()
     counts = [int((points.stratum == i).sum()) for i in range(len(steps.STRATA))]
     assert counts == [SAMPLES // 4] * 4
+
+
+def test_head_stratum_fills_the_bound_the_probe_reports(factor_rows, gl_context):
+    """Head points are drawn inside each head's bound as the march uses it (the probe's
+    extent), not inside a copied radius (it was 0.58 m while the shader said 0.60)."""
+    import numpy as np
+
+    from bloom_passage.probe import Probe
+
+    _, points = factor_rows
+    probe = Probe(seed=1, cam_z=6.0)
+    rings = np.repeat(np.arange(-1, 8), 6)
+    cells = probe.cells(rings, np.tile(np.arange(6), 9))
+    head = points.points[points.stratum == steps.STRATA.index("head")]
+    apart = np.linalg.norm(head[:, None, :] - cells["center"][None], axis=-1) / cells["extent"][None]
+    nearest = apart.min(axis=1)
+    assert np.all(nearest <= 1.0 + 1e-6)          # inside some head's bound
+    assert nearest.max() > 0.99                    # and reaching its surface (measured 0.9999)

@@ -1,0 +1,79 @@
+"""The build settings: one list (shaders/settings.glsl), one switch convention (0 is off),
+and every define checked against the list before any work starts."""
+
+import re
+
+import numpy as np
+import pytest
+
+from bloom_passage import settings
+from bloom_passage.cliutil import define_pair
+from bloom_passage.renderer import FrameState, Renderer
+from bloom_passage.resources import shader_dir
+
+SMALL = FrameState(width=48, height=27, z=6.0)
+
+
+def _shader_texts():
+    return {p.name: p.read_text() for p in sorted(shader_dir().iterdir()) if p.suffix in (".glsl", ".frag", ".vert")}
+
+
+def test_every_bp_name_in_the_shaders_is_a_listed_setting():
+    table = settings.settings()
+    used = {name for text in _shader_texts().values() for name in re.findall(r"\bBP_[A-Z0-9_]+\b", text)}
+    assert used == set(table), f"unlisted: {used - set(table)}, unused: {set(table) - used}"
+    assert len(settings.additions()) == 4
+    assert {s.name for s in table.values() if s.role == "variant"} >= {"BP_RAW_CELL_IDS", "BP_WALL_STEP_LOCAL_EDGE"}
+
+
+def test_switches_are_read_by_value_never_by_presence():
+    """An #ifdef (or defined()) reads presence, so NAME=0 would switch it on: the trap that
+    BP_FIXED_HEAD_BOUND=0 set."""
+    for name, text in _shader_texts().items():
+        body = text if name != settings.SETTINGS_FILE else ""
+        assert not re.search(r"#\s*if(n?def)?\s+!?\s*defined|#\s*ifn?def\s+BP_|defined\s*\(\s*BP_", body), name
+    settings_text = (shader_dir() / settings.SETTINGS_FILE).read_text()
+    guarded = re.findall(r"#ifndef (BP_\w+)\n#define (BP_\w+) ", settings_text)
+    assert guarded and all(a == b for a, b in guarded) and len(guarded) == len(settings.settings())
+
+
+@pytest.fixture(scope="module")
+def default_frame(gl_context):
+    return Renderer().render(SMALL)
+
+
+@pytest.mark.parametrize("name", [s.name for s in settings.settings().values()
+                                  if s.kind == "switch" and s.name != "BP_DEBUG_OUTPUT"])
+def test_a_switch_at_its_default_is_the_default_build(default_frame, name):
+    setting = settings.settings()[name]
+    assert np.array_equal(Renderer(defines={name: setting.default}).render(SMALL), default_frame)
+    if setting.role == "addition":
+        # each addition at 0 changes the frame: the article's march differs from ours
+        assert not np.array_equal(Renderer(defines={name: 0}).render(SMALL), default_frame)
+
+
+def test_the_old_presence_flag_is_refused():
+    with pytest.raises(ValueError, match="unknown setting BP_FIXED_HEAD_BOUND"):
+        Renderer(defines={"BP_FIXED_HEAD_BOUND": 0})
+    assert settings.article_march() == {"BP_EXACT_BOUNDS": 0, "BP_BLOOM_HEAD_BOUND": 0,
+                                        "BP_CONE_THIN_GUARD": 0, "BP_FOG_CONE": 0}
+
+
+@pytest.mark.parametrize("defines, message", [
+    ({"BP_STEP_FACTR": 0.6}, "unknown setting BP_STEP_FACTR"),
+    ({"BP_MAX_STEPS": -5}, "BP_MAX_STEPS must be in 1..100000"),
+    ({"BP_STEP_FACTOR": 1e39}, "BP_STEP_FACTOR must be in 0.05..2"),
+    ({"BP_MAX_STEPS": 2.5}, "must be an integer"),
+    ({"BP_FOG_CONE": 2}, "switch: 0 (off) or 1 (on)"),
+])
+def test_bad_defines_are_refused_before_any_work(defines, message):
+    with pytest.raises(ValueError, match=re.escape(message)):
+        Renderer(defines=defines)
+
+
+def test_integers_are_valid_for_float_settings(gl_context):
+    renderer = Renderer(defines={"BP_STEP_FACTOR": 1, "BP_MAX_STEP": 1})
+    assert renderer.defines == {"BP_STEP_FACTOR": 1.0, "BP_MAX_STEP": 1.0}
+    assert renderer.render(SMALL).shape == (27, 48, 3)
+    assert define_pair("BP_STEP_FACTOR=1") == ("BP_STEP_FACTOR", 1.0)
+    assert define_pair("BP_WALL_STEP_LOCAL_EDGE") == ("BP_WALL_STEP_LOCAL_EDGE", 1)
