@@ -7,16 +7,21 @@ import argparse
 import math
 import re
 import sys
+from dataclasses import dataclass, field
 from urllib.parse import parse_qs
 
+from .sequence import DEFAULT_PIPELINE, PIPELINES, WARMUP_FRAMES
 from .state import DEFAULT_FAR, DEFAULT_NEAR, DEFAULT_SPEED, SEED_LIMIT, FrameState
 
 # Keys of the page's URL state (web/url-state.js writes the same ones).
 STATE_KEYS = {"seed": "seed", "z": "z", "t": "time", "speed": "speed", "near": "near",
               "far": "far", "gx": "gaze_x", "gy": "gaze_y", "w": "width", "h": "height"}
-# Keys only the page uses (start paused; fix the render scale); a page URL pasted into
-# --state keeps them, and they do not change a still frame, so the CLI accepts and ignores them.
-PAGE_ONLY_KEYS = frozenset({"paused", "scale"})
+# How the page draws (its pipeline, stages, fixed clock, pause): the CLI reproduces them.
+PIPELINE_KEYS = frozenset({"pipeline", "prefilter", "taa", "blur", "fps", "frames", "paused"})
+# The page's render scale changes only the page's framebuffer; the CLI accepts and ignores it.
+PAGE_ONLY_KEYS = frozenset({"scale"})
+# The stages the page switches (the H panel, the URL) and the setting each is.
+STAGE_DEFINES = {"prefilter": "BP_PREFILTER", "taa": "BP_TAA", "blur": "BP_MOTION_BLUR"}
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -132,6 +137,30 @@ def define_pair(text: str) -> tuple[str, object]:
         raise argparse.ArgumentTypeError(str(exc)) from None
 
 
+def url_flag(text: str) -> bool:
+    """A URL switch as the page reads it: 1/true/empty on, 0/false off."""
+    if text in ("1", "true", ""):
+        return True
+    if text in ("0", "false"):
+        return False
+    raise argparse.ArgumentTypeError(f"must be 0 or 1, got {text!r}")
+
+
+def shutter_angle(text: str) -> float:
+    """Degrees of the frame interval the shutter is open, in (0, 360]."""
+    value = positive_float(text)
+    if value > 360.0:
+        raise argparse.ArgumentTypeError(f"must be in (0, 360] degrees, got {text}")
+    return value
+
+
+def clock_fps(text: str) -> float:
+    value = positive_float(text)
+    if value > 1000:
+        raise argparse.ArgumentTypeError(f"must be in (0, 1000], got {text}")
+    return value
+
+
 def add_define_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--define", type=define_pair, action="append", default=[], metavar="NAME=VALUE",
                         help="override a setting of shaders/settings.glsl for this run (repeatable), e.g. "
@@ -164,19 +193,23 @@ def add_state_arguments(parser: argparse.ArgumentParser, *, width=320, height=18
                             "override the options above")
 
 
-def _apply_state_query(values: dict, query: str) -> None:
+def _parse_query(query: str) -> dict:
     if "?" in query:
         query = query.split("?", 1)[1]
     query = query.split("#", 1)[0]
-    parsed = parse_qs(query, keep_blank_values=True)
-    unknown = sorted(set(parsed) - set(STATE_KEYS) - PAGE_ONLY_KEYS)
+    return parse_qs(query, keep_blank_values=True)
+
+
+def _apply_state_query(values: dict, query: str) -> None:
+    parsed = _parse_query(query)
+    unknown = sorted(set(parsed) - set(STATE_KEYS) - PIPELINE_KEYS - PAGE_ONLY_KEYS)
     if unknown:
         raise ValueError(f"unknown state field(s) in --state: {', '.join(unknown)}")
     converters = {"seed": seed_int, "width": positive_int, "height": positive_int,
                   "time": nonnegative_float, "speed": nonnegative_float, "near": nonnegative_float,
                   "far": positive_float}
     for key, items in parsed.items():
-        if key in PAGE_ONLY_KEYS:
+        if key not in STATE_KEYS:
             continue
         field_name = STATE_KEYS[key]
         convert = converters.get(field_name, finite_float)
@@ -195,6 +228,66 @@ def state_from_args(args) -> FrameState:
         _apply_state_query(values, args.state)
     gaze = (values.pop("gaze_x"), values.pop("gaze_y"))
     return FrameState(gaze=gaze, **values).validate()
+
+
+# ---------------------------------------------------------------------------- pipeline
+def add_pipeline_arguments(parser: argparse.ArgumentParser) -> None:
+    group = parser.add_argument_group("pipeline (the page's H panel and URL hold the same)")
+    group.add_argument("--pipeline", choices=PIPELINES, default=DEFAULT_PIPELINE,
+                       help=f"raw: one sample per pixel at the frame instant; temporal: with temporal accumulation "
+                            f"and motion blur (default {DEFAULT_PIPELINE}, what the page shows)")
+    group.add_argument("--prefilter", action=argparse.BooleanOptionalAction, default=True,
+                       help="fade detail finer than a pixel to its mean (default on)")
+    group.add_argument("--taa", action=argparse.BooleanOptionalAction, default=True,
+                       help="temporal pipeline: temporal accumulation (default on)")
+    group.add_argument("--motion-blur", action=argparse.BooleanOptionalAction, default=True,
+                       help="temporal pipeline: motion blur over the shutter (default on)")
+    group.add_argument("--warmup", type=nonnegative_int, default=WARMUP_FRAMES,
+                       help=f"temporal: frames of flight on the fixed clock before a single frame or a measured "
+                            f"sequence, so the history is what a flying page has (default {WARMUP_FRAMES})")
+    add_define_argument(parser)
+
+
+@dataclass
+class PipelineChoice:
+    pipeline: str
+    defines: dict
+    fps: float | None = None          # the URL's fixed clock
+    frames: int | None = None         # the URL's frame count
+    still: bool = False               # the URL's pause: a held camera accumulates
+    stages: dict = field(default_factory=dict)
+
+
+def pipeline_from_args(args) -> PipelineChoice:
+    """The pipeline, its stages as defines, and the page's clock fields, from the options
+    and a --state URL (whose fields win, as for the frame state)."""
+    stages = {"prefilter": args.prefilter, "taa": args.taa, "blur": args.motion_blur}
+    choice = PipelineChoice(args.pipeline, {}, stages=stages)
+    if getattr(args, "state", None):
+        converters = {"pipeline": None, "fps": clock_fps, "frames": positive_int, "paused": url_flag,
+                      "prefilter": url_flag, "taa": url_flag, "blur": url_flag}
+        for key, items in _parse_query(args.state).items():
+            if key not in PIPELINE_KEYS:
+                continue
+            text = items[-1].strip()
+            if key == "pipeline":
+                if text not in PIPELINES:
+                    raise ValueError(f"--state field pipeline: must be one of {', '.join(PIPELINES)}, got {text!r}")
+                choice.pipeline = text
+                continue
+            try:
+                value = converters[key](text)
+            except argparse.ArgumentTypeError as exc:
+                raise ValueError(f"--state field {key}: {exc}") from None
+            if key in stages:
+                stages[key] = value
+            elif key == "paused":
+                choice.still = value
+            else:
+                setattr(choice, key, value)
+    choice.defines = {STAGE_DEFINES[stage]: int(on) for stage, on in stages.items()}
+    choice.defines.update(defines_from_args(args))
+    return choice
 
 
 def progress(iterable, total: int, desc: str):

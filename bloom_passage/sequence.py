@@ -2,10 +2,13 @@
 draw their frames from. Frame k is the state at time k/fps after the start (wind clock
 time + k/fps, camera z + speed k/fps), never the wall clock.
 
-Pipelines (PIPELINES): "raw" is one sample per pixel at the frame instant. The film
-(film_frames) is the offline reference: each frame integrates its frame interval, centred
-on the frame's instant, over `instants` stratified times, each rendered at `supersample`
-times the resolution and box-filtered.
+Pipelines (PIPELINES, the manifest's): "raw" is one sample per pixel at the frame instant;
+"temporal" (the page's default) adds the prefilter, temporal accumulation and motion blur
+(bloom_passage/pipeline.py). A temporal sequence starts with an empty history, as the page
+does when it opens at the sequence's first state. The film (film_frames) is the offline
+reference: each frame integrates its frame interval, centred on the frame's instant, over
+`instants` stratified times, each rendered at `supersample` times the resolution and
+box-filtered.
 """
 
 from __future__ import annotations
@@ -17,8 +20,9 @@ import numpy as np
 
 from .state import FrameState
 
-PIPELINES = ("raw",)
-DEFAULT_PIPELINE = "raw"
+PIPELINES = ("raw", "temporal")
+DEFAULT_PIPELINE = "temporal"
+WARMUP_FRAMES = 16      # flight before a single temporal frame, so it has the history the page would
 FILM_INSTANTS = 8
 FILM_SUPERSAMPLE = 2
 FILM_SHUTTER_ANGLE = 360.0
@@ -32,15 +36,36 @@ def frame_times(k: int, fps: float, instants: int, shutter_angle: float) -> np.n
 
 
 def frames(state: FrameState, count: int, fps: float, *, pipeline: str = DEFAULT_PIPELINE,
-           renderer=None, start: int = 0) -> Iterator[np.ndarray]:
-    """RGB uint8 frames start .. start+count-1 of the fixed-clock sequence from `state`."""
+           defines=None, renderer=None, start: int = 0, warmup: int = 0) -> Iterator[np.ndarray]:
+    """RGB uint8 frames start .. start+count-1 of the fixed-clock sequence from `state`; a
+    temporal pipeline first flies `warmup` frames before `start` to build its history."""
+    from .pipeline import Pipeline
     from .renderer import Renderer
 
     if pipeline not in PIPELINES:
         raise ValueError(f"--pipeline must be one of {', '.join(PIPELINES)}, got {pipeline!r}")
-    renderer = renderer or Renderer()
-    for k in range(start, start + count):
-        yield renderer.render(state.advanced(k, fps))
+    if pipeline == "raw":
+        renderer = renderer or Renderer(defines=defines)
+        for k in range(start, start + count):
+            yield renderer.render(state.advanced(k, fps))
+        return
+    runner = Pipeline(pipeline, defines)
+    for k in range(start - warmup, start + count):
+        image = runner.render(state.advanced(k, fps))
+        if k >= start:
+            yield image
+
+
+def single_frame(state: FrameState, fps: float, *, pipeline: str = DEFAULT_PIPELINE, defines=None,
+                 warmup: int = WARMUP_FRAMES, still: bool = False, renderer=None) -> np.ndarray:
+    """The frame the page shows at `state`: raw, or temporal after `warmup` frames of flight
+    on the fixed clock (or, with `still`, after the held camera's history has converged, as
+    the paused page shows it)."""
+    from .pipeline import STILL_FRAMES, Pipeline, still_frames
+
+    if still and pipeline != "raw":
+        return list(still_frames(Pipeline(pipeline, defines), state, STILL_FRAMES))[-1]
+    return next(frames(state, 1, fps, pipeline=pipeline, defines=defines, renderer=renderer, warmup=warmup))
 
 
 def film_frame(renderer, state: FrameState, k: int, fps: float, *, instants: int = FILM_INSTANTS,

@@ -122,9 +122,24 @@ struct WallSample {
     float bound;      // a true lower bound on the distance to rock density (gap / Lipschitz)
 };
 
-float fineRock(vec3 p) {
-    return 0.6 * valueNoise3(p * 9.0) + 0.4 * valueNoise3(p * 23.0 + 7.3);
+// Fine relief of the rock face: two octaves of value noise (lattice 1/9 m and 1/23 m), each
+// faded to its mean 0.5 once the footprint cannot resolve its lattice.
+const float FINE_ROCK_FREQUENCY_1 = 9.0;
+const float FINE_ROCK_FREQUENCY_2 = 23.0;
+
+float fineRock(vec3 p, float footprint) {
+    return 0.6 * filtered(valueNoise3(p * FINE_ROCK_FREQUENCY_1), 0.5, 1.0 / FINE_ROCK_FREQUENCY_1, footprint)
+         + 0.4 * filtered(valueNoise3(p * FINE_ROCK_FREQUENCY_2 + 7.3), 0.5, 1.0 / FINE_ROCK_FREQUENCY_2, footprint);
 }
+
+// A pebble spans about 0.2 m; its mean height over the floor: 65% of cells hold one, of
+// mean height 0.0625 m, its dome (mean 2/3 of the peak) over about 15% of its cell.
+const float PEBBLE_SIZE = 0.2;
+const float PEBBLE_MEAN_HEIGHT = 0.0041;
+// The veins are the level line nFibre = 1/2 sharpened by a power 11: about 1/30 of the
+// fibre noise's 0.5 m wavelength across; their mean over the floor is 1/12.
+const float VEIN_WIDTH = 0.015;
+const float VEIN_MEAN = 1.0 / 12.0;
 
 // Pebble under xz: its height, and a lower bound on the horizontal distance to any
 // pebble footprint (own cell's ellipse, or the next cell: footprints keep 0.09 cell
@@ -154,7 +169,8 @@ float pebbleHeight(vec2 xz, out float clearance) {
     return height * sqrt(max(1.0 - e * e, 0.0));
 }
 
-WallSample evaluateWall(vec3 p) {
+// footprint: the pixel's width at p (0: point-sampled), for the prefilter.
+WallSample evaluateWall(vec3 p, float footprint) {
     vec2 radial = p.xy - cavernCenter(p.z);
     float r = max(length(radial), 1e-5);
     float theta = atan(radial.y, radial.x);
@@ -165,7 +181,7 @@ WallSample evaluateWall(vec3 p) {
     float floorReach = smootherstep01((-radial.y / r - FLOOR_REACH_START) / FLOOR_MASK_WIDTH);
     float pebbleClearance = 1e3;
     float pebble = floorReach > 0.0 ? pebbleHeight(p.xz, pebbleClearance) : 0.0;
-    pebble *= w.floorMask;
+    pebble = filtered(pebble, PEBBLE_MEAN_HEIGHT, PEBBLE_SIZE, footprint) * w.floorMask;
     // Most samples are in the air, farther from the rock than the largest wall edge: there
     // the density is 0 whatever fineRock is, so its noise (and the floor's) is not read.
     float wallEdge = WALL_EDGE_MAX;
@@ -173,20 +189,20 @@ WallSample evaluateWall(vec3 p) {
     w.moss = 0.0;
     w.vein = 0.0;
     if (gap - pebble < wallEdge) {
-        wallEdge = WALL_EDGE_BASE + WALL_EDGE_ROCK * fineRock(p);
+        wallEdge = WALL_EDGE_BASE + WALL_EDGE_ROCK * fineRock(p, footprint);
         float depth = wallEdge - (gap - pebble);     // > 0 inside the rock density
         w.rock = smoothstep(0.0, 0.05, depth);
         if (w.rock > 0.0 && w.floorMask > 0.0) {
             float nMoss = fbm2(p.xz * vec2(0.85, 0.55));
             float nFibre = fbm2(p.xz * vec2(2.9, 1.3) + vec2(3.1, 5.7));
             w.moss = w.rock * w.floorMask * smoothstep(0.46, 0.72, nMoss);
-            w.vein = w.rock * w.floorMask * pow(1.0 - abs(2.0 * nFibre - 1.0), 11.0)
-                   * smoothstep(0.50, 0.76, nMoss);
+            float vein = filtered(pow(1.0 - abs(2.0 * nFibre - 1.0), 11.0), VEIN_MEAN, VEIN_WIDTH, footprint);
+            w.vein = w.rock * w.floorMask * vein * smoothstep(0.50, 0.76, nMoss);
         }
     }
     if (BP_WALL_STEP_LOCAL_EDGE != 0) {
         // the article's pre-fix step: the local edge at a point, not the largest over an interval
-        w.gap = gap - (WALL_EDGE_BASE + WALL_EDGE_ROCK * fineRock(p)) - pebble;
+        w.gap = gap - (WALL_EDGE_BASE + WALL_EDGE_ROCK * fineRock(p, footprint)) - pebble;
         w.hasBound = false;
         w.bound = w.gap;
         return w;

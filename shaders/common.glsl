@@ -1,6 +1,6 @@
 // common.glsl: pure helpers (hashes, noise, primitives, easing, tone mapping, dither), and
 // the Proximity record a scene fills in for a march. Nothing here knows about the scene.
-// provides: PI TAU smootherstep01 SMOOTHERSTEP_MAX_SLOPE gCubic pcgHash hash3i hash4i
+// provides: PI TAU smootherstep01 SMOOTHERSTEP_MAX_SLOPE filtered gCubic pcgHash hash3i hash4i
 //           valueNoise3 valueNoise2 fbm2
 //           sdCapsule sdEllipsoid acesToneMap interleavedGradientNoise, Proximity and its helpers
 // uses: nothing (assembled right after the header: version, precision, defines)
@@ -16,6 +16,16 @@ float smootherstep01(float x) {
 }
 
 const float SMOOTHERSTEP_MAX_SLOPE = 1.875;   // 30 x^2 (1 - x)^2 at x = 1/2
+
+// Quilez, "filtering procedural textures": a pattern of this wavelength, seen through a
+// pixel footprint this wide (both in metres), faded to its mean instead of point-sampled.
+// Untouched while the wavelength spans 4 footprints or more; the mean alone once it spans
+// less than 4/3 (past the Nyquist limit it could only alias). A footprint of 0 (the
+// prefilter off) returns the value exactly.
+float filtered(float value, float mean, float wavelength, float footprint) {
+    float fade = 1.0 - smoothstep(0.25, 0.75, footprint / wavelength);
+    return fade >= 1.0 ? value : mix(mean, value, fade);
+}
 
 // SPEC preamble: g(x) = x^2 (3 - 2x), the cubic release curve (value and slope 0 at 0).
 float gCubic(float x) {

@@ -372,9 +372,19 @@ struct PetalSample {
     float dist;        // D_petal, proximity for stepping
 };
 
+// Procedural tissue across the blade (SPEC §4), in units of the half-width: the midrib is
+// about 0.2 wide, the ridges repeat every 2/9, the margin band is about 0.5 wide; their
+// means across the blade (x in [-1, 1]) are what a footprint too wide for them shows.
+const float MIDRIB_WIDTH = 0.2;
+const float MIDRIB_MEAN = 0.0886;           // sqrt(pi) 0.10 / 2
+const float RIDGE_PERIOD = 2.0 / 9.0;
+const float MARGIN_WIDTH = 0.52;
+const float MARGIN_MEAN = 0.15;             // 1 - 0.98 + (0.98 - 0.72) / 2
+
 // One petal of flower fl with canonical index `petal`, evaluated at head-local radial
-// coordinate `radial`, height `height`, and angular offset `phiLocal` from its centre line.
-PetalSample petalSheet(Flower fl, int petal, float radialDist, float height, float phiLocal) {
+// coordinate `radial`, height `height`, and angular offset `phiLocal` from its centre line;
+// footprint: the pixel's width there (0: point-sampled), for the prefilter.
+PetalSample petalSheet(Flower fl, int petal, float radialDist, float height, float phiLocal, float footprint) {
     float grow = gCubic(fl.open);            // per-petal deviations grow from zero with g(O)
     float hl = hash3i(cellKey(fl.ring, fl.sector), petal + 64 * u_seed, SALT_PETAL_LENGTH);
     float hw = hash3i(cellKey(fl.ring, fl.sector), petal + 64 * u_seed, SALT_PETAL_WIDTH);
@@ -413,9 +423,11 @@ PetalSample petalSheet(Flower fl, int petal, float radialDist, float height, flo
     float openStart = mix(0.48, 0.34, nr.u);
     ps.white = smootherstep01((fl.open - openStart) / 0.34);
     float x = clamp(lateral / halfWidth, -1.0, 1.0);
-    ps.midrib = exp(-(x / 0.10) * (x / 0.10)) * smoothstep(0.05, 0.20, nr.u);
-    ps.ridge = (0.5 + 0.5 * cos(9.0 * PI * x)) * smoothstep(0.10, 0.30, nr.u);
-    ps.margin = smoothstep(0.72, 0.98, abs(x));
+    ps.midrib = filtered(exp(-(x / 0.10) * (x / 0.10)), MIDRIB_MEAN, MIDRIB_WIDTH * halfWidth, footprint)
+              * smoothstep(0.05, 0.20, nr.u);
+    ps.ridge = filtered(0.5 + 0.5 * cos(9.0 * PI * x), 0.5, RIDGE_PERIOD * halfWidth, footprint)
+             * smoothstep(0.10, 0.30, nr.u);
+    ps.margin = filtered(smoothstep(0.72, 0.98, abs(x)), MARGIN_MEAN, MARGIN_WIDTH * halfWidth, footprint);
     ps.dist = length(vec3(max(abs(n) - SHEET_REACH * fl.tau, 0.0),
                           max(abs(lateral) - halfWidth, 0.0),
                           max(tipOvershoot - capLength, 0.0) + (nr.u < 1e-4 ? abs(nr.tangentResidual) : 0.0)));
@@ -452,8 +464,8 @@ struct FlowerSample {
 // well as inside it. The renderer passes the pixel-cone width, so a ray passing close to a
 // bound reads the petals' own distance, not the bound's, and is not held back by the
 // thin-sheet guard of the march while it grazes an empty bound. Densities do not change:
-// the bound holds the whole head.
-FlowerSample evaluateFlower(Flower fl, vec3 p, float detailShell) {
+// the bound holds the whole head. footprint: the pixel's width at p, for the prefilter.
+FlowerSample evaluateFlower(Flower fl, vec3 p, float detailShell, float footprint) {
     FlowerSample fs;
     fs.comp = noComponents();
     fs.comp.flowerId = float(cellKey(fl.ring, fl.sector));
@@ -485,8 +497,11 @@ FlowerSample evaluateFlower(Flower fl, vec3 p, float detailShell) {
     fs.comp.core = smoothstep(CORE_EDGE, -CORE_EDGE, dCore);
     float rn = clamp(length(coreP.xz) / coreSize.x, 0.0, 1.0);
     float coreAngle = atan(coreP.z, coreP.x);
-    float phyllotaxis = 0.5 + 0.5 * cos(76.0 * rn - 13.0 * coreAngle);
-    float rings = 0.5 + 0.5 * cos(54.0 * rn + 2.0 * sin(5.0 * coreAngle));
+    // radial wavelengths 2 pi r_core / 76 and / 54
+    float phyllotaxis = filtered(0.5 + 0.5 * cos(76.0 * rn - 13.0 * coreAngle), 0.5,
+                                 TAU * coreSize.x / 76.0, footprint);
+    float rings = filtered(0.5 + 0.5 * cos(54.0 * rn + 2.0 * sin(5.0 * coreAngle)), 0.5,
+                           TAU * coreSize.x / 54.0, footprint);
     fs.comp.coreTone = phyllotaxis * mix(0.7, 1.0, rings);
 
     // Calyx: five sepals, a thin cup under the head.
@@ -505,10 +520,10 @@ FlowerSample evaluateFlower(Flower fl, vec3 p, float detailShell) {
     float slot = floor((a + 0.5 * petalAngle) / petalAngle);
     float phiLocal = a - slot * petalAngle;
     int petal = wrapIndex(int(slot), fl.petalCount);
-    PetalSample own = petalSheet(fl, petal, radialDist, qh.y, phiLocal);
+    PetalSample own = petalSheet(fl, petal, radialDist, qh.y, phiLocal, footprint);
     float side = phiLocal >= 0.0 ? 1.0 : -1.0;
     int neighbour = wrapIndex(int(slot) + int(side), fl.petalCount);
-    PetalSample next = petalSheet(fl, neighbour, radialDist, qh.y, phiLocal - side * petalAngle);
+    PetalSample next = petalSheet(fl, neighbour, radialDist, qh.y, phiLocal - side * petalAngle, footprint);
     float chi = BP_NO_PETAL_NEIGHBOUR != 0
         ? 0.0      // failure variant: each petal clipped at its sector line
         : smootherstep01((abs(phiLocal) - 0.14 * petalAngle) / (0.36 * petalAngle));

@@ -9,6 +9,7 @@
 uniform highp sampler2D u_input;   // RGBA32F, one query per texel (the mode's "in" fields)
 uniform int u_mode;                // a PROBE_MODE_* id
 uniform float u_detailShell;       // scene queries: evaluate heads in detail this far outside their bound
+uniform float u_footprint;         // scene queries: the pixel footprint for the prefilter (0: point samples)
 
 layout(location = 0) out vec4 out0;
 layout(location = 1) out vec4 out1;
@@ -40,7 +41,7 @@ void main() {
         slots[i] = 0.0;
     }
     if (u_mode == PROBE_MODE_SCENE) {
-        SceneSample sc = evaluateScene(q.xyz, u_detailShell);
+        SceneSample sc = evaluateScene(q.xyz, u_detailShell, u_footprint);
         put(PROBE_SCENE_D_MACRO, macroDistance(sc.prox));
         put(PROBE_SCENE_SIGMA, sc.sigma);
         put(PROBE_SCENE_PETAL, sc.comp.petal);

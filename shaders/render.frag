@@ -1,16 +1,28 @@
-// render.frag: camera ray, adaptive march, emission-absorption integration (SPEC §7-§9),
-// and, with BP_DEBUG_OUTPUT, a second float target with how each ray went.
+// render.frag: camera ray, adaptive march, emission-absorption integration (SPEC §7-§9).
+// With BP_DEBUG_OUTPUT a second float target says how each ray went; with
+// BP_TEMPORAL_OUTPUT (the temporal pipeline) the ray is jittered per frame, the colour is
+// written undithered to a float target and a second target holds the pixel's motion and
+// depth for the resolve and blur passes (temporal.glsl).
 // provides: main
 // uses: everything before it in the manifest; END_* and DEBUG_* (manifest contract)
 
 uniform vec2 u_resolution;
+uniform int u_frameIndex;       // temporal: frames since the history was reset (the jitter's index)
+uniform float u_prevCamZ;       // temporal: the previous frame's camera
+uniform vec2 u_prevGaze;
 
 layout(location = 0) out vec4 fragColor;
+#if BP_DEBUG_OUTPUT && BP_TEMPORAL_OUTPUT
+#error BP_DEBUG_OUTPUT and BP_TEMPORAL_OUTPUT both need the second target
+#endif
 #if BP_DEBUG_OUTPUT
 // One channel per DEBUG_* name. Field evaluations per pixel are iterations + material
 // samples: one per iteration plus the sun probe of each material sample (sigma_t above
 // BP_SIGMA_MATERIAL).
 layout(location = 1) out vec4 debugOut;
+#endif
+#if BP_TEMPORAL_OUTPUT
+layout(location = 1) out vec4 motionOut;
 #endif
 
 const vec3 SUN_DIR = vec3(0.3093, 0.8762, 0.3696);   // normalize(0.30, 0.85, 0.36)
@@ -27,10 +39,10 @@ float phaseHG(float cosTheta, float g) {
 
 // SPEC §7 source term: albedo x (ambient + sun from the density derivative toward the sun)
 // plus a combined forward/backward scattering lobe for thin tissue.
-vec3 sourceTerm(SceneSample sc, vec3 p, vec3 rd, float s, float detailShell) {
+vec3 sourceTerm(SceneSample sc, vec3 p, vec3 rd, float s, float detailShell, float footprint) {
     float translucency;
     vec3 albedo = materialAlbedo(sc.comp, sc.rock, sc.moss, sc.vein, translucency);
-    float sigmaSun = sceneExtinction(p + SUN_DIR * SUN_PROBE, detailShell);
+    float sigmaSun = sceneExtinction(p + SUN_DIR * SUN_PROBE, detailShell, footprint);
     float sunFacing = clamp((sc.sigma - sigmaSun) / (sc.sigma + 1e-3), 0.0, 1.0);
     float cosTheta = dot(rd, SUN_DIR);
     float phase = mix(phaseHG(cosTheta, 0.55), phaseHG(cosTheta, -0.30), 0.35) * 4.0 * PI;
@@ -41,15 +53,33 @@ vec3 sourceTerm(SceneSample sc, vec3 p, vec3 rd, float s, float detailShell) {
     return albedo * light;
 }
 
+// Where the point at distance `depth` along the ray was on screen a frame ago (temporal.glsl).
+vec4 motionOf(vec2 samplePos, vec3 point, float depth) {
+    vec3 prevOrigin;
+    mat3 prevBasis = cameraBasis(u_prevCamZ, u_prevGaze, prevOrigin);
+    vec3 local = (point - prevOrigin) * prevBasis;          // = transpose(basis) (point - origin)
+    if (local.z <= 1e-3) {
+        return vec4(0.0, 0.0, depth, -1.0);                  // behind the previous camera
+    }
+    vec2 prevNdc = local.xy * CAMERA_FOCAL / local.z;
+    vec2 prevPixel = 0.5 * (prevNdc * u_resolution.y + u_resolution);
+    return vec4(samplePos - prevPixel, depth, length(point - prevOrigin));
+}
+
 void main() {
     vec2 pixel = gl_FragCoord.xy;
-    vec2 ndc = (2.0 * pixel - u_resolution) / u_resolution.y;
+    bool temporal = BP_TEMPORAL_OUTPUT != 0 && BP_TAA != 0;
+    vec2 samplePos = pixel + (temporal ? haltonJitter(u_frameIndex) : vec2(0.0));
+    vec2 ndc = (2.0 * samplePos - u_resolution) / u_resolution.y;
     vec3 ro;
     mat3 basis = cameraBasis(u_camZ, u_gaze, ro);
     vec3 rd = normalize(basis * vec3(ndc, CAMERA_FOCAL));
 
     float dither = interleavedGradientNoise(pixel);
-    float t = 0.01 * dither;          // small spatial dither of the ray origin only
+    // A small dither of the ray origin only; the temporal pipeline moves it on each frame.
+    float t = 0.01 * (temporal ? marchStartJitter(pixel, u_frameIndex) : dither);
+    float depthSum = 0.0;             // temporal: the transmittance-weighted distance
+    float weightSum = 0.0;
     float transmittance = 1.0;
     vec3 radiance = vec3(0.0);
     float endReason = float(END_STEP_CAP);
@@ -60,7 +90,8 @@ void main() {
         iterations += 1.0;
         vec3 p = ro + rd * t;
         float detailShell = pixelConeWidth(t, u_resolution.y);
-        SceneSample sc = evaluateScene(p, detailShell);
+        float footprint = BP_PREFILTER != 0 ? pixelWidth(t, u_resolution.y) : 0.0;
+        SceneSample sc = evaluateScene(p, detailShell, footprint);
         float ds = marchStep(sc.prox, sc.sigma, t, u_resolution.y);
         if (sc.sigma > 1e-4) {
             if (sc.sigma > BP_SIGMA_MATERIAL) {
@@ -73,13 +104,15 @@ void main() {
             // material sample costs exactly one extra field evaluation (the sun probe).
             vec3 lit;
             if (sc.sigma > BP_SIGMA_MATERIAL) {
-                lit = sourceTerm(sc, p, rd, t, detailShell);
+                lit = sourceTerm(sc, p, rd, t, detailShell, footprint);
             } else {
                 float translucency;
                 lit = materialAlbedo(sc.comp, sc.rock, sc.moss, sc.vein, translucency) * SKY_AMBIENT;
             }
             vec3 source = mix(FOG_COLOR, lit, fog);
             radiance += transmittance * source * alpha;
+            depthSum += transmittance * alpha * t;
+            weightSum += transmittance * alpha;
             transmittance *= stepT;
             if (transmittance < BP_T_MIN) {        // T < T_MIN: nothing behind is visible
                 endReason = float(END_T_CUTOFF);
@@ -96,8 +129,15 @@ void main() {
 
     vec3 color = acesToneMap(radiance * EXPOSURE);
     color = pow(color, vec3(1.0 / 2.2));
+#if BP_TEMPORAL_OUTPUT
+    // undithered: the blur pass dithers once, after the history
+    fragColor = vec4(color, 1.0);
+    float depth = weightSum > 0.01 ? depthSum / weightSum : BP_MAX_DIST;
+    motionOut = motionOf(samplePos, ro + rd * depth, depth);
+#else
     color += (dither - 0.5) / 255.0;
     fragColor = vec4(clamp(color, 0.0, 1.0), 1.0);
+#endif
 #if BP_DEBUG_OUTPUT
     debugOut[DEBUG_ITERATIONS] = iterations;
     debugOut[DEBUG_TRANSMITTANCE] = transmittance;

@@ -18,9 +18,10 @@ struct SceneSample {
 };
 
 // detailShell: see evaluateFlower (0: the head bounds alone decide where heads are detailed).
-SceneSample evaluateScene(vec3 p, float detailShell) {
+// footprint: the pixel's width at p, for the prefilter (0: every pattern point-sampled).
+SceneSample evaluateScene(vec3 p, float detailShell, float footprint) {
     SceneSample sc;
-    WallSample w = evaluateWall(p);
+    WallSample w = evaluateWall(p, footprint);
     sc.rock = w.rock;
     sc.moss = w.moss;
     sc.vein = w.vein;
@@ -36,10 +37,10 @@ SceneSample evaluateScene(vec3 p, float detailShell) {
     float thetaLocal = theta - phi - sectorF * SECTOR_ANGLE;
     float dBoundary = length(radial) * sin(0.5 * SECTOR_ANGLE - abs(thetaLocal));
 
-    FlowerSample fs = evaluateFlower(makeFlower(ring, int(sectorF)), p, detailShell);
+    FlowerSample fs = evaluateFlower(makeFlower(ring, int(sectorF)), p, detailShell, footprint);
     if (BP_NO_SECTOR_NEIGHBOUR == 0 && dBoundary < BOUNDARY_STRIP) {
         int side = thetaLocal >= 0.0 ? 1 : -1;
-        fs = unionFlowers(fs, evaluateFlower(makeFlower(ring, int(sectorF) + side), p, detailShell));
+        fs = unionFlowers(fs, evaluateFlower(makeFlower(ring, int(sectorF) + side), p, detailShell, footprint));
     } else {
         // Unevaluated neighbour: its head bound reaches at most HEAD_RADIUS past the plane.
         float neighbourBound = dBoundary - HEAD_RADIUS;
@@ -64,6 +65,6 @@ SceneSample evaluateScene(vec3 p, float detailShell) {
     return sc;
 }
 
-float sceneExtinction(vec3 p, float detailShell) {
-    return evaluateScene(p, detailShell).sigma;
+float sceneExtinction(vec3 p, float detailShell, float footprint) {
+    return evaluateScene(p, detailShell, footprint).sigma;
 }

@@ -60,6 +60,35 @@
 #define BP_FOG_CONE 1             // addition: widen the pixel cone by 1/fog (detail the fog hides needs no samples)
 #endif
 
+// ---------------------------------------------------------------- "Motion that holds still"
+#ifndef BP_PREFILTER
+#define BP_PREFILTER 1            // switch: fade procedural detail finer than the pixel footprint to its mean
+#endif
+#ifndef BP_TAA
+#define BP_TAA 1                  // switch: temporal accumulation (jitter, reprojection, clip, rejection)
+#endif
+#ifndef BP_MOTION_BLUR
+#define BP_MOTION_BLUR 1          // switch: blur along each pixel's screen motion over the shutter
+#endif
+#ifndef BP_TAA_ALPHA
+#define BP_TAA_ALPHA 0.1          // float 0.01..1: least weight of the new frame where the image moves
+#endif
+#ifndef BP_TAA_ALPHA_STILL
+#define BP_TAA_ALPHA_STILL 0.015625 // float 0.001..1: least weight of the new frame where it holds still (1/64)
+#endif
+#ifndef BP_TAA_CLIP_GAMMA
+#define BP_TAA_CLIP_GAMMA 1.0     // float 0.25..8: history clipped to mean +- gamma sigma of the new neighbourhood
+#endif
+#ifndef BP_TAA_CLIP_GAMMA_STILL
+#define BP_TAA_CLIP_GAMMA_STILL 3.0 // float 0.25..16: the same where the image holds still
+#endif
+#ifndef BP_TAA_REJECT_DEPTH
+#define BP_TAA_REJECT_DEPTH 0.1   // float 0.001..10: history rejected where the depth seen differs by this share
+#endif
+#ifndef BP_BLUR_TAPS
+#define BP_BLUR_TAPS 12           // int 2..64: samples along the motion per pixel
+#endif
+
 // ---------------------------------------------------------------- SPEC §11 failure variants
 #ifndef BP_RAW_CELL_IDS
 #define BP_RAW_CELL_IDS 0         // variant: raw angular cell ids, so the atan branch cut splits flowers
@@ -76,8 +105,23 @@
 #ifndef BP_WALL_STEP_LOCAL_EDGE
 #define BP_WALL_STEP_LOCAL_EDGE 0 // variant: the article's pre-fix wall step (local wallEdge, not its largest)
 #endif
+#ifndef BP_TAA_NO_REPROJECTION
+#define BP_TAA_NO_REPROJECTION 0  // variant: history read at the same pixel, not where the point was (smears)
+#endif
+#ifndef BP_TAA_NO_CLIP
+#define BP_TAA_NO_CLIP 0          // variant: history not clipped to the new neighbourhood (ghosts)
+#endif
+#ifndef BP_TAA_NO_REJECT
+#define BP_TAA_NO_REJECT 0        // variant: history kept where the previous frame saw something else (ghosts)
+#endif
+#ifndef BP_TAA_NO_NAN_GUARD
+#define BP_TAA_NO_NAN_GUARD 0     // variant: a NaN or Inf may enter the history (and stays there)
+#endif
 
 // ---------------------------------------------------------------- outputs
 #ifndef BP_DEBUG_OUTPUT
 #define BP_DEBUG_OUTPUT 0         // switch: render.frag writes how each ray went to a second float target
+#endif
+#ifndef BP_TEMPORAL_OUTPUT
+#define BP_TEMPORAL_OUTPUT 0      // switch: render.frag feeds the temporal passes (float colour, motion, depth)
 #endif

@@ -13,6 +13,10 @@ VARIANTS = [
     ("render", {}),
     ("render", {"BP_DEBUG_OUTPUT": 1}),
     ("render", {"BP_FIXED_STEP": 0.02}),
+    ("render", {"BP_TEMPORAL_OUTPUT": 1}),
+    ("resolve", {}),
+    ("resolve", {"BP_TAA_NO_REPROJECTION": 1, "BP_TAA_NO_CLIP": 1, "BP_TAA_NO_REJECT": 1, "BP_TAA_NO_NAN_GUARD": 1}),
+    ("blur", {}),
     ("probe", {}),
 ]
 

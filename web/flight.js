@@ -22,10 +22,15 @@ export class Flight {
   // Advance camera z by speed*dt and the wind clock by dt; Space (paused) freezes both.
   // Returns whether anything the image depends on moved.
   advance(seconds) {
+    return this.step(Math.min(seconds, MAX_STEP_SECONDS));
+  }
+
+  // One tick of a fixed clock (the URL's fps): exactly `seconds`, never clamped, so frame k
+  // is where `bloom-passage render --frames` puts it.
+  step(seconds) {
     if (this.paused || !(seconds > 0)) return false;
-    const dt = Math.min(seconds, MAX_STEP_SECONDS);
-    this.z += this.speed * dt;
-    this.t += dt;
+    this.z += this.speed * seconds;
+    this.t += seconds;
     return true;
   }
 

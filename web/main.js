@@ -1,14 +1,16 @@
-// main.js: the page. Loads the shader manifest and files, assembles them with the header the
-// headless renderer uses (shader-assembly.js), draws the render program into a render-scale
-// framebuffer and upscales it to the canvas. The camera is in the shader (u_camZ, u_gaze);
-// this file owns the clock, the controls, the URL state and the failure paths.
+// main.js: the page's driver. Loads the shader manifest and files, assembles each pass's
+// program with the header the headless renderer uses (shader-assembly.js), runs the chosen
+// pipeline (pipeline.js: its targets and passes) at the render scale and upscales the result
+// to the canvas. The camera is in the shader (u_camZ, u_gaze); this file owns the clock, the
+// controls, the URL state and the failure paths.
 
 import { assembleProgram } from "./shader-assembly.js";
 import { RenderScaleController, scaledSize } from "./render-scale.js";
 import { formatState, parseState, SEED_LIMIT } from "./url-state.js";
 import { Flight } from "./flight.js";
+import { GpuPipeline, STILL_FRAMES, breaksHistory, passPrograms, stageDefines, supported } from "./pipeline.js";
 
-const PROGRAM = "render";
+const STAGE_KEYS = { t: "temporal", a: "taa", m: "blur", p: "prefilter" };
 const DPR_CAP = 2;                 // beyond 2x the march costs 4x more for little visible gain
 const URL_WRITE_MS = 1000;         // while flying; discrete changes are written sooner
 const URL_WRITE_SOON_MS = 200;
@@ -22,6 +24,7 @@ const ui = {
   stats: $("stats"), panel: $("panel"), message: $("message"), shaderError: $("shader-error"),
   speed: $("speed"), near: $("near"), far: $("far"), newCavern: $("new-cavern"),
   speedValue: $("speed-value"), nearValue: $("near-value"), farValue: $("far-value"),
+  stages: { temporal: $("stage-temporal"), taa: $("stage-taa"), blur: $("stage-blur"), prefilter: $("stage-prefilter") },
 };
 
 const parsed = parseState(location.search);
@@ -33,6 +36,10 @@ const view = {
   seed: initial.seed, near: initial.near, far: initial.far,
   fixedSize: initial.w !== null ? [initial.w, initial.h] : null,
   fixedScale: initial.scale,
+  pipeline: initial.pipeline,
+  stages: { prefilter: initial.prefilter, taa: initial.taa, blur: initial.blur },
+  fps: initial.fps,            // a fixed clock, or null for the wall clock
+  frames: initial.frames,      // with fps: stop after this many frames
 };
 const scaleControl = initial.scale !== null
   ? new RenderScaleController({ scale: initial.scale, min: initial.scale, max: initial.scale })
@@ -46,6 +53,10 @@ const page = {
   compiles: 0,
   renderer: null,
   framebuffer: [0, 0],
+  pipeline: null,           // the pipeline drawing: "raw" or "temporal"
+  fallback: null,           // why the temporal pipeline could not run, or null
+  held: false,              // a fixed-clock run of `frames` frames has ended
+  stillFrames: 0,           // frames accumulated since the image last moved
   state: () => currentState(),
 };
 window.bloomPassage = page;
@@ -53,7 +64,7 @@ window.bloomPassage = page;
 let gl = null;
 let gpu = null;                // GL objects; rebuilt after a context restore
 let sources = null;            // { base, manifest, texts } last fetched
-let lastGood = null;           // assembled {vertex, fragment} of the running program
+let lastGood = null;           // the assembled pipeline running: {name, manifest, programs}
 let queued = null;             // assembled while the context was lost; tried on restore
 let dirty = true;              // the image must be redrawn even if paused
 let lastNow = null;
@@ -68,6 +79,7 @@ function currentState() {
     near: view.near, far: view.far, gx: flight.gx, gy: flight.gy,
     w: view.fixedSize ? view.fixedSize[0] : null, h: view.fixedSize ? view.fixedSize[1] : null,
     scale: view.fixedScale, paused: flight.paused,
+    pipeline: view.pipeline, ...view.stages, fps: view.fps, frames: view.frames,
   };
 }
 
@@ -123,11 +135,17 @@ async function loadSources() {
   const { base, manifest } = sources
     ? { base: sources.base, manifest: JSON.parse(await fetchText(`${sources.base}manifest.json`)) }
     : await findShaderBase();
-  const spec = manifest.programs[PROGRAM];
-  if (!spec) throw new Error(`manifest.json has no program '${PROGRAM}'`);
-  const names = [...new Set([...spec.vertex, ...spec.fragment])];
-  const bodies = await Promise.all(names.map((name) => fetchText(`${base}${name}`)));
-  const texts = Object.fromEntries(names.map((name, i) => [name, bodies[i]]));
+  const programs = new Set();
+  for (const name of ["raw", "temporal"]) for (const p of passPrograms(manifest, name)) programs.add(p.program);
+  const names = new Set();
+  for (const program of programs) {
+    const spec = manifest.programs[program];
+    if (!spec) throw new Error(`manifest.json has no program '${program}'`);
+    for (const file of [...spec.vertex, ...spec.fragment]) names.add(file);
+  }
+  const files = [...names];
+  const bodies = await Promise.all(files.map((name) => fetchText(`${base}${name}`)));
+  const texts = Object.fromEntries(files.map((name, i) => [name, bodies[i]]));
   return { base, manifest, texts };
 }
 
@@ -166,15 +184,37 @@ function buildProgram(assembled) {
     gl.deleteProgram(program);
     throw new ShaderError(`link: ${log.trim() || "failed"}`);
   }
-  const names = ["u_resolution", "u_camZ", "u_gaze", "u_time", "u_seed", "u_near", "u_far"];
-  const uniforms = Object.fromEntries(names.map((name) => [name, gl.getUniformLocation(program, name)]));
-  return { program, uniforms };
+  return program;
 }
 
-function installProgram(assembled) {
-  const built = buildProgram(assembled);
-  if (gpu.program) gl.deleteProgram(gpu.program.program);
-  gpu.program = built;
+// The pipeline the view asks for, if the GPU can run it (float targets), else raw.
+function pipelineName(manifest) {
+  page.fallback = null;
+  if (view.pipeline !== "temporal") return "raw";
+  if (supported(gl, manifest, "temporal")) return "temporal";
+  page.fallback = "no float render targets (EXT_color_buffer_float): raw pipeline";
+  return "raw";
+}
+
+// Every pass's program of the pipeline, assembled with the stage switches as defines.
+function assemblePipeline(manifest, texts) {
+  const name = pipelineName(manifest);
+  const programs = passPrograms(manifest, name, stageDefines(view.stages))
+    .map((p) => ({ pass: p.pass, assembled: assembleProgram(manifest, texts, p.program, p.defines) }));
+  return { name, manifest, programs };
+}
+
+function installPipeline(assembled) {
+  const built = {};
+  try {
+    for (const { pass, assembled: source } of assembled.programs) built[pass] = buildProgram(source);
+  } catch (error) {
+    for (const program of Object.values(built)) gl.deleteProgram(program);
+    throw error;
+  }
+  if (gpu.pipeline) gpu.pipeline.dispose();
+  gpu.pipeline = new GpuPipeline(gl, assembled.manifest, assembled.name, built);
+  page.pipeline = assembled.name;
   lastGood = assembled;
   page.compiles += 1;
   if (page.status === "failed") page.status = "running";
@@ -189,13 +229,7 @@ function reloadShaders() {
   reloading = reloading.then(async () => {
     try {
       sources = await loadSources();
-      const assembled = assembleProgram(sources.manifest, sources.texts, PROGRAM);
-      if (!gl || gl.isContextLost() || !gpu) {
-        queued = assembled;
-        return;
-      }
-      installProgram(assembled);
-      hideShaderError();
+      rebuildPipeline();
     } catch (error) {
       if (error instanceof ShaderError) {
         showShaderError(error.message);
@@ -207,26 +241,27 @@ function reloadShaders() {
   return reloading;
 }
 
+// Assemble and compile the pipeline for the current sources and switches; a failure shows
+// the overlay while the last working pipeline keeps running.
+function rebuildPipeline() {
+  if (!sources) return;
+  try {
+    const assembled = assemblePipeline(sources.manifest, sources.texts);
+    if (!gl || gl.isContextLost() || !gpu) {
+      queued = assembled;
+      return;
+    }
+    installPipeline(assembled);
+    hideShaderError();
+  } catch (error) {
+    showShaderError(error instanceof ShaderError ? error.message : `could not build the pipeline: ${error.message}`);
+  }
+}
+
 // ------------------------------------------------------------------ GL resources
 
 function createGpu() {
-  gpu = { program: null, vao: gl.createVertexArray(), fbo: null, color: null, size: [0, 0] };
-}
-
-function ensureTarget(width, height) {
-  if (gpu.fbo && gpu.size[0] === width && gpu.size[1] === height) return;
-  if (gpu.fbo) {
-    gl.deleteFramebuffer(gpu.fbo);
-    gl.deleteRenderbuffer(gpu.color);
-  }
-  gpu.color = gl.createRenderbuffer();
-  gl.bindRenderbuffer(gl.RENDERBUFFER, gpu.color);
-  gl.renderbufferStorage(gl.RENDERBUFFER, gl.RGBA8, width, height);
-  gpu.fbo = gl.createFramebuffer();
-  gl.bindFramebuffer(gl.FRAMEBUFFER, gpu.fbo);
-  gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.RENDERBUFFER, gpu.color);
-  gpu.size = [width, height];
-  page.framebuffer = [width, height];
+  gpu = { pipeline: null };
 }
 
 // Drawing buffer follows the window, devicePixelRatio capped; returns true if it changed.
@@ -247,23 +282,14 @@ function framebufferSize() {
 
 function draw() {
   const [width, height] = framebufferSize();
-  ensureTarget(width, height);
-  const { program, uniforms } = gpu.program;
-  gl.bindFramebuffer(gl.FRAMEBUFFER, gpu.fbo);
-  gl.viewport(0, 0, width, height);
-  gl.useProgram(program);
-  gl.uniform2f(uniforms.u_resolution, width, height);
-  gl.uniform1f(uniforms.u_camZ, flight.z);
-  gl.uniform2f(uniforms.u_gaze, flight.gx, flight.gy);
-  gl.uniform1f(uniforms.u_time, flight.t);
-  gl.uniform1i(uniforms.u_seed, view.seed);
-  gl.uniform1f(uniforms.u_near, view.near);
-  gl.uniform1f(uniforms.u_far, view.far);
-  gl.bindVertexArray(gpu.vao);
-  gl.drawArrays(gl.TRIANGLES, 0, 3);       // one full-screen triangle from gl_VertexID
-  gl.bindVertexArray(null);
+  const pipeline = gpu.pipeline;
+  pipeline.resize(width, height);          // a new size (or render scale) starts a new history
+  page.framebuffer = [width, height];
+  const state = currentState();
+  if (pipeline.previous && breaksHistory(pipeline.previous, state)) pipeline.reset();
+  const display = pipeline.render(state);
 
-  gl.bindFramebuffer(gl.READ_FRAMEBUFFER, gpu.fbo);
+  gl.bindFramebuffer(gl.READ_FRAMEBUFFER, display);
   gl.bindFramebuffer(gl.DRAW_FRAMEBUFFER, null);
   const same = width === canvas.width && height === canvas.height;
   gl.blitFramebuffer(0, 0, width, height, 0, 0, canvas.width, canvas.height,
@@ -275,12 +301,26 @@ function draw() {
 
 let lastTick = null;
 
+// What the overlay says the image is made of.
+function stagesText() {
+  const on = [];
+  if (page.pipeline === "temporal") {
+    if (view.stages.taa) on.push("TAA");
+    if (view.stages.blur) on.push("motion blur");
+  }
+  if (view.stages.prefilter) on.push("prefilter");
+  const name = page.pipeline || view.pipeline;
+  return `${name}${on.length ? ": " + on.join(" + ") : ""}${page.fallback ? ` (${page.fallback})` : ""}`;
+}
+
 function updateStats(tick = lastTick) {
   lastTick = tick;
   const [width, height] = framebufferSize();
   const scale = view.fixedSize ? "fixed" : `${Math.round(scaleControl.scale * 100)}%`;
   const timing = tick ? `${tick.fps.toFixed(1)} fps  ${tick.ms.toFixed(1)} ms` : "– fps";
-  ui.stats.textContent = `${timing}  scale ${scale} (${width}×${height})${flight.paused ? "  paused" : ""}`;
+  const clock = view.fps ? `  clock 1/${view.fps}` : "";
+  ui.stats.textContent = `${timing}  scale ${scale} (${width}×${height})${flight.paused ? "  paused" : ""}`
+    + `${page.held ? "  held" : ""}${clock}\n${stagesText()}`;
 }
 
 function writeUrl() {
@@ -296,15 +336,26 @@ function frame(now) {
   requestAnimationFrame(frame);
   const seconds = lastNow === null ? 0 : (now - lastNow) / 1000;
   lastNow = now;
-  if (flight.advance(seconds)) dirty = true;
-  if (urlDue && now >= urlDue) {
-    writeUrl();
-    urlDue = flight.paused ? 0 : now + URL_WRITE_MS;
-  }
-  if (!gl || gl.isContextLost() || !gpu || !gpu.program) return;
+  if (!gl || gl.isContextLost() || !gpu || !gpu.pipeline) return;
   if (resizeCanvas()) {
     scaleControl.resetCeiling();
     dirty = true;
+  }
+  if (view.frames !== null && page.frames >= view.frames) {
+    page.held = true;              // a fixed-clock run of `frames` frames shows its last one
+    return;
+  }
+  // On a fixed clock every drawn frame is 1/fps later (frame 0 is the start state).
+  const moved = view.fps ? page.frames > 0 && flight.step(1 / view.fps) : flight.advance(seconds);
+  if (moved) {
+    dirty = true;
+    page.stillFrames = 0;
+  } else if (page.pipeline === "temporal" && view.stages.taa && page.stillFrames < STILL_FRAMES) {
+    dirty = true;                  // held still: the history keeps converging, then rests
+  }
+  if (urlDue && now >= urlDue) {
+    writeUrl();
+    urlDue = flight.paused ? 0 : now + URL_WRITE_MS;
   }
   if (!dirty) {
     measureNext = false;       // paused and unchanged: the last image stays on the canvas
@@ -313,6 +364,7 @@ function frame(now) {
   draw();
   dirty = false;
   page.frames += 1;
+  page.stillFrames += 1;
   const tick = measureNext ? scaleControl.frame(seconds) : null;
   measureNext = true;
   if (tick) {
@@ -326,6 +378,9 @@ function frame(now) {
 // ------------------------------------------------------------------ controls
 
 function syncControls() {
+  ui.stages.temporal.checked = view.pipeline === "temporal";
+  for (const stage of ["taa", "blur", "prefilter"]) ui.stages[stage].checked = view.stages[stage];
+  ui.stages.taa.disabled = ui.stages.blur.disabled = view.pipeline !== "temporal";
   ui.speed.value = String(flight.speed);
   ui.near.value = String(view.near);
   ui.far.value = String(view.far);
@@ -341,6 +396,19 @@ function onSlider(event) {
   if (event.target === ui.far) view.far = Math.max(value, view.near + MIN_GAP);
   syncControls();
   dirty = true;
+  urlSoon();
+}
+
+// A stage switched on or off: the pipeline is rebuilt (its programs take the switches as
+// defines) and starts a new history.
+function setStage(stage, on) {
+  if (stage === "temporal") view.pipeline = on ? "temporal" : "raw";
+  else view.stages[stage] = on;
+  syncControls();
+  rebuildPipeline();
+  page.stillFrames = 0;
+  dirty = true;
+  updateStats();
   urlSoon();
 }
 
@@ -367,12 +435,21 @@ function onKey(event) {
     if (!event.repeat) togglePause();
   } else if (event.key === "h" || event.key === "H") {
     ui.panel.hidden = !ui.panel.hidden;
+  } else if (event.key.toLowerCase() in STAGE_KEYS && !event.repeat) {
+    const stage = STAGE_KEYS[event.key.toLowerCase()];
+    setStage(stage, stage === "temporal" ? view.pipeline !== "temporal" : !view.stages[stage]);
   }
 }
 
 function installControls() {
   syncControls();
   for (const slider of [ui.speed, ui.near, ui.far]) slider.addEventListener("input", onSlider);
+  for (const [stage, box] of Object.entries(ui.stages)) {
+    box.addEventListener("change", () => {
+      setStage(stage, box.checked);
+      box.blur();                  // Space must keep meaning pause
+    });
+  }
   ui.newCavern.addEventListener("click", () => {
     newCavern();
     ui.newCavern.blur();           // Space must keep meaning pause, not "press again"
@@ -432,7 +509,7 @@ function installContextHandlers() {
     for (const assembled of [queued, lastGood]) {
       if (!assembled) continue;
       try {
-        installProgram(assembled);
+        installPipeline(assembled);      // a new context: new targets, a new history
         if (assembled === queued) hideShaderError();
         break;
       } catch (error) {
@@ -474,8 +551,9 @@ async function start() {
   createGpu();
   resizeCanvas();
   await reloadShaders();
-  if (!gpu.program && !page.shaderError) showShaderError("the render program did not compile");
-  page.status = gpu.program ? "running" : "failed";
+  if (!gpu.pipeline && !page.shaderError) showShaderError("the pipeline did not compile");
+  page.status = gpu.pipeline ? "running" : "failed";
+  updateStats();
   installLiveReload();
   urlSoon();
   requestAnimationFrame(frame);

@@ -3,12 +3,19 @@
 // No DOM: parse a query string, format one.
 
 import { SCALE_MAX, SCALE_MIN } from "./render-scale.js";
+import { DEFAULT_PIPELINE } from "./pipeline.js";
+
+export const PIPELINES = ["raw", "temporal"];  // the manifest's pipelines
 
 export const DEFAULTS = Object.freeze({
   seed: 1, z: 6.0, t: 0.0, speed: 0.5, near: 1.6, far: 10.8, gx: 0.0, gy: 0.0,
   w: null, h: null,            // fixed framebuffer size (pixels); null: follow the window
   scale: null,                 // fixed render scale; null: adaptive (SPEC §8)
   paused: false,
+  pipeline: DEFAULT_PIPELINE,  // raw | temporal
+  prefilter: true, taa: true, blur: true,   // the temporal stages (settings.glsl switches)
+  fps: null,                   // a fixed clock: each drawn frame is 1/fps s later; null: the wall clock
+  frames: null,                // with fps: stop after this many frames
 });
 
 export const SEED_LIMIT = 2 ** 31;           // seeds are 0..2^31-1, as in the CLI
@@ -32,6 +39,12 @@ const FIELDS = {
   h: { read: readInt, ok: (v) => v >= 1 && v <= MAX_SIZE, rule: `an integer in 1..${MAX_SIZE}` },
   scale: { read: Number, ok: (v) => v >= SCALE_RANGE[0] && v <= SCALE_RANGE[1], rule: `a number in ${SCALE_MIN}..${SCALE_MAX}` },
   paused: { read: readFlag, ok: (v) => v !== null, rule: "0 or 1" },
+  pipeline: { read: String, ok: (v) => PIPELINES.includes(v), rule: PIPELINES.join(" or ") },
+  prefilter: { read: readFlag, ok: (v) => v !== null, rule: "0 or 1" },
+  taa: { read: readFlag, ok: (v) => v !== null, rule: "0 or 1" },
+  blur: { read: readFlag, ok: (v) => v !== null, rule: "0 or 1" },
+  fps: { read: Number, ok: (v) => finite(v) && v > 0 && v <= 1000, rule: "a number in (0, 1000]" },
+  frames: { read: readInt, ok: (v) => v >= 1, rule: "a positive integer" },
 };
 
 function readInt(text) {
@@ -103,5 +116,9 @@ export function formatState(state) {
   }
   if (state.scale !== null) params.set("scale", formatNumber(state.scale, 2));
   if (state.paused) params.set("paused", "1");
+  if (state.pipeline !== DEFAULTS.pipeline) params.set("pipeline", state.pipeline);
+  for (const stage of ["prefilter", "taa", "blur"]) if (!state[stage]) params.set(stage, "0");
+  if (state.fps !== null) params.set("fps", formatNumber(state.fps, 6));
+  if (state.frames !== null) params.set("frames", String(state.frames));
   return params.toString();
 }

@@ -13,7 +13,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..cliutil import (add_define_argument, add_state_arguments, defines_from_args, positive_float, positive_int,
+from .. import sequence
+from ..cliutil import (add_pipeline_arguments, add_state_arguments, pipeline_from_args, positive_float, positive_int,
                        progress, state_from_args)
 from .common import overlay, save_png, upscale, write_json
 from .metrics import POP_THRESHOLD, FlickerAccumulator, FlickerResult
@@ -48,15 +49,18 @@ class SpeedRow:
 
 
 def measure(state, frames: int, fps: float, defines=None, threshold: float = POP_THRESHOLD,
-            renderer=None, desc: str = "flicker", keep_frame: bool = False) -> FlickerRun:
-    """Render the sequence on its fixed clock and measure it."""
-    from ..renderer import Renderer, luminance
+            renderer=None, desc: str = "flicker", keep_frame: bool = False, pipeline: str = "raw",
+            warmup: int = 0) -> FlickerRun:
+    """Render the sequence on its fixed clock (a temporal one after `warmup` frames of
+    flight) and measure it."""
+    from ..renderer import luminance
 
-    renderer = renderer or Renderer(defines=dict(defines or {}))
+    images = sequence.frames(state, frames, fps, pipeline=pipeline, defines=defines, renderer=renderer,
+                             warmup=warmup)
     acc = FlickerAccumulator(threshold)
     middle = None
-    for index in progress(range(frames), frames, desc):
-        lum = luminance(renderer.render(state.advanced(index, fps)))
+    for index, image in enumerate(progress(images, frames, desc)):
+        lum = luminance(image)
         acc.add(lum)
         if keep_frame and index == frames // 2:
             middle = lum
@@ -70,29 +74,32 @@ def _payload(result, state, frames, fps, threshold, defines) -> dict:
             "threshold": threshold, "defines": dict(defines)}
 
 
-def sweep_dt(state, frames_at_60: int, defines=None, threshold: float = POP_THRESHOLD) -> list[DtRow]:
+def sweep_dt(state, frames_at_60: int, defines=None, threshold: float = POP_THRESHOLD, pipeline: str = "raw",
+             warmup: int = 0) -> list[DtRow]:
     """The article's dt table. Every run covers the same stretch of flight (the duration of
     frames_at_60 frames at 1/60 s), so only the sampling rate changes, not the scene."""
     from ..renderer import Renderer
 
-    renderer = Renderer(defines=dict(defines or {}))
+    renderer = Renderer(defines=dict(defines or {})) if pipeline == "raw" else None
     duration = (frames_at_60 - 1) / 60.0
     rows = []
     for fps in SWEEP_FPS:
         frames = int(round(duration * fps)) + 1
-        run = measure(state, frames, fps, threshold=threshold, renderer=renderer, desc=f"dt 1/{fps:g}")
+        run = measure(state, frames, fps, defines, threshold=threshold, renderer=renderer, desc=f"dt 1/{fps:g}",
+                      pipeline=pipeline, warmup=warmup)
         rows.append(DtRow(fps, frames, run.result))
     return rows
 
 
-def sweep_speed(state, frames: int, fps: float, defines=None, threshold: float = POP_THRESHOLD) -> list[SpeedRow]:
+def sweep_speed(state, frames: int, fps: float, defines=None, threshold: float = POP_THRESHOLD,
+                pipeline: str = "raw", warmup: int = 0) -> list[SpeedRow]:
     from ..renderer import Renderer
 
-    renderer = Renderer(defines=dict(defines or {}))
+    renderer = Renderer(defines=dict(defines or {})) if pipeline == "raw" else None
     rows = []
     for speed in SWEEP_SPEEDS:
-        run = measure(replace(state, speed=speed), frames, fps, threshold=threshold,
-                      renderer=renderer, desc=f"speed {speed:g}")
+        run = measure(replace(state, speed=speed), frames, fps, defines, threshold=threshold,
+                      renderer=renderer, desc=f"speed {speed:g}", pipeline=pipeline, warmup=warmup)
         rows.append(SpeedRow(speed, run.result))
     return rows
 
@@ -103,14 +110,16 @@ def _fmt_ratio(value: float) -> str:
 
 def run(args) -> int:
     state = state_from_args(args)
-    defines = defines_from_args(args)
+    choice = pipeline_from_args(args)
+    defines, pipeline = choice.defines, choice.pipeline
+    warmup = args.warmup if pipeline != "raw" else 0
     if args.frames < 3:
         raise ValueError(f"flicker needs at least 3 frames (a second difference), got {args.frames}")
     if args.sweep and args.heatmap:
         raise ValueError("--heatmap belongs to a single sequence, not to --sweep")
 
     if args.sweep == "dt":
-        rows = sweep_dt(state, args.frames, defines, args.threshold)
+        rows = sweep_dt(state, args.frames, defines, args.threshold, pipeline, warmup)
         print(f"flicker dt sweep: {state.width}x{state.height}, speed {state.speed:g} m/s, "
               f"z {state.z:g}, seed {state.seed}, {(args.frames - 1) / 60.0:.3f} s of flight each")
         print("dt      frames |   d1     d2   d2/d1  popPct | article: d1    d2   d2/d1  popPct")
@@ -124,7 +133,7 @@ def run(args) -> int:
                    "rows": [_payload(row.result, state, row.frames, row.fps, args.threshold, defines)
                             for row in rows]}
     elif args.sweep == "speed":
-        rows = sweep_speed(state, args.frames, args.fps, defines, args.threshold)
+        rows = sweep_speed(state, args.frames, args.fps, defines, args.threshold, pipeline, warmup)
         print(f"flicker speed sweep: {state.width}x{state.height}, dt 1/{args.fps:g} s, {args.frames} frames, "
               f"z {state.z:g}, seed {state.seed}")
         print("speed |   d1     d2   d2/d1  popPct | article popPct")
@@ -138,12 +147,13 @@ def run(args) -> int:
                    "rows": [_payload(row.result, replace(state, speed=row.speed), args.frames, args.fps,
                                      args.threshold, defines) for row in rows]}
     else:
-        run = measure(state, args.frames, args.fps, defines, args.threshold, keep_frame=bool(args.heatmap))
+        run = measure(state, args.frames, args.fps, defines, args.threshold, keep_frame=bool(args.heatmap),
+                      pipeline=pipeline, warmup=warmup)
         result, middle = run.result, run.middle
         payload = _payload(result, state, args.frames, args.fps, args.threshold, defines)
         print(f"flicker: popPct {result.pop_pct:.2f}%  d1 {result.d1:.3f}  d2 {result.d2:.3f}  "
               f"d2/d1 {_fmt_ratio(result.ratio).strip()}  ({args.frames} frames {state.width}x{state.height}, "
-              f"speed {state.speed:g} m/s, dt 1/{args.fps:g} s, z {state.z:g}, seed {state.seed})")
+              f"speed {state.speed:g} m/s, dt 1/{args.fps:g} s, z {state.z:g}, seed {state.seed}, {pipeline})")
         if args.heatmap:
             # Colour = share of the sequence's frame triples in which that pixel popped.
             peak = max(float(result.pop_share.max()), 1e-9)
@@ -169,5 +179,5 @@ def register(sub) -> None:
                    help="print the article's table: dt 1/60, 1/240, 1/960, or speed 0, 0.35, 0.55, 0.82")
     p.add_argument("--json", help="write the figures to this JSON file")
     p.add_argument("--heatmap", help="write a PNG of where pops happen")
-    add_define_argument(p)
+    add_pipeline_arguments(p)
     p.set_defaults(func=run)

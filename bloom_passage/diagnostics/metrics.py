@@ -164,3 +164,51 @@ def pareto_front(cost: np.ndarray, error: np.ndarray) -> np.ndarray:
             front.append(int(i))
             best = error[i]
     return np.asarray(front, dtype=np.int64)
+
+
+# ---------------------------------------------------------------------------- against a film
+def second_differences(frames: np.ndarray) -> np.ndarray:
+    """L(k+1) - 2 L(k) + L(k-1) for a (F, H, W) luminance stack: (F - 2, H, W)."""
+    frames = np.asarray(frames, dtype=np.float64)
+    return frames[2:] - 2.0 * frames[1:-1] + frames[:-2]
+
+
+@dataclass
+class FilmComparison:
+    excess_pct: float          # share of (pixel, triple) where |d2(seq) - d2(film)| > threshold, %
+    excess_share: np.ndarray   # (H, W): per pixel, the share of triples with an excess pop
+    psnr: np.ndarray           # per frame, luminance, dB
+    ssim: np.ndarray           # per frame, luminance
+
+    @property
+    def psnr_mean(self) -> float:
+        return float(np.mean(self.psnr))
+
+    @property
+    def psnr_worst(self) -> float:
+        return float(np.min(self.psnr))
+
+    @property
+    def ssim_mean(self) -> float:
+        return float(np.mean(self.ssim))
+
+    @property
+    def ssim_worst(self) -> float:
+        return float(np.min(self.ssim))
+
+
+def compare_with_film(sequence: np.ndarray, film: np.ndarray, threshold: float = POP_THRESHOLD) -> FilmComparison:
+    """A sequence of 0-255 luminance frames against the film of the same flight: "excess
+    pops" are the pops the film does not have (a white edge that really crosses a pixel pops
+    on film too), and the error of each frame to the film's."""
+    from skimage.metrics import peak_signal_noise_ratio, structural_similarity
+
+    sequence = np.asarray(sequence, dtype=np.float64)
+    film = np.asarray(film, dtype=np.float64)
+    if sequence.shape != film.shape or sequence.shape[0] < 3:
+        raise ValueError(f"need two stacks of the same shape with 3+ frames, got {sequence.shape} and {film.shape}")
+    excess = np.abs(second_differences(sequence) - second_differences(film)) > threshold
+    psnr = np.array([peak_signal_noise_ratio(f, s, data_range=255) if np.any(f != s) else np.inf
+                     for f, s in zip(film, sequence)])
+    ssim = np.array([structural_similarity(f, s, data_range=255) for f, s in zip(film, sequence)])
+    return FilmComparison(100.0 * float(excess.mean()), excess.mean(axis=0), psnr, ssim)

@@ -20,9 +20,23 @@ test("every CLI key is read", () => {
     "?seed=3&z=12.5&t=1&speed=0.8&near=2&far=9&gx=0.25&gy=-0.5&w=160&h=90&paused=1&scale=0.5");
   assert.deepEqual(problems, []);
   assert.deepEqual(state, {
-    seed: 3, z: 12.5, t: 1, speed: 0.8, near: 2, far: 9, gx: 0.25, gy: -0.5, w: 160, h: 90,
+    ...DEFAULTS, seed: 3, z: 12.5, t: 1, speed: 0.8, near: 2, far: 9, gx: 0.25, gy: -0.5, w: 160, h: 90,
     paused: true, scale: 0.5,
   });
+});
+
+test("the pipeline, its stages and a fixed clock round-trip; defaults stay out of the URL", () => {
+  const query = "pipeline=raw&prefilter=0&taa=0&blur=1&fps=60&frames=12";
+  const { state, problems } = parseState(query);
+  assert.deepEqual(problems, []);
+  assert.equal(state.pipeline, "raw");
+  assert.deepEqual([state.prefilter, state.taa, state.blur], [false, false, true]);
+  assert.deepEqual([state.fps, state.frames], [60, 12]);
+  const again = formatState(state);
+  assert.ok(again.includes("pipeline=raw&prefilter=0&taa=0&fps=60&frames=12"), again);
+  assert.ok(!formatState(DEFAULTS).includes("pipeline"));
+  assert.ok(parseState("pipeline=film").problems[0].includes("raw or temporal"));
+  assert.ok(parseState("fps=0").problems[0].includes("(0, 1000]"));
 });
 
 test("a full URL with a fragment is accepted", () => {

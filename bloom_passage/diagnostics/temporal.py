@@ -1,0 +1,406 @@
+"""`bloom-passage temporal`: each pipeline against a film of the same flight.
+
+The film (sequence.film_frames) integrates every frame's interval over its shutter and
+supersamples it: what a camera would record. A white edge that crosses a pixel between two
+frames pops on film too, so popPct alone cannot tell an artefact from real motion; the
+excess pops (triples where |d2(sequence) - d2(film)| > 12) can. For the film, raw (one
+sample per pixel at the frame instant, no prefilter), each stage alone, the default
+pipeline, and raw at the article's slower 0.35 m/s (against its own film), this prints
+popPct, excess pops, luminance PSNR and SSIM to the film (mean and worst frame), field
+evaluations per pixel and ms per frame. Temporal sequences are measured after a warm-up
+on the same fixed clock, as a page that has been flying shows them.
+
+--still holds the camera and clock (the page paused): the history then converges frame by
+frame toward the converged march (the sweep's 5 mm uniform reference) integrated over the
+same sub-pixel positions, past the adaptive march's single-frame error.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import time
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from .. import sequence
+from ..cliutil import (add_define_argument, add_state_arguments, defines_from_args, nonnegative_int,
+                       positive_float, positive_int, progress, shutter_angle, state_from_args)
+from .common import overlay, save_png, upscale, write_json
+from .metrics import POP_THRESHOLD, compare_with_film, flicker_metrics
+
+ARTICLE_SPEED = 0.82
+SLOW_SPEED = 0.35            # the article's "slower camera" fallback
+DEFAULT_WARMUP = 16          # frames of flight before the measured ones (and before a single render)
+STILL_FRAMES = 32
+ARTICLE_POP_PCT = 4.22       # 765x595, speed 0.82, dt 1/60
+ARTICLE_STILL_POP_PCT = 0.03
+
+
+@dataclass(frozen=True)
+class Method:
+    label: str
+    pipeline: str                    # "film", or a pipeline of the manifest
+    defines: dict = field(default_factory=dict)
+    speed: float | None = None       # None: the state's speed
+
+
+METHODS = (
+    Method("film", "film"),
+    Method("raw", "raw", {"BP_PREFILTER": 0}),
+    Method("prefilter alone", "raw", {"BP_PREFILTER": 1}),
+    Method("TAA alone", "temporal", {"BP_PREFILTER": 0, "BP_MOTION_BLUR": 0}),
+    Method("motion blur alone", "temporal", {"BP_PREFILTER": 0, "BP_TAA": 0}),
+    Method("default", "temporal", {}),
+    Method(f"raw at {SLOW_SPEED} m/s", "raw", {"BP_PREFILTER": 0}, SLOW_SPEED),
+)
+# The temporal accumulation with one of its parts broken: what each part's check must catch.
+BROKEN = (
+    Method("TAA without reprojection", "temporal", {"BP_TAA_NO_REPROJECTION": 1}),
+    Method("TAA without clipping", "temporal", {"BP_TAA_NO_CLIP": 1}),
+    Method("TAA without rejection", "temporal", {"BP_TAA_NO_REJECT": 1}),
+)
+
+
+def cache_dir() -> Path:
+    return Path(os.environ.get("BLOOM_PASSAGE_CACHE", Path.home() / ".cache" / "bloom-passage"))
+
+
+def _film_key(state, frames: int, fps: float, instants: int, supersample: int, shutter_angle: float,
+              defines: dict) -> str:
+    from ..assembly import assemble_program
+
+    _, fragment = assemble_program("render", defines)
+    payload = json.dumps({"shader": hashlib.sha256(fragment.text.encode()).hexdigest(), "state": repr(state),
+                          "frames": frames, "fps": fps, "instants": instants, "supersample": supersample,
+                          "shutter": shutter_angle}, sort_keys=True)
+    return hashlib.sha256(payload.encode()).hexdigest()[:24]
+
+
+def film_stack(state, frames: int, fps: float, *, instants: int = sequence.FILM_INSTANTS,
+               supersample: int = sequence.FILM_SUPERSAMPLE, shutter_angle: float = sequence.FILM_SHUTTER_ANGLE,
+               defines=None, cache: bool = True, desc: str = "film") -> np.ndarray:
+    """(frames, H, W, 3) uint8 film of the flight from `state`, cached on disk by the shader
+    text and every input (BLOOM_PASSAGE_CACHE, default ~/.cache/bloom-passage)."""
+    from ..renderer import Renderer
+
+    defines = dict(defines or {})
+    path = cache_dir() / "film" / f"{_film_key(state, frames, fps, instants, supersample, shutter_angle, defines)}.npy"
+    if cache and path.is_file():
+        return np.load(path)
+    renderer = Renderer(defines=defines)
+    images = sequence.film_frames(state, frames, fps, instants=instants, supersample=supersample,
+                                  shutter_angle=shutter_angle, renderer=renderer)
+    stack = np.stack(list(progress(images, frames, desc)))
+    if cache:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        partial = path.with_suffix(".partial.npy")
+        np.save(partial, stack)
+        partial.replace(path)
+    return stack
+
+
+def method_stack(method: Method, state, frames: int, fps: float, warmup: int = DEFAULT_WARMUP,
+                 shutter_angle: float = sequence.FILM_SHUTTER_ANGLE, extra_defines=None) -> tuple[np.ndarray, float]:
+    """(frames, H, W, 3) uint8 and the median ms per measured frame of a pipeline's sequence."""
+    from ..pipeline import Pipeline
+    from ..renderer import Renderer
+
+    defines = {**(extra_defines or {}), **method.defines}
+    if method.pipeline == "raw":
+        renderer = Renderer(defines=defines)
+        draw, start = renderer.render, 0
+    else:
+        pipeline = Pipeline(method.pipeline, defines, shutter_angle=shutter_angle)
+        draw, start = pipeline.render, -warmup
+    out, times = [], []
+    for k in progress(range(start, frames), frames - start, method.label):
+        began = time.perf_counter()
+        image = draw(state.advanced(k, fps))
+        if k >= 0:
+            times.append(1000.0 * (time.perf_counter() - began))
+            out.append(image)
+    return np.stack(out), float(np.median(times))
+
+
+def evaluations_per_pixel(state, defines: dict) -> float:
+    """Mean field evaluations per pixel of the march with these defines (the debug target;
+    the temporal passes add no field evaluations)."""
+    from ..renderer import Renderer
+
+    _, debug = Renderer(defines={k: v for k, v in defines.items() if not k.startswith(("BP_TAA", "BP_MOTION"))}
+                        ).render_debug(state)
+    return float(debug.evaluations.mean())
+
+
+@dataclass
+class MethodRow:
+    label: str
+    pipeline: str
+    defines: dict
+    speed: float
+    pop_pct: float
+    excess_pct: float | None
+    psnr_mean: float | None
+    psnr_worst: float | None
+    ssim_mean: float | None
+    ssim_worst: float | None
+    evaluations: float | None
+    ms: float | None
+
+
+@dataclass
+class TemporalResult:
+    rows: list[MethodRow]
+    width: int
+    height: int
+    frames: int
+    fps: float
+    z: float
+    seed: int
+    warmup: int
+    film: dict
+    stacks: dict = field(default_factory=dict, repr=False)         # label -> (F, H, W, 3)
+    excess_maps: dict = field(default_factory=dict, repr=False)    # label -> (H, W)
+
+    def row(self, label: str) -> MethodRow:
+        return next(r for r in self.rows if r.label == label)
+
+    def to_json(self) -> dict:
+        from dataclasses import asdict
+
+        return {"rows": [asdict(r) for r in self.rows], "width": self.width, "height": self.height,
+                "frames": self.frames, "fps": self.fps, "z": self.z, "seed": self.seed, "warmup": self.warmup,
+                "film": self.film}
+
+
+def luminance_stack(stack: np.ndarray) -> np.ndarray:
+    from ..renderer import luminance
+
+    return np.stack([luminance(f) for f in stack])
+
+
+def run_methods(state, frames: int, fps: float, methods=METHODS, *, warmup: int = DEFAULT_WARMUP,
+                instants: int = sequence.FILM_INSTANTS, supersample: int = sequence.FILM_SUPERSAMPLE,
+                shutter_angle: float = sequence.FILM_SHUTTER_ANGLE, defines=None, cache: bool = True,
+                cost: bool = True) -> TemporalResult:
+    defines = dict(defines or {})
+    films, rows = {}, []
+    result = TemporalResult([], state.width, state.height, frames, fps, state.z, state.seed, warmup,
+                            {"instants": instants, "supersample": supersample, "shutter_angle": shutter_angle,
+                             "defines": {"BP_PREFILTER": 0, **defines}})
+
+    def film_for(speed: float) -> np.ndarray:
+        if speed not in films:
+            # The film is the raw march (no prefilter: a film integrates the point samples).
+            films[speed] = film_stack(replace(state, speed=speed), frames, fps, instants=instants,
+                                      supersample=supersample, shutter_angle=shutter_angle,
+                                      defines={**defines, "BP_PREFILTER": 0}, cache=cache,
+                                      desc=f"film at {speed:g} m/s")
+        return films[speed]
+
+    for method in methods:
+        speed = state.speed if method.speed is None else method.speed
+        film = luminance_stack(film_for(speed))
+        if method.pipeline == "film":
+            stack, ms, lum = film_for(speed), None, film
+        else:
+            stack, ms = method_stack(method, replace(state, speed=speed), frames, fps, warmup, shutter_angle, defines)
+            lum = luminance_stack(stack)
+        pops = flicker_metrics(lum).pop_pct
+        if method.pipeline == "film":
+            comparison = None
+        else:
+            comparison = compare_with_film(lum, film)
+            result.excess_maps[method.label] = comparison.excess_share
+        evaluations = evaluations_per_pixel(replace(state, speed=speed), {**defines, **method.defines}) \
+            if cost and method.pipeline != "film" else None
+        result.stacks[method.label] = stack
+        rows.append(MethodRow(
+            method.label, method.pipeline, dict(method.defines), speed, pops,
+            comparison.excess_pct if comparison else None, comparison.psnr_mean if comparison else None,
+            comparison.psnr_worst if comparison else None, comparison.ssim_mean if comparison else None,
+            comparison.ssim_worst if comparison else None, evaluations, ms))
+    result.rows = rows
+    return result
+
+
+# ---------------------------------------------------------------------------- still camera
+@dataclass
+class StillResult:
+    psnr: list[float]              # accumulated frame k (1-based) against the converged reference
+    single_frame_psnr: float       # one raw frame (no jitter) against the same reference
+    reference: dict
+    width: int
+    height: int
+    z: float
+    seed: int
+    pop_pct: float                 # popPct of the held camera with the wind still blowing
+
+
+def converged_reference(state, frames: int = STILL_FRAMES, step: float = 0.005, cache: bool = True) -> np.ndarray:
+    """The sweep's converged march (uniform `step`) averaged over the same sub-pixel jitter
+    positions the accumulation visits, in display values (float, 0-255, undithered)."""
+    from ..pipeline import Pipeline
+    from .sweep import fixed_march
+
+    defines = {**fixed_march(step), "BP_PREFILTER": 0}
+    key = hashlib.sha256(f"{_film_key(state, frames, 0.0, 0, 0, 0.0, defines)}-still".encode()).hexdigest()[:24]
+    path = cache_dir() / "still" / f"{key}.npy"
+    if cache and path.is_file():
+        return np.load(path)
+    pipeline = Pipeline("temporal", defines)
+    pipeline._allocate(state.width, state.height)
+    total = np.zeros((state.height, state.width, 3), np.float64)
+    for k in progress(range(frames), frames, "converged reference"):
+        pipeline.frame_index = k
+        pipeline.run_pass(0, pipeline.frame_uniforms(state))
+        total += pipeline.read("frame")[..., :3]
+    reference = 255.0 * total / frames
+    if cache:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        np.save(path, reference)
+    return reference
+
+
+def run_still(state, frames: int = STILL_FRAMES, defines=None, cache: bool = True,
+              flicker_frames: int = 24) -> StillResult:
+    from skimage.metrics import peak_signal_noise_ratio
+
+    from ..pipeline import Pipeline, still_frames
+    from ..renderer import Renderer
+
+    held = replace(state, speed=0.0)
+    reference = converged_reference(held, frames, cache=cache)
+    pipeline = Pipeline("temporal", defines)
+    psnr = [float(peak_signal_noise_ratio(reference, image.astype(np.float64), data_range=255))
+            for image in progress(still_frames(pipeline, held, frames), frames, "still")]
+    single = Renderer(defines=defines).render(held).astype(np.float64)
+    # The still camera's popPct: camera held, wind blowing (the article's 0.03%), after warm-up.
+    stack, _ = method_stack(Method("default", "temporal", dict(defines or {})), held, flicker_frames, 60.0)
+    return StillResult(psnr, float(peak_signal_noise_ratio(reference, single, data_range=255)),
+                       {"step": 0.005, "jitter_frames": frames}, state.width, state.height, state.z, state.seed,
+                       flicker_metrics(luminance_stack(stack)).pop_pct)
+
+
+# ---------------------------------------------------------------------------- pictures
+def chart(path: Path, result: TemporalResult, title: str) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8.5, 5.5))
+    for row in result.rows:
+        if row.excess_pct is None:
+            continue
+        marker = "*" if row.label == "default" else ("s" if row.pipeline == "raw" else "o")
+        ax.plot([row.excess_pct], [row.psnr_mean], marker, ms=16 if marker == "*" else 9,
+                mec="black", label=row.label)
+        ax.annotate(row.label, (row.excess_pct, row.psnr_mean), xytext=(7, 5), textcoords="offset points", fontsize=8)
+    ax.set_xlabel("excess pops against the film (% of pixel-frame triples)")
+    ax.set_ylabel("luminance PSNR to the film (dB, mean over frames)")
+    ax.set_xlim(left=0)
+    ax.grid(True, alpha=0.3)
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=8, loc="lower left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def strip(result: TemporalResult, labels=("film", "raw", "default"), frame: int | None = None) -> np.ndarray:
+    """Top: the same frame from each method; bottom: where each has excess pops."""
+    frame = result.frames // 2 if frame is None else frame
+    from ..renderer import luminance
+
+    top = [result.stacks[label][frame] for label in labels]
+    bottom = []
+    for label in labels:
+        lum = luminance(result.stacks[label][frame])
+        bottom.append(overlay(lum, result.excess_maps.get(label, np.zeros_like(lum)) * 4.0))
+    gap_v = np.full((top[0].shape[0], 2, 3), 255, np.uint8)
+    rows = [np.concatenate(sum(([img, gap_v] for img in images), [])[:-1], axis=1) for images in (top, bottom)]
+    gap_h = np.full((2, rows[0].shape[1], 3), 255, np.uint8)
+    return np.concatenate([rows[0], gap_h, rows[1]], axis=0)
+
+
+# ---------------------------------------------------------------------------- command
+def _fmt(value, spec: str, empty: str = "-") -> str:
+    return empty if value is None or (isinstance(value, float) and math.isnan(value)) else format(value, spec)
+
+
+def print_table(result: TemporalResult) -> None:
+    print(f"temporal: {result.frames} frames {result.width}x{result.height}, dt 1/{result.fps:g} s, z {result.z:g}, "
+          f"seed {result.seed}; film {result.film['instants']} instants x {result.film['supersample']}^2 samples, "
+          f"shutter {result.film['shutter_angle']:g} deg; temporal sequences after {result.warmup} frames of warm-up")
+    print("method                   speed  popPct  excess   PSNR mean/worst   SSIM mean/worst  evals/px  ms/frame")
+    for r in result.rows:
+        print(f"{r.label:<24} {r.speed:5.2f} {r.pop_pct:6.2f}% {_fmt(r.excess_pct, '6.2f'):>6}%  "
+              f"{_fmt(r.psnr_mean, '6.2f'):>6} / {_fmt(r.psnr_worst, '6.2f'):>6}  "
+              f"{_fmt(r.ssim_mean, '.4f'):>6} / {_fmt(r.ssim_worst, '.4f'):>6}  {_fmt(r.evaluations, '7.1f'):>7}  "
+              f"{_fmt(r.ms, '8.0f'):>8}")
+    print(f"article: popPct {ARTICLE_POP_PCT}% at 765x595 (speed 0.82, dt 1/60), {ARTICLE_STILL_POP_PCT}% still")
+
+
+def run(args) -> int:
+    state = state_from_args(args)
+    defines = defines_from_args(args)
+    if args.still:
+        still = run_still(state, args.still_frames, defines, cache=not args.no_cache)
+        print(f"temporal --still: {state.width}x{state.height}, z {state.z:g}, seed {state.seed}: accumulated "
+              f"PSNR to the converged reference after 1, 8, 16, {len(still.psnr)} frames: "
+              + ", ".join(f"{still.psnr[i - 1]:.2f}" for i in (1, 8, 16, len(still.psnr)) if i <= len(still.psnr))
+              + f" dB (one raw frame: {still.single_frame_psnr:.2f} dB); held camera, wind blowing: popPct "
+              f"{still.pop_pct:.3f}% (article {ARTICLE_STILL_POP_PCT}%)")
+        if args.json:
+            print(f"wrote {write_json(args.json, still)}")
+        return 0
+    if args.frames < 3:
+        raise ValueError(f"temporal needs at least 3 frames (a second difference), got {args.frames}")
+    result = run_methods(state, args.frames, args.fps, warmup=args.warmup, instants=args.instants,
+                         supersample=args.supersample, shutter_angle=args.shutter_angle, defines=defines,
+                         cache=not args.no_cache)
+    print_table(result)
+    if args.json:
+        print(f"wrote {write_json(args.json, result)}")
+    if args.chart:
+        path = chart(Path(args.chart), result, f"Each pipeline against the film: {result.frames} frames "
+                     f"{result.width}x{result.height}, speed {state.speed:g}, dt 1/{args.fps:g}, z {state.z:g}")
+        print(f"wrote {path}")
+    if args.heatmap:
+        path = save_png(upscale(strip(result), 960), args.heatmap)
+        print(f"wrote {path} (top: film, raw, default at frame {result.frames // 2}; bottom: their excess pops)")
+    return 0
+
+
+def register(sub) -> None:
+    p = sub.add_parser("temporal", help="each pipeline against a film of the same flight: excess pops, PSNR, cost",
+                       description=__doc__)
+    add_state_arguments(p, width=320, height=180, speed=ARTICLE_SPEED,
+                        speed_note=", the speed of the article's measurements")
+    p.add_argument("--frames", type=positive_int, default=24, help="measured frames (default 24)")
+    p.add_argument("--fps", type=positive_float, default=60.0, help="clock: dt = 1/fps (default 60)")
+    p.add_argument("--warmup", type=nonnegative_int, default=DEFAULT_WARMUP,
+                   help=f"frames of flight before the measured ones, for the history (default {DEFAULT_WARMUP})")
+    p.add_argument("--instants", type=positive_int, default=sequence.FILM_INSTANTS,
+                   help=f"film: instants per frame interval (default {sequence.FILM_INSTANTS})")
+    p.add_argument("--supersample", type=positive_int, default=sequence.FILM_SUPERSAMPLE,
+                   help=f"film: S x S samples per pixel (default {sequence.FILM_SUPERSAMPLE})")
+    p.add_argument("--shutter-angle", type=shutter_angle, default=sequence.FILM_SHUTTER_ANGLE,
+                   help="film and motion blur: the open part of the frame interval, degrees (default 360)")
+    p.add_argument("--still", action="store_true",
+                   help="hold the camera and clock: accumulation against the converged reference, frame by frame")
+    p.add_argument("--still-frames", type=positive_int, default=STILL_FRAMES,
+                   help=f"with --still: frames accumulated (default {STILL_FRAMES})")
+    p.add_argument("--no-cache", action="store_true", help="render the film again instead of reading the cache")
+    p.add_argument("--json", help="write the figures to this JSON file")
+    p.add_argument("--chart", help="write a PNG: PSNR to the film against excess pops, a point per method")
+    p.add_argument("--heatmap", help="write a PNG strip: film, raw and default, with their excess pops")
+    add_define_argument(p)
+    p.set_defaults(func=run)

@@ -1,0 +1,158 @@
+"""The manifest's pipelines run headlessly, pass for pass as web/pipeline.js runs them in
+the page: the same programs, targets, inputs and uniforms, so frame k of a sequence is the
+frame the page draws k frames after it starts (or resets) on the same fixed clock.
+
+A pipeline (shaders/manifest.json "pipelines") names its targets (a format; "history"
+targets keep last frame's copy too, read as NAME:previous) and its passes in order. The
+temporal pipeline is march -> resolve (TAA) -> blur (motion blur and dither) -> display.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Mapping
+
+import numpy as np
+
+from .assembly import load_manifest
+from .gl import get_context
+from .programs import get_program, set_uniforms
+from .settings import resolve
+from .state import FrameState
+
+FORMATS = {"rgba8": "f1", "rgba16f": "f2"}
+DEFAULT_SHUTTER_ANGLE = 360.0
+STILL_FRAMES = 32         # a held camera (the paused page) accumulates this many frames, then rests
+
+
+@dataclass
+class _Pass:
+    name: str
+    program: object
+    inputs: dict[str, str]
+    outputs: list[str]
+
+
+class Pipeline:
+    """One pipeline of the manifest with one set of defines. render(state) draws the next
+    frame: the previous call's state is the previous frame (its camera reprojects the
+    history); reset() forgets the history, as the page does on a jump."""
+
+    def __init__(self, name: str = "temporal", defines: Mapping[str, object] | None = None,
+                 shutter_angle: float = DEFAULT_SHUTTER_ANGLE):
+        spec = load_manifest().get("pipelines", {}).get(name)
+        if not isinstance(spec, dict) or "passes" not in spec:
+            raise ValueError(f"no pipeline {name!r} in shaders/manifest.json")
+        if not 0.0 <= shutter_angle <= 360.0:
+            raise ValueError(f"shutter angle must be in 0..360 degrees, got {shutter_angle:g}")
+        self.name = name
+        self.defines = resolve(defines)
+        self.shutter = shutter_angle / 360.0
+        self._target_specs = spec["targets"]
+        self._passes = [_Pass(p["name"], get_program(p["program"], {**self.defines, **resolve(p.get("defines"))}),
+                              dict(p.get("inputs", {})), list(p["outputs"])) for p in spec["passes"]]
+        self._size = None
+        self._textures: dict[str, list] = {}
+        self._framebuffers: dict[tuple, object] = {}
+        self.reset()
+
+    def reset(self) -> None:
+        self.frame_index = 0
+        self.previous: FrameState | None = None
+
+    def _allocate(self, width: int, height: int) -> None:
+        ctx = get_context()
+        for textures in self._textures.values():
+            for tex in textures:
+                tex.release()
+        for fbo in self._framebuffers.values():
+            fbo.release()
+        self._textures, self._framebuffers = {}, {}
+        for name, spec in self._target_specs.items():
+            copies = 2 if spec.get("history") else 1
+            textures = [ctx.texture((width, height), 4, dtype=FORMATS[spec["format"]]) for _ in range(copies)]
+            for tex in textures:
+                linear = spec.get("filter") == "linear"
+                tex.filter = (ctx.LINEAR, ctx.LINEAR) if linear else (ctx.NEAREST, ctx.NEAREST)
+                tex.repeat_x = tex.repeat_y = False
+            self._textures[name] = textures
+        self._size = (width, height)
+        self.reset()
+
+    def _texture(self, ref: str):
+        name, _, which = ref.partition(":")
+        copies = self._textures[name]
+        return copies[1] if which == "previous" else copies[0]
+
+    def _framebuffer(self, outputs: list[str]):
+        key = tuple(id(self._texture(o)) for o in outputs)
+        if key not in self._framebuffers:
+            self._framebuffers[key] = get_context().framebuffer(color_attachments=[self._texture(o) for o in outputs])
+        return self._framebuffers[key]
+
+    def frame_uniforms(self, state: FrameState) -> dict:
+        previous = self.previous or state
+        uniforms = state.uniforms()
+        uniforms.update({"u_frameIndex": self.frame_index, "u_prevCamZ": float(previous.z),
+                         "u_prevGaze": tuple(float(g) for g in previous.gaze),
+                         "u_historyValid": int(self.previous is not None), "u_shutter": self.shutter})
+        return uniforms
+
+    def run_pass(self, index: int, uniforms: dict) -> None:
+        """Pass `index` of this frame (render() runs them all; tests step through)."""
+        ctx = get_context()
+        step = self._passes[index]
+        fbo = self._framebuffer(step.outputs)
+        fbo.use()
+        fbo.viewport = (0, 0, *self._size)
+        values = dict(uniforms)
+        for unit, (uniform, ref) in enumerate(step.inputs.items()):
+            self._texture(ref).use(unit)
+            values[uniform] = unit
+        set_uniforms(step.program, values)
+        vao = ctx.vertex_array(step.program, [])
+        vao.render(mode=ctx.TRIANGLES, vertices=3)
+        vao.release()
+
+    def end_frame(self, state: FrameState) -> None:
+        for copies in self._textures.values():
+            if len(copies) == 2:
+                copies.reverse()        # this frame's becomes the previous one
+        self.previous = state
+        self.frame_index += 1
+
+    def render(self, state: FrameState) -> np.ndarray:
+        """The next frame as RGB uint8 (height, width, 3), first row at the top."""
+        state.validate()
+        if self._size != (state.width, state.height):
+            self._allocate(state.width, state.height)
+        uniforms = self.frame_uniforms(state)
+        for index in range(len(self._passes)):
+            self.run_pass(index, uniforms)
+        get_context().finish()
+        image = self.read("display")
+        self.end_frame(state)
+        return image
+
+    def read(self, target: str) -> np.ndarray:
+        """A target of the frame just drawn: uint8 RGB for display, float32 RGBA otherwise.
+        (After render() returns, history targets hold this frame under NAME:previous.)"""
+        tex = self._texture(target)
+        width, height = self._size
+        if self._target_specs[target.partition(":")[0]]["format"] == "rgba8":
+            data = np.frombuffer(tex.read(alignment=1), np.uint8).reshape(height, width, 4)[..., :3]
+        else:
+            data = np.frombuffer(tex.read(), np.float16).reshape(height, width, 4).astype(np.float32)
+        return np.ascontiguousarray(data[::-1])
+
+    def write(self, target: str, rgba: np.ndarray) -> None:
+        """Overwrite a float target (rows top to bottom); for tests that inject values."""
+        data = np.ascontiguousarray(np.asarray(rgba, np.float16)[::-1])
+        self._texture(target).write(data.tobytes())
+
+
+def still_frames(pipeline: Pipeline, state: FrameState, count: int):
+    """A held camera and clock (the page paused): the history converges frame by frame."""
+    pipeline.reset()
+    for _ in range(count):
+        yield pipeline.render(replace(state))

@@ -1,0 +1,111 @@
+// resolve.frag: temporal accumulation (TAA). The new frame is blended into the history
+// reprojected to where each point was a frame ago; the history is clipped to the new
+// frame's neighbourhood (variance clipping in YCoCg, Salvi) and dropped where the previous
+// frame saw something else there (disocclusion). Where the image holds still the history
+// becomes a running mean of every frame since a reset, each at its own sub-pixel offset.
+// provides: main
+// uses: settings.glsl (BP_TAA*), temporal.glsl
+
+uniform sampler2D u_frame;        // this frame: display colour (rgb)
+uniform sampler2D u_motion;       // this frame's motion target (see temporal.glsl)
+uniform sampler2D u_history;      // last frame's history
+uniform sampler2D u_prevMotion;   // last frame's motion target: the depth it saw
+uniform vec2 u_resolution;
+uniform int u_historyValid;       // 0 on the first frame after a reset
+
+layout(location = 0) out vec4 historyOut;
+
+const float MOTION_STILL = 0.25;  // pixels of motion per frame below which a pixel holds still
+
+vec3 frameAt(ivec2 pixel) {
+    ivec2 size = ivec2(u_resolution);
+    pixel = clamp(pixel, ivec2(0), size - 1);
+    return rgbToYCoCg(finiteOr(texelFetch(u_frame, pixel, 0), vec4(0.0)).rgb);
+}
+
+// The history at a point between texels, by a Catmull-Rom filter over its 4x4 texels: a
+// bilinear fetch each frame would blur the history a little more every frame it lives.
+vec4 historyAt(vec2 position) {
+    vec2 p = position - 0.5;
+    vec2 base = floor(p);
+    vec2 f = p - base;
+    vec2 w0 = f * (-0.5 + f * (1.0 - 0.5 * f));
+    vec2 w1 = 1.0 + f * f * (-2.5 + 1.5 * f);
+    vec2 w2 = f * (0.5 + f * (2.0 - 1.5 * f));
+    vec2 w3 = f * f * (-0.5 + 0.5 * f);
+    vec2 weights[4] = vec2[4](w0, w1, w2, w3);
+    ivec2 size = ivec2(u_resolution);
+    vec4 sum = vec4(0.0);
+    for (int j = 0; j < 4; ++j) {
+        for (int i = 0; i < 4; ++i) {
+            ivec2 at = clamp(ivec2(base) + ivec2(i - 1, j - 1), ivec2(0), size - 1);
+            sum += weights[i].x * weights[j].y * texelFetch(u_history, at, 0);
+        }
+    }
+    return vec4(max(sum.rgb, vec3(0.0)), sum.a);
+}
+
+// The point of the segment from the box's centre to `colour` where it leaves the box.
+vec3 clipToBox(vec3 colour, vec3 lo, vec3 hi) {
+    vec3 centre = 0.5 * (hi + lo);
+    vec3 extent = max(0.5 * (hi - lo), vec3(1e-5));
+    vec3 offset = colour - centre;
+    vec3 ratio = abs(offset / extent);
+    float most = max(ratio.x, max(ratio.y, ratio.z));
+    return most > 1.0 ? centre + offset / most : colour;
+}
+
+void main() {
+    ivec2 pixel = ivec2(gl_FragCoord.xy);
+    vec3 current = finiteOr(texelFetch(u_frame, pixel, 0), vec4(0.0)).rgb;
+    vec4 fresh = vec4(current, 1.0);
+    if (BP_TAA == 0 || u_historyValid == 0) {
+        historyOut = fresh;
+        return;
+    }
+    vec4 motion = texelFetch(u_motion, pixel, 0);
+    vec2 then = BP_TAA_NO_REPROJECTION != 0 ? gl_FragCoord.xy : gl_FragCoord.xy - motion.xy;
+    if (any(lessThan(then, vec2(0.0))) || any(greaterThanEqual(then, u_resolution)) || !(motion.w > 0.0)) {
+        historyOut = fresh;                     // off screen a frame ago, or behind that camera
+        return;
+    }
+    if (BP_TAA_NO_REJECT == 0) {
+        // Disoccluded when the previous frame saw only nearer things around that point: ours
+        // was hidden then. (Its 3x3 depths, since jittered samples of an edge see both sides;
+        // a point nearer than all of them is new in front, which the clip below handles.)
+        ivec2 size = ivec2(u_resolution);
+        float farthest = 0.0;
+        for (int dy = -1; dy <= 1; ++dy) {
+            for (int dx = -1; dx <= 1; ++dx) {
+                float seen = texelFetch(u_prevMotion, clamp(ivec2(then) + ivec2(dx, dy), ivec2(0), size - 1), 0).z;
+                farthest = max(farthest, seen);
+            }
+        }
+        if (motion.w > farthest * (1.0 + BP_TAA_REJECT_DEPTH)) {
+            historyOut = fresh;
+            return;
+        }
+    }
+    vec4 history = historyAt(then);
+
+    float moving = clamp(length(motion.xy) / MOTION_STILL - 1.0, 0.0, 1.0);
+    if (BP_TAA_NO_CLIP == 0) {
+        vec3 sum = vec3(0.0);
+        vec3 sumSquares = vec3(0.0);
+        for (int dy = -1; dy <= 1; ++dy) {      // the 3x3 neighbourhood of the new frame
+            for (int dx = -1; dx <= 1; ++dx) {
+                vec3 c = frameAt(pixel + ivec2(dx, dy));
+                sum += c;
+                sumSquares += c * c;
+            }
+        }
+        vec3 mean = sum / 9.0;
+        vec3 sigma = sqrt(max(sumSquares / 9.0 - mean * mean, vec3(0.0)));
+        float gamma = mix(BP_TAA_CLIP_GAMMA_STILL, BP_TAA_CLIP_GAMMA, moving);
+        history.rgb = yCoCgToRgb(clipToBox(rgbToYCoCg(history.rgb), mean - gamma * sigma, mean + gamma * sigma));
+    }
+    float count = history.a;
+    float alpha = max(1.0 / (count + 1.0), mix(BP_TAA_ALPHA_STILL, BP_TAA_ALPHA, moving));
+    vec4 resolved = vec4(mix(history.rgb, current, alpha), min(count + 1.0, HISTORY_COUNT_MAX));
+    historyOut = finiteOr(resolved, fresh);   // a NaN in the history would stay there for good
+}

@@ -1,0 +1,54 @@
+// temporal.glsl: what the temporal passes share: the sub-pixel jitter sequence, the colour
+// space the history is clipped in, and the target layouts.
+// provides: JITTER_PERIOD haltonJitter marchStartJitter rgbToYCoCg yCoCgToRgb finiteOr
+// uses: common.glsl (interleavedGradientNoise)
+//
+// The march's motion target (BP_TEMPORAL_OUTPUT): xy the pixel's screen motion over the last
+// frame interval (now minus then, pixels), z its depth (the transmittance-weighted distance
+// along the ray, m), w the distance from the previous frame's camera to the same point.
+// The history: rgb the resolved display colour, a how many frames it holds (capped).
+
+const int JITTER_PERIOD = 32;        // Halton points before the sub-pixel pattern repeats
+const float HISTORY_COUNT_MAX = 64.0;
+
+// Van der Corput radical inverse of index in a base (index < base^12).
+float radicalInverse(int index, int base) {
+    float result = 0.0;
+    float scale = 1.0 / float(base);
+    int i = index;
+    for (int k = 0; k < 12 && i > 0; ++k) {    // bounded: 12 digits cover any index used here
+        result += scale * float(i - (i / base) * base);
+        i /= base;
+        scale /= float(base);
+    }
+    return result;
+}
+
+// Sub-pixel offset of frame `frame` after a history reset, in pixels: Halton (2, 3), centred.
+vec2 haltonJitter(int frame) {
+    int index = frame - (frame / JITTER_PERIOD) * JITTER_PERIOD + 1;
+    return vec2(radicalInverse(index, 2), radicalInverse(index, 3)) - 0.5;
+}
+
+// Where along its first step a ray starts, in [0, 1): the pixel's interleaved gradient noise,
+// moved on by the golden ratio each frame so the march's sample positions are stratified
+// over frames as well as across pixels.
+float marchStartJitter(vec2 pixel, int frame) {
+    return fract(interleavedGradientNoise(pixel) + 0.61803398875 * float(frame));
+}
+
+vec3 rgbToYCoCg(vec3 c) {
+    return vec3(0.25 * c.r + 0.5 * c.g + 0.25 * c.b, 0.5 * c.r - 0.5 * c.b, -0.25 * c.r + 0.5 * c.g - 0.25 * c.b);
+}
+
+vec3 yCoCgToRgb(vec3 c) {
+    return vec3(c.x + c.y - c.z, c.x + c.z, c.x - c.y - c.z);
+}
+
+// value where every component is finite, fallback where one is NaN or infinite.
+vec4 finiteOr(vec4 value, vec4 fallback) {
+    if (BP_TAA_NO_NAN_GUARD != 0) {
+        return value;
+    }
+    return any(isnan(value)) || any(isinf(value)) ? fallback : value;
+}

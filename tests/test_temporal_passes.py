@@ -1,0 +1,137 @@
+"""The temporal passes on synthetic targets: each part of the accumulation (reprojection,
+clipping, rejection, the NaN guard) and the motion blur do what they are for, and each
+check fails on the variant that breaks that part (BP_TAA_NO_REPROJECTION, _NO_CLIP,
+_NO_REJECT, _NO_NAN_GUARD). The passes run as the pipeline runs them; only their input
+targets are written by hand."""
+
+import numpy as np
+import pytest
+
+from bloom_passage.pipeline import Pipeline
+from bloom_passage.renderer import Renderer
+from bloom_passage.state import FrameState
+
+W, H = 24, 12
+STATE = FrameState(width=W, height=H, z=6.0)
+RESOLVE = 1                      # the temporal pipeline's passes: march, resolve, blur
+BLUR = 2
+
+
+def _pipeline(defines=None) -> Pipeline:
+    pipeline = Pipeline("temporal", defines)
+    pipeline._allocate(W, H)
+    pipeline.previous = STATE    # a history exists
+    return pipeline
+
+
+def _resolve(pipeline, current, motion, history, previous_motion) -> np.ndarray:
+    """One resolve pass on these targets (rows top to bottom): the new history (H, W, 4)."""
+    pipeline.write("frame", current)
+    pipeline.write("motion", motion)
+    pipeline.write("history:previous", history)
+    pipeline.write("motion:previous", previous_motion)
+    pipeline.run_pass(RESOLVE, pipeline.frame_uniforms(STATE))
+    return pipeline.read("history")
+
+
+def _still(depth=2.0) -> np.ndarray:
+    """A motion target of content that has not moved, at `depth` seen from both cameras."""
+    motion = np.zeros((H, W, 4), np.float32)
+    motion[..., 2] = motion[..., 3] = depth
+    return motion
+
+
+def _grey(level: float, count: float = 1.0) -> np.ndarray:
+    image = np.full((H, W, 4), level, np.float32)
+    image[..., 3] = count
+    return image
+
+
+@pytest.mark.parametrize("broken", [False, True], ids=["reprojected", "no-reprojection-variant"])
+def test_history_is_read_where_the_point_was(gl_context, broken):
+    # Last frame a bright column stood at x = 8; everything moved 3 px right since.
+    history = _grey(0.2, count=9.0)
+    history[:, 8, :3] = 0.9
+    motion = _still()
+    motion[..., 0] = 3.0
+    defines = {"BP_TAA_NO_CLIP": 1, **({"BP_TAA_NO_REPROJECTION": 1} if broken else {})}
+    out = _resolve(_pipeline(defines), _grey(0.2), motion, history, _still())
+    column_11, column_8 = out[H // 2, 11, 0], out[H // 2, 8, 0]
+    if broken:
+        assert column_8 > 0.8 and column_11 < 0.3      # the column stays behind: a smear
+    else:
+        assert column_11 > 0.8 and column_8 < 0.3      # measured 0.83 and 0.20 (alpha 1/10)
+
+
+@pytest.mark.parametrize("broken", [False, True], ids=["clipped", "no-clip-variant"])
+def test_stale_history_is_clipped_to_the_new_neighbourhood(gl_context, broken):
+    # The history remembers white where the new frame is dark everywhere: a ghost unless clipped.
+    out = _resolve(_pipeline({"BP_TAA_NO_CLIP": 1} if broken else {}), _grey(0.1), _still(),
+                   _grey(1.0, count=9.0), _still())
+    level = float(out[..., 0].mean())
+    if broken:
+        assert level > 0.8                              # 0.91: nine parts old white to one new
+    else:
+        assert level < 0.15
+
+
+@pytest.mark.parametrize("broken", [False, True], ids=["rejected", "no-reject-variant"])
+def test_disoccluded_history_is_dropped(gl_context, broken):
+    # The previous frame saw a near petal (1 m) where this one sees rock 5 m away.
+    defines = {"BP_TAA_NO_CLIP": 1, **({"BP_TAA_NO_REJECT": 1} if broken else {})}
+    out = _resolve(_pipeline(defines), _grey(0.1), _still(5.0), _grey(1.0, count=9.0), _still(1.0))
+    if broken:
+        assert out[..., 0].mean() > 0.8 and out[..., 3].min() == 10.0
+    else:
+        assert np.allclose(out[..., 0], 0.1, atol=2e-3) and np.all(out[..., 3] == 1.0)
+
+
+def test_a_nearer_point_keeps_its_history(gl_context):
+    """Only a point the previous frame could not see (farther than all it saw) is
+    disoccluded; a sub-pixel stem the last jitter missed is not."""
+    out = _resolve(_pipeline({"BP_TAA_NO_CLIP": 1}), _grey(0.1), _still(1.0), _grey(1.0, count=9.0), _still(5.0))
+    assert np.all(out[..., 3] == 10.0)
+
+
+@pytest.mark.parametrize("broken", [False, True], ids=["guarded", "no-guard-variant"])
+def test_a_nan_never_enters_the_history(gl_context, broken):
+    pipeline = _pipeline({"BP_TAA_NO_NAN_GUARD": 1} if broken else {})
+    poisoned = _grey(0.4)
+    poisoned[3:6, 4:9, :3] = np.nan
+    history = _resolve(pipeline, poisoned, _still(), _grey(0.4, count=5.0), _still())
+    entered = int(np.isnan(history).any(axis=2).sum())
+    if broken:
+        # it enters (and mix() keeps a NaN; here only the Catmull-Rom clamp's max() happens
+        # to scrub it on llvmpipe, which GLSL does not promise)
+        assert entered == 15
+        return
+    assert entered == 0
+    for _ in range(10):                                 # ten clean frames after the bad one
+        history = _resolve(pipeline, _grey(0.4), _still(), history, _still())
+    assert np.allclose(history[..., :3], 0.4, atol=0.02)
+
+
+@pytest.mark.parametrize("blur", [True, False], ids=["blurred", "blur-off"])
+def test_motion_blur_smears_a_moving_square_over_the_still_background(gl_context, blur):
+    pipeline = _pipeline({"BP_MOTION_BLUR": int(blur)})
+    colour = _grey(0.1)
+    colour[:, 10:14, :3] = 0.9                          # a near square, 4 px wide...
+    motion = _still(5.0)
+    motion[:, 10:14, 0] = 8.0                           # ...moving 8 px a frame, in front
+    motion[:, 10:14, 2:4] = 1.0
+    pipeline.write("history", colour)
+    pipeline.write("motion", motion)
+    pipeline.run_pass(BLUR, pipeline.frame_uniforms(STATE))
+    row = pipeline.read("display")[H // 2, :, 0].astype(float)
+    lit = row > 0.2 * 255
+    if blur:
+        # over the open shutter the square sweeps +-4 px: it smears onto the rock both sides
+        assert lit[7] and lit[16] and not lit[3] and not lit[20]
+        assert row[12] < 0.85 * 255                     # and its own pixels take some rock (204 of 229)
+    else:
+        assert lit.tolist() == [10 <= x < 14 for x in range(W)]
+
+
+def test_raw_pipeline_is_the_renderer(gl_context):
+    state = FrameState(width=48, height=27, z=9.0, seed=3, time=1.5)
+    assert np.array_equal(Pipeline("raw").render(state), Renderer().render(state))
