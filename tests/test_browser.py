@@ -165,6 +165,7 @@ def test_page_reaches_webgl2_and_draws_the_cavern(server, open_page, artifact_di
     page.wait("document.getElementById('stats').textContent.includes('fps ')")
     stats = page.page.text_content("#stats")
     assert "scale 34%" in stats and "54×31" in stats, stats
+    page.wait("bloomPassage.framebuffer[0] === 54")     # the next frame draws at the new scale
     assert page.info()["framebuffer"] == [54, 31]
     assert page.page.is_hidden("#panel")            # hidden by default
     assert page.page.is_hidden("#shader-error")
@@ -199,7 +200,9 @@ def test_h_toggles_the_panel(server, open_page):
 
 
 def test_space_freezes_camera_wind_and_image(server, open_page):
-    page = open_page(f"{server.url}?{SMALL}&z=9&t=0")
+    # raw: nothing to accumulate, so a paused page draws nothing more (the temporal pipeline's
+    # pause is test_paused_temporal_page_accumulates_then_rests)
+    page = open_page(f"{server.url}?{SMALL}&z=9&t=0&pipeline=raw")
     page.wait_frames(2)
     before = page.state()
     page.wait_frames(page.info()["frames"] + 2)
@@ -294,7 +297,7 @@ def test_url_state_reproduces_the_cli_frame(server, open_page, artifact_dir):
 
     from bloom_passage.cli import main as cli_main
 
-    query = "seed=3&z=12.5&t=1&speed=0.5&near=1.6&far=10.8&gx=0.2&gy=-0.1&w=160&h=90&paused=1"
+    query = "seed=3&z=12.5&t=1&speed=0.5&near=1.6&far=10.8&gx=0.2&gy=-0.1&w=160&h=90&paused=1&pipeline=raw"
     page = open_page(f"{server.url}?{query}")
     page.wait_frames(1)
     time.sleep(0.3)
@@ -422,4 +425,81 @@ def test_no_webgl2_shows_a_readable_message(server, open_page):
     message = page.page.text_content("#message")
     assert page.page.is_visible("#message")
     assert "needs WebGL2" in message
+    assert page.errors == []
+
+
+# --------------------------------------------------------------------------- the temporal pipeline
+
+def test_temporal_sequence_matches_the_cli(server, open_page, artifact_dir):
+    """Frame k of the page on a fixed clock (fps=60, frames=6: it draws frames 0..5 and holds
+    the last) against frame 5 of `bloom-passage render --frames` from the same state, both
+    through the temporal pipeline. Measured SSIM 0.9967 (SwiftShader against llvmpipe, 96x54)."""
+    from skimage.metrics import structural_similarity
+
+    from bloom_passage import sequence
+    from bloom_passage.state import FrameState
+
+    page = open_page(f"{server.url}?seed=1&z=6&speed=0.82&w=96&h=54&fps=60&frames=6",
+                     viewport={"width": 96, "height": 54})
+    page.wait("bloomPassage.held === true")
+    assert page.info()["frames"] == 6
+    assert "temporal: TAA + motion blur + prefilter" in page.page.text_content("#stats")
+    shot = page.screenshot()
+    state = FrameState(width=96, height=54, z=6.0, seed=1, speed=0.82)
+    cli = list(sequence.frames(state, 6, 60.0, pipeline="temporal"))[-1]
+    ssim = structural_similarity(shot, cli, channel_axis=2, data_range=255)
+    Image.fromarray(shot).save(artifact_dir / "page.png")
+    Image.fromarray(cli).save(artifact_dir / "cli.png")
+    print(f"temporal page vs CLI: SSIM {ssim:.4f}")
+    assert ssim >= 0.97, f"SSIM {ssim:.4f}; images in {artifact_dir}"
+    assert page.errors == []
+
+
+def test_stage_switches_rebuild_the_pipeline_and_name_it(server, open_page):
+    page = open_page(f"{server.url}?w=32&h=18&paused=1")
+    page.wait_frames(1)
+    stats = lambda: page.page.text_content("#stats")             # noqa: E731
+    assert "temporal: TAA + motion blur + prefilter" in stats()
+    page.page.keyboard.press("m")
+    page.wait("bloomPassage.compiles === 2")
+    assert "temporal: TAA + prefilter" in stats() and page.state()["blur"] is False
+    page.page.keyboard.press("p")
+    page.wait("bloomPassage.compiles === 3")
+    assert stats().rstrip().endswith("temporal: TAA")
+    page.page.keyboard.press("t")
+    page.wait("bloomPassage.compiles === 4 && bloomPassage.pipeline === 'raw'")
+    assert stats().rstrip().endswith("raw")
+    page.page.keyboard.press("h")
+    assert page.page.is_disabled("#stage-taa") and not page.page.is_checked("#stage-temporal")
+    page.page.click("#stage-temporal")
+    page.wait("bloomPassage.compiles === 5 && bloomPassage.pipeline === 'temporal'")
+    page.wait("location.search.includes('prefilter=0') && location.search.includes('blur=0')")
+    assert page.errors == []
+
+
+def test_paused_temporal_page_accumulates_then_rests(server, open_page):
+    """Held still, the history keeps converging for STILL_FRAMES frames, then the page stops
+    drawing (no GPU time spent on an image that no longer changes)."""
+    from bloom_passage.pipeline import STILL_FRAMES
+
+    page = open_page(f"{server.url}?w=32&h=18&paused=1&z=8")
+    page.wait(f"bloomPassage.stillFrames >= {STILL_FRAMES}", timeout=240_000)
+    frames = page.info()["frames"]
+    time.sleep(1.5)
+    assert page.info()["frames"] == frames == STILL_FRAMES
+    assert page.errors == []
+
+
+def test_without_float_targets_the_page_falls_back_and_says_so(server, open_page):
+    no_float = """
+      const original = WebGL2RenderingContext.prototype.getExtension;
+      WebGL2RenderingContext.prototype.getExtension = function (name) {
+        return name === "EXT_color_buffer_float" ? null : original.call(this, name);
+      };
+    """
+    page = open_page(f"{server.url}?{SMALL}&paused=1", init_script=no_float)
+    page.wait_frames(1)
+    assert page.page.evaluate("bloomPassage.pipeline") == "raw"
+    assert "EXT_color_buffer_float" in page.page.text_content("#stats")
+    assert_cavern_drawn(page.screenshot(hide_stats=True))
     assert page.errors == []

@@ -96,7 +96,7 @@ export class GpuPipeline {
   release() {
     const gl = this.gl;
     for (const copies of Object.values(this.textures)) for (const t of copies) gl.deleteTexture(t);
-    for (const fbo of this.framebuffers.values()) gl.deleteFramebuffer(fbo);
+    for (const fbo of this.framebuffers.keys()) gl.deleteFramebuffer(fbo);
     this.textures = {};
     this.framebuffers = new Map();
   }
