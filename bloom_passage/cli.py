@@ -5,12 +5,12 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from . import sequence, server
+from . import sequence, server, video
 from .cliutil import OneLineParser, add_state_arguments, positive_float, positive_int, progress, state_from_args
 from .diagnostics import budget, flicker, steps, sweep
 
 # Subcommands that live in their own modules; each has register(subparsers) and sets `func`.
-MODULE_COMMANDS = (server, flicker, steps, budget, sweep)
+MODULE_COMMANDS = (server, video, flicker, steps, budget, sweep)
 
 
 def _save_png(image, path: Path) -> None:

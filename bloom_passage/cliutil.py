@@ -80,6 +80,31 @@ def nonnegative_int(text: str) -> int:
     return value
 
 
+def int_in_range(low: int, high: int):
+    """An argument type: an integer in low..high (both included)."""
+    def convert(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"must be an integer in {low}..{high}, got {text}")
+        return value
+    convert.__name__ = f"integer in {low}..{high}"      # argparse names the type in its messages
+    return convert
+
+
+def float_above_up_to(low: float, high: float):
+    """An argument type: a number in (low, high]."""
+    def convert(text: str) -> float:
+        value = finite_float(text)
+        if not low < value <= high:
+            raise argparse.ArgumentTypeError(f"must be in ({low:g}, {high:g}], got {text}")
+        return value
+    convert.__name__ = f"number in ({low:g}, {high:g}]"
+    return convert
+
+
 def seed_int(text: str) -> int:
     try:
         value = int(text)
@@ -197,8 +222,34 @@ def state_from_args(args) -> FrameState:
     return FrameState(gaze=gaze, **values).validate()
 
 
-def progress(iterable, total: int, desc: str):
-    """A progress bar on a terminal, silent when stdout is parsed."""
+def progress(iterable, total: int, desc: str, *, unit: str = "it", piped_lines: bool = False):
+    """A progress bar on a terminal, silent when stdout is parsed; with piped_lines, a line
+    per 10% on stderr instead when stderr is not a terminal (for long jobs run from scripts)."""
     from tqdm import tqdm
 
-    return tqdm(iterable, total=total, desc=desc, disable=not sys.stderr.isatty(), leave=False)
+    if not sys.stderr.isatty() and piped_lines:
+        return _progress_lines(iterable, total, desc, unit)
+    return tqdm(iterable, total=total, desc=desc, unit=unit, disable=not sys.stderr.isatty(), leave=False)
+
+
+def _progress_lines(iterable, total: int, desc: str, unit: str):
+    import time
+
+    start = time.monotonic()
+    reported = 0                                   # tenths already reported
+    for done, item in enumerate(iterable, 1):
+        yield item
+        tenths = done * 10 // max(total, 1)
+        if tenths > reported:
+            reported = tenths
+            elapsed = time.monotonic() - start
+            rate = done / elapsed if elapsed > 0 else float("inf")
+            eta = (total - done) / rate if rate > 0 else 0.0
+            sys.stderr.write(f"{desc}: {done * 100 // total:3d}% ({done}/{total} {unit}s, "
+                             f"{rate:.2f} {unit}/s, ETA {_clock(eta)})\n")
+            sys.stderr.flush()
+
+
+def _clock(seconds: float) -> str:
+    seconds = int(round(seconds))
+    return f"{seconds // 3600}:{seconds // 60 % 60:02d}:{seconds % 60:02d}"
