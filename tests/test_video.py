@@ -41,7 +41,9 @@ def _png_sequence(folder: Path, fps: float) -> list[np.ndarray]:
 
 
 def decode(path: Path) -> tuple[list[np.ndarray], dict]:
-    """Every frame of a video file, and its stream description."""
+    """Every frame stored in a video file, and its stream description. Videos are decoded
+    with each stored frame passed through once (no resampling to a frame rate), so the count
+    is the file's own."""
     if path.suffix == ".gif":
         image = Image.open(path)
         frames = []
@@ -49,11 +51,13 @@ def decode(path: Path) -> tuple[list[np.ndarray], dict]:
             image.seek(k)
             frames.append(np.asarray(image.convert("RGB")))
         return frames, dict(image.info)
-    import imageio.v2 as imageio
+    import imageio_ffmpeg
 
-    with imageio.get_reader(path, format="FFMPEG") as reader:
-        meta = reader.get_meta_data()
-        return [frame for frame in reader], meta
+    reader = imageio_ffmpeg.read_frames(str(path), output_params=["-fps_mode", "passthrough"])
+    meta = next(reader)
+    width, height = meta["size"]
+    frames = [np.frombuffer(raw, np.uint8).reshape(height, width, 3) for raw in reader]
+    return frames, meta
 
 
 def agreement(decoded: list[np.ndarray], pngs: list[np.ndarray]) -> tuple[float, float, float]:

@@ -7,6 +7,7 @@ import { assembleProgram } from "./shader-assembly.js";
 import { RenderScaleController, scaledSize } from "./render-scale.js";
 import { formatState, parseState, SEED_LIMIT } from "./url-state.js";
 import { Flight } from "./flight.js";
+import { attachRecorder } from "./recorder.js";
 
 const PROGRAM = "render";
 const DPR_CAP = 2;                 // beyond 2x the march costs 4x more for little visible gain
@@ -47,6 +48,7 @@ const page = {
   renderer: null,
   framebuffer: [0, 0],
   state: () => currentState(),
+  recording: {},            // the Record button's status (recorder.js)
 };
 window.bloomPassage = page;
 
@@ -367,11 +369,20 @@ function onKey(event) {
     if (!event.repeat) togglePause();
   } else if (event.key === "h" || event.key === "H") {
     ui.panel.hidden = !ui.panel.hidden;
+  } else if ((event.key === "r" || event.key === "R") && !event.repeat) {
+    recording.toggle();
   }
 }
 
+let recording = null;
+
 function installControls() {
   syncControls();
+  recording = attachRecorder({
+    canvas, button: $("record"), length: $("record-length"), indicator: $("recording"),
+    query: () => formatState(currentState()),
+    report: (status) => Object.assign(page.recording, status),
+  });
   for (const slider of [ui.speed, ui.near, ui.far]) slider.addEventListener("input", onSlider);
   ui.newCavern.addEventListener("click", () => {
     newCavern();

@@ -1,0 +1,97 @@
+"""The Record button in a real browser (Debian chromium through Playwright, WebGL2 on
+SwiftShader): a short recording arrives as a WebM download named after the URL state, the
+chosen length stops it, and a browser without MediaRecorder says so on the button.
+
+The page runs with a fixed 64x36 framebuffer (upscaled to the 160x90 canvas), where
+SwiftShader draws a few frames a second, so a one-second recording holds a few frames.
+"""
+
+from __future__ import annotations
+
+import re
+import time
+
+import pytest
+
+from test_browser import CHROMIUM, SMALL, browser, open_page, server  # noqa: F401 (fixtures)
+from test_video import decode
+
+pytestmark = [pytest.mark.browser,
+              pytest.mark.skipif(not __import__("pathlib").Path(CHROMIUM).exists(), reason=f"{CHROMIUM} not installed")]
+
+EBML = b"\x1a\x45\xdf\xa3"                 # the first bytes of every Matroska/WebM file
+
+
+def test_record_then_stop_downloads_a_webm_named_after_the_view(server, open_page, tmp_path):  # noqa: F811
+    page = open_page(f"{server.url}?{SMALL}&seed=5&z=8")
+    page.wait_frames(2)
+    page.page.keyboard.press("h")
+    assert page.page.text_content("#record") == "Record"
+    assert page.page.is_hidden("#recording")
+    assert page.page.input_value("#record-length") == "10"
+    mime = page.page.evaluate("bloomPassage.recording.mimeType")
+    assert mime == "video/webm;codecs=vp9", mime           # Chromium encodes VP9
+
+    before = page.state()["z"]
+    page.page.click("#record")
+    after = page.state()["z"]
+    assert page.page.text_content("#record") == "Stop recording"
+    page.wait("document.getElementById('recording').textContent.startsWith('REC 0:0')")
+    assert page.page.is_visible("#recording")
+    frames = page.info()["frames"]
+    time.sleep(1.0)
+    page.wait_frames(frames + 2)                          # the canvas changed while recording
+    with page.page.expect_download(timeout=30_000) as download_info:
+        page.page.click("#record")                        # the second press stops it
+    download = download_info.value
+    name = download.suggested_filename
+    match = re.fullmatch(r"bloom-passage_seed5_z([\d.]+)_t[\d.]+_speed0\.5_near1\.6_far10\.8_w64_h36\.webm", name)
+    assert match, name
+    assert before - 1e-3 <= float(match.group(1)) <= after + 1e-3, (name, before, after)   # where it began
+    path = tmp_path / name
+    download.save_as(path)
+    data = path.read_bytes()
+    print(f"{name}: {len(data)} bytes")
+    assert len(data) > 1000 and data[:4] == EBML
+    decoded, meta = decode(path)          # Chromium's WebM has no duration; its frames decode
+    print(f"decoded {len(decoded)} frames, {meta.get('codec')}, {meta.get('size')}")
+    assert meta["codec"] == "vp9"
+    # Measured: a 1 s recording stored 2 frames, a 2 s one 6 (of 9 drawn) on SwiftShader.
+    assert len(decoded) >= 1 and decoded[0].shape == (90, 160, 3)
+    assert decoded[-1].std() > 12                          # the cavern, not a blank canvas
+    page.wait("bloomPassage.recording.state === 'idle'")
+    assert page.page.evaluate("bloomPassage.recording.saved.name") == name
+    assert page.page.text_content("#record") == "Record"
+    assert page.page.is_hidden("#recording")
+    assert page.errors == []
+
+
+def test_the_r_key_records_for_the_chosen_length(server, open_page):  # noqa: F811
+    page = open_page(f"{server.url}?{SMALL}&z=8")
+    page.wait_frames(1)
+    page.page.keyboard.press("h")
+    page.page.select_option("#record-length", "5")
+    page.page.keyboard.press("h")                         # the panel may be hidden while recording
+    begun = time.monotonic()
+    with page.page.expect_download(timeout=60_000) as download_info:
+        page.page.keyboard.press("r")
+        page.wait("bloomPassage.recording.state === 'recording'")
+    elapsed = time.monotonic() - begun
+    download = download_info.value
+    assert download.suggested_filename.endswith(".webm")
+    assert 5.0 <= elapsed < 30, elapsed                   # stopped by the length, not by us
+    assert page.errors == []
+
+
+def test_without_media_recorder_the_button_says_so(server, open_page):  # noqa: F811
+    page = open_page(f"{server.url}?{SMALL}&paused=1", init_script="delete window.MediaRecorder;")
+    page.wait_frames(1)
+    page.page.keyboard.press("h")
+    text = page.page.text_content("#record")
+    assert text == "Cannot record: this browser has no MediaRecorder", text
+    assert page.page.is_disabled("#record")
+    assert page.page.evaluate("bloomPassage.recording.state") == "unsupported"
+    page.page.keyboard.press("r")                         # the key says it too, in the overlay
+    assert page.page.is_visible("#recording")
+    assert "no MediaRecorder" in page.page.text_content("#recording")
+    assert page.errors == []
