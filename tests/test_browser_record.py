@@ -1,6 +1,7 @@
-"""The Record button in a real browser (Debian chromium through Playwright, WebGL2 on
-SwiftShader): a short recording arrives as a WebM download named after the URL state, the
-chosen length stops it, and a browser without MediaRecorder says so on the button.
+"""Video in a real browser (Debian chromium through Playwright, WebGL2 on SwiftShader): the
+Record button's short recording arrives as a WebM download named after the URL state, the
+chosen length stops it, a browser without MediaRecorder says so on the button, and the
+files `bloom-passage video` writes play in a <video> element.
 
 The page runs with a fixed 64x36 framebuffer (upscaled to the 160x90 canvas), where
 SwiftShader draws a few frames a second, so a one-second recording holds a few frames.
@@ -95,3 +96,34 @@ def test_without_media_recorder_the_button_says_so(server, open_page):  # noqa: 
     assert page.page.is_visible("#recording")
     assert "no MediaRecorder" in page.page.text_content("#recording")
     assert page.errors == []
+
+
+@pytest.mark.parametrize("suffix,mime", [(".mp4", "video/mp4"), (".webm", "video/webm")])
+def test_cli_videos_play_in_chromium(browser, tmp_path, gl_context, suffix, mime):  # noqa: F811
+    """What `bloom-passage video` writes plays in a browser's <video>: Chromium reads the
+    size and the duration and its clock runs (12 frames at 60 fps: 0.2 s)."""
+    import base64
+
+    from bloom_passage import cli
+
+    out = tmp_path / f"flight{suffix}"
+    assert cli.main(["video", "--width", "96", "--height", "54", "--frames", "12", "--out", str(out)]) == 0
+    page = browser.new_page()
+    try:
+        page.set_content("<video id=v muted playsinline></video>")
+        result = page.evaluate("""async ([data, type]) => {
+            const v = document.getElementById('v');
+            const bytes = Uint8Array.from(atob(data), (c) => c.charCodeAt(0));
+            v.src = URL.createObjectURL(new Blob([bytes], { type }));
+            const ended = new Promise((resolve) => v.addEventListener('ended', resolve, { once: true }));
+            await v.play();
+            await Promise.race([ended, new Promise((resolve) => setTimeout(resolve, 10000))]);
+            return { width: v.videoWidth, height: v.videoHeight, duration: v.duration, time: v.currentTime,
+                     ended: v.ended, error: v.error && v.error.message };
+        }""", [base64.b64encode(out.read_bytes()).decode(), mime])
+    finally:
+        page.close()
+    print(result)
+    assert result["error"] is None and result["ended"], result
+    assert (result["width"], result["height"]) == (96, 54)
+    assert result["duration"] == pytest.approx(0.2, abs=0.02) and result["time"] > 0.1, result
