@@ -11,9 +11,9 @@ Formats, chosen by the extension of --out:
   .gif   a palette per frame from the frame itself (so frames stream: a global palette
          would need the whole film first), ordered dither (stable from frame to frame)
 
-Frames are streamed to ffmpeg (imageio-ffmpeg's writer, one frame sent at a time) into a temporary
-file beside the output, renamed when the encoder has finished: an error or Ctrl-C leaves
-nothing under the final name. Every option is checked before the first frame is rendered.
+Frames are streamed to ffmpeg (imageio-ffmpeg's writer, one frame sent at a time) into a
+temporary file beside the output, renamed when the encoder has finished: an error or Ctrl-C
+leaves nothing under the final name. Every option is checked before the first frame is rendered.
 """
 
 from __future__ import annotations
@@ -35,6 +35,7 @@ from .state import MAX_SIZE, FrameState
 DEFAULT_SECONDS = 2.0
 DEFAULT_FPS = 60.0
 DEFAULT_GIF_FPS = 25.0        # GIF delays are whole hundredths: 60 fps cannot be written
+FPS_RANGE = (1.0, 1000.0)     # what the containers are asked to hold (a rational of the fps)
 MIN_GIF_DELAY = 2             # hundredths; browsers play shorter delays as 0.1 s
 
 INSTANTS_RANGE = (1, 64)      # film instants per frame: 64 already takes 64 renders a frame
@@ -69,7 +70,8 @@ class Format:
 
 
 FORMATS = {
-    # crf 18: the usual "visually lossless" H.264 point; 30: VP9's counterpart at these sizes.
+    # crf 18: the usual "visually lossless" H.264 point. VP9 at crf 30 gives a file of about
+    # the same size with a higher SSIM against the PNGs (96x54: 10 KB, 0.951 vs 9 KB, 0.929).
     ".mp4": Format("H.264 yuv420p", "libx264", "yuv420p", True, (0, 51), 18, "mp4"),
     ".webm": Format("VP9 yuv420p", "libvpx-vp9", "yuv420p", True, (0, 63), 30, "webm"),
     ".gif": Format("GIF", "gif", "pal8", False, None, None, "gif"),
@@ -108,8 +110,13 @@ def plan_from_args(args) -> Plan:
     if fmt is None:
         shown = repr(out.suffix) if out.suffix else "none"
         raise ValueError(f"--out {out}: unknown extension ({shown}); use .mp4 (H.264), .webm (VP9) or .gif")
-    if out.exists() and out.is_dir():
+    if out.is_dir():
         raise ValueError(f"--out {out} is a folder; name the video file")
+    folder = out.absolute().parent
+    while not folder.exists():                  # the folders still to be made go in the nearest one
+        folder = folder.parent
+    if not folder.is_dir() or not os.access(folder, os.W_OK | os.X_OK):
+        raise ValueError(f"--out {out}: cannot write in {folder}")
 
     state = state_from_args(args)
     gif = fmt.codec == "gif"
@@ -117,6 +124,8 @@ def plan_from_args(args) -> Plan:
         fps = DEFAULT_GIF_FPS if gif else DEFAULT_FPS
     else:
         fps = args.fps
+    if not FPS_RANGE[0] <= fps <= FPS_RANGE[1]:
+        raise ValueError(f"--fps for a video must be in {FPS_RANGE[0]:g}..{FPS_RANGE[1]:g}, got {fps:g}")
     if gif and not _gif_fps_ok(fps):
         raise ValueError(f"--fps {fps:g} cannot be a .gif: GIF frame delays are whole hundredths of a "
                          f"second of at least {MIN_GIF_DELAY}, so --fps must be 100/n for a whole "
@@ -152,7 +161,7 @@ def plan_from_args(args) -> Plan:
 
     if fmt.crf_range is None:
         if args.crf is not None:
-            raise ValueError(f"--crf is for .mp4 and .webm; a .gif has no quality scale")
+            raise ValueError("--crf is for .mp4 and .webm; a .gif has no quality scale")
         crf = None
     else:
         crf = fmt.default_crf if args.crf is None else args.crf
@@ -302,8 +311,8 @@ def register(sub) -> None:
                         help=f"length in seconds (default {DEFAULT_SECONDS:g}): round(seconds x fps) frames")
     length.add_argument("--frames", type=positive_int, help="length in frames")
     p.add_argument("--fps", type=positive_float,
-                   help=f"frames per second of the clock and the file (default {DEFAULT_FPS:g}; "
-                        f".gif: {DEFAULT_GIF_FPS:g}, and it must be 100/n)")
+                   help=f"frames per second of the clock and the file, {FPS_RANGE[0]:g}..{FPS_RANGE[1]:g} "
+                        f"(default {DEFAULT_FPS:g}; .gif: {DEFAULT_GIF_FPS:g}, and it must be 100/n)")
     add_state_arguments(p)
     p.add_argument("--pipeline", choices=sequence.PIPELINES,
                    help=f"how each frame is drawn (default {sequence.DEFAULT_PIPELINE}, what the page shows)")

@@ -246,6 +246,8 @@ def test_film_options_reach_sequence_film_frames(tmp_path, monkeypatch):
     (["--out", "x.mp4", "--seconds", "1", "--frames", "2"], "not allowed with"),
     (["--out", "x.mp4", "--frames", "0"], "--frames"),
     (["--out", "x.mp4", "--fps", "0"], "--fps"),
+    (["--out", "x.mp4", "--fps", "0.5"], "1..1000"),
+    (["--out", "x.webm", "--fps", "5000"], "1..1000"),
     (["--out", "x.mp4", "--pipeline", "magic"], "invalid choice"),
     (["--out", "x.mp4", "--film", "--pipeline", "raw"], "exclude each other"),
     (["--out", "x.mp4", "--instants", "4"], "belongs to --film"),
@@ -256,6 +258,7 @@ def test_film_options_reach_sequence_film_frames(tmp_path, monkeypatch):
     (["--out", "x.mp4", "--film", "--supersample", "4", "--width", "4096", "--height", "2048"], "8192 px"),
     (["--out", "x.mp4", "--near", "5", "--far", "2"], "less than far"),
     (["--width", "64"], "--out"),
+    (["--out", "."], "unknown extension"),
 ])
 def test_bad_input_is_one_line_exit_2_and_no_file(tmp_path, monkeypatch, capsys, args, needle):
     def no_rendering(*_, **__):
@@ -272,6 +275,14 @@ def test_bad_input_is_one_line_exit_2_and_no_file(tmp_path, monkeypatch, capsys,
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1 and needle in lines[0], lines
     assert list(tmp_path.iterdir()) == []
+
+
+def test_an_unwritable_folder_is_refused_before_rendering(tmp_path, monkeypatch, capsys):
+    monkeypatch.setattr(sequence, "frames", lambda *_, **__: pytest.fail("rendering started"))
+    (tmp_path / "a-file").write_text("not a folder")
+    assert cli.main(["video", "--out", str(tmp_path / "a-file" / "flight.mp4")]) == 2
+    assert "cannot write in" in capsys.readouterr().err
+    assert [p.name for p in tmp_path.iterdir()] == ["a-file"]
 
 
 def test_help_lists_the_formats_and_options():
