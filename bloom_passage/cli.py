@@ -5,13 +5,13 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from . import sequence, server
+from . import sequence, server, video
 from .cliutil import (OneLineParser, add_pipeline_arguments, add_state_arguments, pipeline_from_args, positive_float,
                       positive_int, progress, shutter_angle, state_from_args)
 from .diagnostics import budget, flicker, steps, sweep, temporal
 
 # Subcommands that live in their own modules; each has register(subparsers) and sets `func`.
-MODULE_COMMANDS = (server, flicker, temporal, steps, budget, sweep)
+MODULE_COMMANDS = (server, video, flicker, temporal, steps, budget, sweep)
 
 
 def _save_png(image, path: Path) -> None:

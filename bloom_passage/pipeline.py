@@ -93,9 +93,11 @@ class Pipeline:
     def frame_uniforms(self, state: FrameState) -> dict:
         previous = self.previous or state
         uniforms = state.uniforms()
+        held = (previous.z, previous.time, previous.gaze) == (state.z, state.time, state.gaze)
         uniforms.update({"u_frameIndex": self.frame_index, "u_prevCamZ": float(previous.z),
                          "u_prevGaze": tuple(float(g) for g in previous.gaze),
-                         "u_historyValid": int(self.previous is not None), "u_shutter": self.shutter})
+                         "u_historyValid": int(self.previous is not None), "u_held": int(held),
+                         "u_shutter": self.shutter})
         return uniforms
 
     def run_pass(self, index: int, uniforms: dict) -> None:

@@ -12,10 +12,9 @@ uniform sampler2D u_history;      // last frame's history
 uniform sampler2D u_prevMotion;   // last frame's motion target: the depth it saw
 uniform vec2 u_resolution;
 uniform int u_historyValid;       // 0 on the first frame after a reset
+uniform int u_held;               // 1 when this frame's camera and clock are the previous frame's
 
 layout(location = 0) out vec4 historyOut;
-
-const float MOTION_STILL = 0.25;  // pixels of motion per frame below which a pixel holds still
 
 vec3 frameAt(ivec2 pixel) {
     ivec2 size = ivec2(u_resolution);
@@ -63,7 +62,18 @@ void main() {
         historyOut = fresh;
         return;
     }
+    // The motion of the nearest surface around: at a silhouette the pixel moves with the
+    // foreground that covers part of it.
     vec4 motion = texelFetch(u_motion, pixel, 0);
+    ivec2 size = ivec2(u_resolution);
+    for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+            vec4 other = texelFetch(u_motion, clamp(pixel + ivec2(dx, dy), ivec2(0), size - 1), 0);
+            if (BP_XDILATE != 0 && other.z < motion.z) {
+                motion = other;
+            }
+        }
+    }
     vec2 then = BP_TAA_NO_REPROJECTION != 0 ? gl_FragCoord.xy : gl_FragCoord.xy - motion.xy;
     if (any(lessThan(then, vec2(0.0))) || any(greaterThanEqual(then, u_resolution)) || !(motion.w > 0.0)) {
         historyOut = fresh;                     // off screen a frame ago, or behind that camera
@@ -73,7 +83,6 @@ void main() {
         // Disoccluded when the previous frame saw only nearer things around that point: ours
         // was hidden then. (Its 3x3 depths, since jittered samples of an edge see both sides;
         // a point nearer than all of them is new in front, which the clip below handles.)
-        ivec2 size = ivec2(u_resolution);
         float farthest = 0.0;
         for (int dy = -1; dy <= 1; ++dy) {
             for (int dx = -1; dx <= 1; ++dx) {
@@ -86,9 +95,11 @@ void main() {
             return;
         }
     }
-    vec4 history = historyAt(then);
+    vec4 history = BP_XBILINEAR != 0 ? texture(u_history, then / u_resolution) : historyAt(then);
 
-    float moving = clamp(length(motion.xy) / MOTION_STILL - 1.0, 0.0, 1.0);
+    // Held still (the page paused), the history becomes the running mean of every frame;
+    // in flight the scene also moves in ways the motion cannot say (wind, blooming).
+    float moving = u_held != 0 ? 0.0 : 1.0;
     if (BP_TAA_NO_CLIP == 0) {
         vec3 sum = vec3(0.0);
         vec3 sumSquares = vec3(0.0);

@@ -85,6 +85,12 @@
 #ifndef BP_TAA_REJECT_DEPTH
 #define BP_TAA_REJECT_DEPTH 0.1   // float 0.001..10: history rejected where the depth seen differs by this share
 #endif
+#ifndef BP_XDILATE
+#define BP_XDILATE 1              // switch: experiment
+#endif
+#ifndef BP_XBILINEAR
+#define BP_XBILINEAR 0            // switch: experiment
+#endif
 #ifndef BP_BLUR_TAPS
 #define BP_BLUR_TAPS 12           // int 2..64: samples along the motion per pixel
 #endif

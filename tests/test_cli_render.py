@@ -36,13 +36,37 @@ def test_state_query_matches_the_same_options(tmp_path, gl_context):
 def test_sequence_runs_on_a_fixed_clock(tmp_path, gl_context):
     out_dir = tmp_path / "seq"
     assert cli.main(["render", "--width", "32", "--height", "18", "--frames", "3", "--fps", "10",
-                     "--speed", "0.5", "--out-dir", str(out_dir)]) == 0
+                     "--speed", "0.5", "--pipeline", "raw", "--out-dir", str(out_dir)]) == 0
     frames = sorted(out_dir.glob("frame_*.png"))
     assert [f.name for f in frames] == ["frame_0000.png", "frame_0001.png", "frame_0002.png"]
     # frame 2 is the still frame at time 0.2 and z + 0.1: the clock is the frame index
     still = tmp_path / "still.png"
-    cli.main(["render", "--width", "32", "--height", "18", "--z", "6.1", "--time", "0.2", "--out", str(still)])
+    cli.main(["render", "--width", "32", "--height", "18", "--z", "6.1", "--time", "0.2", "--pipeline", "raw",
+              "--out", str(still)])
     assert np.array_equal(np.array(Image.open(frames[2])), np.array(Image.open(still)))
+
+
+def test_temporal_frames_are_the_pipelines_and_a_single_frame_is_warmed(tmp_path, gl_context):
+    """render --frames with the temporal pipeline (the default) is frame k of the pipeline
+    started at the state; a single temporal frame is the last of --warmup frames of flight
+    before it on the same clock, and the page's frames=N field shows frame N-1."""
+    from bloom_passage import sequence
+    from bloom_passage.state import FrameState
+
+    state = FrameState(width=32, height=18, z=6.0, speed=0.82)
+    out_dir = tmp_path / "seq"
+    assert cli.main(["render", "--width", "32", "--height", "18", "--speed", "0.82", "--frames", "4",
+                     "--out-dir", str(out_dir)]) == 0
+    api = list(sequence.frames(state, 4, 60.0, pipeline="temporal"))
+    for k in range(4):
+        assert np.array_equal(np.array(Image.open(out_dir / f"frame_{k:04d}.png")), api[k])
+    warmed = tmp_path / "warmed.png"
+    assert cli.main(["render", "--width", "32", "--height", "18", "--speed", "0.82", "--z", f"{state.z + 3 * 0.82 / 60}",
+                     "--time", f"{3 / 60}", "--warmup", "3", "--out", str(warmed)]) == 0
+    assert np.array_equal(np.array(Image.open(warmed)), api[3])
+    held = tmp_path / "held.png"
+    assert cli.main(["render", "--state", "w=32&h=18&speed=0.82&fps=60&frames=4", "--out", str(held)]) == 0
+    assert np.array_equal(np.array(Image.open(held)), api[3])
 
 
 @pytest.mark.parametrize("args,needle", [
@@ -85,6 +109,7 @@ def test_missing_egl_is_one_clear_line(monkeypatch, capsys):
 
     monkeypatch.setattr("bloom_passage.renderer.get_context", no_context)
     monkeypatch.setattr("bloom_passage.programs.get_context", no_context)
+    monkeypatch.setattr("bloom_passage.pipeline.get_context", no_context)
     assert cli.main(["render", "--width", "8", "--height", "8", "--out", "/nonexistent/x.png"]) == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "libEGL.so" in err[0]

@@ -9,6 +9,7 @@ import { RenderScaleController, scaledSize } from "./render-scale.js";
 import { formatState, parseState, SEED_LIMIT } from "./url-state.js";
 import { Flight } from "./flight.js";
 import { GpuPipeline, STILL_FRAMES, breaksHistory, passPrograms, stageDefines, supported } from "./pipeline.js";
+import { attachRecorder } from "./recorder.js";
 
 const STAGE_KEYS = { t: "temporal", a: "taa", m: "blur", p: "prefilter" };
 const DPR_CAP = 2;                 // beyond 2x the march costs 4x more for little visible gain
@@ -58,6 +59,7 @@ const page = {
   held: false,              // a fixed-clock run of `frames` frames has ended
   stillFrames: 0,           // frames accumulated since the image last moved
   state: () => currentState(),
+  recording: {},            // the Record button's status (recorder.js)
 };
 window.bloomPassage = page;
 
@@ -435,14 +437,23 @@ function onKey(event) {
     if (!event.repeat) togglePause();
   } else if (event.key === "h" || event.key === "H") {
     ui.panel.hidden = !ui.panel.hidden;
+  } else if ((event.key === "r" || event.key === "R") && !event.repeat) {
+    recording.toggle();
   } else if (event.key.toLowerCase() in STAGE_KEYS && !event.repeat) {
     const stage = STAGE_KEYS[event.key.toLowerCase()];
     setStage(stage, stage === "temporal" ? view.pipeline !== "temporal" : !view.stages[stage]);
   }
 }
 
+let recording = null;
+
 function installControls() {
   syncControls();
+  recording = attachRecorder({
+    canvas, button: $("record"), length: $("record-length"), indicator: $("recording"),
+    query: () => formatState(currentState()),
+    report: (status) => Object.assign(page.recording, status),
+  });
   for (const slider of [ui.speed, ui.near, ui.far]) slider.addEventListener("input", onSlider);
   for (const [stage, box] of Object.entries(ui.stages)) {
     box.addEventListener("change", () => {

@@ -16,11 +16,12 @@ export const JUMP_METRES = 1.0;
 // The uniforms every pass of a frame gets (Pipeline.frame_uniforms in Python).
 export function frameUniforms(state, previous, frameIndex, width, height, shutterAngle = DEFAULT_SHUTTER_ANGLE) {
   const prev = previous || state;
+  const held = prev.z === state.z && prev.t === state.t && prev.gx === state.gx && prev.gy === state.gy;
   return {
     u_resolution: [width, height], u_camZ: state.z, u_gaze: [state.gx, state.gy], u_time: state.t,
     u_seed: state.seed, u_near: state.near, u_far: state.far,
     u_frameIndex: frameIndex, u_prevCamZ: prev.z, u_prevGaze: [prev.gx, prev.gy],
-    u_historyValid: previous ? 1 : 0, u_shutter: shutterAngle / 360,
+    u_historyValid: previous ? 1 : 0, u_held: held ? 1 : 0, u_shutter: shutterAngle / 360,
   };
 }
 
