@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Mapping
 
 from .contract import contract_defines
-from .resources import shader_dir
+from .resources import ShaderFolderError, shader_dir
 from .settings import resolve
 
 # Mesa: "0:12(5): error: ...";  ANGLE / glslang: "ERROR: 0:12: '...' : ..."
@@ -28,14 +28,20 @@ class ShaderCompileError(RuntimeError):
 
 
 def load_manifest(directory: Path | None = None) -> dict:
+    """The manifest; ShaderFolderError naming the file if it cannot be read or is malformed."""
     path = (directory or shader_dir()) / "manifest.json"
     try:
         with open(path, encoding="utf-8") as fh:
             manifest = json.load(fh)
     except json.JSONDecodeError as exc:
-        raise ValueError(f"{path}:{exc.lineno}: not valid JSON ({exc.msg})") from None
+        raise ShaderFolderError(f"{path}:{exc.lineno}: not valid JSON ({exc.msg})") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ShaderFolderError(f"{path}: cannot be read ({getattr(exc, 'strerror', None) or exc})") from None
     if not isinstance(manifest, dict) or not isinstance(manifest.get("programs"), dict):
-        raise ValueError(f"{path}: no 'programs' table")
+        raise ShaderFolderError(f"{path}: no 'programs' table")
+    for key in ("version", "precision"):
+        if key not in manifest:
+            raise ShaderFolderError(f"{path}: no '{key}' entry")
     return manifest
 
 
@@ -115,9 +121,9 @@ def assemble(files: list[str], defines: Mapping[str, object] | None = None,
     for name in files:
         try:
             source = (directory / name).read_text(encoding="utf-8")
-        except OSError as exc:
-            raise ValueError(f"{directory / 'manifest.json'} lists {name}, which cannot be read "
-                             f"({exc.strerror or exc})") from None
+        except (OSError, UnicodeDecodeError) as exc:
+            raise ShaderFolderError(f"{directory / 'manifest.json'} lists {name}, which cannot be read "
+                                    f"({getattr(exc, 'strerror', None) or exc})") from None
         file_lines = source.split("\n")
         if file_lines and file_lines[-1] == "":
             file_lines.pop()
@@ -134,9 +140,9 @@ def assemble_program(program: str, defines: Mapping[str, object] | None = None,
     manifest = load_manifest(directory)
     spec = manifest["programs"].get(program)
     if not isinstance(spec, dict) or "vertex" not in spec or "fragment" not in spec:
-        known = ", ".join(sorted(manifest["programs"]))
-        raise ValueError(f"{directory / 'manifest.json'}: no program '{program}' with vertex and "
-                         f"fragment files (known: {known})")
+        known = ", ".join(sorted(manifest["programs"])) or "none"
+        raise ShaderFolderError(f"{directory / 'manifest.json'}: no program '{program}' with vertex and "
+                                f"fragment files (known: {known})")
     resolved = resolve(defines, directory)
     vertex = assemble(spec["vertex"], resolved, directory, manifest, program)
     fragment = assemble(spec["fragment"], resolved, directory, manifest, program)

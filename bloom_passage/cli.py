@@ -2,42 +2,52 @@
 
 from __future__ import annotations
 
+import argparse
+import signal
 import sys
+import threading
+import traceback
 from pathlib import Path
 
 from . import sequence, server
-from .cliutil import OneLineParser, add_state_arguments, positive_float, positive_int, progress, state_from_args
+from .cliutil import (OneLineParser, add_define_argument, add_state_arguments, add_verbose_argument,
+                      defines_from_args, output_folder, png_path, positive_float, positive_int, progress,
+                      state_from_args)
 from .diagnostics import budget, flicker, steps, sweep
 
 # Subcommands that live in their own modules; each has register(subparsers) and sets `func`.
 MODULE_COMMANDS = (server, flicker, steps, budget, sweep)
-
-
-def _save_png(image, path: Path) -> None:
-    from PIL import Image
-
-    path.parent.mkdir(parents=True, exist_ok=True)
-    Image.fromarray(image).save(path)
+DEFAULT_OUT = "frame.png"
 
 
 def run_render(args) -> int:
+    from .diagnostics.common import save_png
     from .renderer import Renderer
 
     state = state_from_args(args)
-    renderer = Renderer()
+    defines = defines_from_args(args)
     if args.frames is None:
         if args.out_dir is not None:
             raise ValueError("--out-dir needs --frames N")
-        out = Path(args.out)
-        _save_png(renderer.render(state), out)
-        print(f"wrote {out} ({state.width}x{state.height}, z={state.z:g}, seed={state.seed})")
+        out = args.out
+        if out is None:
+            try:
+                out = png_path(DEFAULT_OUT)
+            except argparse.ArgumentTypeError as exc:
+                raise ValueError(f"--out {DEFAULT_OUT} (the default): {exc}") from None
+        renderer = Renderer(defines=defines, progress=True)
+        path = save_png(renderer.render(state), out)
+        print(f"wrote {path} ({state.width}x{state.height}, z={state.z:g}, seed={state.seed})")
         return 0
     if args.out_dir is None:
         raise ValueError("--frames needs --out-dir DIR")
+    if args.out is not None:
+        raise ValueError("--out names a single frame; a sequence's frames go to --out-dir")
+    state.validate_sequence(args.frames, args.fps)
     out_dir = Path(args.out_dir)
-    images = sequence.frames(state, args.frames, args.fps, renderer=renderer)
-    for index, image in enumerate(progress(images, args.frames, "render")):
-        _save_png(image, out_dir / f"frame_{index:04d}.png")
+    images = sequence.frames(state, args.frames, args.fps, renderer=Renderer(defines=defines))
+    for index, image in enumerate(progress(images, args.frames, "render", unit="frame")):
+        save_png(image, out_dir / f"frame_{index:04d}.png")
     print(f"wrote {args.frames} frames to {out_dir} ({state.width}x{state.height}, "
           f"dt=1/{args.fps:g} s, speed={state.speed:g} m/s)")
     return 0
@@ -48,13 +58,19 @@ def build_parser() -> OneLineParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     sub.required = True
 
-    render = sub.add_parser("render", help="render a frame (or a fixed-clock sequence) to PNG")
+    render = sub.add_parser("render", help="render a frame (or a fixed-clock sequence) to PNG",
+                            description="Render a frame, or a sequence on a fixed clock, to PNG files "
+                                        "(PNG only). Large frames render in tiles: Ctrl-C stops within "
+                                        "about a second, and a terminal shows a progress bar.")
     add_state_arguments(render)
-    render.add_argument("--out", default="frame.png", help="output PNG (default frame.png)")
+    render.add_argument("--out", type=png_path,
+                        help=f"output file, PNG only: the name must end in .png (default {DEFAULT_OUT})")
     render.add_argument("--frames", type=positive_int, help="render N frames on a fixed clock")
     render.add_argument("--fps", type=positive_float, default=60.0,
                         help="sequence clock: time = frame/fps, z advances speed/fps (default 60)")
-    render.add_argument("--out-dir", help="folder for a sequence's frame_NNNN.png files")
+    render.add_argument("--out-dir", type=output_folder, help="folder for a sequence's frame_NNNN.png files")
+    add_define_argument(render)
+    add_verbose_argument(render)
     render.set_defaults(func=run_render)
 
     for module in MODULE_COMMANDS:
@@ -62,29 +78,52 @@ def build_parser() -> OneLineParser:
     return parser
 
 
+def _restore_ctrl_c() -> None:
+    """Ctrl-C raises KeyboardInterrupt even when the parent started us with SIGINT ignored
+    (a job started with `&` from a non-interactive shell inherits that), so every command
+    can be stopped and cleans up."""
+    if threading.current_thread() is not threading.main_thread():
+        return
+    if signal.getsignal(signal.SIGINT) in (signal.SIG_IGN, signal.SIG_DFL, None):
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
 def main(argv: list[str] | None = None) -> int:
     from .assembly import ShaderCompileError
     from .gl import GLUnavailable
+    from .resources import ShaderFolderError
 
+    _restore_ctrl_c()
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)     # --define and --factor read shaders/settings.glsl
+    except ShaderFolderError as exc:
+        sys.stderr.write(f"bloom-passage: error: {exc}\n")
+        return 1
+    name = f"bloom-passage {args.command}"
+    verbose = getattr(args, "verbose", False)
     try:
         return args.func(args)
-    except ValueError as exc:
-        sys.stderr.write(f"bloom-passage {args.command}: error: {exc}\n")
-        return 2
-    except ShaderCompileError as exc:
-        sys.stderr.write(f"bloom-passage {args.command}: shader error: {exc}\n")
-        return 1
-    except GLUnavailable as exc:
-        sys.stderr.write(f"bloom-passage {args.command}: {exc}\n")
-        return 1
-    except OSError as exc:
-        sys.stderr.write(f"bloom-passage {args.command}: error: {exc}\n")
-        return 1
     except KeyboardInterrupt:
-        sys.stderr.write("interrupted\n")
+        sys.stderr.write(f"{name}: interrupted\n")
         return 130
+    except Exception as exc:  # noqa: BLE001 - every error is one line; --verbose adds the traceback
+        if verbose:
+            traceback.print_exc()
+        if isinstance(exc, ValueError):
+            sys.stderr.write(f"{name}: error: {exc}\n")
+            return 2
+        if isinstance(exc, ShaderCompileError):
+            sys.stderr.write(f"{name}: shader error: {exc}\n")
+        elif isinstance(exc, (GLUnavailable, ShaderFolderError)):
+            sys.stderr.write(f"{name}: {exc}\n")
+        elif isinstance(exc, OSError):
+            sys.stderr.write(f"{name}: error: {exc.strerror or exc}"
+                             + (f": {exc.filename}" if exc.filename else "") + "\n")
+        else:
+            sys.stderr.write(f"{name}: internal error: {type(exc).__name__}: {exc}"
+                             + ("" if verbose else " (--verbose prints the traceback)") + "\n")
+        return 1
 
 
 if __name__ == "__main__":

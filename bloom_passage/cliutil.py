@@ -1,15 +1,21 @@
 """What every subcommand shares: the one-line argument parser, every argument type (the
-validators live here and nowhere else), the frame-state options, and progress output."""
+validators live here and nowhere else), the output-path checks, the frame-state options,
+and progress output."""
 
 from __future__ import annotations
 
 import argparse
 import math
+import os
 import re
 import sys
+import tempfile
+import time
+from pathlib import Path
 from urllib.parse import parse_qs
 
-from .state import DEFAULT_FAR, DEFAULT_NEAR, DEFAULT_SPEED, SEED_LIMIT, FrameState
+from .state import (DEFAULT_FAR, DEFAULT_NEAR, DEFAULT_SPEED, GAZE_LIMIT, SEED_LIMIT, TIME_LIMIT, Z_LIMIT,
+                    FrameState)
 
 # Keys of the page's URL state (web/url-state.js writes the same ones).
 STATE_KEYS = {"seed": "seed", "z": "z", "t": "time", "speed": "speed", "near": "near",
@@ -19,8 +25,19 @@ STATE_KEYS = {"seed": "seed", "z": "z", "t": "time", "speed": "speed", "near": "
 PAGE_ONLY_KEYS = frozenset({"paused", "scale"})
 
 
+# A command-line word that is a number, negative ones included: argparse's own pattern
+# (-1, -.5) takes `-1e5`, `-inf` and `-nan` for options ("expected one argument"), so they
+# never reached the value checks.
+_NUMBER_WORD = re.compile(r"^-(?:(?:\d+\.?\d*|\.\d+)(?:e[+-]?\d+)?|inf(?:inity)?|nan)$", re.IGNORECASE)
+
+
 class OneLineParser(argparse.ArgumentParser):
-    """argparse that reports a bad value as one line and exits 2."""
+    """argparse that reports a bad value as one line and exits 2, and reads every negative
+    number (-1e5, -inf, -nan) as a value for the option before it."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NUMBER_WORD
 
     def error(self, message):  # noqa: D401 - argparse API
         sys.stderr.write(f"{self.prog}: error: {message}\n")
@@ -52,6 +69,30 @@ def positive_float(text: str) -> float:
     return value
 
 
+def travel_coordinate(text: str) -> float:
+    """Camera z, m, in the range float32 renders correctly (state.Z_LIMIT)."""
+    value = finite_float(text)
+    if not -Z_LIMIT <= value <= Z_LIMIT:
+        raise argparse.ArgumentTypeError(f"must be in {-Z_LIMIT:g}..{Z_LIMIT:g} m (float32 precision), got {text}")
+    return value
+
+
+def wind_clock(text: str) -> float:
+    """Wind clock, s, in 0..state.TIME_LIMIT."""
+    value = finite_float(text)
+    if not 0 <= value <= TIME_LIMIT:
+        raise argparse.ArgumentTypeError(f"must be in 0..{TIME_LIMIT:g} s (float32 precision), got {text}")
+    return value
+
+
+def gaze_offset(text: str) -> float:
+    """One component of the gaze, m; the pair's length is checked with the state."""
+    value = finite_float(text)
+    if abs(value) > GAZE_LIMIT:
+        raise argparse.ArgumentTypeError(f"must be in {-GAZE_LIMIT:g}..{GAZE_LIMIT:g} m, got {text}")
+    return value
+
+
 def unit_interval(text: str) -> float:
     """A number in [0, 1)."""
     value = finite_float(text)
@@ -80,6 +121,21 @@ def nonnegative_int(text: str) -> int:
     return value
 
 
+def int_in(low: int, high: int, reason: str = ""):
+    """An argument type for an integer in low..high (reason: why the bounds, for the message)."""
+    def convert(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"must be in {low}..{high}{f' ({reason})' if reason else ''}, got {text}")
+        return value
+
+    convert.__name__ = "integer"
+    return convert
+
+
 def seed_int(text: str) -> int:
     try:
         value = int(text)
@@ -98,6 +154,22 @@ def port_number(text: str) -> int:
     if not 0 <= value <= 65535:
         raise argparse.ArgumentTypeError(f"port must be in 0..65535 (0 picks a free one), got {text}")
     return value
+
+
+def setting_value(name: str):
+    """An argument type for one setting of shaders/settings.glsl, with its range there."""
+    def convert(text: str):
+        from .settings import settings
+
+        raw = text.strip()
+        value = int(raw) if re.fullmatch(r"[+-]?\d+", raw) else finite_float(raw)
+        try:
+            return settings()[name].check(value)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+
+    convert.__name__ = name
+    return convert
 
 
 def host_name(text: str) -> str:
@@ -132,6 +204,62 @@ def define_pair(text: str) -> tuple[str, object]:
         raise argparse.ArgumentTypeError(str(exc)) from None
 
 
+# ---------------------------------------------------------------------------- output paths
+def _check_can_create_in(folder: Path) -> None:
+    """The nearest existing folder at or above `folder` is a folder we can write in (tried
+    with a temporary file that is removed at once), so the path can be made after the work."""
+    existing = folder
+    while not existing.exists():
+        if existing.is_symlink():
+            raise argparse.ArgumentTypeError(f"{existing} is a broken symbolic link")
+        existing = existing.parent
+    if not existing.is_dir():
+        raise argparse.ArgumentTypeError(f"{existing} is a file, not a folder")
+    try:
+        handle, name = tempfile.mkstemp(dir=existing, prefix=".bloom-passage-check-")
+    except OSError as exc:
+        raise argparse.ArgumentTypeError(f"cannot write in {existing} ({exc.strerror or exc})") from None
+    os.close(handle)
+    os.unlink(name)
+
+
+def _output_file(text: str, suffix: str | None, kind: str) -> str:
+    if not text.strip():
+        raise argparse.ArgumentTypeError("an empty path")
+    path = Path(text)
+    if path.is_dir():
+        raise argparse.ArgumentTypeError(f"{text} is a folder; give a file name")
+    if suffix is not None and path.suffix.lower() != suffix:
+        raise argparse.ArgumentTypeError(f"{kind} is written as {suffix[1:].upper()} only: give a file name "
+                                         f"ending in {suffix}, got {text!r}")
+    _check_can_create_in(path.parent if str(path.parent) else Path("."))
+    if path.exists() and not os.access(path, os.W_OK):
+        raise argparse.ArgumentTypeError(f"{text} exists and cannot be overwritten")
+    return text
+
+
+def png_path(text: str) -> str:
+    """An image output: PNG only (the name must end in .png), writable before any work starts."""
+    return _output_file(text, ".png", "the image")
+
+
+def json_path(text: str) -> str:
+    """A JSON output (any name), writable before any work starts."""
+    return _output_file(text, None, "JSON")
+
+
+def output_folder(text: str) -> str:
+    """A folder for outputs: an existing folder, or one that can be made (it is made only
+    when the first file is written)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("an empty path")
+    path = Path(text)
+    if path.exists() and not path.is_dir():
+        raise argparse.ArgumentTypeError(f"{text} is a file, not a folder")
+    _check_can_create_in(path)
+    return text
+
+
 def add_define_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--define", type=define_pair, action="append", default=[], metavar="NAME=VALUE",
                         help="override a setting of shaders/settings.glsl for this run (repeatable), e.g. "
@@ -148,8 +276,9 @@ def add_state_arguments(parser: argparse.ArgumentParser, *, width=320, height=18
     group = parser.add_argument_group("frame state (the page's URL holds the same fields)")
     group.add_argument("--width", type=positive_int, default=width, help=f"pixels (default {width})")
     group.add_argument("--height", type=positive_int, default=height, help=f"pixels (default {height})")
-    group.add_argument("--z", type=finite_float, default=z, help=f"camera travel coordinate, m (default {z})")
-    group.add_argument("--time", type=nonnegative_float, default=0.0, help="wind clock, s (default 0)")
+    group.add_argument("--z", type=travel_coordinate, default=z,
+                       help=f"camera travel coordinate, m, {-Z_LIMIT:g}..{Z_LIMIT:g} (default {z})")
+    group.add_argument("--time", type=wind_clock, default=0.0, help=f"wind clock, s, 0..{TIME_LIMIT:g} (default 0)")
     group.add_argument("--seed", type=seed_int, default=1, help="cavern seed (default 1)")
     group.add_argument("--speed", type=nonnegative_float, default=speed,
                        help=f"flight speed, m/s (default {speed}{speed_note})")
@@ -157,8 +286,8 @@ def add_state_arguments(parser: argparse.ArgumentParser, *, width=320, height=18
                        help=f"near bloom distance d_near, m (default {DEFAULT_NEAR})")
     group.add_argument("--far", type=positive_float, default=DEFAULT_FAR,
                        help=f"far bud limit d_far, m (default {DEFAULT_FAR})")
-    group.add_argument("--gaze", type=finite_float, nargs=2, default=(0.0, 0.0), metavar=("GX", "GY"),
-                       help="look-ahead target offset along s and u, m (default 0 0)")
+    group.add_argument("--gaze", type=gaze_offset, nargs=2, default=(0.0, 0.0), metavar=("GX", "GY"),
+                       help=f"look-ahead target offset along s and u, m, at most {GAZE_LIMIT:g} m long (default 0 0)")
     group.add_argument("--state", metavar="QUERY",
                        help="a page URL or its query string (seed=..&z=..&t=..); its fields "
                             "override the options above")
@@ -172,9 +301,9 @@ def _apply_state_query(values: dict, query: str) -> None:
     unknown = sorted(set(parsed) - set(STATE_KEYS) - PAGE_ONLY_KEYS)
     if unknown:
         raise ValueError(f"unknown state field(s) in --state: {', '.join(unknown)}")
-    converters = {"seed": seed_int, "width": positive_int, "height": positive_int,
-                  "time": nonnegative_float, "speed": nonnegative_float, "near": nonnegative_float,
-                  "far": positive_float}
+    converters = {"seed": seed_int, "width": positive_int, "height": positive_int, "z": travel_coordinate,
+                  "time": wind_clock, "speed": nonnegative_float, "near": nonnegative_float,
+                  "far": positive_float, "gaze_x": gaze_offset, "gaze_y": gaze_offset}
     for key, items in parsed.items():
         if key in PAGE_ONLY_KEYS:
             continue
@@ -194,11 +323,49 @@ def state_from_args(args) -> FrameState:
     if args.state:
         _apply_state_query(values, args.state)
     gaze = (values.pop("gaze_x"), values.pop("gaze_y"))
+    if math.hypot(*gaze) > GAZE_LIMIT:
+        raise ValueError(f"--gaze GX GY (gx, gy in --state): the look-ahead target may be at most "
+                         f"{GAZE_LIMIT:g} m off the path (the page's drag limit), got {math.hypot(*gaze):g} m long")
     return FrameState(gaze=gaze, **values).validate()
 
 
-def progress(iterable, total: int, desc: str):
-    """A progress bar on a terminal, silent when stdout is parsed."""
-    from tqdm import tqdm
+def add_verbose_argument(parser: argparse.ArgumentParser, help_text: str | None = None) -> None:
+    parser.add_argument("--verbose", action="store_true",
+                        help=help_text or "on an error, print the Python traceback too")
 
-    return tqdm(iterable, total=total, desc=desc, disable=not sys.stderr.isatty(), leave=False)
+
+# Off a terminal, at most one progress line this often per loop (and one as it starts).
+STAGE_LINE_SECONDS = 10.0
+
+
+def progress(iterable, total: int, desc: str, unit: str = "it", stages: bool = False, label=None):
+    """A progress bar on a terminal (stderr). Off a terminal (CI logs, a pipe) lines to
+    stderr instead, so a log shows where a long job is while stdout stays clean: with
+    stages=True one per item (label(item) names it), else one as the loop starts and then
+    at most one every STAGE_LINE_SECONDS; and a last one if any came after the first."""
+    if sys.stderr.isatty():
+        from tqdm import tqdm
+
+        return tqdm(iterable, total=total, desc=desc, unit=unit, leave=False)
+    return _progress_lines(iterable, total, desc, unit, 0.0 if stages else STAGE_LINE_SECONDS, label)
+
+
+def _progress_lines(iterable, total: int, desc: str, unit: str, interval: float, label):
+    start = last = time.monotonic()
+    lines = 0
+    for index, item in enumerate(iterable):
+        now = time.monotonic()
+        if index == 0 or now - last >= interval:
+            name = f": {label(item)}" if label is not None else ""
+            stage_line(f"{desc}: {index + 1}/{total} {unit} ({now - start:.0f} s){name}")
+            last, lines = now, lines + 1
+        yield item
+    if lines > 1 or (lines and interval == 0.0):
+        stage_line(f"{desc}: done, {total} {unit} ({time.monotonic() - start:.0f} s)")
+
+
+def stage_line(message: str) -> None:
+    """One line to stderr saying where a long job is, when no progress bar shows it."""
+    if not sys.stderr.isatty():
+        sys.stderr.write(message + "\n")
+        sys.stderr.flush()

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping
 
+from .resources import ShaderFolderError
+
 
 @dataclass(frozen=True)
 class Field:
@@ -48,9 +50,9 @@ def probe_modes(layout: Mapping) -> dict[str, Mode]:
             fields.append(Field(name, slot, size, integer))
             slot += size
         if slot > slots:
-            raise ValueError(f"manifest contract: probe mode {mode!r} needs {slot} slots, the probe has {slots}")
+            raise ShaderFolderError(f"manifest contract: probe mode {mode!r} needs {slot} slots, the probe has {slots}")
         if len(spec["in"]) > 4:
-            raise ValueError(f"manifest contract: probe mode {mode!r} takes more than 4 inputs")
+            raise ShaderFolderError(f"manifest contract: probe mode {mode!r} takes more than 4 inputs")
         modes[mode] = Mode(mode, index, tuple(spec["in"]), tuple(fields))
     return modes
 
@@ -61,7 +63,7 @@ def contract_defines(manifest: Mapping, program: str) -> list[tuple[str, int]]:
     out = []
     for group in manifest["programs"][program].get("contract", []):
         if group not in contract:
-            raise ValueError(f"manifest: program {program!r} takes contract group {group!r}, which is not defined")
+            raise ShaderFolderError(f"manifest: program {program!r} takes contract group {group!r}, which is not defined")
         spec = contract[group]
         if isinstance(spec, list):
             out += [(f"{group}_{name.upper()}", i) for i, name in enumerate(spec)]
@@ -73,29 +75,37 @@ def contract_defines(manifest: Mapping, program: str) -> list[tuple[str, int]]:
     return out
 
 
-def _contract(directory: Path | None) -> dict:
+def _group(group: str, directory: Path | None):
+    """A contract group by name; ShaderFolderError naming the manifest if it is missing."""
     from .resources import shader_dir
 
-    return _cached_contract(directory or shader_dir())
+    directory = directory or shader_dir()
+    contract = _cached_contract(directory)
+    if group not in contract:
+        raise ShaderFolderError(f"{directory / 'manifest.json'}: the contract has no group '{group}'")
+    return contract[group]
 
 
 @functools.lru_cache(maxsize=8)
 def _cached_contract(directory: Path) -> dict:
     from .assembly import load_manifest
 
-    return load_manifest(directory).get("contract", {})
+    contract = load_manifest(directory).get("contract", {})
+    if not isinstance(contract, dict):
+        raise ShaderFolderError(f"{directory / 'manifest.json'}: 'contract' is not a table")
+    return contract
 
 
 def enum_of(group: str, directory: Path | None = None) -> type[enum.IntEnum]:
     """An enum group as an IntEnum: contract.enum_of("END").STEP_CAP == 2."""
-    names = _contract(directory)[group]
+    names = _group(group, directory)
     return enum.IntEnum(group, [(name.upper(), i) for i, name in enumerate(names)])
 
 
 def names_of(group: str, directory: Path | None = None) -> tuple[str, ...]:
-    return tuple(_contract(directory)[group])
+    return tuple(_group(group, directory))
 
 
 def probe_layout(directory: Path | None = None) -> tuple[int, dict[str, Mode]]:
-    spec = _contract(directory)["PROBE"]
+    spec = _group("PROBE", directory)
     return int(spec["targets"]), probe_modes(spec)

@@ -19,6 +19,10 @@ from .settings import resolve
 from .state import FrameState
 
 _ROW = 1024  # texels per row of the query texture
+# Queries per draw: 256 rows of _ROW. One draw's texture must stay within GL_MAX_TEXTURE_SIZE
+# rows (16384 on llvmpipe: `steps --samples 100000000` failed with "framebuffer is not
+# complete"), and a bounded draw keeps Ctrl-C prompt and the float targets at 25 MB.
+_CHUNK = 256 * _ROW
 
 
 class Probe:
@@ -59,10 +63,13 @@ class Probe:
         return out
 
     def _run(self, mode_index: int, packed: np.ndarray, targets: int) -> np.ndarray:
-        """(N, 4 * targets) float32 slots for N packed queries."""
+        """(N, 4 * targets) float32 slots for N packed queries, _CHUNK queries per draw."""
         n = packed.shape[0]
         if n == 0:
             return np.zeros((0, 4 * targets), np.float32)
+        if n > _CHUNK:
+            return np.concatenate([self._run(mode_index, packed[start:start + _CHUNK], targets)
+                                   for start in range(0, n, _CHUNK)])
         width = min(n, _ROW)
         height = -(-n // width)
         grid = np.zeros((height * width, 4), np.float32)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+import os
 from dataclasses import dataclass, field
 from typing import Mapping
 
@@ -15,6 +17,29 @@ from .state import DEFAULT_FAR, DEFAULT_NEAR, DEFAULT_SPEED, FrameState  # noqa:
 
 END = enum_of("END")                 # how a ray ended: END.T_CUTOFF, END.DISTANCE, END.STEP_CAP
 END_T_CUTOFF, END_DISTANCE, END_STEP_CAP = END.T_CUTOFF, END.DISTANCE, END.STEP_CAP
+
+# A frame larger than one tile is drawn tile by tile, one draw call each, finished before the
+# next: Python handles Ctrl-C only between calls, and one draw of a 2048x2048 frame took 68 s.
+# Tiles are whole 64x64 blocks, the bins llvmpipe shares out to its threads, about two bins
+# per thread (2 threads: 128x128), so no thread idles. On 2 shared cores a 128x128 tile of a
+# 1024x1024 frame at z 6 takes 0.54 s median, 0.98 s at most, and tiling costs nothing measurable
+# (python tools/benchmark.py --tiles).
+BIN_SIDE = 64
+
+
+def default_tile_side() -> int:
+    text = os.environ.get("LP_NUM_THREADS", "")       # llvmpipe's own thread count, if set
+    threads = int(text) if text.isdigit() and int(text) > 0 else (os.cpu_count() or 1)
+    return BIN_SIDE * max(2, math.isqrt(2 * threads))
+
+
+def tiles(width: int, height: int, side: int) -> list[tuple[int, int, int, int]]:
+    """Scissor boxes (x, y, w, h) of at most side x side pixels covering the frame once,
+    bottom row first; the whole frame when it fits in one."""
+    if width <= side and height <= side:
+        return [(0, 0, width, height)]
+    return [(x, y, min(side, width - x), min(side, height - y))
+            for y in range(0, height, side) for x in range(0, width, side)]
 
 
 @dataclass
@@ -36,9 +61,14 @@ class DebugFrame:
 @dataclass
 class Renderer:
     """Renders frame states with one set of march defines (checked against settings.glsl
-    when the renderer is made); framebuffers cached per size."""
+    when the renderer is made); framebuffers cached per size. A frame wider or taller than
+    tile_side is drawn tile by tile, bit-identical to one draw (the viewport stays the whole
+    frame and a scissor box picks the tile, so gl_FragCoord is unchanged); progress=True
+    shows a bar over the tiles (cliutil.progress: on a terminal; a line now and then off one)."""
 
     defines: Mapping[str, object] = field(default_factory=dict)
+    tile_side: int = field(default_factory=default_tile_side)
+    progress: bool = False
     _targets: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self):
@@ -65,10 +95,20 @@ class Renderer:
         fbo, attachments = self._framebuffer(state.width, state.height, debug)
         fbo.use()
         fbo.viewport = (0, 0, state.width, state.height)
+        boxes = tiles(state.width, state.height, self.tile_side)
+        if self.progress and len(boxes) > 1:
+            from .cliutil import progress
+
+            boxes = progress(boxes, len(boxes), f"render {state.width}x{state.height}", unit="tile")
         vao = ctx.vertex_array(prog, [])
-        vao.render(mode=ctx.TRIANGLES, vertices=3)
-        ctx.finish()
-        vao.release()
+        try:
+            for box in boxes:
+                fbo.scissor = box
+                vao.render(mode=ctx.TRIANGLES, vertices=3)
+                ctx.finish()           # a KeyboardInterrupt lands here, after this tile
+        finally:
+            fbo.scissor = None
+            vao.release()
         return fbo
 
     @staticmethod

@@ -9,22 +9,31 @@ Live reload: `/__bloom/events` is a Server-Sent Events stream, announced to the 
 `X-Bloom-Live-Reload` header on every response (a static host has neither). A watcher thread polls the two
 folders; a shader change sends `event: shaders` (the page recompiles and keeps its camera),
 a page change sends `event: page` (the page reloads from the state in its URL).
+
+A quiet server: only Host names that cannot be DNS-rebound are answered (loopback names, IP
+literals, the --host given; others get 403, as Vite and webpack-dev-server do); a connection
+that sends nothing for IDLE_TIMEOUT_SECONDS is closed (the event stream sends keep-alives, so
+it stays); at most MAX_CONNECTIONS are served at once (the rest wait in the listen backlog);
+a client that goes away is not an error, and nothing prints a traceback unless --verbose.
 """
 
 from __future__ import annotations
 
 import errno
+import ipaddress
 import json
+import socket
 import sys
 import threading
+import traceback
 import webbrowser
 from http import HTTPStatus
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
 from urllib.parse import unquote, urlsplit
 
-from .cliutil import host_name, port_number
-from .resources import shader_dir, web_dir
+from .cliutil import add_verbose_argument, host_name, port_number
+from .resources import ShaderFolderError, shader_dir, web_dir
 
 CONTENT_TYPES = {
     ".html": "text/html; charset=utf-8",
@@ -44,6 +53,49 @@ LIVE_RELOAD_HEADER = "X-Bloom-Live-Reload"
 SHADER_PREFIX = "/shaders/"
 POLL_SECONDS = 0.25          # a saved file shows in the page within about this
 KEEPALIVE_SECONDS = 15.0     # SSE comment so idle proxies and the browser keep the stream
+IDLE_TIMEOUT_SECONDS = 10.0  # a connection silent this long is closed (a browser reconnects)
+MAX_CONNECTIONS = 128        # handler threads at once; 3000 idle sockets once cost 3003 threads
+MAX_EVENT_STREAMS = 32       # open pages with live reload; each holds one connection
+LOOPBACK_NAMES = ("localhost",)
+
+
+def host_is_allowed(header: str | None, extra_names: tuple[str, ...] = ()) -> bool:
+    """Whether a request's Host header is one DNS rebinding cannot forge: a loopback name
+    (localhost, *.localhost), an IP literal (a rebinding needs a DNS name), or one of
+    extra_names (the --host given). No header at all (HTTP/1.0) is allowed: a browser
+    always sends one."""
+    if header is None:
+        return True
+    text = header.strip().lower()
+    if text.startswith("["):                                  # [v6]:port
+        name = text[1:text.find("]")] if "]" in text else ""
+    elif text.count(":") == 1:
+        name = text.rsplit(":", 1)[0]
+    else:
+        name = text
+    name = name.rstrip(".")
+    if not name:
+        return False
+    if name in LOOPBACK_NAMES or name.endswith(".localhost") or name in extra_names:
+        return True
+    try:
+        ipaddress.ip_address(name)
+    except ValueError:
+        return False
+    return True
+
+
+def address_family(host: str, port: int) -> socket.AddressFamily:
+    """IPv4 where the host has an IPv4 address (localhost stays 127.0.0.1), else IPv6
+    (::1, ::, a v6-only name)."""
+    try:
+        families = {info[0] for info in socket.getaddrinfo(host, port, type=socket.SOCK_STREAM,
+                                                            flags=socket.AI_PASSIVE)}
+    except (socket.gaierror, UnicodeError):
+        return socket.AF_INET                      # binding reports the real problem
+    if socket.AF_INET in families or socket.AF_INET6 not in families:
+        return socket.AF_INET
+    return socket.AF_INET6
 
 
 class RefusedPath(Exception):
@@ -158,6 +210,10 @@ class BloomRequestHandler(BaseHTTPRequestHandler):
     sys_version = ""
     protocol_version = "HTTP/1.1"
 
+    def setup(self):
+        self.timeout = self.server.idle_timeout     # StreamRequestHandler sets it on the socket
+        super().setup()
+
     def log_message(self, format, *args):  # noqa: A002 - http.server API
         if self.server.verbose:
             sys.stderr.write(f"{self.address_string()} {format % args}\n")
@@ -182,8 +238,14 @@ class BloomRequestHandler(BaseHTTPRequestHandler):
             self.wfile.write(body)
 
     def _serve(self, head: bool) -> None:
-        if self.path.split("?", 1)[0] == EVENTS_PATH and not head:
-            self._stream_events()
+        host = self.headers.get("Host")
+        if not host_is_allowed(host, self.server.host_names):
+            # DNS rebinding: a page on evil.example whose name now points here.
+            self._send_text(HTTPStatus.FORBIDDEN, f"this server answers only to loopback names and IP "
+                                                  f"addresses, not Host {host!r}", head)
+            return
+        if self.path.split("?", 1)[0] == EVENTS_PATH:
+            self._stream_events(head)
             return
         try:
             target = resolve_request(self.path, self.server.web_root, self.server.shader_root)
@@ -206,17 +268,33 @@ class BloomRequestHandler(BaseHTTPRequestHandler):
         if not head:
             self.wfile.write(body)
 
-    def _stream_events(self) -> None:
+    def _stream_events(self, head: bool) -> None:
         watcher = self.server.watcher
         if watcher is None:
-            self._send_text(HTTPStatus.NOT_FOUND, "live reload is off", head=False)
+            self._send_text(HTTPStatus.NOT_FOUND, "live reload is off", head)
             return
+        if head:
+            self._send_event_headers()
+            return
+        if not self.server.event_streams.acquire(blocking=False):
+            self._send_text(HTTPStatus.SERVICE_UNAVAILABLE,
+                            f"more than {MAX_EVENT_STREAMS} pages hold live-reload streams", head)
+            return
+        try:
+            self._send_event_headers()
+            self._send_events(watcher)
+        finally:
+            self.server.event_streams.release()
+
+    def _send_event_headers(self) -> None:
         self.send_response(HTTPStatus.OK)
         self.send_header("Content-Type", "text/event-stream; charset=utf-8")
         self.send_header("Cache-Control", NO_CACHE)
         self.send_header("Connection", "close")
         self.end_headers()
         self.close_connection = True
+
+    def _send_events(self, watcher: "FolderWatcher") -> None:
         seen = watcher.version
         try:
             self.wfile.write(b"retry: 1000\n: live reload\n\n")
@@ -233,8 +311,8 @@ class BloomRequestHandler(BaseHTTPRequestHandler):
                 else:
                     self.wfile.write(b": keep-alive\n\n")
                 self.wfile.flush()
-        except (BrokenPipeError, ConnectionResetError):
-            pass                                          # the page went away
+        except OSError:
+            pass            # the page went away, or stopped reading for IDLE_TIMEOUT_SECONDS
 
     def do_GET(self):  # noqa: N802 - http.server API
         self._serve(head=False)
@@ -249,11 +327,18 @@ class BloomServer(ThreadingHTTPServer):
     allow_reuse_address = True
 
     def __init__(self, address, web_root: Path, shader_root: Path, live_reload: bool = True,
-                 verbose: bool = False):
+                 verbose: bool = False, idle_timeout: float = IDLE_TIMEOUT_SECONDS,
+                 max_connections: int = MAX_CONNECTIONS):
         self.web_root = Path(web_root)
         self.shader_root = Path(shader_root)
         self.verbose = verbose
+        self.idle_timeout = idle_timeout
         self.watcher = None
+        self.address_family = address_family(address[0], address[1])
+        self.host_names = (str(address[0]).strip("[]").lower(),)
+        self.event_streams = threading.BoundedSemaphore(MAX_EVENT_STREAMS)
+        self._slots = threading.BoundedSemaphore(max_connections)
+        self._closing = threading.Event()
         super().__init__(address, BloomRequestHandler)
         if live_reload:
             self.watcher = FolderWatcher({"shaders": self.shader_root, "page": self.web_root}).start()
@@ -265,7 +350,51 @@ class BloomServer(ThreadingHTTPServer):
             host = f"[{host}]"
         return f"http://{host}:{port}/"
 
+    @property
+    def is_loopback(self) -> bool:
+        try:
+            return ipaddress.ip_address(self.server_address[0]).is_loopback
+        except ValueError:
+            return False
+
+    def process_request(self, request, client_address):
+        # A thread per connection, at most max_connections at once: beyond that the accept
+        # loop waits for one to finish (idle ones time out) and the backlog holds the rest.
+        while not self._slots.acquire(timeout=0.2):
+            if self._closing.is_set():
+                self.shutdown_request(request)
+                return
+        try:
+            super().process_request(request, client_address)
+        except BaseException:
+            self._slots.release()
+            raise
+
+    def process_request_thread(self, request, client_address):
+        try:
+            super().process_request_thread(request, client_address)
+        finally:
+            self._slots.release()
+
+    def handle_error(self, request, client_address):
+        """A client that went away (reset, broken pipe, timed out) is not an error: one line
+        with --verbose, else nothing. Anything else is one line; --verbose adds the traceback."""
+        error = sys.exc_info()[1]
+        client = client_address[0] if client_address else "?"
+        if isinstance(error, (ConnectionError, TimeoutError)):
+            if self.verbose:
+                sys.stderr.write(f"{client} went away ({type(error).__name__})\n")
+            return
+        sys.stderr.write(f"bloom-passage serve: error answering {client}: {type(error).__name__}: {error}\n")
+        if self.verbose:
+            traceback.print_exc()
+
+    def shutdown(self) -> None:
+        self._closing.set()
+        super().shutdown()
+
     def server_close(self) -> None:
+        self._closing.set()
         if self.watcher is not None:
             self.watcher.stop()
         super().server_close()
@@ -273,15 +402,21 @@ class BloomServer(ThreadingHTTPServer):
 
 def make_server(host: str = "127.0.0.1", port: int = 8000, web_root: Path | None = None,
                 shader_root: Path | None = None, live_reload: bool = True,
-                verbose: bool = False) -> BloomServer:
-    """A bound server (not yet serving); port 0 picks a free port (see .url)."""
+                verbose: bool = False, **limits) -> BloomServer:
+    """A bound server (not yet serving); port 0 picks a free port (see .url). limits:
+    idle_timeout, max_connections (BloomServer)."""
     return BloomServer((host, port), web_root or web_dir(), shader_root or shader_dir(),
-                       live_reload=live_reload, verbose=verbose)
+                       live_reload=live_reload, verbose=verbose, **limits)
 
 
 def run_serve(args) -> int:
+    try:                                   # the folders first: a missing one is not a port problem
+        web_root, shader_root = web_dir(), shader_dir()
+    except ShaderFolderError as exc:
+        sys.stderr.write(f"bloom-passage serve: error: {exc}\n")
+        return 1
     try:
-        server = make_server(args.host, args.port, verbose=args.verbose)
+        server = make_server(args.host, args.port, web_root, shader_root, verbose=args.verbose)
     except OSError as exc:
         if exc.errno == errno.EADDRINUSE:
             sys.stderr.write(f"bloom-passage serve: error: port {args.port} on {args.host} is already "
@@ -296,7 +431,7 @@ def run_serve(args) -> int:
     try:                                   # Ctrl-C can land anywhere from here on
         print(f"Serving Bloom Passage at {url}  (web/ and shaders/, live reload on; Ctrl-C stops)",
               flush=True)
-        if args.host not in ("127.0.0.1", "localhost", "::1"):
+        if not server.is_loopback:
             print(f"note: {args.host} is not loopback; other machines on the network can load the page",
                   flush=True)
         if args.open:
@@ -313,9 +448,11 @@ def register(sub) -> None:
     p = sub.add_parser("serve", help="serve the page (web/ and shaders/) with live reload",
                        description="Serve the page on a loopback address with shader live reload.")
     p.add_argument("--host", type=host_name, default="127.0.0.1",
-                   help="address to bind (default 127.0.0.1, this machine only)")
+                   help="address or name to bind (default 127.0.0.1, this machine only; ::1 for IPv6). "
+                        "Requests must name a loopback host, an IP address or this --host")
     p.add_argument("--port", type=port_number, default=8000,
                    help="port (default 8000; 0 picks a free one)")
     p.add_argument("--open", action="store_true", help="open the page in the default browser")
-    p.add_argument("--verbose", action="store_true", help="log every request to stderr")
+    add_verbose_argument(p, "log every request and every client that goes away to stderr, and print "
+                            "the traceback of any error")
     p.set_defaults(func=run_serve)

@@ -11,12 +11,13 @@ from __future__ import annotations
 
 import functools
 import math
+import numbers
 import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping
 
-from .resources import shader_dir
+from .resources import ShaderFolderError, shader_dir
 
 SETTINGS_FILE = "settings.glsl"
 _LINE = re.compile(r"^#define\s+(BP_[A-Z0-9_]+)\s+(\S+)\s*//\s*(\w+)(?:\s+(\S+)\.\.(\S+))?:\s*(.+)$")
@@ -39,17 +40,17 @@ class Setting:
             if isinstance(value, bool) or value in (0, 1):
                 return int(value)
             raise ValueError(f"{self.name} is a switch: 0 (off) or 1 (on), got {value!r}")
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
+        if isinstance(value, bool) or not isinstance(value, numbers.Real):
             raise ValueError(f"{self.name} must be a number in {self.low:g}..{self.high:g}, got {value!r}")
         if self.kind == "int":
-            if isinstance(value, float) and not value.is_integer():
+            if not math.isfinite(value) or value != math.floor(value):
                 raise ValueError(f"{self.name} must be an integer in {self.low}..{self.high}, got {value!r}")
             value = int(value)
         elif not math.isfinite(value):
             raise ValueError(f"{self.name} must be a finite number in {self.low:g}..{self.high:g}, got {value!r}")
         if not self.low <= value <= self.high:
             raise ValueError(f"{self.name} must be in {self.low:g}..{self.high:g}, got {value:g}")
-        return float(value) if self.kind == "float" else value
+        return float(value) if self.kind == "float" else int(value)
 
 
 def _number(text: str):
@@ -65,12 +66,12 @@ def parse_settings(text: str) -> dict[str, Setting]:
         name, default, kind, low, high, meaning = match.groups()
         if kind in ("float", "int"):
             if low is None:
-                raise ValueError(f"{SETTINGS_FILE}: {name} needs a range, e.g. 'float 0..1:'")
+                raise ShaderFolderError(f"{SETTINGS_FILE}: {name} needs a range, e.g. 'float 0..1:'")
             table[name] = Setting(name, kind, "tuning", _number(default), _number(low), _number(high), meaning)
         elif kind in SWITCH_ROLES:
             table[name] = Setting(name, "switch", kind, int(default), 0, 1, meaning)
         else:
-            raise ValueError(f"{SETTINGS_FILE}: {name} has an unknown kind {kind!r}")
+            raise ShaderFolderError(f"{SETTINGS_FILE}: {name} has an unknown kind {kind!r}")
     return table
 
 
@@ -82,7 +83,11 @@ def _load(path: Path, mtime: int) -> dict[str, Setting]:
 def settings(directory: Path | None = None) -> dict[str, Setting]:
     """Name -> Setting, in settings.glsl's order."""
     path = (directory or shader_dir()) / SETTINGS_FILE
-    return _load(path, path.stat().st_mtime_ns)
+    try:
+        mtime = path.stat().st_mtime_ns
+    except OSError as exc:
+        raise ShaderFolderError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    return _load(path, mtime)
 
 
 def resolve(defines: Mapping[str, object] | None, directory: Path | None = None) -> dict[str, float | int]:

@@ -5,6 +5,7 @@ No GL here: the CLI validates options against it before any work starts."""
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, fields, replace
 
 DEFAULT_SPEED = 0.50          # SPEC §9 default flight speed
@@ -12,6 +13,22 @@ DEFAULT_NEAR = 1.6            # SPEC §2 d_near, "Near bloom"
 DEFAULT_FAR = 10.8            # SPEC §2 d_far, "Far bud limit"
 MAX_SIZE = 8192               # pixels per side
 SEED_LIMIT = 2**31            # seeds are 0..2^31-1
+
+# Where float32 (the shader's precision) still renders the scene: measured by
+# `python tools/float32_ranges.py` (96x54, seed 1; README "Accepted ranges"). The finest
+# clock the tools run is the flicker sweep's 1/960 s at 0.82 m/s (0.85 mm per frame):
+# - z: at |z| <= 4096 m (float32 spacing 0.49 mm) every frame of that sequence differs from
+#   the last and d2/d1 is 0.97-1.20 (1.02 at z = 6); at 8192 m frames start to repeat
+#   (d2/d1 1.26-1.33), at 16384 m half of them do (1.72-2.29); petals band at 262144 m.
+# - time: at t <= 8192 s (spacing 0.98 ms) a 1/960 s clock moves the wind every frame
+#   (d2/d1 1.44-1.56, 1.44 at t = 0); at 16384 s half the frames repeat (2.01).
+# - gaze: float32 is not what limits it (frames are identical from 1e5 m to 1e19 m, all
+#   looking sideways, and fog from 1e20 m); the range is the page's drag limit, the look-
+#   ahead target at most 2.5 m off the path (about 37 degrees), so the CLI and the page
+#   accept the same views (web/flight.js GAZE_LIMIT, checked by tests/test_page_js.py).
+Z_LIMIT = 4096.0              # |z| <= Z_LIMIT, m
+TIME_LIMIT = 8192.0           # 0 <= time <= TIME_LIMIT, s
+GAZE_LIMIT = 2.5              # |gaze| <= GAZE_LIMIT, m
 
 
 @dataclass(frozen=True)
@@ -29,22 +46,54 @@ class FrameState:
     gaze: tuple[float, float] = (0.0, 0.0)
 
     def validate(self) -> "FrameState":
-        """This state, or ValueError with a one-line reason."""
-        if not (isinstance(self.width, int) and isinstance(self.height, int)):
-            raise ValueError("width and height must be integers")
+        """This state, or ValueError with a one-line reason naming the field and its range."""
+        for name in ("width", "height", "seed"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+                raise ValueError(f"{name} must be an integer, got {value!r}")
         if not (1 <= self.width <= MAX_SIZE and 1 <= self.height <= MAX_SIZE):
             raise ValueError(f"image size must be 1..{MAX_SIZE} pixels per side, got {self.width}x{self.height}")
-        values = [self.z, self.time, self.speed, self.near, self.far, *self.gaze]
-        if not all(math.isfinite(v) for v in values):
-            raise ValueError("frame state values must be finite numbers")
-        if self.near < 0:
-            raise ValueError(f"near bloom distance must be >= 0, got {self.near}")
-        if self.near >= self.far:
-            raise ValueError(f"near bloom distance ({self.near}) must be less than far bud limit ({self.far})")
-        if self.speed < 0:
-            raise ValueError(f"speed must be >= 0, got {self.speed}")
         if not 0 <= self.seed < SEED_LIMIT:
             raise ValueError(f"seed must be in 0..{SEED_LIMIT - 1}, got {self.seed}")
+        if not (isinstance(self.gaze, (tuple, list)) and len(self.gaze) == 2):
+            raise ValueError(f"gaze must be a pair of numbers (gx, gy), got {self.gaze!r}")
+        for name, value in (("z", self.z), ("time", self.time), ("speed", self.speed), ("near", self.near),
+                            ("far", self.far), ("gaze", self.gaze[0]), ("gaze", self.gaze[1])):
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                raise ValueError(f"{name} must be a number, got {value!r}")
+            if not math.isfinite(value):
+                raise ValueError(f"{name} must be a finite number, got {value!r}")
+        if not -Z_LIMIT <= self.z <= Z_LIMIT:
+            raise ValueError(f"z must be in {-Z_LIMIT:g}..{Z_LIMIT:g} m (float32 precision), got {self.z:g}")
+        if not 0 <= self.time <= TIME_LIMIT:
+            raise ValueError(f"time must be in 0..{TIME_LIMIT:g} s (float32 precision), got {self.time:g}")
+        if math.hypot(*self.gaze) > GAZE_LIMIT:
+            raise ValueError(f"gaze must be at most {GAZE_LIMIT:g} m off the path (length of gx, gy; the "
+                             f"page's drag limit), got {math.hypot(*self.gaze):g}")
+        if self.near < 0:
+            raise ValueError(f"near bloom distance must be >= 0, got {self.near:g}")
+        if self.near >= self.far:
+            raise ValueError(f"near bloom distance ({self.near:g}) must be less than far bud limit ({self.far:g})")
+        if self.speed < 0:
+            raise ValueError(f"speed must be >= 0, got {self.speed:g}")
+        return self
+
+    def validate_sequence(self, frames: int, fps: float) -> "FrameState":
+        """This state, if a fixed-clock sequence of `frames` frames at `fps` from it stays in
+        range to its last frame (checked before the first is rendered); else ValueError."""
+        if isinstance(fps, bool) or not isinstance(fps, numbers.Real) or not (math.isfinite(fps) and fps > 0):
+            raise ValueError(f"fps must be a finite number > 0, got {fps!r}")
+        self.validate()
+        if frames <= 1:
+            return self
+        last = self.advanced(frames - 1, fps)
+        span = f"{frames} frames at {fps:g} fps (--frames, --fps) from time {self.time:g} s, z {self.z:g} m"
+        if not (math.isfinite(last.time) and last.time <= TIME_LIMIT):
+            raise ValueError(f"{span} ends at time {last.time:g} s, beyond the clock's range 0..{TIME_LIMIT:g} s "
+                             "(raise --fps or lower --frames)")
+        if not (math.isfinite(last.z) and abs(last.z) <= Z_LIMIT):
+            raise ValueError(f"{span} ends at z {last.z:g} m, beyond the range {-Z_LIMIT:g}..{Z_LIMIT:g} m "
+                             "(lower --speed or --frames)")
         return self
 
     @classmethod

@@ -1,10 +1,12 @@
 import os
+import shutil
 from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
-ARTIFACTS = ROOT / "test-artifacts"
+pytest_plugins = ("pytester",)      # tests/test_conftest.py runs this file on small test files
+
+ARTIFACTS_FOLDER = "test-artifacts"
 
 
 @pytest.fixture(scope="session")
@@ -15,12 +17,34 @@ def gl_context():
     return get_context()
 
 
+@pytest.hookimpl(wrapper=True)
+def pytest_runtest_makereport(item, call):
+    """Keep each phase's report on the test item, so artifact_dir knows whether it failed."""
+    report = yield
+    item.stash.setdefault(_REPORTS, {})[report.when] = report
+    return report
+
+
+_REPORTS = pytest.StashKey[dict]()
+
+
 @pytest.fixture
 def artifact_dir(request) -> Path:
-    """Where an image test writes its image, reference and difference when it fails."""
-    path = ARTIFACTS / request.node.name.replace("/", "_").replace("[", "_").replace("]", "")
-    path.mkdir(parents=True, exist_ok=True)
-    return path
+    """Where an image test writes its image, reference and difference. Only a failing test
+    keeps them: after a pass the folder goes (and test-artifacts/ with it when empty), so
+    a green run leaves nothing behind and a red one leaves exactly what failed."""
+    root = request.config.rootpath / ARTIFACTS_FOLDER
+    path = root / request.node.name.replace("/", "_").replace("[", "_").replace("]", "")
+    shutil.rmtree(path, ignore_errors=True)          # nothing stale from an earlier run
+    path.mkdir(parents=True)
+    yield path
+    reports = request.node.stash.get(_REPORTS, {})
+    if all(report.passed for report in reports.values()) and "call" in reports:
+        shutil.rmtree(path, ignore_errors=True)
+        try:
+            root.rmdir()
+        except OSError:
+            pass                                      # other tests' artefacts are still there
 
 
 def pytest_report_header(config):

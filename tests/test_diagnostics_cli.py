@@ -60,7 +60,6 @@ def test_budget_views_count_pixels_over_all_views(tmp_path, gl_context, capsys):
     (["flicker", "--frames", "2"], "at least 3 frames"),
     (["flicker", "--sweep", "dt", "--heatmap", "x.png"], "--heatmap"),
     (["steps", "--define", "BP_STEP_FACTOR=0.7"], "--factor"),
-    (["steps", "--samples", "3"], "at least 4"),
     (["budget", "--views", "0", "6", "--map", "x.png"], "--map"),
 ])
 def test_bad_combinations_are_one_line_errors(argv, message, capsys):
@@ -73,6 +72,7 @@ def test_bad_combinations_are_one_line_errors(argv, message, capsys):
     ["flicker", "--frames", "0"],
     ["budget", "--t-high", "1.5"],
     ["steps", "--define", "step_factor=1"],
+    ["steps", "--samples", "3"],
     ["sweep"],
 ])
 def test_bad_values_exit_2(argv, capsys):

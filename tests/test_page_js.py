@@ -92,9 +92,10 @@ def test_page_constants_are_the_shaders_and_the_clis(gl_context):
     from bloom_passage.probe import Probe
 
     page = json.loads(run_node_module("""
-import { FOCAL, LOOK_AHEAD } from "WEB/flight.js";
+import { FOCAL, LOOK_AHEAD, GAZE_LIMIT, TIME_LIMIT, Z_LIMIT } from "WEB/flight.js";
 import { DEFAULTS, MAX_SIZE, SEED_LIMIT, SPEED_MAX } from "WEB/url-state.js";
-process.stdout.write(JSON.stringify({ FOCAL, LOOK_AHEAD, DEFAULTS, MAX_SIZE, SEED_LIMIT, SPEED_MAX }));
+process.stdout.write(JSON.stringify({ FOCAL, LOOK_AHEAD, DEFAULTS, MAX_SIZE, SEED_LIMIT, SPEED_MAX,
+                                      GAZE_LIMIT, TIME_LIMIT, Z_LIMIT }));
 """))
     shader = Probe().constants()
     assert page["FOCAL"] == pytest.approx(shader["camera_focal"], rel=1e-7)
@@ -105,6 +106,36 @@ process.stdout.write(JSON.stringify({ FOCAL, LOOK_AHEAD, DEFAULTS, MAX_SIZE, SEE
     assert (page["DEFAULTS"]["t"], page["DEFAULTS"]["gx"], page["DEFAULTS"]["gy"]) == \
         (defaults["time"], *defaults["gaze"])
     assert page["MAX_SIZE"] == frame_state.MAX_SIZE and page["SEED_LIMIT"] == frame_state.SEED_LIMIT
+    # The float32 ranges (tools/float32_ranges.py): the page wraps and refuses at the same values.
+    assert (page["Z_LIMIT"], page["TIME_LIMIT"], page["GAZE_LIMIT"]) == \
+        (frame_state.Z_LIMIT, frame_state.TIME_LIMIT, frame_state.GAZE_LIMIT)
+
+
+def _cli_accepts(query: str) -> bool:
+    try:
+        state_from_args(_render_args(state=query))
+    except ValueError:
+        return False
+    return True
+
+
+# Each side of every range edge, and the gaze's length (each component in range, 2.83 m together).
+EDGE_QUERIES = ["z=4096", "z=-4096", "z=4096.001", "z=-4096.5", "z=1e9", "z=-inf", "t=0", "t=8192",
+                "t=8192.01", "t=-0.5", "t=1e39", "gx=2.5", "gy=-2.5", "gx=2.501", "gx=1e40", "gx=2&gy=2",
+                "gx=1.7&gy=1.7", "gx=nan", "seed=2147483647", "seed=2147483648", "w=8192&h=8192", "w=8193&h=9"]
+
+
+@needs_node
+def test_page_and_cli_accept_the_same_url_states():
+    """Behaviour, not only constants: every edge query is accepted by both or refused by both."""
+    page = json.loads(run_node_module(f"""
+import {{ parseState }} from "WEB/url-state.js";
+const queries = {json.dumps(EDGE_QUERIES)};
+process.stdout.write(JSON.stringify(queries.map((q) => parseState(q).problems.length === 0)));
+"""))
+    cli = [_cli_accepts(query) for query in EDGE_QUERIES]
+    assert dict(zip(EDGE_QUERIES, page)) == dict(zip(EDGE_QUERIES, cli))
+    assert 6 <= sum(cli) <= len(cli) - 6        # both sides of the edges are in the list
 
 
 def _render_args(**overrides) -> Namespace:

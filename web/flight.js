@@ -8,6 +8,11 @@ export const LOOK_AHEAD = 3.35;      // SPEC §9, the shader's CAMERA_LOOK_AHEAD
 export const FOCAL = 1.78;           // march.glsl BP_FOCAL, in half-heights of the image
 export const GAZE_LIMIT = 2.5;       // metres off the path at the target (about 37 degrees)
 export const MAX_STEP_SECONDS = 0.1; // a slower frame moves the camera less, never jumps it
+// Where the shader's float32 still renders the scene (bloom_passage/state.py Z_LIMIT and
+// TIME_LIMIT, measured by tools/float32_ranges.py; tests/test_page_js.py checks they agree).
+// A long session wraps before it gets there: at 0.5 m/s after 2 h 16 min each.
+export const Z_LIMIT = 4096;         // |z| <= Z_LIMIT, m
+export const TIME_LIMIT = 8192;      // 0 <= t <= TIME_LIMIT, s
 
 export class Flight {
   constructor({ z = 6, t = 0, speed = 0.5, gx = 0, gy = 0, paused = false } = {}) {
@@ -20,12 +25,17 @@ export class Flight {
   }
 
   // Advance camera z by speed*dt and the wind clock by dt; Space (paused) freezes both.
+  // Past Z_LIMIT the flight goes on Z_LIMIT metres back (a cut to another stretch of the
+  // cavern), past TIME_LIMIT the wind clock TIME_LIMIT seconds back (the sway jumps once),
+  // so the values stay where float32 keeps slow flight and the wind smooth.
   // Returns whether anything the image depends on moved.
   advance(seconds) {
     if (this.paused || !(seconds > 0)) return false;
     const dt = Math.min(seconds, MAX_STEP_SECONDS);
     this.z += this.speed * dt;
     this.t += dt;
+    if (this.z > Z_LIMIT) this.z -= Z_LIMIT;
+    if (this.t > TIME_LIMIT) this.t -= TIME_LIMIT;
     return true;
   }
 

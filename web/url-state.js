@@ -2,6 +2,7 @@
 // reads (bloom_passage/cliutil.py STATE_KEYS), so a shared link and the CLI give the same frame.
 // No DOM: parse a query string, format one.
 
+import { GAZE_LIMIT, TIME_LIMIT, Z_LIMIT } from "./flight.js";
 import { SCALE_MAX, SCALE_MIN } from "./render-scale.js";
 
 export const DEFAULTS = Object.freeze({
@@ -14,6 +15,7 @@ export const DEFAULTS = Object.freeze({
 export const SEED_LIMIT = 2 ** 31;           // seeds are 0..2^31-1, as in the CLI
 export const SPEED_MAX = 1.25;               // the slider's top (SPEC §9)
 export const MAX_SIZE = 8192;                // FrameState.validate's bound
+export { GAZE_LIMIT, TIME_LIMIT, Z_LIMIT };    // flight.js's; state.py holds the same
 export const SCALE_RANGE = [SCALE_MIN, SCALE_MAX];   // SPEC §8
 
 const finite = (x) => Number.isFinite(x);
@@ -21,13 +23,13 @@ const finite = (x) => Number.isFinite(x);
 // Each key: how to read its text, and what makes the value acceptable.
 const FIELDS = {
   seed: { read: readInt, ok: (v) => v >= 0 && v < SEED_LIMIT, rule: "an integer in 0..2147483647" },
-  z: { read: Number, ok: finite, rule: "a finite number" },
-  t: { read: Number, ok: (v) => finite(v) && v >= 0, rule: "a number >= 0" },
+  z: { read: Number, ok: (v) => finite(v) && Math.abs(v) <= Z_LIMIT, rule: `a number in ${-Z_LIMIT}..${Z_LIMIT}` },
+  t: { read: Number, ok: (v) => finite(v) && v >= 0 && v <= TIME_LIMIT, rule: `a number in 0..${TIME_LIMIT}` },
   speed: { read: Number, ok: (v) => finite(v) && v >= 0, rule: "a number >= 0" },
   near: { read: Number, ok: (v) => finite(v) && v >= 0, rule: "a number >= 0" },
   far: { read: Number, ok: (v) => finite(v) && v > 0, rule: "a number > 0" },
-  gx: { read: Number, ok: finite, rule: "a finite number" },
-  gy: { read: Number, ok: finite, rule: "a finite number" },
+  gx: { read: Number, ok: (v) => finite(v) && Math.abs(v) <= GAZE_LIMIT, rule: `a number in ${-GAZE_LIMIT}..${GAZE_LIMIT}` },
+  gy: { read: Number, ok: (v) => finite(v) && Math.abs(v) <= GAZE_LIMIT, rule: `a number in ${-GAZE_LIMIT}..${GAZE_LIMIT}` },
   w: { read: readInt, ok: (v) => v >= 1 && v <= MAX_SIZE, rule: `an integer in 1..${MAX_SIZE}` },
   h: { read: readInt, ok: (v) => v >= 1 && v <= MAX_SIZE, rule: `an integer in 1..${MAX_SIZE}` },
   scale: { read: Number, ok: (v) => v >= SCALE_RANGE[0] && v <= SCALE_RANGE[1], rule: `a number in ${SCALE_MIN}..${SCALE_MAX}` },
@@ -69,6 +71,11 @@ export function parseState(query, defaults = DEFAULTS) {
     problems.push(`near (${state.near}) must be less than far (${state.far}); using defaults`);
     state.near = defaults.near;
     state.far = defaults.far;
+  }
+  if (Math.hypot(state.gx, state.gy) > GAZE_LIMIT) {
+    problems.push(`gaze (${state.gx}, ${state.gy}) is more than ${GAZE_LIMIT} m off the path; using defaults`);
+    state.gx = defaults.gx;
+    state.gy = defaults.gy;
   }
   if ((state.w === null) !== (state.h === null)) {
     problems.push("w and h go together; ignoring the one given");

@@ -16,8 +16,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .. import settings
-from ..cliutil import (add_define_argument, add_state_arguments, defines_from_args, finite_float,
-                       state_from_args, unit_interval)
+from ..cliutil import (add_define_argument, add_state_arguments, add_verbose_argument, defines_from_args, json_path,
+                       png_path, state_from_args, travel_coordinate, unit_interval)
 from .common import colour_scale, save_png, upscale, write_json
 from .metrics import dark_bright_split, exhausted_mask
 
@@ -185,10 +185,11 @@ def register(sub) -> None:
     add_state_arguments(p, width=192, height=108)
     p.add_argument("--t-high", type=unit_interval, default=DEFAULT_T_HIGH,
                    help=f"transmittance above which a capped ray counts as exhausted (default {DEFAULT_T_HIGH})")
-    p.add_argument("--json", help="write the figures to this JSON file")
-    p.add_argument("--map", help="write a PNG: exhausted pixels, and iterations per pixel")
-    p.add_argument("--views", type=finite_float, nargs="+", metavar="Z",
+    p.add_argument("--json", type=json_path, help="write the figures to this JSON file")
+    p.add_argument("--map", type=png_path, help="write a PNG (.png): exhausted pixels, and iterations per pixel")
+    p.add_argument("--views", type=travel_coordinate, nargs="+", metavar="Z",
                    help="measure at each of these camera z and count exhausted pixels over all of them "
                         "(replaces --z; no --map)")
     add_define_argument(p)
+    add_verbose_argument(p)
     p.set_defaults(func=run)

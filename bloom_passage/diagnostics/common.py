@@ -1,10 +1,15 @@
-"""What the diagnostic commands share: JSON and picture output."""
+"""What the diagnostic commands and `render` share: JSON and picture output, each written
+to a temporary file beside the target and renamed over it, so an interrupted or failed write
+leaves no partial file."""
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
 import math
+import os
+import secrets
 from pathlib import Path
 
 import numpy as np
@@ -27,19 +32,37 @@ def _jsonable(value):
     return value
 
 
+@contextlib.contextmanager
+def _replacing(path: Path):
+    """A temporary file in path's folder (made if missing) that becomes `path` only if the
+    block finishes."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    # Not mkstemp: its file is private (0600); this one gets the usual permissions.
+    part = path.parent / f".{path.name}.{os.getpid()}-{secrets.token_hex(4)}.part"
+    try:
+        yield part
+        os.replace(part, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            part.unlink()
+        raise
+
+
 def write_json(path, payload: dict) -> Path:
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(_jsonable(payload), indent=2) + "\n")
+    text = json.dumps(_jsonable(payload), indent=2) + "\n"
+    with _replacing(path) as part:
+        part.write_text(text)
     return path
 
 
 def save_png(image: np.ndarray, path) -> Path:
+    """The image as PNG (the commands accept only .png names for images)."""
     from PIL import Image
 
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    Image.fromarray(np.ascontiguousarray(image)).save(path)
+    with _replacing(path) as part:
+        Image.fromarray(np.ascontiguousarray(image)).save(part, format="PNG")
     return path
 
 

@@ -13,8 +13,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..cliutil import (add_define_argument, add_state_arguments, defines_from_args, positive_float, positive_int,
-                       progress, state_from_args)
+from ..cliutil import (add_define_argument, add_state_arguments, add_verbose_argument, defines_from_args, json_path,
+                       png_path, positive_float, positive_int, progress, state_from_args)
 from .common import overlay, save_png, upscale, write_json
 from .metrics import POP_THRESHOLD, FlickerAccumulator, FlickerResult
 
@@ -55,7 +55,7 @@ def measure(state, frames: int, fps: float, defines=None, threshold: float = POP
     renderer = renderer or Renderer(defines=dict(defines or {}))
     acc = FlickerAccumulator(threshold)
     middle = None
-    for index in progress(range(frames), frames, desc):
+    for index in progress(range(frames), frames, desc, unit="frame"):
         lum = luminance(renderer.render(state.advanced(index, fps)))
         acc.add(lum)
         if keep_frame and index == frames // 2:
@@ -70,16 +70,20 @@ def _payload(result, state, frames, fps, threshold, defines) -> dict:
             "threshold": threshold, "defines": dict(defines)}
 
 
+def _dt_frames(frames_at_60: int, fps: float) -> int:
+    """Frames at `fps` covering the flight time of frames_at_60 frames at 1/60 s."""
+    return int(round((frames_at_60 - 1) / 60.0 * fps)) + 1
+
+
 def sweep_dt(state, frames_at_60: int, defines=None, threshold: float = POP_THRESHOLD) -> list[DtRow]:
     """The article's dt table. Every run covers the same stretch of flight (the duration of
     frames_at_60 frames at 1/60 s), so only the sampling rate changes, not the scene."""
     from ..renderer import Renderer
 
     renderer = Renderer(defines=dict(defines or {}))
-    duration = (frames_at_60 - 1) / 60.0
     rows = []
     for fps in SWEEP_FPS:
-        frames = int(round(duration * fps)) + 1
+        frames = _dt_frames(frames_at_60, fps)
         run = measure(state, frames, fps, threshold=threshold, renderer=renderer, desc=f"dt 1/{fps:g}")
         rows.append(DtRow(fps, frames, run.result))
     return rows
@@ -108,6 +112,15 @@ def run(args) -> int:
         raise ValueError(f"flicker needs at least 3 frames (a second difference), got {args.frames}")
     if args.sweep and args.heatmap:
         raise ValueError("--heatmap belongs to a single sequence, not to --sweep")
+    # Every sequence the command will render stays in range to its last frame, checked first.
+    if args.sweep == "dt":
+        for fps in SWEEP_FPS:
+            state.validate_sequence(_dt_frames(args.frames, fps), fps)
+    elif args.sweep == "speed":
+        for speed in SWEEP_SPEEDS:
+            replace(state, speed=speed).validate_sequence(args.frames, args.fps)
+    else:
+        state.validate_sequence(args.frames, args.fps)
 
     if args.sweep == "dt":
         rows = sweep_dt(state, args.frames, defines, args.threshold)
@@ -167,7 +180,8 @@ def register(sub) -> None:
                    help=f"|d2| above which a pixel pops, 0-255 luminance (default {POP_THRESHOLD:g})")
     p.add_argument("--sweep", choices=("dt", "speed"),
                    help="print the article's table: dt 1/60, 1/240, 1/960, or speed 0, 0.35, 0.55, 0.82")
-    p.add_argument("--json", help="write the figures to this JSON file")
-    p.add_argument("--heatmap", help="write a PNG of where pops happen")
+    p.add_argument("--json", type=json_path, help="write the figures to this JSON file")
+    p.add_argument("--heatmap", type=png_path, help="write a PNG (.png) of where pops happen")
     add_define_argument(p)
+    add_verbose_argument(p)
     p.set_defaults(func=run)

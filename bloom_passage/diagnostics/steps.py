@@ -26,13 +26,16 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import settings
-from ..cliutil import (add_define_argument, defines_from_args, finite_float, nonnegative_float, positive_float,
-                       positive_int, progress, seed_int)
+from ..cliutil import (add_define_argument, add_verbose_argument, defines_from_args, int_in, json_path, progress,
+                       seed_int, setting_value, travel_coordinate, wind_clock)
 from .common import write_json
 from .metrics import breakdown, first_material_index, step_violations
 
 SUBSTEPS = 64
 DEFAULT_SAMPLES = 20000
+# 50x the default: 20000 samples take 2 s per factor on 2 cores, so this is about 2 minutes
+# and a few hundred MB; 100 M would need tens of GB before the first draw.
+MAX_SAMPLES = 1_000_000
 SWEEP_FACTORS = (0.45, 0.60, 0.75, 0.85)
 STRATA = ("head", "stem", "wall", "air")
 ARTICLE = {"before wall fix": (8.06, 0.016), "after wall fix": (0.29, None),
@@ -124,7 +127,7 @@ def _first_material(probe, points, directions, length, chunk, desc):
     end_empty = np.ones(n, dtype=bool)
     fractions = np.arange(1, SUBSTEPS + 1) / SUBSTEPS
     starts = range(0, n, chunk)
-    for start in progress(starts, len(starts), desc):
+    for start in progress(starts, len(starts), desc, unit="chunk"):
         sl = slice(start, min(start + chunk, n))
         m = sl.stop - sl.start
         sub = points[sl, None, :] + directions[sl, None, :] * (length[sl, None, None] * fractions[None, :, None])
@@ -269,12 +272,10 @@ def run(args) -> int:
     defines = defines_from_args(args)
     if "BP_STEP_FACTOR" in defines:
         raise ValueError("set the step factor with --factor, not --define BP_STEP_FACTOR")
-    if args.samples < len(STRATA):
-        raise ValueError(f"--samples must be at least {len(STRATA)} (one per stratum)")
     if args.sweep is not None:
         factors = args.sweep or list(SWEEP_FACTORS)
         rows, points = [], None
-        for factor in factors:
+        for factor in progress(factors, len(factors), "steps", unit="factor", stages=True, label=lambda f: f"{f:g}"):
             result, points = run_factor(factor, args.samples, args.seed, args.z, args.time, defines, points)
             rows.append(result)
         print(f"step violations, {args.samples} samples (same points and directions for each factor), "
@@ -301,15 +302,18 @@ def register(sub) -> None:
     p = sub.add_parser("steps", help="step violations: material inside the distance the march claims "
                                      "empty (factor * d_macro)",
                        description=__doc__)
-    p.add_argument("--samples", type=positive_int, default=DEFAULT_SAMPLES,
-                   help=f"empty sample points (default {DEFAULT_SAMPLES})")
-    p.add_argument("--factor", type=positive_float, default=0.60, help="BP_STEP_FACTOR (default 0.60)")
+    p.add_argument("--samples", type=int_in(len(STRATA), MAX_SAMPLES, "one per stratum at least"),
+                   default=DEFAULT_SAMPLES,
+                   help=f"empty sample points, {len(STRATA)}..{MAX_SAMPLES} (default {DEFAULT_SAMPLES})")
+    p.add_argument("--factor", type=setting_value("BP_STEP_FACTOR"), default=0.60,
+                   help="BP_STEP_FACTOR, in its range in shaders/settings.glsl (default 0.60)")
     p.add_argument("--seed", type=seed_int, default=1, help="cavern seed, also seeds the sampling (default 1)")
-    p.add_argument("--z", type=finite_float, default=6.0,
+    p.add_argument("--z", type=travel_coordinate, default=6.0,
                    help="camera z, which sets every flower's bloom; points span z-1..z+11 (default 6)")
-    p.add_argument("--time", type=nonnegative_float, default=0.0, help="wind clock, s (default 0)")
-    p.add_argument("--sweep", type=positive_float, nargs="*", metavar="F",
+    p.add_argument("--time", type=wind_clock, default=0.0, help="wind clock, s (default 0)")
+    p.add_argument("--sweep", type=setting_value("BP_STEP_FACTOR"), nargs="*", metavar="F",
                    help=f"compare factors on the same points (default {' '.join(map(str, SWEEP_FACTORS))})")
-    p.add_argument("--json", help="write the figures to this JSON file")
+    p.add_argument("--json", type=json_path, help="write the figures to this JSON file")
     add_define_argument(p)
+    add_verbose_argument(p)
     p.set_defaults(func=run)

@@ -20,7 +20,8 @@ from pathlib import Path
 import numpy as np
 
 from .. import settings as build_settings
-from ..cliutil import finite_float, nonnegative_int, positive_int, progress, seed_int
+from ..cliutil import (add_verbose_argument, nonnegative_int, output_folder, positive_int, progress, seed_int,
+                       stage_line, travel_coordinate)
 from .common import save_png, upscale, write_json
 from .metrics import exhausted_mask, pareto_front
 
@@ -147,7 +148,7 @@ def time_renders(renderers, states, repeats: int) -> list[float]:
     """Median ms per frame for each renderer, averaged over the views. Passes go round every
     setting in turn, so a busy spell on the machine lands on all of them alike."""
     times = [[[] for _ in states] for _ in renderers]
-    for _ in progress(range(repeats), repeats, "timing"):
+    for _ in progress(range(repeats), repeats, "sweep timing", unit="pass", stages=True):
         for r, renderer in enumerate(renderers):
             for v, state in enumerate(states):
                 start = time.perf_counter()
@@ -171,16 +172,18 @@ def image_error(images, references) -> tuple[float, float]:
 
 
 def run_sweep(states, rows: list[Setting], repeats: int = 5, check_reference: bool = False) -> SweepResult:
+    stage_line(f"sweep: the reference (uniform {REFERENCE_STEP * 1000:g} mm march), {len(states)} views")
     reference = render_views(fixed_march(REFERENCE_STEP), states, warm=False)
     result = SweepResult(reference={"defines": fixed_march(REFERENCE_STEP), "evaluations": reference.evaluations},
                          rows=[], images={"reference": reference.images})
     if check_reference:
+        stage_line(f"sweep: the reference check (uniform {REFERENCE_CHECK_STEP * 1000:g} mm march)")
         check = render_views(fixed_march(REFERENCE_CHECK_STEP), states, warm=False)
         psnr, ssim = image_error(reference.images, check.images)
         result.reference_check = {"defines": fixed_march(REFERENCE_CHECK_STEP), "evaluations": check.evaluations,
                                   "psnr": psnr, "ssim": ssim}
     renderers = []
-    for setting in progress(rows, len(rows), "sweep"):
+    for setting in progress(rows, len(rows), "sweep", unit="setting", stages=True, label=lambda s: s.label):
         views = render_views(setting.defines, states)
         renderers.append(views.renderer)
         if setting.family == "default":
@@ -364,9 +367,8 @@ def plot(path: Path, result: SweepResult, title: str) -> Path:
 def run(args) -> int:
     from ..state import FrameState
 
-    out_dir = Path(args.out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
     states = [FrameState(width=args.width, height=args.height, z=z, seed=args.seed).validate() for z in args.z]
+    out_dir = Path(args.out_dir)          # made only once the states are known to be good
     result = run_sweep(states, settings(args.quick), repeats=args.repeats, check_reference=args.check_reference)
     images = result.images
     rows = result.rows
@@ -378,6 +380,7 @@ def run(args) -> int:
     for r in rows:
         print(f"{r.label:<22} {r.evaluations:8.1f} {r.ms:9.1f} {r.psnr:9.2f} {r.ssim:7.4f}"
               f" {r.exhausted_pct:8.2f}%  {'*' if r.on_front else ''}")
+    out_dir.mkdir(parents=True, exist_ok=True)
     write_csv(out_dir / "sweep.csv", rows)
     payload = result.to_json()
     payload.update({"width": args.width, "height": args.height, "z": list(args.z), "seed": args.seed,
@@ -402,14 +405,16 @@ def run(args) -> int:
 def register(sub) -> None:
     p = sub.add_parser("sweep", help="march settings: cost (evaluations, ms) against error to a reference",
                        description=__doc__)
-    p.add_argument("--out-dir", required=True, help="folder for sweep.csv, sweep.json and sweep.png")
+    p.add_argument("--out-dir", type=output_folder, required=True,
+                   help="folder for sweep.csv, sweep.json and sweep.png (made when they are written)")
     p.add_argument("--width", type=positive_int, default=128, help="pixels (default 128)")
     p.add_argument("--height", type=positive_int, default=72, help="pixels (default 72)")
-    p.add_argument("--z", type=finite_float, nargs="+", default=[6.0, 14.0, 23.0],
+    p.add_argument("--z", type=travel_coordinate, nargs="+", default=[6.0, 14.0, 23.0],
                    help="camera z of each view (default 6 14 23)")
     p.add_argument("--seed", type=seed_int, default=1, help="cavern seed (default 1)")
     p.add_argument("--repeats", type=nonnegative_int, default=5, help="timed renders per view, median kept (default 5; 0 skips)")
     p.add_argument("--quick", action="store_true", help="four settings only (a smoke run)")
     p.add_argument("--check-reference", action="store_true",
                    help="also render a reference with half the step and report its PSNR to the reference")
+    add_verbose_argument(p)
     p.set_defaults(func=run)

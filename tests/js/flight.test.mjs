@@ -1,7 +1,7 @@
 // node --test: the camera clock and the drag-steered gaze (the camera itself is in the shader).
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { Flight, FOCAL, GAZE_LIMIT, LOOK_AHEAD, MAX_STEP_SECONDS } from "../../web/flight.js";
+import { Flight, FOCAL, GAZE_LIMIT, LOOK_AHEAD, MAX_STEP_SECONDS, TIME_LIMIT, Z_LIMIT } from "../../web/flight.js";
 
 const close = (a, b, tolerance = 1e-12) => assert.ok(Math.abs(a - b) <= tolerance, `${a} != ${b}`);
 
@@ -51,4 +51,22 @@ test("the gaze stays within GAZE_LIMIT metres and recentres", () => {
   assert.equal(flight.gy, 0);
   flight.drag(5, 5, 0);                // a zero-height view does nothing
   assert.equal(flight.gx, 0);
+});
+
+test("a long session wraps z and the clock before float32 degrades them", () => {
+  const flight = new Flight({ z: Z_LIMIT - 0.01, t: TIME_LIMIT - 0.01, speed: 0.5 });
+  assert.equal(flight.advance(0.05), true);
+  close(flight.z, Z_LIMIT - 0.01 + 0.025 - Z_LIMIT, 1e-9);
+  close(flight.t, 0.04, 1e-9);
+  // Flown at 0.5 m/s and 60 fps from the start, every value stays in range.
+  const long = new Flight({ z: 6, t: 0, speed: 0.5 });
+  let zMax = 0;
+  let tMax = 0;
+  for (let i = 0; i < 60 * 3 * 3600; i++) {      // three hours of frames
+    long.advance(1 / 60);
+    zMax = Math.max(zMax, Math.abs(long.z));
+    tMax = Math.max(tMax, long.t);
+  }
+  assert.ok(zMax <= Z_LIMIT && tMax <= TIME_LIMIT, `${zMax} ${tMax}`);
+  assert.ok(long.t < 3 * 3600 - TIME_LIMIT + 1);   // it did wrap once
 });

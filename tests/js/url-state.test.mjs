@@ -1,7 +1,7 @@
 // node --test: the page's URL state, with the keys `bloom-passage render --state` reads.
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { DEFAULTS, formatNumber, formatState, parseState } from "../../web/url-state.js";
+import { DEFAULTS, formatNumber, formatState, GAZE_LIMIT, parseState, TIME_LIMIT, Z_LIMIT } from "../../web/url-state.js";
 
 test("no query gives the defaults, which match the CLI's", () => {
   const { state, problems } = parseState("");
@@ -82,4 +82,22 @@ test("formatNumber rounds and never writes -0 or exponents for scene values", ()
   assert.equal(formatNumber(-0.0001), "0");
   assert.equal(formatNumber(12.3456789), "12.346");
   assert.equal(formatNumber(1000.5), "1000.5");
+});
+
+test("z, t and the gaze keep to the CLI's float32 ranges", () => {
+  const inRange = parseState(`z=${-Z_LIMIT}&t=${TIME_LIMIT}&gx=${GAZE_LIMIT}&gy=0`);
+  assert.deepEqual(inRange.problems, []);
+  assert.equal(inRange.state.z, -Z_LIMIT);
+  assert.equal(inRange.state.t, TIME_LIMIT);
+  const { state, problems } = parseState(`z=${Z_LIMIT + 1}&t=1e39&gx=1e40`);
+  assert.equal(state.z, DEFAULTS.z);
+  assert.equal(state.t, DEFAULTS.t);
+  assert.equal(state.gx, DEFAULTS.gx);
+  for (const key of ["z", "t", "gx"]) {
+    assert.ok(problems.some((p) => p.startsWith(`${key}=`)), `no problem reported for ${key}: ${problems}`);
+  }
+  const long = parseState("gx=2&gy=2");           // each in range, together 2.83 m off the path
+  assert.equal(long.state.gx, DEFAULTS.gx);
+  assert.equal(long.state.gy, DEFAULTS.gy);
+  assert.equal(long.problems.length, 1);
 });
