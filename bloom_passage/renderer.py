@@ -21,9 +21,10 @@ END_T_CUTOFF, END_DISTANCE, END_STEP_CAP = END.T_CUTOFF, END.DISTANCE, END.STEP_
 # A frame larger than one tile is drawn tile by tile, one draw call each, finished before the
 # next: Python handles Ctrl-C only between calls, and one draw of a 2048x2048 frame took 68 s.
 # Tiles are whole 64x64 blocks, the bins llvmpipe shares out to its threads, about two bins
-# per thread (2 threads: 128x128), so no thread idles. On 2 shared cores a 128x128 tile of a
-# 1024x1024 frame at z 6 takes 0.54 s median, 0.98 s at most, and tiling costs nothing measurable
-# (python tools/benchmark.py --tiles).
+# per thread (2 threads: 128x128), so no thread idles. On 2 cores shared with other renders
+# (load 1.3 and 4.6) a 128x128 tile of a 1024x1024 frame at z 6 took 0.54 / 0.28 s median and
+# 0.98 / 1.40 s at most, and 640x360 took as long tiled as in one draw (5.2 s against 5.1 and
+# 5.8 s): python tools/benchmark.py --tiles --width 640 --height 360 --repeats 3.
 BIN_SIDE = 64
 
 

@@ -5,6 +5,10 @@ interleaved in the same run, the median ms per frame over repeated renders of se
 camera positions, the mean march iterations and field evaluations per pixel from the debug
 target, and the share of rays that reach the step cap with light left (T > 0.5, T > 0.9).
 Timings are this machine's only; iterations and evaluations do not depend on it.
+
+--tiles measures the tiled draw instead (renderer.py): the time of each tile of one
+1024x1024 frame at z 6 (how long Ctrl-C can wait), and the frame time tiled against one
+draw at --width x --height.
 """
 
 import statistics
@@ -31,7 +35,11 @@ def main() -> int:
     add_define_argument(parser)
     parser.add_argument("--compare-article", action="store_true",
                         help="also measure the article's march, interleaved with the default")
+    parser.add_argument("--tiles", action="store_true",
+                        help="time each tile of a 1024x1024 frame, and tiled against one draw")
     args = parser.parse_args()
+    if args.tiles:
+        return tile_report(args, parser)
 
     configs = {"this build": defines_from_args(args)}
     if args.compare_article:
@@ -71,6 +79,53 @@ def main() -> int:
     if args.compare_article:
         ratio = medians["article's march"] / medians["this build"]
         print(f"article's march / this build, median frame time: {ratio:.2f}")
+    return 0
+
+
+def tile_report(args, parser) -> int:
+    from bloom_passage import renderer as frames
+    from bloom_passage.gl import get_context
+    from bloom_passage.programs import get_program, set_uniforms
+
+    try:
+        big = FrameState(width=1024, height=1024, z=6.0, seed=args.seed).validate()
+        small = FrameState(width=args.width, height=args.height, z=6.0, seed=args.seed).validate()
+    except ValueError as exc:
+        parser.error(str(exc))
+    tiled = Renderer(defines=defines_from_args(args))
+    whole = Renderer(defines=tiled.defines, tile_side=10**6)
+    tiled.render(small)
+    whole.render(small)                                  # compile and warm up
+    # The tiles of the big frame one at a time, as Renderer._draw runs them.
+    ctx = get_context()
+    prog = get_program("render", tiled.defines)
+    set_uniforms(prog, big.uniforms())
+    fbo, _ = tiled._framebuffer(big.width, big.height, False)
+    fbo.use()
+    fbo.viewport = (0, 0, big.width, big.height)
+    vao = ctx.vertex_array(prog, [])
+    seconds = []
+    for box in frames.tiles(big.width, big.height, tiled.tile_side):
+        start = time.perf_counter()
+        fbo.scissor = box
+        vao.render(vertices=3)
+        ctx.finish()
+        seconds.append(time.perf_counter() - start)
+    fbo.scissor = None
+    vao.release()
+    print(f"renderer: {renderer_string()}")
+    print(f"1024x1024, z 6: {len(seconds)} tiles of {tiled.tile_side}x{tiled.tile_side}: median "
+          f"{statistics.median(seconds):.2f} s, 90th percentile {np.percentile(seconds, 90):.2f} s, "
+          f"longest {max(seconds):.2f} s")
+    times = {"tiled": [], "one draw": []}
+    for _ in range(args.repeats):                       # interleaved
+        for name, renderer in (("tiled", tiled), ("one draw", whole)):
+            start = time.perf_counter()
+            renderer.render(small)
+            times[name].append(time.perf_counter() - start)
+    print(f"{args.width}x{args.height}, z 6, {len(frames.tiles(small.width, small.height, tiled.tile_side))} tiles, "
+          f"median of {args.repeats}: tiled {1000 * statistics.median(times['tiled']):.0f} ms, one draw "
+          f"{1000 * statistics.median(times['one draw']):.0f} ms")
     return 0
 
 
