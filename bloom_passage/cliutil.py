@@ -361,7 +361,7 @@ def _progress_lines(iterable, total: int, desc: str, unit: str, interval: float,
             last, lines = now, lines + 1
         yield item
     if lines > 1 or (lines and interval == 0.0):
-        stage_line(f"{desc}: done, {total} {unit} ({time.monotonic() - start:.0f} s)")
+        stage_line(f"{desc}: done, {total}/{total} {unit} in {time.monotonic() - start:.0f} s")
 
 
 def stage_line(message: str) -> None:

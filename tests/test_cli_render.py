@@ -1,7 +1,16 @@
 """`bloom-passage render`: frames, sequences, and bad input as one line with exit 2."""
 
+import fcntl
+import json
+import os
+import pty
+import shutil
+import signal
+import struct
 import subprocess
 import sys
+import termios
+import time
 
 import numpy as np
 import pytest
@@ -49,6 +58,7 @@ def test_sequence_runs_on_a_fixed_clock(tmp_path, gl_context):
     (["--width", "-3"], "--width"),
     (["--height", "0"], "--height"),
     (["--width", "abc"], "not an integer"),
+    (["--width", "9000"], "image size must be 1..8192"),
     (["--z", "nan"], "finite"),
     (["--near", "5", "--far", "2"], "less than far"),
     (["--speed", "-1"], "--speed"),
@@ -58,14 +68,55 @@ def test_sequence_runs_on_a_fixed_clock(tmp_path, gl_context):
     (["--frames", "2"], "--out-dir"),
     (["--out-dir", "d"], "--frames"),
     (["--fps", "0", "--frames", "2", "--out-dir", "d"], "--fps"),
+    # item 1: finite in float64, beyond what float32 renders (state.py; tools/float32_ranges.py)
+    (["--z", "1e9"], "argument --z: must be in -4096..4096 m"),
+    (["--z", "1e39"], "argument --z: must be in -4096..4096 m"),
+    (["--z", "1e7"], "argument --z: must be in"),
+    (["--time", "1e39"], "argument --time: must be in 0..8192 s"),
+    (["--gaze", "1e30", "1e30"], "argument --gaze: must be in -2.5..2.5 m"),
+    (["--gaze", "2", "2"], "--gaze GX GY"),
+    (["--state", "gx=1e40"], "--state field gx: must be in -2.5..2.5"),
+    (["--state", "z=5000"], "--state field z: must be in -4096..4096"),
+    (["--state", "t=1e39"], "--state field t: must be in 0..8192"),
+    (["--frames", "5000", "--speed", "1", "--fps", "1", "--out-dir", "d"], "ends at z 5005 m"),
+    # item 2: frame 1 would be at time inf; refused before frame 0
+    (["--fps", "5e-324", "--frames", "3", "--out-dir", "d"], "--fps"),
+    # item 5: negative numbers and the words inf and nan reach the value check
+    (["--z", "-inf"], "argument --z: not a finite number: '-inf'"),
+    (["--z", "-1e5"], "argument --z: must be in -4096..4096 m (float32 precision), got -1e5"),
+    (["--time", "-nan"], "argument --time: not a finite number"),
+    (["--gaze", "-1", "-inf"], "argument --gaze: not a finite number: '-inf'"),
+    (["--seed", "-1e3"], "argument --seed: not an integer seed"),
+    # item 4: output paths checked before the work; PNG only
+    (["--out", "o.jpg"], "argument --out: the image is written as PNG only"),
+    (["--out", "o"], "PNG only"),
+    (["--out", ""], "argument --out: an empty path"),
+    (["--out", "."], "argument --out: . is a folder"),
+    (["--out", "/proc/x.png"], "argument --out: cannot write in /proc"),
+    (["--out", "/etc/hostname/x.png"], "argument --out: /etc/hostname is a file, not a folder"),
+    (["--frames", "2", "--out-dir", "/etc/hostname"], "argument --out-dir: /etc/hostname is a file"),
+    (["--frames", "2", "--out-dir", "/proc/seq"], "argument --out-dir: cannot write in /proc"),
+    (["--frames", "2", "--out-dir", "d", "--out", "x.png"], "--out names a single frame"),
 ])
 def test_bad_values_exit_2_with_one_line(tmp_path, args, needle):
-    result = _run("render", "--out", str(tmp_path / "x.png"), *args, cwd=tmp_path)
+    result = _run("render", *args, cwd=tmp_path)           # the default output would go here
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and needle in lines[0], result.stderr
     assert "Traceback" not in result.stderr
-    assert not (tmp_path / "x.png").exists()
+    assert list(tmp_path.iterdir()) == []                # no partial file, no empty folder
+
+
+def test_the_default_output_is_checked_before_the_work_too():
+    result = _run("render", "--width", "8", "--height", "8", cwd="/proc")    # nothing can be made there
+    assert result.returncode == 2
+    assert result.stderr.strip() == ("bloom-passage render: error: --out frame.png (the default): "
+                                     "cannot write in . (No such file or directory)")
+
+
+def test_help_says_render_writes_png_only():
+    result = _run("render", "--help")
+    assert "PNG only" in " ".join(result.stdout.split())
 
 
 def test_unknown_command_exits_2(tmp_path):
@@ -98,3 +149,147 @@ def test_state_keys_cover_the_frame_state():
     targets = set(STATE_KEYS.values())
     assert {f.name for f in fields(FrameState)} - {"gaze"} <= targets
     assert {"gaze_x", "gaze_y"} <= targets
+
+
+# --------------------------------------------------------------------------- long renders
+
+def _ignore_sigint():
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+@pytest.mark.parametrize("parent", ["default", "sigint-ignored"])
+def test_ctrl_c_stops_a_large_render_within_seconds(tmp_path, parent):
+    """Issue 9 item 7: in one draw call, Ctrl-C at 4 s into a 2048x2048 frame acted after 68 s.
+    Tiled, it acts after the tile being drawn: measured 0.3-1.5 s from SIGINT to exit here (2
+    cores shared with other renders; a tile takes 0.3-0.5 s median, 1.4 s at most: python
+    tools/benchmark.py --tiles). The bound leaves room for a loaded machine and still fails
+    without tiles, where the frame takes minutes. The same must hold when the parent shell
+    started the job with SIGINT ignored (item 13: a job started with & inherits that)."""
+    out = tmp_path / "big.png"
+    process = subprocess.Popen([sys.executable, "-m", "bloom_passage", "render", "--width", "2048", "--height",
+                                "2048", "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               text=True, preexec_fn=_ignore_sigint if parent == "sigint-ignored" else None)
+    try:
+        line = process.stderr.readline()            # printed as the first tile starts (compiled by then)
+        assert line.startswith("render 2048x2048: 1/256 tile"), line
+        time.sleep(1.0)
+        sent = time.monotonic()
+        process.send_signal(signal.SIGINT)
+        _, stderr = process.communicate(timeout=300)
+        elapsed = time.monotonic() - sent
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.wait()
+    print(f"Ctrl-C to exit: {elapsed:.2f} s")
+    assert process.returncode == 130, stderr
+    assert stderr.strip().splitlines()[-1] == "bloom-passage render: interrupted"
+    assert "Traceback" not in stderr
+    assert elapsed < 8.0, f"Ctrl-C took {elapsed:.1f} s to act"
+    assert list(tmp_path.iterdir()) == []                 # no partial PNG
+
+
+def test_a_large_render_shows_a_progress_bar_on_a_terminal(tmp_path):
+    out = tmp_path / "f.png"
+    master, slave = pty.openpty()
+    # A real terminal has a size; tqdm draws nothing on a 0-column one.
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))
+    process = subprocess.Popen([sys.executable, "-m", "bloom_passage", "render", "--width", "300", "--height",
+                                "140", "--out", str(out)], stdout=subprocess.PIPE, stderr=slave)
+    os.close(slave)
+    shown = b""
+    while True:
+        try:
+            chunk = os.read(master, 4096)
+        except OSError:                                  # EIO: the terminal's other end closed
+            break
+        if not chunk:
+            break
+        shown += chunk
+    os.close(master)
+    assert process.wait(timeout=120) == 0
+    text = shown.decode(errors="replace")
+    assert "render 300x140:" in text and "/6 [" in text and "tile" in text, text   # tqdm's bar, 3x2 tiles
+    assert out.exists()
+
+
+def test_off_a_terminal_a_large_render_prints_a_progress_line(tmp_path):
+    result = _run("render", "--width", "300", "--height", "140", "--out", str(tmp_path / "f.png"))
+    assert result.returncode == 0, result.stderr
+    assert result.stderr.startswith("render 300x140: 1/6 tile (0 s)"), result.stderr
+    assert result.stdout.startswith("wrote ")                # stdout stays parseable
+
+
+def test_a_sequence_off_a_terminal_says_where_it_is(tmp_path):
+    result = _run("render", "--width", "16", "--height", "9", "--frames", "3", "--out-dir", str(tmp_path / "seq"))
+    assert result.returncode == 0, result.stderr
+    assert result.stderr.startswith("render: 1/3 frame"), result.stderr
+
+
+# --------------------------------------------------------------------------- the environment
+
+def _shader_copy(tmp_path, edit):
+    from bloom_passage.resources import shader_dir
+
+    target = tmp_path / "shaders"
+    shutil.copytree(shader_dir(), target)
+    manifest = target / "manifest.json"
+    manifest.write_text(edit(manifest.read_text()))
+    return target
+
+
+def _without(key):
+    def edit(text):
+        data = json.loads(text)
+        if key == "render":
+            del data["programs"]["render"]
+        else:
+            del data[key]
+        return json.dumps(data)
+    return edit
+
+
+@pytest.mark.parametrize("command", [["render", "--width", "8", "--height", "8"],
+                                     ["budget", "--width", "8", "--height", "8"]])
+@pytest.mark.parametrize("edit,needle", [
+    (lambda text: text.replace('"programs": {', '"programs": {,', 1), "manifest.json:5: not valid JSON"),
+    (_without("render"), "manifest.json: no program 'render'"),
+    (_without("contract"), "manifest.json: the contract has no group"),
+    (lambda text: "", "manifest.json:1: not valid JSON"),
+], ids=["malformed", "no-render-program", "no-contract", "empty"])
+def test_a_broken_manifest_is_one_line_naming_the_file(tmp_path, command, edit, needle):
+    """Issue 9 item 9: an environment problem, so exit 1 with one line, never a traceback."""
+    folder = _shader_copy(tmp_path, edit)
+    out = tmp_path / "x.png"
+    env = dict(os.environ, BLOOM_PASSAGE_SHADER_DIR=str(folder))
+    result = subprocess.run([sys.executable, "-m", "bloom_passage", *command]
+                            + (["--out", str(out)] if command[0] == "render" else []),
+                            capture_output=True, text=True, env=env, timeout=120)
+    assert result.returncode == 1, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0] and str(folder) in lines[0], result.stderr
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("value,needle", [("/nope", "BLOOM_PASSAGE_SHADER_DIR=/nope: no such folder"),
+                                          ("/tmp", "BLOOM_PASSAGE_SHADER_DIR=/tmp: no manifest.json there")])
+def test_a_missing_shader_folder_is_one_line(tmp_path, value, needle):
+    env = dict(os.environ, BLOOM_PASSAGE_SHADER_DIR=value)
+    for args in (["render", "--width", "8", "--height", "8", "--out", str(tmp_path / "x.png")],
+                 ["steps", "--define", "BP_MAX_STEPS=64"]):           # read at parse time
+        result = subprocess.run([sys.executable, "-m", "bloom_passage", *args], capture_output=True, text=True,
+                                env=env, timeout=120)
+        assert result.returncode == 1
+        lines = result.stderr.strip().splitlines()
+        assert len(lines) == 1 and needle in lines[0], result.stderr
+
+
+def test_verbose_prints_the_traceback(tmp_path):
+    env = dict(os.environ, BLOOM_PASSAGE_SHADER_DIR="/nope")
+    args = [sys.executable, "-m", "bloom_passage", "render", "--width", "8", "--height", "8",
+            "--out", str(tmp_path / "x.png")]
+    quiet = subprocess.run(args, capture_output=True, text=True, env=env, timeout=120)
+    loud = subprocess.run(args + ["--verbose"], capture_output=True, text=True, env=env, timeout=120)
+    assert "Traceback" not in quiet.stderr
+    assert "Traceback" in loud.stderr and loud.stderr.strip().endswith("no such folder")
+    assert quiet.returncode == loud.returncode == 1

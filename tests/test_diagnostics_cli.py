@@ -80,3 +80,99 @@ def test_bad_values_exit_2(argv, capsys):
         main(argv)
     assert exc.value.code == 2
     assert len(capsys.readouterr().err.strip().splitlines()) == 1
+
+
+# --------------------------------------------------------------------------- refused up front
+
+def _cli(*args, cwd=None):
+    import subprocess
+    import sys
+
+    return subprocess.run([sys.executable, "-m", "bloom_passage", *args], capture_output=True, text=True,
+                          cwd=cwd, timeout=300)
+
+
+@pytest.mark.parametrize("argv,needle", [
+    # item 4: output paths are checked before the first frame (flicker once rendered 24 first)
+    (["flicker", "--json", "/proc/x.json"], "argument --json: cannot write in /proc"),
+    (["flicker", "--heatmap", "h.jpg"], "argument --heatmap: the image is written as PNG only"),
+    (["budget", "--map", "/etc/hostname/m.png"], "argument --map: /etc/hostname is a file, not a folder"),
+    (["budget", "--json", "."], "argument --json: . is a folder"),
+    (["steps", "--json", ""], "argument --json: an empty path"),
+    (["sweep", "--out-dir", "/etc/hostname"], "argument --out-dir: /etc/hostname is a file"),
+    (["sweep", "--out-dir", "osw", "--width", "100000"], "image size must be 1..8192"),
+    # item 6: steps' sample count, z and factor
+    (["steps", "--samples", "100000000"], "argument --samples: must be in 4..1000000"),
+    (["steps", "--z", "1e300"], "argument --z: must be in -4096..4096 m"),
+    (["steps", "--z", "-1e300"], "argument --z: must be in -4096..4096 m"),
+    (["steps", "--factor", "1e39"], "argument --factor: BP_STEP_FACTOR must be in 0.05..2, got 1e+39"),
+    (["steps", "--sweep", "0.6", "7"], "argument --sweep: BP_STEP_FACTOR must be in 0.05..2, got 7"),
+    # item 1 and 2 in the sequence diagnostics: every frame in range, checked before the first
+    (["flicker", "--fps", "5e-324"], "--fps"),
+    (["flicker", "--z", "4095.9", "--frames", "60"], "ends at z 4096.7"),
+    (["flicker", "--z", "4095.95", "--sweep", "speed"], "ends at z"),
+    (["flicker", "--time", "8192", "--sweep", "dt"], "ends at time"),
+    (["budget", "--views", "0", "1e9"], "argument --views: must be in -4096..4096 m"),
+    (["sweep", "--out-dir", "osw", "--z", "6", "-inf"], "argument --z: not a finite number"),
+])
+def test_bad_input_is_refused_before_any_work(tmp_path, argv, needle):
+    result = _cli(*argv, cwd=tmp_path)
+    assert result.returncode == 2, result.stderr
+    lines = result.stderr.strip().splitlines()
+    # One line: a progress line ("flicker: 1/24 frame") would show that work had started.
+    assert len(lines) == 1 and needle in lines[0], result.stderr
+    assert "Traceback" not in result.stderr and "Warning" not in result.stderr
+    assert result.stdout == ""
+    assert list(tmp_path.iterdir()) == []                   # no folder, no partial file
+
+
+def test_steps_refuses_a_40_digit_factor_in_its_message():
+    result = _cli("steps", "--factor", "1e39")
+    assert "1000000000000000000000000000000000000000" not in result.stderr
+
+
+def test_sweep_off_a_terminal_prints_a_line_per_stage(tmp_path, gl_context):
+    """Issue 9 item 8: piped, sweep ran 3 min 18 s with no output. Off a terminal each stage
+    is a line on stderr (tqdm's bars on a terminal), and stdout keeps only the results."""
+    result = _cli("sweep", "--quick", "--width", "16", "--height", "9", "--z", "6", "--repeats", "1",
+                  "--out-dir", str(tmp_path / "sw"))
+    assert result.returncode == 0, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert lines[0] == "sweep: the reference (uniform 5 mm march), 1 views"
+    assert [line.split(" (")[0] for line in lines if line.startswith("sweep: ") and " setting (" in line] == \
+        ["sweep: 1/4 setting", "sweep: 2/4 setting", "sweep: 3/4 setting", "sweep: 4/4 setting"]
+    assert lines[1].endswith(": default") and lines[-1].startswith("sweep timing: done, 1/1 pass in ")
+    assert result.stdout.startswith("sweep: 4 settings")
+
+
+def test_steps_sweep_off_a_terminal_names_each_factor(gl_context):
+    result = _cli("steps", "--samples", "40", "--sweep", "0.6", "0.85")
+    assert result.returncode == 0, result.stderr
+    stages = [line for line in result.stderr.splitlines() if line.startswith("steps: ")]
+    assert [s.split(": ", 2)[-1] for s in stages[:2]] == ["0.6", "0.85"], result.stderr
+
+
+def test_probe_queries_run_in_bounded_chunks(gl_context, monkeypatch):
+    """Issue 9 item 6: past 16384 texture rows one draw failed ("framebuffer is not complete");
+    the probe splits a large query into draws of a bounded size, with the same answers."""
+    import bloom_passage.probe as probe_module
+    from bloom_passage.probe import Probe
+
+    rng = np.random.default_rng(3)
+    points = np.column_stack([rng.uniform(-2, 2, 2500), rng.uniform(-2, 2, 2500), rng.uniform(5, 15, 2500)])
+    probe = Probe(z=6.0)
+    whole = probe.scene(points)
+    monkeypatch.setattr(probe_module, "_CHUNK", 1000)         # three draws: 1000, 1000, 500
+    draws = []
+    original = probe_module.Probe._run
+
+    def counting(self, mode, packed, targets):
+        if len(packed) <= 1000:
+            draws.append(len(packed))
+        return original(self, mode, packed, targets)
+
+    monkeypatch.setattr(probe_module.Probe, "_run", counting)
+    chunked = probe.scene(points)
+    assert draws == [1000, 1000, 500]
+    for name in whole:
+        assert np.array_equal(whole[name], chunked[name]), name
