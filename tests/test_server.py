@@ -1,5 +1,6 @@
 """`bloom-passage serve`: content types, 404s, traversal refused, concurrency, CLI behaviour,
-live-reload events."""
+live-reload events, and a quiet server: client aborts, an ignored SIGINT, idle sockets, foreign
+Host headers, HEAD on the events path, IPv6 loopback."""
 
 from __future__ import annotations
 
@@ -9,12 +10,14 @@ import os
 import re
 import signal
 import socket
+import struct
 import subprocess
 import sys
 import threading
 import time
 import urllib.request
 from concurrent.futures import ThreadPoolExecutor
+from urllib.parse import urlsplit
 
 import pytest
 
@@ -347,3 +350,203 @@ def test_resolver_refuses_what_http_server_might_pass_through(target):
 
     with pytest.raises(RefusedPath):
         resolve_request(target, web_dir(), shader_dir())
+
+
+# --------------------------------------------------------------------------- a quiet server (issue 9)
+
+def _serve_process(*args, parent_ignores_sigint=False, env=None):
+    """`serve --port 0` in a child; returns (process, url) once it prints its URL."""
+    preexec = (lambda: signal.signal(signal.SIGINT, signal.SIG_IGN)) if parent_ignores_sigint else None
+    process = subprocess.Popen(CLI + ["serve", "--port", "0", *args], stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True, preexec_fn=preexec, env=env)
+    line = process.stdout.readline()
+    match = re.match(r"Serving Bloom Passage at (http://(\S+):(\d+)/)", line)
+    assert match, line + process.stderr.read()
+    return process, match.group(1)
+
+
+def _stop(process) -> tuple[str, str]:
+    process.send_signal(signal.SIGINT)
+    try:
+        return process.communicate(timeout=20)
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.communicate()
+
+
+def _address(url: str) -> tuple[str, int]:
+    parts = urlsplit(url)
+    return parts.hostname, parts.port
+
+
+def _reset(sock: socket.socket) -> None:
+    """Close with a TCP reset, as a browser that cancels a load can."""
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
+    sock.close()
+
+
+@pytest.mark.parametrize("verbose", [False, True], ids=["quiet", "verbose"])
+def test_client_aborts_print_no_traceback(verbose):
+    """Twenty resets once printed twenty 27-line tracebacks, half-sent requests BrokenPipeError.
+    Now an abort is nothing, or one line with --verbose."""
+    process, url = _serve_process(*(["--verbose"] if verbose else []))
+    address = _address(url)
+    aborts = 0
+    try:
+        for _ in range(20):                                  # full request, reset before the answer
+            sock = socket.create_connection(address, timeout=10)
+            sock.sendall(b"GET /main.js HTTP/1.1\r\nHost: localhost\r\n\r\n")
+            _reset(sock)
+            aborts += 1
+        for i in range(50):                                  # half-sent requests, reset or closed
+            sock = socket.create_connection(address, timeout=10)
+            sock.sendall(b"GET /main.js HTTP/1.1\r\nHost: loc")
+            _reset(sock) if i % 2 else sock.close()
+            aborts += 1
+        for _ in range(5):                                   # a live-reload stream dropped mid-way
+            sock = socket.create_connection(address, timeout=10)
+            sock.sendall(b"GET /__bloom/events HTTP/1.1\r\nHost: localhost\r\n\r\n")
+            assert sock.recv(100).startswith(b"HTTP/1.1 200")
+            _reset(sock)
+            aborts += 1
+        time.sleep(1.0)                                      # let the handler threads finish
+        with urllib.request.urlopen(url, timeout=10) as response:     # still serving
+            assert response.status == 200
+    finally:
+        _, stderr = _stop(process)
+    assert process.returncode == 0
+    assert "Traceback" not in stderr and "Error:" not in stderr, stderr[:2000]
+    lines = [line for line in stderr.splitlines() if "went away" in line or "error" in line.lower()]
+    assert len(lines) <= aborts
+    if not verbose:
+        assert lines == [], stderr[:2000]
+
+
+@pytest.mark.parametrize("args", [[], ["--open"]], ids=["serve", "serve-open"])
+def test_ctrl_c_stops_the_server_when_the_parent_ignored_sigint(args):
+    """A job started with & from a non-interactive shell inherits SIGINT as ignored; serve
+    restores the default handler, so Ctrl-C (SIGINT) still stops it cleanly."""
+    env = dict(os.environ, BROWSER="true")
+    process, url = _serve_process(*args, parent_ignores_sigint=True, env=env)
+    with urllib.request.urlopen(url, timeout=10) as response:
+        assert response.status == 200
+    stdout, stderr = _stop(process)
+    assert process.returncode == 0, stderr
+    assert "stopped" in stdout and "Traceback" not in stderr
+
+
+def _threads_of(prefix: str) -> int:
+    return sum(1 for t in threading.enumerate() if t.name.startswith(prefix))
+
+
+def test_idle_connections_time_out_and_threads_are_capped():
+    """3000 silent sockets once cost 3003 threads and were never closed. Here 60 idle sockets
+    against a server capped at 8 connections with a 0.5 s idle timeout."""
+    server = start(make_server("127.0.0.1", 0, live_reload=False, idle_timeout=0.5, max_connections=8))
+    address = server.server_address[:2]
+    idle = []
+    try:
+        before = threading.active_count()
+        idle = [socket.create_connection(address, timeout=15) for _ in range(60)]
+        time.sleep(0.3)
+        peak = threading.active_count() - before
+        assert peak <= 8, f"{peak} threads for 60 idle sockets"
+        started = time.monotonic()
+        with urllib.request.urlopen(server.url + "main.js", timeout=30) as response:    # waits its turn
+            assert response.status == 200
+        waited = time.monotonic() - started
+        for sock in idle:                                   # the server closed every one of them
+            assert sock.recv(1) == b""
+        assert waited < 15, waited                          # 60 / 8 batches of 0.5 s: about 4 s
+    finally:
+        for sock in idle:
+            sock.close()
+        stop(server)
+
+
+def test_the_event_stream_outlives_the_idle_timeout(site):
+    site.idle_timeout = 0.3                                 # the stream never reads, so never idles out
+    connection, response = open_events(site)
+    try:
+        time.sleep(1.0)
+        (site.paths["shaders"] / "common.glsl").write_text("float f(); // later\n")
+        event, _ = read_event(response, time.monotonic() + 5)
+        assert event == "shaders"
+    finally:
+        connection.close()
+
+
+def _request(server, host_header: str | None, target: str = "/main.js", method: str = "GET"):
+    host, port = server.server_address[:2]
+    family = socket.AF_INET6 if ":" in host else socket.AF_INET
+    with socket.socket(family) as sock:
+        sock.settimeout(10)
+        sock.connect((host, port))
+        head = f"{method} {target} HTTP/1.1\r\n"
+        if host_header is not None:
+            head += f"Host: {host_header}\r\n"
+        sock.sendall((head + "Connection: close\r\n\r\n").encode())
+        data = b""
+        while chunk := sock.recv(65536):
+            data += chunk
+    status = int(data.split(b" ", 2)[1])
+    return status, data.partition(b"\r\n\r\n")[2]
+
+
+@pytest.mark.parametrize("host_header,expected", [
+    ("evil.example", 403),                     # DNS rebinding: a foreign name now pointing here
+    ("evil.example:8000", 403),
+    ("127.0.0.1.evil.example", 403),
+    ("localhost.evil.example", 403),
+    ("localhost", 200), ("LOCALHOST:8000", 200), ("app.localhost:8000", 200),
+    ("127.0.0.1:8000", 200), ("[::1]:8000", 200), ("192.168.1.20:8000", 200),   # IP literals cannot rebind
+])
+def test_only_hosts_that_cannot_be_rebound_are_served(real_server, host_header, expected):
+    status, body = _request(real_server, host_header)
+    assert status == expected, body
+    if expected == 403:
+        assert b"export" not in body and b"loopback" in body
+
+
+def test_a_foreign_host_gets_no_event_stream(site):
+    status, _ = _request(site, "evil.example", "/__bloom/events")
+    assert status == 403
+
+
+def test_head_on_the_event_stream(site, real_server):
+    started = time.monotonic()
+    status, _, body = raw_get(site, "/__bloom/events", method="HEAD")
+    assert (status, body) == (200, b"") and time.monotonic() - started < 5     # headers only, then closed
+    _, headers, _ = raw_get(site, "/__bloom/events", method="HEAD")
+    assert headers["content-type"].startswith("text/event-stream")
+    assert raw_get(real_server, "/__bloom/events", method="HEAD")[0] == 404     # live reload off
+
+
+def _ipv6_loopback() -> bool:
+    try:
+        with socket.socket(socket.AF_INET6) as sock:
+            sock.bind(("::1", 0))
+        return True
+    except OSError:
+        return False
+
+
+@pytest.mark.skipif(not _ipv6_loopback(), reason="this machine has no IPv6 loopback (::1)")
+def test_serve_on_ipv6_loopback():
+    process, url = _serve_process("--host", "::1")
+    try:
+        assert url.startswith("http://[::1]:")
+        with urllib.request.urlopen(url + "main.js", timeout=10) as response:
+            assert response.status == 200
+    finally:
+        stdout, stderr = _stop(process)
+    assert process.returncode == 0, stderr
+    assert "not loopback" not in stdout
+
+
+def test_a_missing_shader_folder_is_named_not_a_port():
+    env = dict(os.environ, BLOOM_PASSAGE_SHADER_DIR="/nope")
+    result = subprocess.run(CLI + ["serve", "--port", "0"], capture_output=True, text=True, env=env, timeout=60)
+    assert result.returncode == 1
+    assert result.stderr.strip() == "bloom-passage serve: error: BLOOM_PASSAGE_SHADER_DIR=/nope: no such folder"
