@@ -1,0 +1,28 @@
+"""tools/ scripts refuse bad arguments with one line and exit 2 (issue 9 item 11)."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+TOOLS = Path(__file__).resolve().parent.parent / "tools"
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["--width", "-1"], "argument --width: must be a positive integer, got -1"),
+    (["--repeats", "0"], "argument --repeats: must be a positive integer, got 0"),
+    (["--height", "1e3"], "argument --height: not an integer"),
+    (["--width", "9000"], "image size must be 1..8192"),
+    (["--seed", "-2"], "argument --seed"),
+    (["--define", "BP_NOPE=1"], "unknown setting 'BP_NOPE'"),
+    (["--define", "BP_STEP_FACTOR=1e39"], "BP_STEP_FACTOR must be in 0.05..2"),
+    (["--tiles", "--width", "0"], "argument --width"),
+])
+def test_benchmark_refuses_bad_arguments_in_one_line(args, needle):
+    result = subprocess.run([sys.executable, str(TOOLS / "benchmark.py"), *args], capture_output=True,
+                            text=True, timeout=120)
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0], result.stderr
+    assert result.stdout == ""
