@@ -212,6 +212,8 @@ def _check_can_create_in(folder: Path) -> None:
     while not existing.exists():
         if existing.is_symlink():
             raise argparse.ArgumentTypeError(f"{existing} is a broken symbolic link")
+        if existing.parent == existing:                   # "." or "/" gone: the working folder was removed
+            raise argparse.ArgumentTypeError(f"{existing} does not exist")
         existing = existing.parent
     if not existing.is_dir():
         raise argparse.ArgumentTypeError(f"{existing} is a file, not a folder")

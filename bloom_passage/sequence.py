@@ -38,6 +38,7 @@ def frames(state: FrameState, count: int, fps: float, *, pipeline: str = DEFAULT
 
     if pipeline not in PIPELINES:
         raise ValueError(f"--pipeline must be one of {', '.join(PIPELINES)}, got {pipeline!r}")
+    state.validate_sequence(start + count, fps)         # the last frame in range, before the first
     renderer = renderer or Renderer()
     for k in range(start, start + count):
         yield renderer.render(state.advanced(k, fps))
@@ -60,6 +61,7 @@ def film_frames(state: FrameState, count: int, fps: float, *, instants: int = FI
                 renderer=None, start: int = 0) -> Iterator[np.ndarray]:
     from .renderer import Renderer
 
+    state.validate_sequence(start + count + 1, fps)     # the last instant is within frame start+count
     renderer = renderer or Renderer()
     for k in range(start, start + count):
         yield film_frame(renderer, state, k, fps, instants=instants, supersample=supersample,

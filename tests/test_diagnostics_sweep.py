@@ -95,3 +95,17 @@ def test_cone_floor_without_thin_guard_shreds_petals(gl_context, default_against
     psnr, _ = sweep.image_error(unguarded.images, ref.images)
     assert psnr < 25.0
     assert psnr < default_against_reference[0] - 5.0
+
+
+def test_the_chart_draws_every_family(tmp_path):
+    """The full sweep once crashed in plot() after minutes of rendering (a variant row was read
+    as a dict); --quick has no variants, so draw one row of each family here, without GL."""
+    from bloom_passage.diagnostics.sweep import FAMILY_STYLE, SweepResult, SweepRow, plot
+
+    rows = [SweepRow(label=f"{family} row", family=family, step_factor=0.6, max_steps=128, min_step=0.007,
+                     fixed_step=0.0, evaluations=40.0 + 7 * i, iterations=30.0 + 5 * i, psnr=20.0 + i,
+                     ssim=0.8 + 0.01 * i, exhausted_pct=0.0, defines={"BP_FOG_CONE": 0} if family == "variant" else {},
+                     ms=100.0 + i, on_front=i % 2 == 0)
+            for i, family in enumerate(["default", *FAMILY_STYLE])]
+    path = plot(tmp_path / "sweep.png", SweepResult(reference={}, rows=rows, images={}), "every family")
+    assert path.stat().st_size > 10_000

@@ -67,3 +67,12 @@ def test_a_sequence_in_range_passes():
     state = FrameState(z=Z_LIMIT - 1.0, speed=0.5)
     assert state.validate_sequence(120, 60.0) is state          # ends at z_limit - 0.0083
     assert FrameState(time=TIME_LIMIT).validate_sequence(1, 1e-300) is not None   # frame 0 only
+
+
+@pytest.mark.parametrize("make", ["frames", "film_frames"])
+def test_python_sequences_are_checked_before_the_first_frame(make):
+    from bloom_passage import sequence
+
+    frames = getattr(sequence, make)(FrameState(z=Z_LIMIT - 6.0, speed=1.0), 600, 60.0, renderer=object())
+    with pytest.raises(ValueError, match="ends at z"):      # object() would fail at the first render
+        next(frames)

@@ -302,7 +302,7 @@ def plot(path: Path, result: SweepResult, title: str) -> Path:
             elif family == "variant":
                 for r in pts:
                     ax.plot([r.evaluations], [getattr(r, key)], VARIANT_MARKERS.get(next(iter(r.defines), ""), "o"), color=colour,
-                            ms=7, alpha=0.9, label=f"{r['label']}")
+                            ms=7, alpha=0.9, label=r.label)
             elif family == "article":
                 ax.plot([r.evaluations for r in pts], [getattr(r, key) for r in pts], "P", color=colour, ms=10,
                         mec="black", mew=0.6, label=name)
