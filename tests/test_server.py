@@ -550,3 +550,16 @@ def test_a_missing_shader_folder_is_named_not_a_port():
     result = subprocess.run(CLI + ["serve", "--port", "0"], capture_output=True, text=True, env=env, timeout=60)
     assert result.returncode == 1
     assert result.stderr.strip() == "bloom-passage serve: error: BLOOM_PASSAGE_SHADER_DIR=/nope: no such folder"
+
+
+def test_live_reload_streams_are_capped(site):
+    """Each open page holds one connection for its stream; past the cap a page gets 503 (and
+    works without live reload) instead of taking the threads files are served from."""
+    site.event_streams = threading.BoundedSemaphore(1)
+    connection, _ = open_events(site)
+    try:
+        status, _, body = raw_get(site, "/__bloom/events")
+        assert status == 503 and b"live-reload streams" in body
+        assert raw_get(site, "/main.js")[0] == 200
+    finally:
+        connection.close()
