@@ -2,26 +2,27 @@
 
 from __future__ import annotations
 
+import argparse
+import signal
 import sys
+import threading
+import traceback
 from pathlib import Path
 
 from . import sequence, server, video
-from .cliutil import (OneLineParser, add_pipeline_arguments, add_state_arguments, pipeline_from_args, positive_float,
-                      positive_int, progress, shutter_angle, state_from_args)
+from .cliutil import (OneLineParser, add_pipeline_arguments, add_state_arguments, add_verbose_argument,
+                      output_folder, pipeline_from_args, png_path, positive_float, positive_int, progress,
+                      shutter_angle, state_from_args)
 from .diagnostics import budget, flicker, steps, sweep, temporal
+from .diagnostics.common import save_png
 
 # Subcommands that live in their own modules; each has register(subparsers) and sets `func`.
 MODULE_COMMANDS = (server, video, flicker, temporal, steps, budget, sweep)
-
-
-def _save_png(image, path: Path) -> None:
-    from PIL import Image
-
-    path.parent.mkdir(parents=True, exist_ok=True)
-    Image.fromarray(image).save(path)
+DEFAULT_OUT = "frame.png"
 
 
 def run_render(args) -> int:
+    from .diagnostics.common import save_png
     from .renderer import Renderer
 
     state = state_from_args(args)
@@ -32,27 +33,37 @@ def run_render(args) -> int:
         raise ValueError("--out-dir needs --frames N")
     if args.frames is not None and args.out_dir is None:
         raise ValueError("--frames needs --out-dir DIR")
+    if args.out_dir is not None and args.out is not None:
+        raise ValueError("--out names a single frame; a sequence's frames go to --out-dir")
+    state.validate_sequence(count or 1, fps)
     what = "film" if args.film else choice.pipeline
     if args.film:
         images = sequence.film_frames(state, count or 1, fps, instants=args.instants, supersample=args.supersample,
                                       shutter_angle=args.shutter_angle, renderer=Renderer(defines=choice.defines))
+    elif count is None and choice.pipeline == "raw":
+        images = iter([Renderer(defines=choice.defines, progress=True).render(state)])
     elif count is None:
         images = iter([sequence.single_frame(state, fps, pipeline=choice.pipeline, defines=choice.defines,
-                                             warmup=args.warmup, still=choice.still)])
+                                             warmup=args.warmup, still=choice.still, progress=True)])
     else:
         images = sequence.frames(state, count, fps, pipeline=choice.pipeline, defines=choice.defines)
     if args.out_dir is None:
         # one frame: a --state with the page's frames=N shows the last of its N frames
+        out = args.out
+        if out is None:
+            try:
+                out = png_path(DEFAULT_OUT)
+            except argparse.ArgumentTypeError as exc:
+                raise ValueError(f"--out {DEFAULT_OUT} (the default): {exc}") from None
         image = None
-        for image in progress(images, count or 1, what):
+        for image in (progress(images, count, "render", unit="frame") if count else images):
             pass
-        out = Path(args.out)
-        _save_png(image, out)
-        print(f"wrote {out} ({state.width}x{state.height}, z={state.z:g}, seed={state.seed}, {what})")
+        path = save_png(image, out)
+        print(f"wrote {path} ({state.width}x{state.height}, z={state.z:g}, seed={state.seed}, {what})")
         return 0
     out_dir = Path(args.out_dir)
-    for index, image in enumerate(progress(images, count, what)):
-        _save_png(image, out_dir / f"frame_{index:04d}.png")
+    for index, image in enumerate(progress(images, count, "render", unit="frame")):
+        save_png(image, out_dir / f"frame_{index:04d}.png")
     print(f"wrote {count} frames to {out_dir} ({state.width}x{state.height}, "
           f"dt=1/{fps:g} s, speed={state.speed:g} m/s, {what})")
     return 0
@@ -63,14 +74,18 @@ def build_parser() -> OneLineParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     sub.required = True
 
-    render = sub.add_parser("render", help="render a frame (or a fixed-clock sequence) to PNG")
+    render = sub.add_parser("render", help="render a frame (or a fixed-clock sequence) to PNG",
+                            description="Render a frame, or a sequence on a fixed clock, to PNG files "
+                                        "(PNG only). Large frames render in tiles: Ctrl-C stops within "
+                                        "about a second, and a terminal shows a progress bar.")
     add_state_arguments(render)
     add_pipeline_arguments(render)
-    render.add_argument("--out", default="frame.png", help="output PNG (default frame.png)")
+    render.add_argument("--out", type=png_path,
+                        help=f"output file, PNG only: the name must end in .png (default {DEFAULT_OUT})")
     render.add_argument("--frames", type=positive_int, help="render N frames on a fixed clock")
     render.add_argument("--fps", type=positive_float, default=60.0,
                         help="sequence clock: time = frame/fps, z advances speed/fps (default 60)")
-    render.add_argument("--out-dir", help="folder for a sequence's frame_NNNN.png files")
+    render.add_argument("--out-dir", type=output_folder, help="folder for a sequence's frame_NNNN.png files")
     film = render.add_argument_group("film: the offline reference (each frame integrates its interval, supersampled)")
     film.add_argument("--film", action="store_true", help="render the film instead of a pipeline")
     film.add_argument("--instants", type=positive_int, default=sequence.FILM_INSTANTS,
@@ -79,6 +94,7 @@ def build_parser() -> OneLineParser:
                       help=f"S x S samples per pixel, box-filtered (default {sequence.FILM_SUPERSAMPLE})")
     film.add_argument("--shutter-angle", type=shutter_angle, default=sequence.FILM_SHUTTER_ANGLE,
                       help="open part of the frame interval, degrees, centred on the frame (default 360)")
+    add_verbose_argument(render)
     render.set_defaults(func=run_render)
 
     for module in MODULE_COMMANDS:
@@ -86,29 +102,52 @@ def build_parser() -> OneLineParser:
     return parser
 
 
+def _restore_ctrl_c() -> None:
+    """Ctrl-C raises KeyboardInterrupt even when the parent started us with SIGINT ignored
+    (a job started with `&` from a non-interactive shell inherits that), so every command
+    can be stopped and cleans up."""
+    if threading.current_thread() is not threading.main_thread():
+        return
+    if signal.getsignal(signal.SIGINT) in (signal.SIG_IGN, signal.SIG_DFL, None):
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
 def main(argv: list[str] | None = None) -> int:
     from .assembly import ShaderCompileError
     from .gl import GLUnavailable
+    from .resources import ShaderFolderError
 
+    _restore_ctrl_c()
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)     # --define and --factor read shaders/settings.glsl
+    except ShaderFolderError as exc:
+        sys.stderr.write(f"bloom-passage: error: {exc}\n")
+        return 1
+    name = f"bloom-passage {args.command}"
+    verbose = getattr(args, "verbose", False)
     try:
         return args.func(args)
-    except ValueError as exc:
-        sys.stderr.write(f"bloom-passage {args.command}: error: {exc}\n")
-        return 2
-    except ShaderCompileError as exc:
-        sys.stderr.write(f"bloom-passage {args.command}: shader error: {exc}\n")
-        return 1
-    except GLUnavailable as exc:
-        sys.stderr.write(f"bloom-passage {args.command}: {exc}\n")
-        return 1
-    except OSError as exc:
-        sys.stderr.write(f"bloom-passage {args.command}: error: {exc}\n")
-        return 1
     except KeyboardInterrupt:
-        sys.stderr.write("interrupted\n")
+        sys.stderr.write(f"{name}: interrupted\n")
         return 130
+    except Exception as exc:  # noqa: BLE001 - every error is one line; --verbose adds the traceback
+        if verbose:
+            traceback.print_exc()
+        if isinstance(exc, ValueError):
+            sys.stderr.write(f"{name}: error: {exc}\n")
+            return 2
+        if isinstance(exc, ShaderCompileError):
+            sys.stderr.write(f"{name}: shader error: {exc}\n")
+        elif isinstance(exc, (GLUnavailable, ShaderFolderError)):
+            sys.stderr.write(f"{name}: {exc}\n")
+        elif isinstance(exc, OSError):
+            sys.stderr.write(f"{name}: error: {exc.strerror or exc}"
+                             + (f": {exc.filename}" if exc.filename else "") + "\n")
+        else:
+            sys.stderr.write(f"{name}: internal error: {type(exc).__name__}: {exc}"
+                             + ("" if verbose else " (--verbose prints the traceback)") + "\n")
+        return 1
 
 
 if __name__ == "__main__":

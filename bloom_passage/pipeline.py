@@ -36,10 +36,17 @@ class _Pass:
 class Pipeline:
     """One pipeline of the manifest with one set of defines. render(state) draws the next
     frame: the previous call's state is the previous frame (its camera reprojects the
-    history); reset() forgets the history, as the page does on a jump."""
+    history); reset() forgets the history, as the page does on a jump. Large frames are
+    drawn tile by tile, as Renderer draws them (bit-identical, interruptible after a tile);
+    progress=True shows the march pass's tiles."""
 
     def __init__(self, name: str = "temporal", defines: Mapping[str, object] | None = None,
-                 shutter_angle: float = DEFAULT_SHUTTER_ANGLE):
+                 shutter_angle: float = DEFAULT_SHUTTER_ANGLE, tile_side: int | None = None,
+                 progress: bool = False):
+        from .renderer import default_tile_side
+
+        self.tile_side = tile_side or default_tile_side()
+        self.progress = progress
         spec = load_manifest().get("pipelines", {}).get(name)
         if not isinstance(spec, dict) or "passes" not in spec:
             raise ValueError(f"no pipeline {name!r} in shaders/manifest.json")
@@ -102,6 +109,8 @@ class Pipeline:
 
     def run_pass(self, index: int, uniforms: dict) -> None:
         """Pass `index` of this frame (render() runs them all; tests step through)."""
+        from .renderer import tiles
+
         ctx = get_context()
         step = self._passes[index]
         fbo = self._framebuffer(step.outputs)
@@ -112,9 +121,20 @@ class Pipeline:
             self._texture(ref).use(unit)
             values[uniform] = unit
         set_uniforms(step.program, values)
+        boxes = tiles(*self._size, self.tile_side)
+        if self.progress and index == 0 and len(boxes) > 1:
+            from .cliutil import progress
+
+            boxes = progress(boxes, len(boxes), f"render {self._size[0]}x{self._size[1]}", unit="tile")
         vao = ctx.vertex_array(step.program, [])
-        vao.render(mode=ctx.TRIANGLES, vertices=3)
-        vao.release()
+        try:
+            for box in boxes:
+                fbo.scissor = box
+                vao.render(mode=ctx.TRIANGLES, vertices=3)
+                ctx.finish()           # a KeyboardInterrupt lands here, after this tile
+        finally:
+            fbo.scissor = None
+            vao.release()
 
     def end_frame(self, state: FrameState) -> None:
         for copies in self._textures.values():

@@ -36,7 +36,8 @@ def frame_times(k: int, fps: float, instants: int, shutter_angle: float) -> np.n
 
 
 def frames(state: FrameState, count: int, fps: float, *, pipeline: str = DEFAULT_PIPELINE,
-           defines=None, renderer=None, start: int = 0, warmup: int = 0) -> Iterator[np.ndarray]:
+           defines=None, renderer=None, start: int = 0, warmup: int = 0,
+           progress: bool = False) -> Iterator[np.ndarray]:
     """RGB uint8 frames start .. start+count-1 of the fixed-clock sequence from `state`; a
     temporal pipeline first flies `warmup` frames before `start` to build its history."""
     from .pipeline import Pipeline
@@ -44,28 +45,39 @@ def frames(state: FrameState, count: int, fps: float, *, pipeline: str = DEFAULT
 
     if pipeline not in PIPELINES:
         raise ValueError(f"--pipeline must be one of {', '.join(PIPELINES)}, got {pipeline!r}")
+    state.validate_sequence(start + count, fps)         # the last frame in range, before the first
     if pipeline == "raw":
         renderer = renderer or Renderer(defines=defines)
         for k in range(start, start + count):
             yield renderer.render(state.advanced(k, fps))
         return
-    runner = Pipeline(pipeline, defines)
+    runner = Pipeline(pipeline, defines, progress=progress)
     for k in range(start - warmup, start + count):
-        image = runner.render(state.advanced(k, fps))
+        image = runner.render(on_clock(state, k, fps))
         if k >= start:
             yield image
 
 
+def on_clock(state: FrameState, k: float, fps: float) -> FrameState:
+    """Frame k of the clock (k may be fractional or negative); before the wind clock starts
+    (warm-up frames, or a film's first shutter interval, of a state near time 0) the wind
+    holds at 0 while the camera flies on."""
+    at = state.advanced(k, fps)
+    return replace(at, time=max(at.time, 0.0))
+
+
 def single_frame(state: FrameState, fps: float, *, pipeline: str = DEFAULT_PIPELINE, defines=None,
-                 warmup: int = WARMUP_FRAMES, still: bool = False, renderer=None) -> np.ndarray:
+                 warmup: int = WARMUP_FRAMES, still: bool = False, renderer=None,
+                 progress: bool = False) -> np.ndarray:
     """The frame the page shows at `state`: raw, or temporal after `warmup` frames of flight
     on the fixed clock (or, with `still`, after the held camera's history has converged, as
     the paused page shows it)."""
     from .pipeline import STILL_FRAMES, Pipeline, still_frames
 
     if still and pipeline != "raw":
-        return list(still_frames(Pipeline(pipeline, defines), state, STILL_FRAMES))[-1]
-    return next(frames(state, 1, fps, pipeline=pipeline, defines=defines, renderer=renderer, warmup=warmup))
+        return list(still_frames(Pipeline(pipeline, defines, progress=progress), state, STILL_FRAMES))[-1]
+    return next(frames(state, 1, fps, pipeline=pipeline, defines=defines, renderer=renderer, warmup=warmup,
+                       progress=progress))
 
 
 def film_frame(renderer, state: FrameState, k: int, fps: float, *, instants: int = FILM_INSTANTS,
@@ -75,7 +87,7 @@ def film_frame(renderer, state: FrameState, k: int, fps: float, *, instants: int
     big = replace(state, width=state.width * supersample, height=state.height * supersample).validate()
     total = np.zeros((state.height, state.width, 3), np.float64)
     for t in frame_times(k, fps, instants, shutter_angle):
-        image = renderer.render(big.advanced(float(t), fps)).astype(np.float64)
+        image = renderer.render(on_clock(big, float(t), fps)).astype(np.float64)
         total += image.reshape(state.height, supersample, state.width, supersample, 3).mean(axis=(1, 3))
     return np.clip(np.rint(total / instants), 0, 255).astype(np.uint8)
 
@@ -85,6 +97,7 @@ def film_frames(state: FrameState, count: int, fps: float, *, instants: int = FI
                 renderer=None, start: int = 0) -> Iterator[np.ndarray]:
     from .renderer import Renderer
 
+    state.validate_sequence(start + count + 1, fps)     # the last instant is within frame start+count
     renderer = renderer or Renderer()
     for k in range(start, start + count):
         yield film_frame(renderer, state, k, fps, instants=instants, supersample=supersample,

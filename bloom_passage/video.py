@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from . import sequence
-from .cliutil import (add_state_arguments, float_above_up_to, int_in_range, nonnegative_int, positive_float,
+from .cliutil import (add_state_arguments, int_in, nonnegative_int, positive_float, shutter_angle,
                       positive_int, progress, state_from_args)
 from .state import MAX_SIZE, FrameState
 
@@ -245,7 +245,7 @@ def encode(plan: Plan, images, *, desc: str = "video") -> int:
     temporary = encoder = None
     written = 0
     try:
-        for image in progress(images, plan.count, desc, unit="frame", piped_lines=True):
+        for image in progress(images, plan.count, desc, unit="frame", percent=True):
             image = np.ascontiguousarray(_padded(image, plan.pad))
             if encoder is None:
                 temporary = _temporary_beside(plan.out)
@@ -319,13 +319,13 @@ def register(sub) -> None:
     film = p.add_argument_group("the offline film (slow: instants x supersample^2 renders a frame)")
     film.add_argument("--film", action="store_true",
                       help="encode the offline reference: motion blur by shutter integration, supersampled")
-    film.add_argument("--instants", type=int_in_range(*INSTANTS_RANGE),
+    film.add_argument("--instants", type=int_in(*INSTANTS_RANGE),
                       help=f"stratified instants over the shutter, {INSTANTS_RANGE[0]}..{INSTANTS_RANGE[1]} "
                            f"(default {sequence.FILM_INSTANTS})")
-    film.add_argument("--supersample", type=int_in_range(*SUPERSAMPLE_RANGE),
+    film.add_argument("--supersample", type=int_in(*SUPERSAMPLE_RANGE),
                       help=f"render at this many times the size per side, {SUPERSAMPLE_RANGE[0]}.."
                            f"{SUPERSAMPLE_RANGE[1]} (default {sequence.FILM_SUPERSAMPLE})")
-    film.add_argument("--shutter-angle", type=float_above_up_to(0.0, 360.0),
+    film.add_argument("--shutter-angle", type=shutter_angle,
                       help=f"open share of the frame interval in degrees, (0, 360] "
                            f"(default {sequence.FILM_SHUTTER_ANGLE:g})")
     enc = p.add_argument_group("encoding")

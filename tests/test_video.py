@@ -340,7 +340,7 @@ def test_ctrl_c_stops_cleanly_and_leaves_nothing(tmp_path, gl_context):
         if process.poll() is None:
             process.kill()
     assert process.returncode == 130, stderr
-    assert stderr.strip().splitlines()[-1] == "interrupted"
+    assert stderr.strip().splitlines()[-1] == "bloom-passage video: interrupted"
     assert "Traceback" not in stderr
     assert list(tmp_path.iterdir()) == []
 
