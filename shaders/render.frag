@@ -10,6 +10,7 @@ uniform vec2 u_resolution;
 uniform int u_frameIndex;       // temporal: frames since the history was reset (the jitter's index)
 uniform float u_prevCamZ;       // temporal: the previous frame's camera
 uniform vec2 u_prevGaze;
+uniform int u_held;             // temporal: 1 when the camera and clock are the previous frame's
 
 layout(location = 0) out vec4 fragColor;
 #if BP_DEBUG_OUTPUT && BP_TEMPORAL_OUTPUT
@@ -30,6 +31,9 @@ const vec3 SUN_COLOR = vec3(1.00, 0.93, 0.80);
 const vec3 SKY_AMBIENT = vec3(0.10, 0.12, 0.15);
 const float SUN_PROBE = 0.03;        // offset for the density derivative toward the sun
 const float EXPOSURE = 1.35;
+// The depth the temporal passes reproject by: where the ray has lost this share of its light,
+// the front surface at a silhouette (a mean over the ray would sit between petal and rock).
+const float DEPTH_OPACITY = 0.05;
 
 // Henyey-Greenstein phase function.
 float phaseHG(float cosTheta, float g) {
@@ -68,7 +72,10 @@ vec4 motionOf(vec2 samplePos, vec3 point, float depth) {
 
 void main() {
     vec2 pixel = gl_FragCoord.xy;
-    bool temporal = BP_TEMPORAL_OUTPUT != 0 && BP_TAA != 0;
+    // Jittered (sub-pixel and along the ray) while the camera holds still: the history then
+    // converges to the pixel's area; in flight the reprojection is not exact enough for the
+    // jitter to average out, and unjittered frames match the film better (README).
+    bool temporal = BP_TEMPORAL_OUTPUT != 0 && BP_TAA != 0 && (u_held != 0 || BP_TAA_JITTER_IN_FLIGHT != 0);
     vec2 samplePos = pixel + (temporal ? haltonJitter(u_frameIndex) : vec2(0.0));
     vec2 ndc = (2.0 * samplePos - u_resolution) / u_resolution.y;
     vec3 ro;
@@ -78,8 +85,7 @@ void main() {
     float dither = interleavedGradientNoise(pixel);
     // A small dither of the ray origin only; the temporal pipeline moves it on each frame.
     float t = 0.01 * (temporal ? marchStartJitter(pixel, u_frameIndex) : dither);
-    float depthSum = 0.0;             // temporal: the transmittance-weighted distance
-    float weightSum = 0.0;
+    float firstDepth = -1.0;          // temporal: where the ray first turns DEPTH_OPACITY opaque
     float transmittance = 1.0;
     vec3 radiance = vec3(0.0);
     float endReason = float(END_STEP_CAP);
@@ -111,8 +117,9 @@ void main() {
             }
             vec3 source = mix(FOG_COLOR, lit, fog);
             radiance += transmittance * source * alpha;
-            depthSum += transmittance * alpha * t;
-            weightSum += transmittance * alpha;
+            if (firstDepth < 0.0 && transmittance * stepT < 1.0 - DEPTH_OPACITY) {
+                firstDepth = t;
+            }
             transmittance *= stepT;
             if (transmittance < BP_T_MIN) {        // T < T_MIN: nothing behind is visible
                 endReason = float(END_T_CUTOFF);
@@ -132,7 +139,7 @@ void main() {
 #if BP_TEMPORAL_OUTPUT
     // undithered: the blur pass dithers once, after the history
     fragColor = vec4(color, 1.0);
-    float depth = weightSum > 0.01 ? depthSum / weightSum : BP_MAX_DIST;
+    float depth = firstDepth > 0.0 ? firstDepth : BP_MAX_DIST;
     motionOut = motionOf(samplePos, ro + rd * depth, depth);
 #else
     color += (dither - 0.5) / 255.0;

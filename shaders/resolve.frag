@@ -69,7 +69,7 @@ void main() {
     for (int dy = -1; dy <= 1; ++dy) {
         for (int dx = -1; dx <= 1; ++dx) {
             vec4 other = texelFetch(u_motion, clamp(pixel + ivec2(dx, dy), ivec2(0), size - 1), 0);
-            if (BP_XDILATE != 0 && other.z < motion.z) {
+            if (other.z < motion.z) {
                 motion = other;
             }
         }
@@ -95,10 +95,7 @@ void main() {
             return;
         }
     }
-    vec4 history = BP_XBILINEAR != 0 ? texture(u_history, then / u_resolution) : historyAt(then);
-
-    // Held still (the page paused), the history becomes the running mean of every frame;
-    // in flight the scene also moves in ways the motion cannot say (wind, blooming).
+    vec4 history = historyAt(then);
     float moving = u_held != 0 ? 0.0 : 1.0;
     if (BP_TAA_NO_CLIP == 0) {
         vec3 sum = vec3(0.0);

@@ -70,26 +70,23 @@
 #ifndef BP_MOTION_BLUR
 #define BP_MOTION_BLUR 1          // switch: blur along each pixel's screen motion over the shutter
 #endif
+#ifndef BP_TAA_JITTER_IN_FLIGHT
+#define BP_TAA_JITTER_IN_FLIGHT 0 // switch: jitter while the camera moves too (measured worse; see README)
+#endif
 #ifndef BP_TAA_ALPHA
-#define BP_TAA_ALPHA 0.1          // float 0.01..1: least weight of the new frame where the image moves
+#define BP_TAA_ALPHA 0.5          // float 0.01..1: least weight of the new frame while the camera moves
 #endif
 #ifndef BP_TAA_ALPHA_STILL
-#define BP_TAA_ALPHA_STILL 0.015625 // float 0.001..1: least weight of the new frame where it holds still (1/64)
+#define BP_TAA_ALPHA_STILL 0.015625 // float 0.001..1: least weight of the new frame while it holds still (1/64)
 #endif
 #ifndef BP_TAA_CLIP_GAMMA
 #define BP_TAA_CLIP_GAMMA 1.0     // float 0.25..8: history clipped to mean +- gamma sigma of the new neighbourhood
 #endif
 #ifndef BP_TAA_CLIP_GAMMA_STILL
-#define BP_TAA_CLIP_GAMMA_STILL 3.0 // float 0.25..16: the same where the image holds still
+#define BP_TAA_CLIP_GAMMA_STILL 3.0 // float 0.25..16: the same while the camera holds still
 #endif
 #ifndef BP_TAA_REJECT_DEPTH
 #define BP_TAA_REJECT_DEPTH 0.1   // float 0.001..10: history rejected where the depth seen differs by this share
-#endif
-#ifndef BP_XDILATE
-#define BP_XDILATE 1              // switch: experiment
-#endif
-#ifndef BP_XBILINEAR
-#define BP_XBILINEAR 0            // switch: experiment
 #endif
 #ifndef BP_BLUR_TAPS
 #define BP_BLUR_TAPS 12           // int 2..64: samples along the motion per pixel

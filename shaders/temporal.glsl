@@ -4,8 +4,9 @@
 // uses: common.glsl (interleavedGradientNoise)
 //
 // The march's motion target (BP_TEMPORAL_OUTPUT): xy the pixel's screen motion over the last
-// frame interval (now minus then, pixels), z its depth (the transmittance-weighted distance
-// along the ray, m), w the distance from the previous frame's camera to the same point.
+// frame interval (now minus then, pixels), z its depth (the distance along the ray where it
+// has lost 5% of its light, m: the front surface), w the distance from the previous frame's
+// camera to the same point.
 // The history: rgb the resolved display colour, a how many frames it holds (capped).
 
 const int JITTER_PERIOD = 32;        // Halton points before the sub-pixel pattern repeats

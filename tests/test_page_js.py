@@ -173,3 +173,30 @@ def test_page_modules_parse(module):
     result = subprocess.run([NODE, "--check", str(ROOT / "web" / module)], capture_output=True,
                             text=True, timeout=60)
     assert result.returncode == 0, result.stderr
+
+
+@needs_node
+def test_page_and_python_give_every_pass_the_same_frame_uniforms(gl_context):
+    """web/pipeline.js frameUniforms and bloom_passage/pipeline.py frame_uniforms: the same
+    names and values for the same frame, held and moving (STILL_FRAMES too)."""
+    from bloom_passage.pipeline import STILL_FRAMES, Pipeline
+    from bloom_passage.state import FrameState
+
+    page = json.loads(run_node_module("""
+import { frameUniforms, STILL_FRAMES } from "WEB/pipeline.js";
+const a = { seed: 3, z: 6, t: 1, gx: 0.1, gy: -0.2, near: 1.6, far: 10.8 };
+const b = { ...a, z: 6.5, t: 1.25 };
+process.stdout.write(JSON.stringify({ first: frameUniforms(a, null, 0, 96, 54, 180),
+  next: frameUniforms(b, a, 1, 96, 54, 180), still: STILL_FRAMES }));
+"""))
+    pipeline = Pipeline("temporal", shutter_angle=180.0)
+    a = FrameState(width=96, height=54, seed=3, z=6.0, time=1.0, gaze=(0.1, -0.2))
+    first = pipeline.frame_uniforms(a)
+    pipeline.previous, pipeline.frame_index = a, 1
+    b = FrameState(width=96, height=54, seed=3, z=6.5, time=1.25, gaze=(0.1, -0.2))
+    following = pipeline.frame_uniforms(b)
+    for js, py in ((page["first"], first), (page["next"], following)):
+        assert set(js) == set(py)
+        for key, value in py.items():
+            assert js[key] == pytest.approx(list(value) if isinstance(value, tuple) else value), key
+    assert page["still"] == STILL_FRAMES

@@ -56,6 +56,7 @@ METHODS = (
     Method("TAA alone", "temporal", {"BP_PREFILTER": 0, "BP_MOTION_BLUR": 0}),
     Method("motion blur alone", "temporal", {"BP_PREFILTER": 0, "BP_TAA": 0}),
     Method("default", "temporal", {}),
+    Method("default, jitter in flight", "temporal", {"BP_TAA_JITTER_IN_FLIGHT": 1}),
     Method(f"raw at {SLOW_SPEED} m/s", "raw", {"BP_PREFILTER": 0}, SLOW_SPEED),
 )
 # The temporal accumulation with one of its parts broken: what each part's check must catch.
@@ -120,7 +121,7 @@ def method_stack(method: Method, state, frames: int, fps: float, warmup: int = D
     out, times = [], []
     for k in progress(range(start, frames), frames - start, method.label):
         began = time.perf_counter()
-        image = draw(state.advanced(k, fps))
+        image = draw(sequence.on_clock(state, k, fps))
         if k >= 0:
             times.append(1000.0 * (time.perf_counter() - began))
             out.append(image)
