@@ -13,11 +13,11 @@ from . import sequence, server, video
 from .cliutil import (OneLineParser, add_pipeline_arguments, add_state_arguments, add_verbose_argument,
                       output_folder, pipeline_from_args, png_path, positive_float, positive_int, progress,
                       shutter_angle, state_from_args)
-from .diagnostics import budget, flicker, steps, sweep, temporal
+from .diagnostics import botany, budget, flicker, steps, sweep, temporal
 from .diagnostics.common import save_png
 
 # Subcommands that live in their own modules; each has register(subparsers) and sets `func`.
-MODULE_COMMANDS = (server, video, flicker, temporal, steps, budget, sweep)
+MODULE_COMMANDS = (server, video, flicker, temporal, steps, budget, sweep, botany)
 DEFAULT_OUT = "frame.png"
 
 

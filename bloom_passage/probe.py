@@ -154,6 +154,14 @@ class Probe:
         rgb = np.asarray(rgb, np.float32).reshape(-1, 3)
         return self.query("aces", rgb[:, 0], rgb[:, 1], rgb[:, 2])["rgb"]
 
+    def disc(self, points, radius, footprint=0.0) -> dict[str, np.ndarray]:
+        """The floret disc's pattern (flower.glsl discPattern) at disc-plane points (N, 2), m
+        from the centre, of a disc of this radius; footprint: the pixel's width (0: point
+        samples). tone: what the renderer reads; floret: the nearest floret's index (-1 where
+        the pattern is faded to its mean); distance: to that floret; spacing: between florets."""
+        points = np.asarray(points, np.float32).reshape(-1, 2)
+        return self.query("disc", points[:, 0], points[:, 1], radius, footprint)
+
     def ign(self, pixels) -> np.ndarray:
         """interleavedGradientNoise at pixel coordinates (N, 2), from common.glsl."""
         pixels = np.asarray(pixels, np.float32).reshape(-1, 2)

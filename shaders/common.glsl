@@ -127,11 +127,12 @@ float interleavedGradientNoise(vec2 pixel) {
 
 // ---------------------------------------------------------------- proximity
 // What a scene tells a march about the empty space around a point (SPEC §8), so that the
-// march alone decides how far to step: terms with only a proximity estimate (petal sheets,
-// ellipsoids: the march scales them by its measured factor), terms with a true lower bound
-// on the distance to material (spheres, the stem capsule, cell planes, the wall gap over its
-// Lipschitz constant: these may be stepped in full), every term as the article's d_macro
-// takes it, and the thin sheets alone. Each minimum keeps the owner id of the term that set it.
+// march alone decides how far to step: terms with only a proximity estimate (the march
+// scales them by its measured factor; only failure variants add any now), terms with a true
+// lower bound on the distance to material (spheres, the stem capsule, cell planes, the wall
+// gap over its Lipschitz constant, the petals', core's and calyx's bounds: these may be
+// stepped in full), every term as the article's d_macro takes it, and the thin sheets alone
+// (estimate, bound, the article's). Each minimum keeps the owner id of the term that set it.
 const float NO_PROXIMITY = 1e9;
 
 struct Proximity {
@@ -143,10 +144,11 @@ struct Proximity {
     int articleOwner;
     float thinEstimate;   // the thin sheets (petals, sepals): what the pixel-cone floor may not jump
     float thinBound;
+    float thinArticle;    // the same as the article's d_macro takes them
 };
 
 Proximity noProximity() {
-    return Proximity(NO_PROXIMITY, -1, NO_PROXIMITY, -1, NO_PROXIMITY, -1, NO_PROXIMITY, NO_PROXIMITY);
+    return Proximity(NO_PROXIMITY, -1, NO_PROXIMITY, -1, NO_PROXIMITY, -1, NO_PROXIMITY, NO_PROXIMITY, NO_PROXIMITY);
 }
 
 void addEstimate(inout Proximity x, float d, int owner) {
@@ -168,5 +170,6 @@ Proximity unionProximity(Proximity a, Proximity b) {
     if (b.article < a.article) { o.article = b.article; o.articleOwner = b.articleOwner; }
     o.thinEstimate = min(a.thinEstimate, b.thinEstimate);
     o.thinBound = min(a.thinBound, b.thinBound);
+    o.thinArticle = min(a.thinArticle, b.thinArticle);
     return o;
 }

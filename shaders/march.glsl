@@ -13,8 +13,7 @@ float macroDistance(Proximity x) {
 
 // The same for the thin sheets alone (petals, sepals), which bounds the cone floor.
 float thinDistance(Proximity x) {
-    return BP_EXACT_BOUNDS != 0 ? min(x.thinEstimate, x.thinBound / BP_STEP_FACTOR)
-                                : min(x.thinEstimate, x.thinBound);
+    return BP_EXACT_BOUNDS != 0 ? min(x.thinEstimate, x.thinBound / BP_STEP_FACTOR) : x.thinArticle;
 }
 
 // OWNER_* of the term that set macroDistance (bounds win ties).

@@ -1,8 +1,31 @@
-// materials.glsl: what each material does to light. The extinction weights (SPEC §7), used
-// both by the march's extinction and by the shading's albedo mix, the albedos, and the fog.
-// provides: Extinctions extinctions totalExtinction dominantTerm, materialAlbedo,
-//           FOG_DENSITY FOG_COLOR fogTransmittance fogInverse
-// uses: flower.glsl (Components), TERM_* (manifest contract)
+// materials.glsl: what each material does to light. The components a sample holds, the
+// extinction weights (SPEC §7), used by the march's extinction, by the shading's albedo mix
+// and by the flowers' distance bounds (which density of a sheet is material), the albedos,
+// and the fog.
+// provides: Components noComponents, SIGMA_*, Extinctions extinctions totalExtinction
+//           dominantTerm, materialAlbedo, FOG_DENSITY FOG_COLOR fogTransmittance fogInverse
+// uses: TERM_* (manifest contract)
+
+// Component densities of the scene: combined across flowers by max (commutative).
+struct Components {
+    float petal;    // rho_p
+    float white;    // pigment of the densest petal
+    float ridge;    // rho_r
+    float margin;   // rho_e
+    float midrib;   // rho_v
+    float stem;     // rho_s
+    float core;     // rho_c
+    float calyx;    // rho_k
+    float coreTone; // floret texture
+    float flowerId;
+    float petalId;
+    float open;
+};
+
+Components noComponents() {
+    return Components(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0, -1.0, 0.0);
+}
+
 
 // SPEC §7: sigma_t = rho_p(112 + 14 rho_r + 4 rho_e) + 58 rho_s + 72 rho_c + 54 rho_k + 44 rho_w.
 const float SIGMA_PETAL = 112.0;

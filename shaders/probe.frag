@@ -135,6 +135,12 @@ void main() {
         put(PROBE_SHAPE_PHASE, fl.phase);
     } else if (u_mode == PROBE_MODE_ACES) {
         put3(PROBE_ACES_RGB, acesToneMap(q.xyz));
+    } else if (u_mode == PROBE_MODE_DISC) {
+        DiscSample ds = discPattern(q.xy, q.z, q.w);
+        put(PROBE_DISC_TONE, ds.tone);
+        put(PROBE_DISC_FLORET, ds.floret);
+        put(PROBE_DISC_DISTANCE, ds.dist);
+        put(PROBE_DISC_SPACING, ds.spacing);
     } else if (u_mode == PROBE_MODE_IGN) {
         put(PROBE_IGN_VALUE, interleavedGradientNoise(q.xy));
     } else if (u_mode == PROBE_MODE_CONSTANTS) {
@@ -148,6 +154,8 @@ void main() {
         put(PROBE_CONSTANTS_CAMERA_FOCAL, CAMERA_FOCAL);
         put(PROBE_CONSTANTS_CAMERA_LOOK_AHEAD, CAMERA_LOOK_AHEAD);
         put(PROBE_CONSTANTS_FOG_DENSITY, FOG_DENSITY);
+        put(PROBE_CONSTANTS_DISC_FLORETS, float(DISC_FLORETS));
+        put(PROBE_CONSTANTS_GOLDEN_ANGLE, GOLDEN_ANGLE);
     }
     out0 = vec4(slots[0], slots[1], slots[2], slots[3]);
     out1 = vec4(slots[4], slots[5], slots[6], slots[7]);

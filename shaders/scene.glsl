@@ -46,11 +46,13 @@ SceneSample evaluateScene(vec3 p, float detailShell, float footprint) {
         float neighbourBound = dBoundary - HEAD_RADIUS;
         addBound(fs.prox, neighbourBound, neighbourBound, OWNER_CELL);
         fs.prox.thinBound = min(fs.prox.thinBound, neighbourBound);
+        fs.prox.thinArticle = min(fs.prox.thinArticle, neighbourBound);
     }
     // The next ring's material stays at least RING_MARGIN past the plane between rings.
     float ringBound = 0.5 * CELL_LZ - abs(p.z - float(ring) * CELL_LZ) + RING_MARGIN;
     addBound(fs.prox, ringBound, ringBound, OWNER_CELL);
     fs.prox.thinBound = min(fs.prox.thinBound, ringBound);
+    fs.prox.thinArticle = min(fs.prox.thinArticle, ringBound);
 
     if (w.hasBound) {
         addBound(fs.prox, w.bound, w.gap, OWNER_WALL);

@@ -111,6 +111,18 @@
 #ifndef BP_WALL_STEP_LOCAL_EDGE
 #define BP_WALL_STEP_LOCAL_EDGE 0 // variant: the article's pre-fix wall step (local wallEdge, not its largest)
 #endif
+#ifndef BP_EVEN_PETAL_COUNTS
+#define BP_EVEN_PETAL_COUNTS 0    // variant: the article's 28 + 2 floor(4 xi) ray petals (28..34, even only)
+#endif
+#ifndef BP_ARTICLE_RELEASES
+#define BP_ARTICLE_RELEASES 0     // variant: the article's releases (tip/hinge 3.57 at bud, 1.00 at full bloom)
+#endif
+#ifndef BP_SINGLE_FAMILY_FLORETS
+#define BP_SINGLE_FAMILY_FLORETS 0 // variant: the article's disc texture, one spiral family of 13 (cos(76 rn - 13 angle))
+#endif
+#ifndef BP_ESTIMATED_HEAD_STEPS
+#define BP_ESTIMATED_HEAD_STEPS 0 // variant: petal, core and calyx step by the article's estimates (Newton distance, ellipsoid), not bounds
+#endif
 #ifndef BP_TAA_NO_REPROJECTION
 #define BP_TAA_NO_REPROJECTION 0  // variant: history read at the same pixel, not where the point was (smears)
 #endif

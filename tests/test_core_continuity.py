@@ -97,10 +97,14 @@ def test_flowers_are_whole_across_the_atan_branch_cut(gl_context, raw_ids):
         assert same_flower
 
 
-def _open_heads(probe, rings=range(0, 3)):
+def _open_heads(probe, rings=range(0, 3), parity=None):
+    """Open heads (per-petal variation is zero in bud) of these rings; parity 1: odd petal
+    counts only, 0: even only."""
     rings = np.repeat(np.asarray(list(rings)), 6)
     cells = probe.cells(rings, np.tile(np.arange(6), len(rings) // 6))
-    keep = cells["open"] > 0.5          # per-petal variation is zero in bud, so look at open heads
+    keep = cells["open"] > 0.5
+    if parity is not None:
+        keep &= cells["petal_count"] % 2 == parity
     return {k: v[keep] for k, v in cells.items()}
 
 
@@ -111,9 +115,10 @@ def _head_points(cells, index, psi, radial, height):
             + np.multiply.outer(radial * np.sin(psi), cells["head_z"][index])).reshape(-1, 3)
 
 
-def _petal_line_check(defines):
+def _petal_line_check(defines, parity):
     probe = Probe(seed=2, cam_z=0.0, defines=defines)
-    cells = _open_heads(probe)
+    cells = _open_heads(probe, range(-1, 3), parity)
+    assert len(cells["center"]) >= 3
     side_a, side_b = [], []
     radial, height = np.meshgrid(np.linspace(0.12, 0.48, 60), np.linspace(-0.10, 0.08, 50))
     for index in range(len(cells["center"])):
@@ -127,15 +132,62 @@ def _petal_line_check(defines):
     return _jumps(probe, np.concatenate(side_a), np.concatenate(side_b))[:2]
 
 
-def test_density_continuous_across_petal_sector_lines(gl_context):
-    worst, material = _petal_line_check({})
+# Flowers with odd and with even petal counts, apart. Measured (odd / even): the largest jump
+# 0.0097 / 0.0097 over 50465 / 64622 material points; clipped petals jump by 0.998 / 0.9998.
+PARITIES = pytest.mark.parametrize("parity", [1, 0], ids=["odd-count", "even-count"])
+
+
+@PARITIES
+def test_density_continuous_across_petal_sector_lines(gl_context, parity):
+    worst, material = _petal_line_check({}, parity)
     assert material > 1000
     assert worst < JUMP_TOLERANCE
 
 
-def test_petal_line_check_catches_clipped_petals(gl_context):
-    worst, _ = _petal_line_check({"BP_NO_PETAL_NEIGHBOUR": 1})
+@PARITIES
+def test_petal_line_check_catches_clipped_petals(gl_context, parity):
+    worst, _ = _petal_line_check({"BP_NO_PETAL_NEIGHBOUR": 1}, parity)
     assert worst > 0.3
+
+
+def _head_branch_cut_check(defines, parity):
+    """Both sides of each open head's own atan branch cut (psi = +-pi in the head frame),
+    where petal slots wrap from N - 1 to 0: the petal there must be one petal. Petal ids are
+    compared on heads whose cut passes within a quarter petal angle of a petal's centre line
+    (elsewhere own and neighbour may swap across it, as at any petal line)."""
+    worst, material, same_petal = 0.0, 0, True
+    radial, height = np.meshgrid(np.linspace(0.12, 0.48, 60), np.linspace(-0.10, 0.08, 50))
+    for seed in (2, 5):
+        probe = Probe(seed=seed, cam_z=0.0, defines=defines)
+        cells = _open_heads(probe, range(-1, 3), parity)
+        side_a, side_b, central = [], [], []
+        for index in range(len(cells["center"])):
+            delta = EPS / radial
+            side_a.append(_head_points(cells, index, np.pi - delta, radial, height))
+            side_b.append(_head_points(cells, index, -np.pi + delta, radial, height))
+            angle = 2 * np.pi / cells["petal_count"][index]
+            offset = np.pi - cells["petal_rotation"][index]
+            off_centre = abs(offset - np.round(offset / angle) * angle)
+            central.append(np.full(radial.size, off_centre < 0.25 * angle))
+        jump, count, a, b = _jumps(probe, np.concatenate(side_a), np.concatenate(side_b))
+        worst, material = max(worst, jump), material + count
+        petal = (a["petal"] > 0.05) & (b["petal"] > 0.05) & np.concatenate(central)
+        same_petal &= bool(np.all(a["petal_id"][petal] == b["petal_id"][petal]))
+    return worst, material, same_petal
+
+
+@PARITIES
+@pytest.mark.parametrize("raw_ids", [False, True], ids=["canonical", "raw-ids-variant"])
+def test_petals_are_whole_across_the_heads_branch_cut(gl_context, parity, raw_ids):
+    """Measured (odd / even counts): canonical ids jump by at most 0.011 / 0.016 over 6025 /
+    6973 flower material points, one petal id on both sides; raw ids split the petal there
+    (ids differ, jumps of 0.9986 / 0.99999)."""
+    worst, material, same_petal = _head_branch_cut_check({"BP_RAW_CELL_IDS": 1} if raw_ids else {}, parity)
+    assert material > 100
+    if raw_ids:
+        assert worst > 0.3 or not same_petal
+    else:
+        assert worst < JUMP_TOLERANCE and same_petal
 
 
 @pytest.mark.parametrize("cam_z", [0.0, -12.0], ids=["open", "bud"])

@@ -25,10 +25,96 @@ def test_lamina_to_capitulum_radius_matches_the_article(shapes):
     assert shapes["core_radius"].mean() == pytest.approx(0.126, rel=0.01)
 
 
-def test_petal_counts_are_the_articles_four(shapes):
-    counts, frequency = np.unique(shapes["petal_count"], return_counts=True)
-    assert list(counts) == [28, 30, 32, 34]
-    assert frequency.min() > 0.2 * len(shapes["petal_count"])   # 28 + 2 floor(4 xi): uniform
+def _petal_count_check(counts):
+    """Ray petals over 21..34 (inside the literature's 13-34+), odd as often as even, each
+    count drawn: measured over 1200 cells, 14 counts, 51.1% odd, the rarest 5.5% (1/14 = 7.1%
+    expected). The article's 28 + 2 floor(4 xi) (BP_EVEN_PETAL_COUNTS) gives 28..34 even only."""
+    values, frequency = np.unique(counts, return_counts=True)
+    odd = float(np.mean(counts % 2 == 1))
+    return (list(values) == list(range(21, 35)) and 0.4 < odd < 0.6
+            and frequency.min() > 0.035 * len(counts)), values, odd
+
+
+def test_petal_counts_span_the_literature_range_odd_and_even(shapes):
+    ok, values, odd = _petal_count_check(shapes["petal_count"])
+    assert ok, (values, odd)
+
+
+def test_petal_count_check_catches_even_only_counts(gl_context):
+    rings = np.repeat(np.arange(-50, 150), 6)
+    even = Probe(seed=1, defines={"BP_EVEN_PETAL_COUNTS": 1}).shapes(rings, np.tile(np.arange(6), 200))
+    ok, values, odd = _petal_count_check(even["petal_count"])
+    assert not ok and list(values) == [28, 30, 32, 34] and odd == 0.0
+
+
+# ------------------------------------------------------------------ Vogel (1979) floret disc
+def test_nearest_floret_is_one_of_nine_lattice_candidates(gl_context):
+    """discPattern finds the nearest floret from nine candidates of the local parastichy
+    lattice; brute force over Vogel's florets (n x 137.508 deg, radius c sqrt(n)) agrees.
+    Measured (this test, 157000 points over the disc): 3 of 156931 points pick another
+    floret, all ties within 1.6e-6 m; with the 2 x 2 cell alone 239 points, up to 9.5 mm off."""
+    probe = Probe()
+    constants = probe.constants()
+    florets, golden = constants["disc_florets"], constants["golden_angle"]
+    assert golden == pytest.approx(np.radians(137.50776), abs=1e-6)
+    radius = 0.126
+    c = radius / np.sqrt(florets)
+    n = np.arange(florets + 1)
+    centres = c * np.sqrt(n)[:, None] * np.column_stack([np.cos(n * golden), np.sin(n * golden)])
+    rng = np.random.default_rng(1)
+    q = rng.uniform(-radius, radius, (200000, 2))
+    q = q[np.linalg.norm(q, axis=1) < radius]
+    found = probe.disc(q, radius)
+    apart = np.linalg.norm(q[:, None, :] - centres[None], axis=2)
+    nearest, distance = apart.argmin(axis=1), apart.min(axis=1)
+    assert np.mean(found["floret"] != nearest) < 1e-4
+    assert np.max(found["distance"] - distance) < 1e-5
+
+
+def test_disc_pattern_has_two_opposed_fibonacci_families(gl_context):
+    """Along a ring at 0.9 of the disc radius, the strongest spiral frequency winding each
+    way (botany.floret_families): measured 21 counterclockwise and 34 clockwise, the weaker
+    at 0.92 of the stronger."""
+    from bloom_passage.diagnostics import botany
+
+    families = botany.floret_families(Probe())
+    assert (families["counterclockwise"], families["clockwise"]) == (21, 34)
+    assert min(families["shares"].values()) > 0.5
+    assert botany.floret_row(Probe()).verdict == "Match"
+
+
+def test_family_count_catches_the_single_family_texture(gl_context):
+    """The article's cos(76 rn - 13 angle) (BP_SINGLE_FAMILY_FLORETS): one family of 13,
+    winding one way (measured: 13 counterclockwise, nothing above a quarter of it the other
+    way; its rings' 5 do not turn)."""
+    from bloom_passage.diagnostics import botany
+
+    old = Probe(defines={"BP_SINGLE_FAMILY_FLORETS": 1})
+    families = botany.floret_families(old)
+    assert families["counterclockwise"] == 13 and families["clockwise"] is None
+    assert botany.floret_row(old).verdict != "Match"
+
+
+def test_floret_pattern_fades_to_its_mean_below_the_footprint(gl_context):
+    """The tone's mean over the disc is the mean it fades to (FLORET_TONE_MEAN, times the
+    rim-to-centre maturity): point samples over the disc average within 0.005 of the
+    footprint-wide value (measured 0.0010); at a footprint of 3/4 of the floret spacing and
+    more it is the mean alone, at a quarter and less the pattern untouched."""
+    probe = Probe()
+    radius = 0.126
+    rng = np.random.default_rng(4)
+    q = rng.uniform(-radius, radius, (400000, 2))
+    q = q[np.linalg.norm(q, axis=1) < 0.999 * radius]
+    sharp = probe.disc(q, radius, 0.0)
+    spacing = float(sharp["spacing"][0])
+    wide = probe.disc(q, radius, spacing)
+    assert abs(float(sharp["tone"].mean()) - float(wide["tone"].mean())) < 0.005
+    assert np.all(wide["floret"] == -1)
+    angle = np.linspace(0.0, 2.0 * np.pi, 5000, endpoint=False)
+    ring = 0.5 * radius * np.column_stack([np.cos(angle), np.sin(angle)])
+    assert np.ptp(probe.disc(ring, radius, 0.75 * spacing)["tone"]) < 1e-6
+    assert np.array_equal(probe.disc(ring, radius, 0.25 * spacing)["tone"], probe.disc(ring, radius, 0.0)["tone"])
+    assert np.ptp(probe.disc(ring, radius, 0.0)["tone"]) > 0.5
 
 
 def test_sheet_thickness_and_bloom_phase_ranges(shapes):

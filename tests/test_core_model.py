@@ -22,11 +22,59 @@ def test_releases_start_with_zero_value_and_slope(probe):
         assert rel[name][2] / 2e-3 > rel[name][1] / 1e-3  # and grows: the slope starts at 0
 
 
-@pytest.mark.parametrize("opening,ratio", [(1e-4, 3.57), (0.17, 2.49), (0.50, 1.56), (1.0, 1.00)])
-def test_tip_leads_hinge_by_the_article_ratios(probe, opening, ratio):
-    rel = probe.releases([opening])
-    assert rel["tip"][0] / rel["hinge"][0] == pytest.approx(ratio, abs=0.006)
-    assert rel["tip"][0] >= rel["shoulder"][0] >= rel["hinge"][0]
+# Liang & Mahadevan (2011): the margin grows ~2.5 times more distally than at the base, and
+# the ratio holds while the flower opens. Our band for tip / hinge: 2.0-3.0 for O in 0.05-0.95.
+# Measured: 2.23-2.50 (2.50 up to O = 0.92, where the hinge starts to catch up; 1.00 at O = 1).
+# The article's releases (BP_ARTICLE_RELEASES): 3.57 at O -> 0, 2.49 at 0.17, 1.56 at 0.50,
+# 1.00 at 1, so 1.04-3.16 over the band's openings.
+RATIO_BAND = (2.0, 3.0)
+RATIO_OPENINGS = np.linspace(0.05, 0.95, 181)
+
+
+def _tip_hinge_ratio(probe_obj):
+    rel = probe_obj.releases(RATIO_OPENINGS)
+    return rel["tip"].astype(np.float64) / rel["hinge"], rel
+
+
+def test_tip_leads_hinge_by_the_literature_ratio_through_bloom(probe):
+    ratio, rel = _tip_hinge_ratio(probe)
+    assert RATIO_BAND[0] <= ratio.min() and ratio.max() <= RATIO_BAND[1]
+    assert ratio[RATIO_OPENINGS <= 0.9].min() == pytest.approx(2.5, abs=1e-3)   # held, not passed through
+    assert np.all(rel["tip"] >= rel["shoulder"]) and np.all(rel["shoulder"] >= rel["hinge"])
+    # ... from bud on (the limit at O -> 0) ...
+    bud = probe.releases([1e-3])
+    assert bud["tip"][0] / bud["hinge"][0] == pytest.approx(2.5, abs=1e-3)
+    # ... and all three reach the open skeleton at full bloom.
+    full = probe.releases([1.0])
+    assert full["tip"][0] == full["shoulder"][0] == full["hinge"][0] == pytest.approx(1.0)
+
+
+def test_ratio_check_catches_the_articles_releases(gl_context):
+    article = Probe(seed=3, cam_z=0.0, defines={"BP_ARTICLE_RELEASES": 1})
+    ratio, _ = _tip_hinge_ratio(article)
+    assert not (RATIO_BAND[0] <= ratio.min() and ratio.max() <= RATIO_BAND[1])
+    for opening, expected in ((1e-4, 3.57), (0.17, 2.49), (0.50, 1.56), (1.0, 1.00)):
+        rel = article.releases([opening])
+        assert rel["tip"][0] / rel["hinge"][0] == pytest.approx(expected, abs=0.006)
+
+
+def _release_slopes(probe_obj, samples):
+    o = np.linspace(0.0, 1.0, samples)
+    rel = probe_obj.releases(o)
+    return {name: np.gradient(rel[name].astype(np.float64), o) for name in ("tip", "shoulder", "hinge")}
+
+
+def test_releases_are_smooth_through_the_catch_up(probe):
+    """No kink: each release rises (never closes again) and its slope is continuous: the
+    largest change of slope between neighbouring samples halves when the samples do (a jump
+    would stay). Measured: the hinge's slope peaks at 16.2 per unit O (at O = 0.974), the
+    shoulder's at 9.4, the tip's at 1.5 (the article's: 1.55 at most)."""
+    coarse, fine = _release_slopes(probe, 2001), _release_slopes(probe, 4001)
+    for name in ("tip", "shoulder", "hinge"):
+        assert np.all(fine[name] >= -1e-3), name
+        jump_coarse, jump_fine = np.abs(np.diff(coarse[name])).max(), np.abs(np.diff(fine[name])).max()
+        assert jump_fine < 0.6 * jump_coarse, name
+        assert fine[name].max() < 20.0, name
 
 
 # ------------------------------------------------------------------ SPEC §4 nearest point
@@ -116,7 +164,7 @@ def test_single_axial_owner_invariant_for_every_cell(gl_context):
     # The open heads among these cells come close to the largest bound, so the checks above
     # are made where they are tight (measured: widest bound 0.584 of 0.60 m).
     assert widest > 0.9 * head_radius
-    assert set(np.unique(cells["petal_count"])) <= {28, 30, 32, 34}
+    assert set(np.unique(cells["petal_count"])) <= set(range(21, 35))
 
 
 # ------------------------------------------------------------------ SPEC §7 materials

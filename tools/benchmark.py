@@ -1,7 +1,7 @@
 """Frame cost on this machine: python tools/benchmark.py [--width 320 --height 180 --repeats 5]
 
-Prints, for the default march and (with --compare-article) the article's march rendered
-interleaved in the same run, the median ms per frame over repeated renders of several
+Prints, for the default march and (with --compare-article) the article's march, and (with
+--compare-define) a build with other settings, rendered interleaved in the same run, the median ms per frame over repeated renders of several
 camera positions, the mean march iterations and field evaluations per pixel from the debug
 target, and the share of rays that reach the step cap with light left (T > 0.5, T > 0.9).
 Timings are this machine's only; iterations and evaluations do not depend on it.
@@ -17,7 +17,8 @@ import time
 import numpy as np
 
 from bloom_passage import settings
-from bloom_passage.cliutil import OneLineParser, add_define_argument, defines_from_args, positive_int, seed_int
+from bloom_passage.cliutil import (OneLineParser, add_define_argument, define_pair, defines_from_args, positive_int,
+                                   seed_int)
 from bloom_passage.diagnostics import budget
 from bloom_passage.gl import renderer_string
 from bloom_passage.renderer import Renderer
@@ -35,6 +36,10 @@ def main() -> int:
     add_define_argument(parser)
     parser.add_argument("--compare-article", action="store_true",
                         help="also measure the article's march, interleaved with the default")
+    parser.add_argument("--compare-define", type=define_pair, action="append", default=[], metavar="NAME=VALUE",
+                        help="also measure a build with these settings (repeatable), interleaved with the "
+                             "default, e.g. --compare-define BP_ESTIMATED_HEAD_STEPS (the step terms before "
+                             "the petal, core and calyx bounds)")
     parser.add_argument("--tiles", action="store_true",
                         help="time each tile of a 1024x1024 frame, and tiled against one draw")
     args = parser.parse_args()
@@ -42,6 +47,8 @@ def main() -> int:
         return tile_report(args, parser)
 
     configs = {"this build": defines_from_args(args)}
+    if args.compare_define:
+        configs["compared build"] = dict(args.compare_define)
     if args.compare_article:
         configs["article's march"] = settings.article_march()
     try:
@@ -76,9 +83,9 @@ def main() -> int:
         print(f"  mean field evaluations per pixel: {np.mean([v.mean_evaluations for v in views]):.1f}")
         print(f"  rays at the step cap with T > 0.5: {100 * high / pixels:.4f}%, "
               f"T > 0.9: {100 * near_one / pixels:.4f}%")
-    if args.compare_article:
-        ratio = medians["article's march"] / medians["this build"]
-        print(f"article's march / this build, median frame time: {ratio:.2f}")
+    for name in configs:
+        if name != "this build":
+            print(f"{name} / this build, median frame time: {medians[name] / medians['this build']:.2f}")
     return 0
 
 

@@ -1,8 +1,10 @@
 """`bloom-passage steps`: is the distance the march claims empty really empty? (SPEC §8, §10)
 
-d_macro is a proximity estimate, not a signed distance bound. At sampled empty points
-(sigma_t <= BP_SIGMA_MATERIAL) the probe reads the claimed distance, BP_STEP_FACTOR *
-d_macro (exact bounds enter d_macro divided by the factor, so they are claimed in full);
+The article's d_macro is a proximity estimate, not a signed distance bound; ours is made of
+true lower bounds only (petals, core and calyx included), unless a variant brings the
+estimates back. At sampled empty points (sigma_t <= BP_SIGMA_MATERIAL) the probe reads the
+claimed distance, BP_STEP_FACTOR * d_macro (exact bounds enter d_macro divided by the
+factor, so they are claimed in full, and estimate_claims counts the claims an estimate set);
 this splits it into 64 sub-steps along one random direction and looks for material (sigma_t
 above the threshold) at each: the article's test (8.06% before the wall fix, 0.29% after),
 reported as violation_pct with the worst ratio (distance to the material / claimed distance).
@@ -152,6 +154,7 @@ class StepReport:
     tunnel_pct: float
     by_material: dict[str, int]
     by_owner: dict[str, int]
+    estimate_claims: int         # samples whose claim an estimate set (not a bound)
     min_step_violations: int
     min_step_by_material: dict[str, int]
     min_step_share: float
@@ -203,6 +206,13 @@ def measure(probe, s: StepSamples, chunk: int = 16384, desc: str = "steps") -> S
     step = at["step"].astype(np.float64)
     owner = at["owner"]
     n = len(s.points)
+    # The claim is min(factor * estimate, bound) (march.glsl); the article's march has
+    # estimates only.
+    factor = settings.value("BP_STEP_FACTOR", probe.defines)
+    if settings.value("BP_EXACT_BOUNDS", probe.defines):
+        estimated = at["estimate"].astype(np.float64) * factor < at["bound"]
+    else:
+        estimated = np.ones(n, dtype=bool)
     first, end_empty, term = _first_material(probe, s.points, s.directions, claimed, chunk, desc)
     summary = step_violations(first, SUBSTEPS)
     violating = first > 0
@@ -233,7 +243,7 @@ def measure(probe, s: StepSamples, chunk: int = 16384, desc: str = "steps") -> S
         median_ratio=float(np.median(summary.ratios)) if summary.violations else None,
         tunnel_pct=100.0 * int((violating & end_empty).sum()) / max(n, 1),
         by_material=breakdown(term, term_names, violating), by_owner=breakdown(owner, owner_names, violating),
-        min_step_violations=int(min_step_hit.sum()),
+        estimate_claims=int(estimated.sum()), min_step_violations=int(min_step_hit.sum()),
         min_step_by_material=breakdown(floor_term, term_names, min_step_hit),
         min_step_share=float(floor.mean()), mean_claimed=float(claimed.mean()), mean_step=float(step.mean()),
         by_stratum=by_stratum, worst=worst)
@@ -262,17 +272,43 @@ def _ratio_text(value) -> str:
 
 def _line(r: StepReport) -> str:
     mats = ", ".join(f"{k} {v}" for k, v in r.by_material.items() if v)
-    return (f"factor {r.factor:.2f}: {r.violation_pct:.2f}% of {r.samples} samples violate the claimed "
-            f"distance (tunnels {r.tunnel_pct:.2f}%), worst ratio {_ratio_text(r.worst_ratio)}"
+    return (f"factor {r.factor:.2f}: {r.violations} of {r.samples} samples ({r.violation_pct:.2f}%) violate the "
+            f"claimed distance (tunnels {r.tunnel_pct:.2f}%), worst ratio {_ratio_text(r.worst_ratio)}"
             + (f"; material hit: {mats}" if mats else "")
+            + f"; {r.estimate_claims} claims set by estimates"
             + f"; apart from that, the 7 mm minimum step lands in material at {r.min_step_pct:.2f}%")
+
+
+def run_many(factor: float, samples: int, seeds, zs, time: float, defines=None) -> dict:
+    """The step test at one factor for every (seed, z): each run its own points; the counts
+    summed."""
+    runs = []
+    for seed in seeds:
+        for z in zs:
+            report, _ = run_factor(factor, samples, seed, z, time, defines)
+            print("steps: " + _line(report) + f" (seed {seed}, z {z:g})", flush=True)
+            runs.append(report)
+    total = {"samples": sum(r.samples for r in runs), "violations": sum(r.violations for r in runs),
+             "estimate_claims": sum(r.estimate_claims for r in runs),
+             "min_step_violations": sum(r.min_step_violations for r in runs),
+             "by_material": {k: sum(r.by_material[k] for r in runs) for k in runs[0].by_material},
+             "worst_ratio": min((r.worst_ratio for r in runs if r.worst_ratio is not None), default=None)}
+    return {"factor": factor, "seeds": list(seeds), "z": list(zs), "time": time, "samples_per_run": samples,
+            "defines": dict(defines or {}), "total": total, "runs": runs}
 
 
 def run(args) -> int:
     defines = defines_from_args(args)
     if "BP_STEP_FACTOR" in defines:
         raise ValueError("set the step factor with --factor, not --define BP_STEP_FACTOR")
+    seeds, zs = list(dict.fromkeys(args.seed)), list(dict.fromkeys(args.z))
+    if args.factor is None:
+        args.factor = settings.value("BP_STEP_FACTOR")
+    several = len(seeds) * len(zs) > 1
+    if args.sweep is not None and several:
+        raise ValueError("--sweep compares factors on one set of points: give one --seed and one --z")
     if args.sweep is not None:
+        args.seed, args.z = seeds[0], zs[0]
         factors = args.sweep or list(SWEEP_FACTORS)
         rows, points = [], None
         for factor in progress(factors, len(factors), "steps", unit="factor", stages=True, label=lambda f: f"{f:g}"):
@@ -280,19 +316,26 @@ def run(args) -> int:
             rows.append(result)
         print(f"step violations, {args.samples} samples (same points and directions for each factor), "
               f"seed {args.seed}, z {args.z:g}" + (f", defines {defines}" if defines else ""))
-        print("factor | claim violated  tunnel  worst | material hit: wall petal core calyx stem |"
+        print("factor | claim violated          tunnel  worst | material hit: wall petal core calyx stem |"
               " min step lands | mean claim")
         for r in rows:
             m = r.by_material
-            print(f" {r.factor:.2f}  | {r.violation_pct:13.2f}% {r.tunnel_pct:6.2f}%  "
+            print(f" {r.factor:.2f}  | {r.violations:7d} ({r.violation_pct:5.2f}%) {r.tunnel_pct:7.2f}%  "
                   f"{_ratio_text(r.worst_ratio):>5} |               {m['wall']:4d} {m['petal']:5d} {m['core']:4d}"
                   f" {m['calyx']:5d} {m['stem']:4d} | {r.min_step_pct:13.2f}% | {r.mean_claimed:.3f} m")
         print("article: factor 0.60 0.29% after the wall fix (8.06%, worst 0.016, before it); 0.85 breaks")
         payload = {"sweep": "factor", "samples": args.samples, "seed": args.seed, "z": args.z,
                    "defines": defines, "rows": rows}
+    elif several:
+        payload = run_many(args.factor, args.samples, seeds, zs, args.time, defines)
+        t = payload["total"]
+        mats = ", ".join(f"{k} {v}" for k, v in t["by_material"].items() if v)
+        print(f"steps: {t['violations']} violations in {t['samples']} samples at factor {args.factor:g} "
+              f"({len(payload['runs'])} runs: seeds {' '.join(map(str, seeds))}, z {' '.join(f'{z:g}' for z in zs)})"
+              + (f"; material hit: {mats}" if mats else "") + f"; {t['estimate_claims']} claims set by estimates")
     else:
-        payload, _ = run_factor(args.factor, args.samples, args.seed, args.z, args.time, defines)
-        print("steps: " + _line(payload) + f" (seed {args.seed}, z {args.z:g}; article 0.29% at 0.60)")
+        payload, _ = run_factor(args.factor, args.samples, seeds[0], zs[0], args.time, defines)
+        print("steps: " + _line(payload) + f" (seed {seeds[0]}, z {zs[0]:g}; article 0.29% at 0.60)")
     if args.json:
         print(f"wrote {write_json(args.json, payload)}")
     return 0
@@ -305,11 +348,14 @@ def register(sub) -> None:
     p.add_argument("--samples", type=int_in(len(STRATA), MAX_SAMPLES, "one per stratum at least"),
                    default=DEFAULT_SAMPLES,
                    help=f"empty sample points, {len(STRATA)}..{MAX_SAMPLES} (default {DEFAULT_SAMPLES})")
-    p.add_argument("--factor", type=setting_value("BP_STEP_FACTOR"), default=0.60,
-                   help="BP_STEP_FACTOR, in its range in shaders/settings.glsl (default 0.60)")
-    p.add_argument("--seed", type=seed_int, default=1, help="cavern seed, also seeds the sampling (default 1)")
-    p.add_argument("--z", type=travel_coordinate, default=6.0,
-                   help="camera z, which sets every flower's bloom; points span z-1..z+11 (default 6)")
+    p.add_argument("--factor", type=setting_value("BP_STEP_FACTOR"),
+                   help="BP_STEP_FACTOR, in its range in shaders/settings.glsl (default: its default there, 0.60)")
+    p.add_argument("--seed", type=seed_int, nargs="+", default=[1],
+                   help="cavern seed, also seeds the sampling (default 1); several: a run for each seed and z, "
+                        "the counts summed")
+    p.add_argument("--z", type=travel_coordinate, nargs="+", default=[6.0],
+                   help="camera z, which sets every flower's bloom; points span z-1..z+11 (default 6); several: "
+                        "as for --seed")
     p.add_argument("--time", type=wind_clock, default=0.0, help="wind clock, s (default 0)")
     p.add_argument("--sweep", type=setting_value("BP_STEP_FACTOR"), nargs="*", metavar="F",
                    help=f"compare factors on the same points (default {' '.join(map(str, SWEEP_FACTORS))})")
