@@ -213,7 +213,10 @@ WallSample evaluateWall(vec3 p, float footprint) {
     // Pebble-raised rock lies inside a footprint: at least pebbleClearance away sideways,
     // and at least rockStep minus the tallest pebble (where the floor mask may reach).
     float pebbleStep = max(pebbleClearance, rockStep - PEBBLE_HEIGHT_MAX * floorReach);
-    w.gap = min(rockStep, pebbleStep);
+    // With the prefilter, a footprint too wide for the pebbles lifts the whole floor by up to
+    // their mean height, outside their footprints too.
+    float meanLift = footprint > 0.0 ? PEBBLE_MEAN_HEIGHT * floorReach : 0.0;
+    w.gap = min(rockStep - meanLift, pebbleStep);
     // The radial gap R(z, θ) - r changes at most gapLipschitz per metre, so gap / L is a
     // bound: across the axis R moves by |dR/dθ| / r and r by 1; along it by |dR/dz|, by
     // |C'| (r follows the moving centre) and by |dR/dθ| |C'| / r (so does θ); the pebble

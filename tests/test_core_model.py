@@ -24,7 +24,7 @@ def test_releases_start_with_zero_value_and_slope(probe):
 
 # Liang & Mahadevan (2011): the margin grows ~2.5 times more distally than at the base, and
 # the ratio holds while the flower opens. Our band for tip / hinge: 2.0-3.0 for O in 0.05-0.95.
-# Measured: 2.23-2.50 (2.50 up to O = 0.92, where the hinge starts to catch up; 1.00 at O = 1).
+# Measured: 2.09-2.50 (2.50 up to O = 0.92, where the hinge starts to catch up; 1.00 at O = 1).
 # The article's releases (BP_ARTICLE_RELEASES): 3.57 at O -> 0, 2.49 at 0.17, 1.56 at 0.50,
 # 1.00 at 1, so 1.04-3.16 over the band's openings.
 RATIO_BAND = (2.0, 3.0)

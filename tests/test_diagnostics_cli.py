@@ -114,6 +114,15 @@ def _cli(*args, cwd=None):
     (["flicker", "--time", "8192", "--sweep", "dt"], "ends at time"),
     (["budget", "--views", "0", "1e9"], "argument --views: must be in -4096..4096 m"),
     (["sweep", "--out-dir", "osw", "--z", "6", "-inf"], "argument --z: not a finite number"),
+    # issue 11: botany and steps over several seeds and z
+    (["botany", "--step-samples", "3"], "argument --step-samples: must be in 4..1000000"),
+    (["botany", "--step-samples", "2000000"], "argument --step-samples: must be in 4..1000000"),
+    (["botany", "--seed", "-1"], "argument --seed: seed must be in 0..2147483647"),
+    (["botany", "--z", "1e300"], "argument --z: must be in -4096..4096 m"),
+    (["botany", "--json", "/proc/x.json"], "argument --json: cannot write in /proc"),
+    (["botany", "--define", "BP_NOPE=1"], "argument --define: unknown setting 'BP_NOPE'"),
+    (["steps", "--seed", "1", "2", "--sweep", "0.6"], "--sweep compares factors on one set of points"),
+    (["steps", "--z", "6", "nan"], "argument --z: not a finite number"),
 ])
 def test_bad_input_is_refused_before_any_work(tmp_path, argv, needle):
     result = _cli(*argv, cwd=tmp_path)

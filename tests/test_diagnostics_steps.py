@@ -3,16 +3,19 @@
 violation_pct is the article's test: the claimed distance, factor * d_macro, split into 64
 sub-steps along a random direction, holds material. min_step_pct is reported apart: the
 7 mm minimum step, longer than a smaller claim, landing in material (how the march enters
-material, by design). Measured with 20000 stratified samples, seed 1, z 6 (Mesa llvmpipe,
-shaders at e40b31a):
-    bloom-passage steps --sweep 0.45 0.6 0.75 0.85 1.0 1.2 1.5
-    bloom-passage steps --sweep 0.45 0.6 0.75 0.85 1.0 1.2 1.5 --define BP_EXACT_BOUNDS=0 \\
-        --define BP_FOG_CONE=0 --define BP_FIXED_HEAD_BOUND=1 --define BP_CONE_THIN_GUARD=0
-Our march steps the exact bounds (head sphere, stem capsule, cell planes, Lipschitz-scaled
-wall gap) in full whatever the factor, so the factor only scales the estimates (petal sheet,
-core and calyx ellipsoids). The article's march scales everything, the wall gap included.
+material, by design). Every term of our d_macro is a true lower bound on the distance to
+material (head sphere, stem capsule, cell planes, Lipschitz-scaled wall gap, and the
+petals', core's and calyx's bounds), stepped in full whatever the factor; the failure
+variant BP_ESTIMATED_HEAD_STEPS brings back the article's estimates for the last three,
+which only the measured factor keeps short. Measured with 20000 stratified samples, seed 1,
+z 6 (Mesa llvmpipe):
+    bloom-passage steps --sweep 0.6 1.0 1.2 1.5
+    bloom-passage steps --sweep 0.6 1.0 1.2 1.5 --define BP_ESTIMATED_HEAD_STEPS
+    bloom-passage steps --sweep 0.6 0.85 1.0 1.2 1.5 $ARTICLE
+($ARTICLE: the four defines of ARTICLE_MARCH, README). The 3x10^6-sample run is README's.
 """
 
+import numpy as np
 import pytest
 
 from bloom_passage import settings
@@ -23,15 +26,23 @@ SAMPLES = 20000
 # change the probe (the fog cone and the thin-sheet guard act on the pixel cone, which the
 # step test leaves out).
 ARTICLE_MARCH = settings.article_march()
+ESTIMATES = {"BP_ESTIMATED_HEAD_STEPS": 1}
 ARTICLE_AFTER_FIX_PCT = 0.29
 
 
 @pytest.fixture(scope="module")
 def factor_rows(gl_context):
     rows, points = {}, None
-    for factor in (0.60, 0.85, 1.2, 1.5):
+    for factor in (0.60, 1.0, 1.5):
         rows[factor], points = steps.run_factor(factor, SAMPLES, 1, 6.0, 0.0, {}, points)
     return rows, points
+
+
+@pytest.fixture(scope="module")
+def estimate_rows(factor_rows):
+    _, points = factor_rows
+    return {factor: steps.run_factor(factor, SAMPLES, 1, 6.0, 0.0, ESTIMATES, points)[0]
+            for factor in (0.60, 1.0, 1.2, 1.5)}
 
 
 @pytest.fixture(scope="module")
@@ -41,71 +52,69 @@ def article_rows(factor_rows):
             for factor in (0.60, 0.85, 1.2)}
 
 
-def test_distance_claim_holds_at_the_default_factor(factor_rows):
+def test_distance_claim_holds_at_every_factor(factor_rows):
     rows, _ = factor_rows
-    r = rows[0.60]
-    # The article's figure after its wall fix is 0.29%; ours is measured 0.00% (0 of 20000).
-    assert r.violation_pct <= ARTICLE_AFTER_FIX_PCT
-    assert r.violation_pct <= 0.05
-    assert r.tunnel_pct <= 0.05            # measured 0.00%: no claim crossed material
-    assert sum(r.by_material.values()) == r.violations
-    assert sum(s["samples"] for s in r.by_stratum.values()) == SAMPLES
+    for factor, r in rows.items():
+        # Measured: 0 of 20000 at 0.60, 1.0 and 1.5 (and 0.45, 0.85, 1.2; the article: 0.29%
+        # at 0.60), no claim set by an estimate, and the same claims at every factor (bounds
+        # are not scaled): 0.145 m on average, against 0.138 m for the estimates at 0.60.
+        assert r.violations == 0, factor
+        assert r.estimate_claims == 0, factor
+        assert r.tunnel_pct == 0.0
+        assert sum(r.by_material.values()) == r.violations
+        assert sum(s["samples"] for s in r.by_stratum.values()) == SAMPLES
+    assert rows[1.5].mean_claimed == pytest.approx(rows[0.60].mean_claimed, rel=1e-6)
+
+
+def test_estimates_break_beyond_the_measured_factor(factor_rows, estimate_rows):
+    """The same points with the article's petal, core and calyx estimates (the failure
+    variant): measured 0 at 0.60 (6247 claims set by estimates), 8 at 1.0 (petal 7, calyx 1;
+    worst ratio 0.938), 216 at 1.2, 450 at 1.5 (petal 260, calyx 159, core 31; worst ratio
+    0.625, under the 1/1.5 a bound would give). Over 3x10^6 samples at 0.60 (README): 2."""
+    est = estimate_rows
+    assert est[0.60].violations <= 5
+    assert est[0.60].estimate_claims > 1000          # estimates set the claims near heads
+    assert est[1.0].violations >= 1
+    assert est[1.5].violations > est[1.2].violations >= 50
+    hit = est[1.5].by_material
+    assert hit["petal"] >= 50 and hit["calyx"] >= 30 and hit["core"] >= 5
+    assert est[1.5].worst_ratio is not None and est[1.5].worst_ratio < 1 / 1.5
 
 
 def test_minimum_step_landing_in_material_is_reported_apart(factor_rows):
     rows, _ = factor_rows
     r = rows[0.60]
-    # Where 0.60 * d_macro is below 7 mm the march steps 7 mm, below the 9.9 mm sheet, and
-    # lands in material: measured 0.89% (178 of 20000: stem 97, calyx 34, wall 28), 3.00% in
-    # the stem stratum, 0.12% in the air stratum. None of it counts in violation_pct.
+    # Where the claim is below 7 mm the march steps 7 mm, below the 9.9 mm sheet, and lands
+    # in material: measured 0.87% (of 20000), mostly in the stem stratum; 0.1% in the air.
+    # None of it counts in violation_pct.
     assert 0.3 <= r.min_step_pct <= 1.3
     assert r.by_stratum["stem"]["min_step_pct"] > r.by_stratum["air"]["min_step_pct"]
     assert sum(r.min_step_by_material.values()) == r.min_step_violations
     assert r.min_step_violations + r.violations <= SAMPLES
 
 
-def test_larger_factors_are_detected_on_our_march(factor_rows):
-    rows, _ = factor_rows
-    # Same points and directions, longer claims: measured 0.00% at 0.60 and 0.85 (the exact
-    # bounds make 0.85 as clean as 0.60), 0.01% at 1.0, 0.66% at 1.2 (petal 70, calyx 52,
-    # core 10), 1.44% at 1.5 (petal 155, calyx 109, core 23; worst ratio 0.656).
-    assert rows[0.85].violation_pct <= 0.05
-    assert rows[1.2].violation_pct >= 0.25
-    assert rows[1.5].violation_pct > rows[1.2].violation_pct >= rows[0.85].violation_pct
-    hit = rows[1.5].by_material
-    assert hit["petal"] >= 30 and hit["calyx"] >= 30
-    # No wall violations at any factor: the wall gap is stepped as gap / L, not scaled.
-    assert rows[1.2].by_material["wall"] == 0 and hit["wall"] <= 5
-    # A true distance bound would put the worst ratio at 1/1.5 = 0.67; measured 0.656 (0.812
-    # at 1.2, 0.984 at 1.0), so the petal and ellipsoid estimates over-claim by up to ~3%
-    # (hence the 2 violations at 1.0; ~12% with the bud shapes before e40b31a).
-    assert rows[1.5].worst_ratio is not None and rows[1.5].worst_ratio <= 0.75
-
-
 def test_article_march_breaks_at_the_wall_where_ours_does_not(factor_rows, article_rows):
     rows, _ = factor_rows
-    # Article's march, same points: measured 0.00% at 0.60 and at 0.85, 0.04% at 1.0 (wall 6),
-    # 2.54% at 1.2 (stem 192, wall 136, petal 103), 6.41% at 1.5 (wall 503). Ours at 1.2:
-    # 0.66%, wall 0. Its wall step is the raw gap, whose Lipschitz constant reaches ~1.45.
+    # Article's march, same points: measured 0 at 0.60 and 0.85, 13 at 1.0 (wall 5), 555 at
+    # 1.2 (stem 201, wall 123, petal 122, calyx 98), 1381 at 1.5. Ours at 1.5: 0. Its wall
+    # step is the raw gap, whose Lipschitz constant reaches ~1.45, and its stem and head
+    # terms are scaled like estimates.
     art = article_rows
     assert art[0.60].violation_pct <= ARTICLE_AFTER_FIX_PCT
+    assert art[0.60].estimate_claims == SAMPLES
     assert art[1.2].by_material["wall"] >= 40
     assert art[1.2].by_material["stem"] >= 40
-    assert art[1.2].violation_pct > 2 * rows[1.2].violation_pct
+    assert rows[1.5].violations == 0
 
 
 @pytest.mark.xfail(strict=True, reason="the article's '0.85 breaks' does not reproduce in this scene: "
                                        "0 of 20000 at both 0.60 and 0.85 on the article's march")
 def test_article_march_breaks_at_085(article_rows):
     # The article: 0.85 breaks, 0.60 is clean. On its march here (BP_EXACT_BOUNDS=0 etc.)
-    # measured 0 violations of 20000 at 0.60 and 0 at 0.85 (seed 1, z 6); with 80000
-    # samples at z 6, 20, 40: 0 / 0 / 0 at 0.60, 0 / 1 / 0 at 0.70 and at 0.85 (one petal),
-    # against 37 / 38 / 39 at 1.0 (wall 23 / 28 / 24):
-    #   bloom-passage steps --samples 80000 --z 20 --sweep 0.6 0.7 0.85 1.0 $ARTICLE
-    # ($ARTICLE: the four defines of ARTICLE_MARCH). The wall gap's Lipschitz constant
-    # reaches ~1.45 only where the rock protrusions are steepest, and one random direction rarely follows it far
-    # enough; the step also subtracts the largest fineRock edge. Strict: it flags the day
-    # 0.85 does break here.
+    # measured 0 violations of 20000 at 0.60 and 0 at 0.85 (seed 1, z 6). The wall gap's
+    # Lipschitz constant reaches ~1.45 only where the rock protrusions are steepest, and one
+    # random direction rarely follows it far enough; the step also subtracts the largest
+    # fineRock edge. Strict: it flags the day 0.85 does break here.
     assert article_rows[0.85].violations > article_rows[0.60].violations
 
 
@@ -113,13 +122,11 @@ def test_wall_step_must_subtract_the_largest_edge(factor_rows):
     # The article's pre-fix variant (wall step from the local wallEdge, not the max fineRock
     # can make) against ours, at factor 1.0 on the same points:
     #   bloom-passage steps --factor 1.0 [--define BP_WALL_STEP_LOCAL_EDGE]
-    # measured wall violations: 112 with the local edge, 0 with the fix (at 0.85: 6 against 0).
-    _, points = factor_rows
-    fixed, _ = steps.run_factor(1.0, SAMPLES, 1, 6.0, 0.0, {}, points)
+    # measured wall violations: 110 with the local edge, 0 with the fix.
+    rows, points = factor_rows
     local, _ = steps.run_factor(1.0, SAMPLES, 1, 6.0, 0.0, {"BP_WALL_STEP_LOCAL_EDGE": 1}, points)
     assert local.by_material["wall"] >= 40
-    assert fixed.by_material["wall"] <= 20
-    assert local.by_material["wall"] > 4 * max(fixed.by_material["wall"], 1)
+    assert rows[1.0].by_material["wall"] == 0
 
 
 def test_samples_are_empty_and_cover_every_stratum(factor_rows, gl_context):
@@ -135,8 +142,6 @@ def test_samples_are_empty_and_cover_every_stratum(factor_rows, gl_context):
 def test_head_stratum_fills_the_bound_the_probe_reports(factor_rows, gl_context):
     """Head points are drawn inside each head's bound as the march uses it (the probe's
     extent), not inside a copied radius (it was 0.58 m while the shader said 0.60)."""
-    import numpy as np
-
     from bloom_passage.probe import Probe
 
     _, points = factor_rows
@@ -148,3 +153,53 @@ def test_head_stratum_fills_the_bound_the_probe_reports(factor_rows, gl_context)
     nearest = apart.min(axis=1)
     assert np.all(nearest <= 1.0 + 1e-6)          # inside some head's bound
     assert nearest.max() > 0.99                    # and reaching its surface (measured 0.9999)
+
+
+# ------------------------------------------------------------------ the bound in every direction
+def claims_against_nearest_material(defines, seed=1, z=6.0, per_head=150_000):
+    """The article's test follows one direction per point; this one all of them. Around the
+    heads of four rings, points from a Gaussian of half the head bound: the material ones
+    (sigma above the threshold) are kept, and at the empty ones the claim is compared with
+    the distance to the nearest kept material point, an upper bound on the distance to
+    material. A true bound never exceeds it. Returns (claims over it, empty points, largest
+    excess in m, median claim / that distance within 5 cm of material)."""
+    from scipy.spatial import cKDTree
+
+    from bloom_passage.probe import Probe
+
+    probe = Probe(seed=seed, z=z, defines=defines)
+    threshold = settings.value("BP_SIGMA_MATERIAL", probe.defines)
+    first = int(np.floor(z / probe.constants()["cell_lz"] + 0.5))
+    rings = np.repeat(np.arange(first, first + 4), 6)
+    cells = probe.cells(rings, np.tile(np.arange(6), 4))
+    rng = np.random.default_rng(seed)
+    material, empty, claims = [], [], []
+    for centre, extent in zip(cells["center"], cells["extent"]):
+        pts = centre + rng.normal(size=(per_head, 3)) * 0.5 * extent
+        fields = probe.scene(pts)
+        solid = fields["sigma"] > threshold
+        material.append(pts[solid])
+        empty.append(pts[~solid][:8000])
+        claims.append(fields["claimed"][~solid][:8000].astype(np.float64))
+    distance, _ = cKDTree(np.vstack(material)).query(np.vstack(empty))
+    claims = np.concatenate(claims)
+    over = claims > distance + 1e-4          # float32 positions: 0.1 mm of slack
+    near = distance < 0.05
+    return int(over.sum()), len(claims), float((claims - distance).max()), float(np.median(claims[near] / distance[near]))
+
+
+def test_claims_hold_against_the_nearest_material(gl_context):
+    """Measured (seed 1, z 6; 192000 empty points around 24 heads): no claim reaches the
+    nearest material point, the largest stays 0.12 mm short of it; within 5 cm of material
+    the median claim is 0.45 of that distance (the estimates at factor 0.60: 0.48)."""
+    over, points, excess, tightness = claims_against_nearest_material({})
+    assert points > 150_000
+    assert over == 0 and excess <= 1e-4
+    assert tightness > 0.3
+
+
+def test_nearest_material_check_catches_the_estimates(gl_context):
+    """The article's estimates stepped in full (factor 1.0, where a bound would be exact):
+    measured 4384 of 192000 claims (2.3%) reach past material, by up to 2.8 cm."""
+    over, points, excess, _ = claims_against_nearest_material({**ESTIMATES, "BP_STEP_FACTOR": 1.0})
+    assert over > 0.01 * points and excess > 0.01

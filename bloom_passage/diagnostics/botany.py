@@ -220,8 +220,9 @@ def run(args) -> int:
     defines = defines_from_args(args)
     rows = measure(args.seed, args.z, args.step_samples, defines)
     matched = sum(r.matches for r in rows)
-    print(f"botany: {matched} of {len(rows)} rows Match (seed {args.seed}, z {args.z:g}"
-          + (f", defines {defines}" if defines else "") + ")")
+    others = "; ".join(f"{r.item}: {r.verdict}" for r in rows if not r.matches)
+    print(f"botany: {matched} of {len(rows)} rows Match" + (f" ({others})" if others else "")
+          + f", seed {args.seed}, z {args.z:g}" + (f", defines {defines}" if defines else ""))
     print(format_table(rows))
     for r in rows:
         if r.note:

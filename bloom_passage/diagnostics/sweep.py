@@ -39,6 +39,7 @@ REFERENCE_STEP = 0.005
 # Half that step, only to show the reference has converged (its PSNR to the reference).
 REFERENCE_CHECK_STEP = 0.0025
 # The label of each of the march's additions switched off alone (settings.glsl's "addition"s).
+ESTIMATES_LABEL = "estimated head steps"
 VARIANT_LABELS = {"BP_EXACT_BOUNDS": "exact bounds off", "BP_FOG_CONE": "fog cone off",
                   "BP_BLOOM_HEAD_BOUND": "fixed head bound", "BP_CONE_THIN_GUARD": "thin guard off"}
 
@@ -46,7 +47,7 @@ VARIANT_LABELS = {"BP_EXACT_BOUNDS": "exact bounds off", "BP_FOG_CONE": "fog con
 @dataclass
 class Setting:
     label: str
-    family: str            # default, factor, cap, min_step, combined, variant, article, fixed
+    family: str            # default, factor, cap, min_step, combined, variant, estimates, article, fixed
     defines: dict = field(default_factory=dict)
 
     def value(self, name: str):
@@ -119,6 +120,8 @@ def settings(quick: bool = False) -> list[Setting]:
     # The march's four additions to the article's (README "The march"), off one at a time,
     # then all four off: the article's march.
     out += [Setting(VARIANT_LABELS[name], "variant", {name: 0}) for name in build_settings.additions()]
+    # The step terms before the petal, core and calyx bounds: the article's estimates, at 0.60.
+    out += [Setting(ESTIMATES_LABEL, "estimates", {"BP_ESTIMATED_HEAD_STEPS": 1})]
     out += [Setting("article's march", "article", build_settings.article_march())]
     out += [fixed_step(s) for s in (0.32, 0.16, 0.08, 0.04, 0.02)]
     return out
@@ -228,6 +231,7 @@ FAMILY_STYLE = {  # family: (colour, legend name)
     "min_step": ("tab:green", "minimum step (7 mm default)"),
     "combined": ("tab:purple", "combinations"),
     "variant": ("tab:brown", "one addition switched off"),
+    "estimates": ("tab:olive", "petal, core, calyx estimates (before the bounds)"),
     "article": ("tab:pink", "article's march (all four off)"),
     "fixed": ("tab:red", "uniform fixed step"),
 }
@@ -239,7 +243,7 @@ def _short_label(row: SweepRow) -> str:
     words = row.label.split()
     if row.family == "fixed":
         return words[1]
-    if row.family in ("variant", "article", "combined"):
+    if row.family in ("variant", "estimates", "article", "combined"):
         return row.label
     return row.label.replace("min step ", "min ")
 
