@@ -122,7 +122,7 @@ def test_wall_step_must_subtract_the_largest_edge(factor_rows):
     # The article's pre-fix variant (wall step from the local wallEdge, not the max fineRock
     # can make) against ours, at factor 1.0 on the same points:
     #   bloom-passage steps --factor 1.0 [--define BP_WALL_STEP_LOCAL_EDGE]
-    # measured wall violations: 110 with the local edge, 0 with the fix.
+    # measured wall violations: 109 with the local edge, 0 with the fix.
     rows, points = factor_rows
     local, _ = steps.run_factor(1.0, SAMPLES, 1, 6.0, 0.0, {"BP_WALL_STEP_LOCAL_EDGE": 1}, points)
     assert local.by_material["wall"] >= 40

@@ -18,6 +18,8 @@ TOOLS = Path(__file__).resolve().parent.parent / "tools"
     (["--define", "BP_NOPE=1"], "unknown setting 'BP_NOPE'"),
     (["--define", "BP_STEP_FACTOR=1e39"], "BP_STEP_FACTOR must be in 0.05..2"),
     (["--tiles", "--width", "0"], "argument --width"),
+    (["--compare-define", "BP_NOPE"], "argument --compare-define: unknown setting 'BP_NOPE'"),
+    (["--compare-define", "BP_ESTIMATED_HEAD_STEPS=2"], "BP_ESTIMATED_HEAD_STEPS is a switch"),
 ])
 def test_benchmark_refuses_bad_arguments_in_one_line(args, needle):
     result = subprocess.run([sys.executable, str(TOOLS / "benchmark.py"), *args], capture_output=True,

@@ -226,7 +226,7 @@ def write_csv(path: Path, rows: list[SweepRow]) -> Path:
 
 
 FAMILY_STYLE = {  # family: (colour, legend name)
-    "factor": ("tab:blue", "step factor (0.60 default)"),
+    "factor": ("tab:blue", "step factor (0.60 default; it scales estimates only)"),
     "cap": ("tab:orange", "step cap (128 default)"),
     "min_step": ("tab:green", "minimum step (7 mm default)"),
     "combined": ("tab:purple", "combinations"),
@@ -318,7 +318,7 @@ def plot(path: Path, result: SweepResult, title: str) -> Path:
             ax.plot([r.evaluations for r in front], [getattr(r, key) for r in front], "--", color="grey",
                     lw=1, label="adaptive front", zorder=1)
         ax.plot([default.evaluations], [getattr(default, key)], "*", color="gold", mec="black", mew=1.0, ms=20,
-                label="default (0.60, 128, 7 mm, all four additions on)", zorder=5)
+                label="default (bounds in full, 128, 7 mm, all four additions on)", zorder=5)
         labelled = [r for r in rows if r.family != "default" and (not zoom or r.family != "fixed")]
         if zoom:
             labelled = [r for r in labelled if r.family != "fixed"]
