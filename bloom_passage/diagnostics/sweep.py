@@ -39,6 +39,7 @@ REFERENCE_STEP = 0.005
 # Half that step, only to show the reference has converged (its PSNR to the reference).
 REFERENCE_CHECK_STEP = 0.0025
 # The label of each of the march's additions switched off alone (settings.glsl's "addition"s).
+ESTIMATES_LABEL = "estimated head steps"
 VARIANT_LABELS = {"BP_EXACT_BOUNDS": "exact bounds off", "BP_FOG_CONE": "fog cone off",
                   "BP_BLOOM_HEAD_BOUND": "fixed head bound", "BP_CONE_THIN_GUARD": "thin guard off"}
 
@@ -46,7 +47,7 @@ VARIANT_LABELS = {"BP_EXACT_BOUNDS": "exact bounds off", "BP_FOG_CONE": "fog con
 @dataclass
 class Setting:
     label: str
-    family: str            # default, factor, cap, min_step, combined, variant, article, fixed
+    family: str            # default, factor, cap, min_step, combined, variant, estimates, article, fixed
     defines: dict = field(default_factory=dict)
 
     def value(self, name: str):
@@ -119,6 +120,8 @@ def settings(quick: bool = False) -> list[Setting]:
     # The march's four additions to the article's (README "The march"), off one at a time,
     # then all four off: the article's march.
     out += [Setting(VARIANT_LABELS[name], "variant", {name: 0}) for name in build_settings.additions()]
+    # The step terms before the petal, core and calyx bounds: the article's estimates, at 0.60.
+    out += [Setting(ESTIMATES_LABEL, "estimates", {"BP_ESTIMATED_HEAD_STEPS": 1})]
     out += [Setting("article's march", "article", build_settings.article_march())]
     out += [fixed_step(s) for s in (0.32, 0.16, 0.08, 0.04, 0.02)]
     return out
@@ -223,11 +226,12 @@ def write_csv(path: Path, rows: list[SweepRow]) -> Path:
 
 
 FAMILY_STYLE = {  # family: (colour, legend name)
-    "factor": ("tab:blue", "step factor (0.60 default)"),
+    "factor": ("tab:blue", "step factor (0.60 default; it scales estimates only)"),
     "cap": ("tab:orange", "step cap (128 default)"),
     "min_step": ("tab:green", "minimum step (7 mm default)"),
     "combined": ("tab:purple", "combinations"),
     "variant": ("tab:brown", "one addition switched off"),
+    "estimates": ("tab:olive", "petal, core, calyx estimates (before the bounds)"),
     "article": ("tab:pink", "article's march (all four off)"),
     "fixed": ("tab:red", "uniform fixed step"),
 }
@@ -239,7 +243,7 @@ def _short_label(row: SweepRow) -> str:
     words = row.label.split()
     if row.family == "fixed":
         return words[1]
-    if row.family in ("variant", "article", "combined"):
+    if row.family in ("variant", "estimates", "article", "combined"):
         return row.label
     return row.label.replace("min step ", "min ")
 
@@ -314,7 +318,7 @@ def plot(path: Path, result: SweepResult, title: str) -> Path:
             ax.plot([r.evaluations for r in front], [getattr(r, key) for r in front], "--", color="grey",
                     lw=1, label="adaptive front", zorder=1)
         ax.plot([default.evaluations], [getattr(default, key)], "*", color="gold", mec="black", mew=1.0, ms=20,
-                label="default (0.60, 128, 7 mm, all four additions on)", zorder=5)
+                label="default (bounds in full, 128, 7 mm, all four additions on)", zorder=5)
         labelled = [r for r in rows if r.family != "default" and (not zoom or r.family != "fixed")]
         if zoom:
             labelled = [r for r in labelled if r.family != "fixed"]
