@@ -529,6 +529,7 @@ function installContextHandlers() {
     }
     queued = null;
     scaleControl.resetWindow();
+    page.stillFrames = 0;          // a new history: a held view accumulates again
     dirty = true;
   });
 }

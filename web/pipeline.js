@@ -75,6 +75,10 @@ function uniformSetters(gl, program) {
 export class GpuPipeline {
   // programs: {passName: WebGLProgram}, compiled from passPrograms(manifest, name, defines).
   constructor(gl, manifest, name, programs) {
+    // getExtension enables float targets on this context (a restored context starts without).
+    if (!supported(gl, manifest, name)) {
+      throw new Error(`the ${name} pipeline needs float render targets (EXT_color_buffer_float)`);
+    }
     this.gl = gl;
     this.name = name;
     this.spec = manifest.pipelines[name];
