@@ -54,13 +54,17 @@ def _row(label: str) -> str:
     return match.group(1).strip()
 
 
-def test_flicker_default_row_is_what_its_command_prints(gl_context):
-    """bloom-passage flicker (160x90, speed 0.82, dt 1/60, 24 frames, z 6)."""
+def test_flicker_rows_are_what_their_commands_print(gl_context):
+    """bloom-passage flicker --pipeline raw --no-prefilter (160x90, speed 0.82, dt 1/60, 24
+    frames, z 6: the article's drawing), and the same with the default pipeline."""
     from bloom_passage.diagnostics import flicker
     from bloom_passage.renderer import FrameState
 
-    run = flicker.measure(FrameState(width=160, height=90, z=6.0, speed=0.82), 24, 60.0)
-    assert _row("default (speed 0.82, dt 1/60)") == f"{run.result.pop_pct:.2f}%, d2/d1 {run.result.ratio:.2f}"
+    state = FrameState(width=160, height=90, z=6.0, speed=0.82)
+    for label, kwargs in (("raw, no prefilter (speed 0.82, dt 1/60)", {"defines": {"BP_PREFILTER": 0}}),
+                          ("default pipeline (temporal)", {"pipeline": "temporal", "warmup": 16})):
+        run = flicker.measure(state, 24, 60.0, **kwargs)
+        assert _row(label) == f"{run.result.pop_pct:.2f}%, d2/d1 {run.result.ratio:.2f}", label
 
 
 def test_budget_rows_are_what_their_commands_print(gl_context):

@@ -188,7 +188,7 @@ def luminance_stack(stack: np.ndarray) -> np.ndarray:
 def run_methods(state, frames: int, fps: float, methods=METHODS, *, warmup: int = DEFAULT_WARMUP,
                 instants: int = sequence.FILM_INSTANTS, supersample: int = sequence.FILM_SUPERSAMPLE,
                 shutter_angle: float = sequence.FILM_SHUTTER_ANGLE, defines=None, cache: bool = True,
-                cost: bool = True) -> TemporalResult:
+                cost: bool = True, convergence: bool = False) -> TemporalResult:
     defines = dict(defines or {})
     films, rows = {}, []
     result = TemporalResult([], state.width, state.height, frames, fps, state.z, state.seed, warmup,
@@ -227,6 +227,12 @@ def run_methods(state, frames: int, fps: float, methods=METHODS, *, warmup: int 
             comparison.psnr_worst if comparison else None, comparison.ssim_mean if comparison else None,
             comparison.ssim_worst if comparison else None, evaluations, ms))
     result.rows = rows
+    if convergence:
+        frame = frames // 2
+        result.film["convergence_frame"] = frame
+        result.film["convergence_psnr"] = film_convergence(
+            state, fps, frame, instants=instants, supersample=supersample, shutter_angle=shutter_angle,
+            defines=defines, cache=cache)
     return result
 
 
@@ -235,6 +241,7 @@ def run_methods(state, frames: int, fps: float, methods=METHODS, *, warmup: int 
 class StillResult:
     psnr: list[float]              # accumulated frame k (1-based) against the converged reference
     single_frame_psnr: float       # one raw frame (no jitter) against the same reference
+    march_ceiling_psnr: float      # the adaptive march over the same jitter positions, no history
     reference: dict
     width: int
     height: int
@@ -243,10 +250,24 @@ class StillResult:
     pop_pct: float                 # popPct of the held camera with the wind still blowing
 
 
+def jitter_mean(state, frames: int, defines: dict) -> np.ndarray:
+    """The march with these defines averaged over the sub-pixel jitter positions of the first
+    `frames` frames of the accumulation, in display values (float, 0-255, undithered)."""
+    from ..pipeline import Pipeline
+
+    pipeline = Pipeline("temporal", defines)
+    pipeline._allocate(state.width, state.height)
+    total = np.zeros((state.height, state.width, 3), np.float64)
+    for k in progress(range(frames), frames, "jittered march"):
+        pipeline.frame_index = k
+        pipeline.run_pass(0, pipeline.frame_uniforms(state))
+        total += pipeline.read("frame")[..., :3]
+    return 255.0 * total / frames
+
+
 def converged_reference(state, frames: int = STILL_FRAMES, step: float = 0.005, cache: bool = True) -> np.ndarray:
     """The sweep's converged march (uniform `step`) averaged over the same sub-pixel jitter
     positions the accumulation visits, in display values (float, 0-255, undithered)."""
-    from ..pipeline import Pipeline
     from .sweep import fixed_march
 
     defines = {**fixed_march(step), "BP_PREFILTER": 0}
@@ -254,18 +275,38 @@ def converged_reference(state, frames: int = STILL_FRAMES, step: float = 0.005, 
     path = cache_dir() / "still" / f"{key}.npy"
     if cache and path.is_file():
         return np.load(path)
-    pipeline = Pipeline("temporal", defines)
-    pipeline._allocate(state.width, state.height)
-    total = np.zeros((state.height, state.width, 3), np.float64)
-    for k in progress(range(frames), frames, "converged reference"):
-        pipeline.frame_index = k
-        pipeline.run_pass(0, pipeline.frame_uniforms(state))
-        total += pipeline.read("frame")[..., :3]
-    reference = 255.0 * total / frames
+    reference = jitter_mean(state, frames, defines)
     if cache:
         path.parent.mkdir(parents=True, exist_ok=True)
         np.save(path, reference)
     return reference
+
+
+def film_convergence(state, fps: float, frame: int, *, instants: int = sequence.FILM_INSTANTS,
+                     supersample: int = sequence.FILM_SUPERSAMPLE,
+                     shutter_angle: float = sequence.FILM_SHUTTER_ANGLE, defines=None,
+                     cache: bool = True) -> float:
+    """Luminance PSNR (dB) between frame `frame` of the film and the same frame with twice
+    the instants and twice the samples per axis: how far the film is from its own limit."""
+    from skimage.metrics import peak_signal_noise_ratio
+
+    from ..renderer import Renderer
+
+    defines = {**dict(defines or {}), "BP_PREFILTER": 0}
+    film = film_stack(state, frame + 1, fps, instants=instants, supersample=supersample,
+                      shutter_angle=shutter_angle, defines=defines, cache=cache)[frame]
+    key = _film_key(state, frame, fps, 2 * instants, 2 * supersample, shutter_angle, defines)
+    path = cache_dir() / "film" / f"{key}-doubled.npy"
+    if cache and path.is_file():
+        doubled = np.load(path)
+    else:
+        doubled = sequence.film_frame(Renderer(defines=defines), state, frame, fps, instants=2 * instants,
+                                      supersample=2 * supersample, shutter_angle=shutter_angle)
+        if cache:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            np.save(path, doubled)
+    lum = luminance_stack(np.stack([film, doubled]))
+    return float(peak_signal_noise_ratio(lum[1], lum[0], data_range=255))
 
 
 def run_still(state, frames: int = STILL_FRAMES, defines=None, cache: bool = True,
@@ -281,9 +322,13 @@ def run_still(state, frames: int = STILL_FRAMES, defines=None, cache: bool = Tru
     psnr = [float(peak_signal_noise_ratio(reference, image.astype(np.float64), data_range=255))
             for image in progress(still_frames(pipeline, held, frames), frames, "still")]
     single = Renderer(defines=defines).render(held).astype(np.float64)
+    # What a perfect accumulation of the adaptive march could reach: its mean over the same
+    # sub-pixel positions (the film's march, integrated over the pixel) against the 5 mm one.
+    ceiling = jitter_mean(held, frames, {**dict(defines or {}), "BP_PREFILTER": 0})
     # The still camera's popPct: camera held, wind blowing (the article's 0.03%), after warm-up.
     stack, _ = method_stack(Method("default", "temporal", dict(defines or {})), held, flicker_frames, 60.0)
     return StillResult(psnr, float(peak_signal_noise_ratio(reference, single, data_range=255)),
+                       float(peak_signal_noise_ratio(reference, ceiling, data_range=255)),
                        {"step": 0.005, "jitter_frames": frames}, state.width, state.height, state.z, state.seed,
                        flicker_metrics(luminance_stack(stack)).pop_pct)
 
@@ -346,6 +391,10 @@ def print_table(result: TemporalResult) -> None:
               f"{_fmt(r.psnr_mean, '6.2f'):>6} / {_fmt(r.psnr_worst, '6.2f'):>6}  "
               f"{_fmt(r.ssim_mean, '.4f'):>6} / {_fmt(r.ssim_worst, '.4f'):>6}  {_fmt(r.evaluations, '7.1f'):>7}  "
               f"{_fmt(r.ms, '8.0f'):>8}")
+    if "convergence_psnr" in result.film:
+        f = result.film
+        print(f"film convergence: frame {f['convergence_frame']} against {2 * f['instants']} instants x "
+              f"{2 * f['supersample']}^2 samples: {f['convergence_psnr']:.2f} dB")
     print(f"article: popPct {ARTICLE_POP_PCT}% at 765x595 (speed 0.82, dt 1/60), {ARTICLE_STILL_POP_PCT}% still")
 
 
@@ -357,16 +406,17 @@ def run(args) -> int:
         print(f"temporal --still: {state.width}x{state.height}, z {state.z:g}, seed {state.seed}: accumulated "
               f"PSNR to the converged reference after 1, 8, 16, {len(still.psnr)} frames: "
               + ", ".join(f"{still.psnr[i - 1]:.2f}" for i in (1, 8, 16, len(still.psnr)) if i <= len(still.psnr))
-              + f" dB (one raw frame: {still.single_frame_psnr:.2f} dB); held camera, wind blowing: popPct "
+              + f" dB (one raw frame: {still.single_frame_psnr:.2f} dB; the adaptive march over the same "
+              f"jitter, no history: {still.march_ceiling_psnr:.2f} dB); held camera, wind blowing: popPct "
               f"{still.pop_pct:.3f}% (article {ARTICLE_STILL_POP_PCT}%)")
         if args.json:
             print(f"wrote {write_json(args.json, still)}")
         return 0
     if args.frames < 3:
-        raise ValueError(f"temporal needs at least 3 frames (a second difference), got {args.frames}")
+        raise ValueError(f"--frames: at least 3 (popPct needs a second difference), got {args.frames}")
     result = run_methods(state, args.frames, args.fps, warmup=args.warmup, instants=args.instants,
                          supersample=args.supersample, shutter_angle=args.shutter_angle, defines=defines,
-                         cache=not args.no_cache)
+                         cache=not args.no_cache, convergence=not args.no_film_check)
     print_table(result)
     if args.json:
         print(f"wrote {write_json(args.json, result)}")
@@ -400,6 +450,9 @@ def register(sub) -> None:
     p.add_argument("--still-frames", type=positive_int, default=STILL_FRAMES,
                    help=f"with --still: frames accumulated (default {STILL_FRAMES})")
     p.add_argument("--no-cache", action="store_true", help="render the film again instead of reading the cache")
+    p.add_argument("--no-film-check", action="store_true",
+                   help="skip the film's convergence figure (its middle frame at twice the instants and twice "
+                        "the samples per axis)")
     p.add_argument("--json", help="write the figures to this JSON file")
     p.add_argument("--chart", help="write a PNG: PSNR to the film against excess pops, a point per method")
     p.add_argument("--heatmap", help="write a PNG strip: film, raw and default, with their excess pops")

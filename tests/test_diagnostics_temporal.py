@@ -1,0 +1,113 @@
+"""bloom-passage temporal at small sizes: the orderings issue 7's targets rest on, on a view
+we chose (z 6, seed 1) and one we did not (z 31, seed 4), and the command end to end.
+
+The figures of the targets (320x180, 24 frames) belong to the diagnostic and README; here
+96x54, 8 frames, a film of 4 instants x 2x2 samples. Re-measure with
+`bloom-passage temporal --width 96 --height 54 --frames 8 --instants 4 --supersample 2 --z 6`
+(and `--z 31 --seed 4`): default against raw, PSNR to the film +2.28 dB (z 6) and +2.02 dB
+(z 31), excess pops 0.557x and 0.543x raw's; the film's middle frame against twice its
+instants and samples 33.6 and 33.8 dB, the default 24.9 and 25.6 dB to the film. The
+margins below sit between those and "no better than raw". (At this size a frame moves a
+fraction of a pixel, so the broken TAA variants differ little here; tests/test_temporal_passes.py
+checks each part against its broken variant on a scene made to show it.)"""
+
+import json
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from bloom_passage.cli import main
+from bloom_passage.diagnostics import temporal
+from bloom_passage.state import FrameState
+
+SIZE = dict(width=96, height=54)
+FRAMES = 8
+FILM = dict(instants=4, supersample=2)
+VIEWS = {"chosen": (6.0, 1), "not chosen": (31.0, 4)}
+PSNR_GAIN_DB = 1.5          # measured +2.0..2.3
+EXCESS_RATIO = 0.7          # measured 0.54..0.56
+FILM_MARGIN_DB = 5.0        # measured 8.2..8.6 above the default's PSNR to it
+
+
+@pytest.fixture(scope="module", params=sorted(VIEWS))
+def result(request, gl_context, tmp_path_factory):
+    z, seed = VIEWS[request.param]
+    mp = pytest.MonkeyPatch()
+    mp.setenv("BLOOM_PASSAGE_CACHE", str(tmp_path_factory.mktemp("cache")))
+    try:
+        methods = [m for m in temporal.METHODS if m.label in ("film", "raw", "default")]
+        yield temporal.run_methods(FrameState(**SIZE, z=z, seed=seed, speed=0.82), FRAMES, 60.0, methods,
+                                   **FILM, cost=False, convergence=True)
+    finally:
+        mp.undo()
+
+
+def test_default_pipeline_is_nearer_the_film_than_raw(result):
+    raw, default = result.row("raw"), result.row("default")
+    assert default.psnr_mean > raw.psnr_mean + PSNR_GAIN_DB, (default.psnr_mean, raw.psnr_mean)
+    assert default.ssim_mean > raw.ssim_mean
+
+
+def test_default_pipeline_has_fewer_excess_pops_than_raw(result):
+    raw, default = result.row("raw"), result.row("default")
+    assert default.excess_pct < EXCESS_RATIO * raw.excess_pct, (default.excess_pct, raw.excess_pct)
+
+
+def test_film_is_nearer_its_own_limit_than_any_pipeline_is_to_it(result):
+    """The reference is not the bottleneck: doubling its instants and samples changes it
+    less than the best pipeline differs from it."""
+    assert result.film["convergence_psnr"] > result.row("default").psnr_mean + FILM_MARGIN_DB
+
+
+def test_the_film_is_its_own_zero():
+    film = np.random.default_rng(3).integers(0, 256, (4, 18, 32)).astype(np.float64)
+    from bloom_passage.diagnostics.metrics import compare_with_film
+
+    same = compare_with_film(film, film)
+    assert same.excess_pct == 0.0 and same.ssim_mean == pytest.approx(1.0)
+    shifted = compare_with_film(np.roll(film, 1, axis=2), film)
+    assert shifted.excess_pct > 10.0 and shifted.psnr_mean < 15.0
+
+
+def test_still_accumulation_converges_past_one_frame(gl_context, tmp_path, monkeypatch):
+    """Held camera and clock at 48x27: the history after 32 frames is nearer the converged
+    reference than one frame is, and nearer than after 1 frame (measured: see README)."""
+    monkeypatch.setenv("BLOOM_PASSAGE_CACHE", str(tmp_path))
+    still = temporal.run_still(FrameState(width=48, height=27, z=6.0), 32, flicker_frames=4)
+    assert len(still.psnr) == 32
+    assert still.psnr[-1] > still.psnr[0] + STILL_GAIN_DB, still.psnr
+    assert still.psnr[-1] > still.single_frame_psnr + STILL_GAIN_DB
+    assert still.march_ceiling_psnr > still.single_frame_psnr
+
+
+STILL_GAIN_DB = 3.0
+
+
+def test_temporal_command(tmp_path, gl_context, capsys, monkeypatch):
+    monkeypatch.setenv("BLOOM_PASSAGE_CACHE", str(tmp_path / "cache"))
+    out, chart, strip = tmp_path / "t.json", tmp_path / "c.png", tmp_path / "s.png"
+    assert main(["temporal", "--width", "32", "--height", "18", "--frames", "3", "--warmup", "2",
+                 "--instants", "2", "--supersample", "1", "--json", str(out), "--chart", str(chart),
+                 "--heatmap", str(strip)]) == 0
+    printed = capsys.readouterr().out
+    assert printed.startswith("temporal: 3 frames 32x18")
+    assert "film convergence: frame 1 against 4 instants x 2^2 samples" in printed
+    data = json.loads(out.read_text())
+    labels = [row["label"] for row in data["rows"]]
+    assert labels == [m.label for m in temporal.METHODS]
+    for row in data["rows"]:
+        assert {"pop_pct", "excess_pct", "psnr_mean", "psnr_worst", "ssim_mean", "ssim_worst",
+                "evaluations", "ms"} <= set(row)
+        if row["label"] != "film":
+            assert row["evaluations"] > 0 and row["ms"] > 0 and row["excess_pct"] is not None
+    assert data["film"]["convergence_psnr"] > 0
+    for picture in (chart, strip):
+        image = np.asarray(Image.open(picture).convert("L"), np.float64)
+        assert image.std() > 5, picture
+
+
+def test_temporal_command_refuses_too_few_frames(capsys):
+    assert main(["temporal", "--frames", "2"]) != 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--frames" in err[0] and "at least 3" in err[0], err
