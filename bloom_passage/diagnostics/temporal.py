@@ -232,7 +232,7 @@ def run_methods(state, frames: int, fps: float, methods=METHODS, *, warmup: int 
         result.film["convergence_frame"] = frame
         result.film["convergence_psnr"] = film_convergence(
             state, fps, frame, instants=instants, supersample=supersample, shutter_angle=shutter_angle,
-            defines=defines, cache=cache)
+            defines=defines, cache=cache, film=film_for(state.speed)[frame])
     return result
 
 
@@ -285,16 +285,18 @@ def converged_reference(state, frames: int = STILL_FRAMES, step: float = 0.005, 
 def film_convergence(state, fps: float, frame: int, *, instants: int = sequence.FILM_INSTANTS,
                      supersample: int = sequence.FILM_SUPERSAMPLE,
                      shutter_angle: float = sequence.FILM_SHUTTER_ANGLE, defines=None,
-                     cache: bool = True) -> float:
-    """Luminance PSNR (dB) between frame `frame` of the film and the same frame with twice
-    the instants and twice the samples per axis: how far the film is from its own limit."""
+                     cache: bool = True, film: np.ndarray | None = None) -> float:
+    """Luminance PSNR (dB) between frame `frame` of the film (given, or rendered) and the
+    same frame with twice the instants and twice the samples per axis: how far the film is
+    from its own limit."""
     from skimage.metrics import peak_signal_noise_ratio
 
     from ..renderer import Renderer
 
     defines = {**dict(defines or {}), "BP_PREFILTER": 0}
-    film = film_stack(state, frame + 1, fps, instants=instants, supersample=supersample,
-                      shutter_angle=shutter_angle, defines=defines, cache=cache)[frame]
+    if film is None:
+        film = film_stack(state, frame + 1, fps, instants=instants, supersample=supersample,
+                          shutter_angle=shutter_angle, defines=defines, cache=cache)[frame]
     key = _film_key(state, frame, fps, 2 * instants, 2 * supersample, shutter_angle, defines)
     path = cache_dir() / "film" / f"{key}-doubled.npy"
     if cache and path.is_file():
