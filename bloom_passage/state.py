@@ -8,7 +8,8 @@ import math
 import numbers
 from dataclasses import dataclass, fields, replace
 
-DEFAULT_SPEED = 0.50          # SPEC §9 default flight speed
+DEFAULT_SPEED = 0.82          # the article's speed: SPEC §9 lowered it to 0.50 for flicker alone, which
+                              # the temporal pipeline removes (README, "The flight speed")
 DEFAULT_NEAR = 1.6            # SPEC §2 d_near, "Near bloom"
 DEFAULT_FAR = 10.8            # SPEC §2 d_far, "Far bud limit"
 MAX_SIZE = 8192               # pixels per side

@@ -190,7 +190,7 @@ def test_h_toggles_the_panel(server, open_page):
     assert page.page.is_hidden("#panel")
     page.page.keyboard.press("h")
     assert page.page.is_visible("#panel")
-    assert page.page.input_value("#speed") == "0.5"
+    assert page.page.input_value("#speed") == "0.82"
     assert page.page.get_attribute("#speed", "max") == "1.25"
     assert page.page.input_value("#near") == "1.6"
     assert page.page.input_value("#far") == "10.8"

@@ -15,7 +15,7 @@ export const Z_LIMIT = 4096;         // |z| <= Z_LIMIT, m
 export const TIME_LIMIT = 8192;      // 0 <= t <= TIME_LIMIT, s
 
 export class Flight {
-  constructor({ z = 6, t = 0, speed = 0.5, gx = 0, gy = 0, paused = false } = {}) {
+  constructor({ z = 6, t = 0, speed = 0.82, gx = 0, gy = 0, paused = false } = {}) {
     this.z = z;
     this.t = t;
     this.speed = speed;

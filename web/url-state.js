@@ -9,7 +9,7 @@ import { DEFAULT_PIPELINE } from "./pipeline.js";
 export const PIPELINES = ["raw", "temporal"];  // the manifest's pipelines
 
 export const DEFAULTS = Object.freeze({
-  seed: 1, z: 6.0, t: 0.0, speed: 0.5, near: 1.6, far: 10.8, gx: 0.0, gy: 0.0,
+  seed: 1, z: 6.0, t: 0.0, speed: 0.82, near: 1.6, far: 10.8, gx: 0.0, gy: 0.0,
   w: null, h: null,            // fixed framebuffer size (pixels); null: follow the window
   scale: null,                 // fixed render scale; null: adaptive (SPEC §8)
   paused: false,

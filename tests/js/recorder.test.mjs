@@ -33,7 +33,7 @@ test("a browser that cannot record is told why", () => {
 test("the file is named after the URL state where the recording began", () => {
   const query = formatState({ ...DEFAULTS, seed: 3, z: 12.5, t: 1, gx: 0.25, gy: -0.5, paused: true, scale: 0.5 });
   assert.equal(downloadName(query),
-    "bloom-passage_seed3_z12.5_t1_speed0.5_near1.6_far10.8_gx0.25_gy-0.5.webm");
+    "bloom-passage_seed3_z12.5_t1_speed0.82_near1.6_far10.8_gx0.25_gy-0.5.webm");
   assert.equal(downloadName(`http://127.0.0.1:8000/?${query}#x`), downloadName(query));
   assert.equal(downloadName("w=64&h=36"), "bloom-passage_w64_h36.webm");
   assert.equal(downloadName(""), "bloom-passage.webm");

@@ -8,7 +8,7 @@ test("no query gives the defaults, which match the CLI's", () => {
   assert.deepEqual(problems, []);
   assert.deepEqual(state, { ...DEFAULTS });
   // bloom_passage/renderer.py DEFAULT_SPEED/NEAR/FAR and cliutil's --z/--seed defaults.
-  assert.equal(state.speed, 0.5);
+  assert.equal(state.speed, 0.82);
   assert.equal(state.near, 1.6);
   assert.equal(state.far, 10.8);
   assert.equal(state.z, 6);
@@ -59,7 +59,7 @@ test("format then parse is the identity at millimetre resolution", () => {
 
 test("the formatted query holds seed, z, speed, near and far; page-only keys only when set", () => {
   const query = formatState({ ...DEFAULTS, z: 12.5 });
-  assert.equal(query, "seed=1&z=12.5&t=0&speed=0.5&near=1.6&far=10.8");
+  assert.equal(query, "seed=1&z=12.5&t=0&speed=0.82&near=1.6&far=10.8");
   const fixed = formatState({ ...DEFAULTS, w: 64, h: 36, scale: 0.5, paused: true });
   assert.match(fixed, /&w=64&h=36&scale=0.5&paused=1$/);
 });
