@@ -18,6 +18,7 @@ TOOLS = Path(__file__).resolve().parent.parent / "tools"
     (["--define", "BP_NOPE=1"], "unknown setting 'BP_NOPE'"),
     (["--define", "BP_STEP_FACTOR=1e39"], "BP_STEP_FACTOR must be in 0.05..2"),
     (["--tiles", "--width", "0"], "argument --width"),
+    (["--pipelines", "--width", "9000"], "image size must be 1..8192"),
     (["--compare-define", "BP_NOPE"], "argument --compare-define: unknown setting 'BP_NOPE'"),
     (["--compare-define", "BP_ESTIMATED_HEAD_STEPS=2"], "BP_ESTIMATED_HEAD_STEPS is a switch"),
 ])
@@ -28,3 +29,14 @@ def test_benchmark_refuses_bad_arguments_in_one_line(args, needle):
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and needle in lines[0], result.stderr
     assert result.stdout == ""
+
+
+def test_benchmark_times_the_pipelines_against_raw(gl_context):
+    result = subprocess.run([sys.executable, str(TOOLS / "benchmark.py"), "--pipelines", "--width", "16",
+                             "--height", "9", "--repeats", "1"], capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    rows = [line for line in lines if "ms per frame (median)" in line]
+    assert [line.split(":")[0] for line in rows] == ["raw, no prefilter (the article's drawing)", "raw",
+                                                     "temporal (default)"]
+    assert rows[1].endswith("1.00x raw")

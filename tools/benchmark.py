@@ -6,6 +6,10 @@ camera positions, the mean march iterations and field evaluations per pixel from
 target, and the share of rays that reach the step cap with light left (T > 0.5, T > 0.9).
 Timings are this machine's only; iterations and evaluations do not depend on it.
 
+--pipelines measures the pipelines instead: the raw march (with and without the prefilter)
+and the temporal default, each flying a few frames from every camera position on the 60 Hz
+clock, interleaved, median ms per frame and the ratio to raw (issue 7's cost target).
+
 --tiles measures the tiled draw instead (renderer.py): the time of each tile of one
 1024x1024 frame at z 6 (how long Ctrl-C can wait), and the frame time tiled against one
 draw at --width x --height.
@@ -42,9 +46,13 @@ def main() -> int:
                              "the petal, core and calyx bounds)")
     parser.add_argument("--tiles", action="store_true",
                         help="time each tile of a 1024x1024 frame, and tiled against one draw")
+    parser.add_argument("--pipelines", action="store_true",
+                        help="time the raw and temporal pipelines against each other, interleaved")
     args = parser.parse_args()
     if args.tiles:
         return tile_report(args, parser)
+    if args.pipelines:
+        return pipeline_report(args, parser)
 
     configs = {"this build": defines_from_args(args)}
     if args.compare_define:
@@ -86,6 +94,40 @@ def main() -> int:
     for name in configs:
         if name != "this build":
             print(f"{name} / this build, median frame time: {medians[name] / medians['this build']:.2f}")
+    return 0
+
+
+def pipeline_report(args, parser) -> int:
+    from bloom_passage import sequence
+    from bloom_passage.pipeline import Pipeline
+
+    extra = defines_from_args(args)
+    builds = {"raw, no prefilter (the article's drawing)": ("raw", {**extra, "BP_PREFILTER": 0}),
+              "raw": ("raw", extra), "temporal (default)": ("temporal", extra)}
+    try:
+        starts = [FrameState(width=args.width, height=args.height, z=z, seed=args.seed, speed=0.82).validate()
+                  for z in POSITIONS]
+    except ValueError as exc:
+        parser.error(str(exc))
+    # One pipeline per build and position, so each history follows its own flight.
+    draws = {name: [Renderer(defines=d).render if kind == "raw" else Pipeline(kind, d).render for _ in starts]
+             for name, (kind, d) in builds.items()}
+    times = {name: [] for name in builds}
+    for k in range(-1, args.repeats):                   # frame -1 compiles and starts each history
+        for i, start in enumerate(starts):
+            state = sequence.on_clock(start, k + 1, 60.0)
+            for name in builds:
+                began = time.perf_counter()
+                draws[name][i](state)
+                if k >= 0:
+                    times[name].append(time.perf_counter() - began)
+    print(f"renderer: {renderer_string()}")
+    print(f"{args.width}x{args.height}, seed {args.seed}, z in {POSITIONS}, speed 0.82, dt 1/60, "
+          f"{args.repeats} frames each, interleaved")
+    base = statistics.median(times["raw"])
+    for name in builds:
+        median = statistics.median(times[name])
+        print(f"{name}: {1000 * median:.0f} ms per frame (median), {median / base:.2f}x raw")
     return 0
 
 
