@@ -23,8 +23,10 @@ const float SMOOTHERSTEP_MAX_SLOPE = 1.875;   // 30 x^2 (1 - x)^2 at x = 1/2
 // less than 2/3 (past the Nyquist limit it could only alias). Measured against the film
 // (bloom-passage temporal): fading from a quarter footprint already cost 0.6 dB for no fewer
 // pops. A footprint of 0 (the prefilter off) returns the value exactly.
+const float FILTER_FADE_START = 0.75;   // footprint / wavelength where the fade begins
+const float FILTER_FADE_END = 1.5;      // ... and where the mean alone is left
 float filtered(float value, float mean, float wavelength, float footprint) {
-    float fade = 1.0 - smoothstep(0.75, 1.5, footprint / wavelength);
+    float fade = 1.0 - smoothstep(FILTER_FADE_START, FILTER_FADE_END, footprint / wavelength);
     return fade >= 1.0 ? value : mix(mean, value, fade);
 }
 

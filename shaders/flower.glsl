@@ -798,7 +798,7 @@ DiscSample discPattern(vec2 q, float discRadius, float footprint) {
         ds.tone = phyllotaxis * mix(0.7, 1.0, rings);
         return ds;
     }
-    if (footprint >= 0.75 * ds.spacing) {             // filtered() would return the mean alone
+    if (footprint >= FILTER_FADE_END * ds.spacing) {  // filtered() would return the mean alone
         ds.tone = FLORET_TONE_MEAN * maturity;
         return ds;
     }

@@ -98,8 +98,10 @@ def test_family_count_catches_the_single_family_texture(gl_context):
 def test_floret_pattern_fades_to_its_mean_below_the_footprint(gl_context):
     """The tone's mean over the disc is the mean it fades to (FLORET_TONE_MEAN, times the
     rim-to-centre maturity): point samples over the disc average within 0.005 of the
-    footprint-wide value (measured 0.0010); at a footprint of 3/4 of the floret spacing and
-    more it is the mean alone, at a quarter and less the pattern untouched."""
+    footprint-wide value (measured 0.0010); at a footprint of 3/2 of the floret spacing and
+    more it is the mean alone, at 3/4 and less the pattern untouched (filtered()'s fade), and
+    between it fades without a jump (a switch straight to the mean would pop as a disc
+    recedes)."""
     probe = Probe()
     radius = 0.126
     rng = np.random.default_rng(4)
@@ -107,14 +109,16 @@ def test_floret_pattern_fades_to_its_mean_below_the_footprint(gl_context):
     q = q[np.linalg.norm(q, axis=1) < 0.999 * radius]
     sharp = probe.disc(q, radius, 0.0)
     spacing = float(sharp["spacing"][0])
-    wide = probe.disc(q, radius, spacing)
+    wide = probe.disc(q, radius, 1.5 * spacing)
     assert abs(float(sharp["tone"].mean()) - float(wide["tone"].mean())) < 0.005
     assert np.all(wide["floret"] == -1)
     angle = np.linspace(0.0, 2.0 * np.pi, 5000, endpoint=False)
     ring = 0.5 * radius * np.column_stack([np.cos(angle), np.sin(angle)])
-    assert np.ptp(probe.disc(ring, radius, 0.75 * spacing)["tone"]) < 1e-6
-    assert np.array_equal(probe.disc(ring, radius, 0.25 * spacing)["tone"], probe.disc(ring, radius, 0.0)["tone"])
-    assert np.ptp(probe.disc(ring, radius, 0.0)["tone"]) > 0.5
+    spread = {f: float(np.ptp(probe.disc(ring, radius, f * spacing)["tone"])) for f in (0.0, 1.0, 1.25, 1.5)}
+    assert spread[1.5] < 1e-6
+    assert np.array_equal(probe.disc(ring, radius, 0.75 * spacing)["tone"], probe.disc(ring, radius, 0.0)["tone"])
+    assert spread[0.0] > 0.5
+    assert spread[0.0] > spread[1.0] > spread[1.25] > 1e-3, spread
 
 
 def test_sheet_thickness_and_bloom_phase_ranges(shapes):
