@@ -46,7 +46,7 @@ def test_record_then_stop_downloads_a_webm_named_after_the_view(server, open_pag
         page.page.click("#record")                        # the second press stops it
     download = download_info.value
     name = download.suggested_filename
-    match = re.fullmatch(r"bloom-passage_seed5_z([\d.]+)_t[\d.]+_speed0\.5_near1\.6_far10\.8_w64_h36\.webm", name)
+    match = re.fullmatch(r"bloom-passage_seed5_z([\d.]+)_t[\d.]+_speed0\.82_near1\.6_far10\.8_w64_h36\.webm", name)
     assert match, name
     assert before - 1e-3 <= float(match.group(1)) <= after + 1e-3, (name, before, after)   # where it began
     path = tmp_path / name
