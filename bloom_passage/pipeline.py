@@ -109,9 +109,8 @@ class Pipeline:
 
     def run_pass(self, index: int, uniforms: dict) -> None:
         """Pass `index` of this frame (render() runs them all; tests step through)."""
-        from .renderer import tiles
+        from .renderer import draw_tiled
 
-        ctx = get_context()
         step = self._passes[index]
         fbo = self._framebuffer(step.outputs)
         fbo.use()
@@ -121,20 +120,7 @@ class Pipeline:
             self._texture(ref).use(unit)
             values[uniform] = unit
         set_uniforms(step.program, values)
-        boxes = tiles(*self._size, self.tile_side)
-        if self.progress and index == 0 and len(boxes) > 1:
-            from .cliutil import progress
-
-            boxes = progress(boxes, len(boxes), f"render {self._size[0]}x{self._size[1]}", unit="tile")
-        vao = ctx.vertex_array(step.program, [])
-        try:
-            for box in boxes:
-                fbo.scissor = box
-                vao.render(mode=ctx.TRIANGLES, vertices=3)
-                ctx.finish()           # a KeyboardInterrupt lands here, after this tile
-        finally:
-            fbo.scissor = None
-            vao.release()
+        draw_tiled(step.program, fbo, *self._size, self.tile_side, self.progress and index == 0)
 
     def end_frame(self, state: FrameState) -> None:
         for copies in self._textures.values():

@@ -43,6 +43,27 @@ def tiles(width: int, height: int, side: int) -> list[tuple[int, int, int, int]]
             for y in range(0, height, side) for x in range(0, width, side)]
 
 
+def draw_tiled(program, fbo, width: int, height: int, side: int, show_progress: bool = False) -> None:
+    """Draw the full-screen triangle with `program` into `fbo` tile by tile (tiles()),
+    finishing each, so a KeyboardInterrupt lands within a tile; a bar over the tiles when
+    `show_progress` and there is more than one."""
+    ctx = get_context()
+    boxes = tiles(width, height, side)
+    if show_progress and len(boxes) > 1:
+        from .cliutil import progress
+
+        boxes = progress(boxes, len(boxes), f"render {width}x{height}", unit="tile")
+    vao = ctx.vertex_array(program, [])
+    try:
+        for box in boxes:
+            fbo.scissor = box
+            vao.render(mode=ctx.TRIANGLES, vertices=3)
+            ctx.finish()           # a KeyboardInterrupt lands here, after this tile
+    finally:
+        fbo.scissor = None
+        vao.release()
+
+
 @dataclass
 class DebugFrame:
     """Per-pixel march statistics from render.frag's second target (rows top to bottom),
@@ -87,7 +108,6 @@ class Renderer:
 
     def _draw(self, state: FrameState, debug: bool):
         state.validate()
-        ctx = get_context()
         defines = dict(self.defines)
         if debug:
             defines["BP_DEBUG_OUTPUT"] = 1
@@ -96,20 +116,7 @@ class Renderer:
         fbo, attachments = self._framebuffer(state.width, state.height, debug)
         fbo.use()
         fbo.viewport = (0, 0, state.width, state.height)
-        boxes = tiles(state.width, state.height, self.tile_side)
-        if self.progress and len(boxes) > 1:
-            from .cliutil import progress
-
-            boxes = progress(boxes, len(boxes), f"render {state.width}x{state.height}", unit="tile")
-        vao = ctx.vertex_array(prog, [])
-        try:
-            for box in boxes:
-                fbo.scissor = box
-                vao.render(mode=ctx.TRIANGLES, vertices=3)
-                ctx.finish()           # a KeyboardInterrupt lands here, after this tile
-        finally:
-            fbo.scissor = None
-            vao.release()
+        draw_tiled(prog, fbo, state.width, state.height, self.tile_side, self.progress)
         return fbo
 
     @staticmethod

@@ -128,13 +128,18 @@ def method_stack(method: Method, state, frames: int, fps: float, warmup: int = D
     return np.stack(out), float(np.median(times))
 
 
+def march_defines(defines: dict) -> dict:
+    """The defines the march sees: the temporal passes' own switches dropped (they add no
+    field evaluations)."""
+    return {k: v for k, v in defines.items() if not k.startswith(("BP_TAA", "BP_MOTION"))}
+
+
 def evaluations_per_pixel(state, defines: dict) -> float:
     """Mean field evaluations per pixel of the march with these defines (the debug target;
     the temporal passes add no field evaluations)."""
     from ..renderer import Renderer
 
-    _, debug = Renderer(defines={k: v for k, v in defines.items() if not k.startswith(("BP_TAA", "BP_MOTION"))}
-                        ).render_debug(state)
+    _, debug = Renderer(defines=march_defines(defines)).render_debug(state)
     return float(debug.evaluations.mean())
 
 
@@ -190,7 +195,7 @@ def run_methods(state, frames: int, fps: float, methods=METHODS, *, warmup: int 
                 shutter_angle: float = sequence.FILM_SHUTTER_ANGLE, defines=None, cache: bool = True,
                 cost: bool = True, convergence: bool = False) -> TemporalResult:
     defines = dict(defines or {})
-    films, rows = {}, []
+    films, rows, marches = {}, [], {}
     result = TemporalResult([], state.width, state.height, frames, fps, state.z, state.seed, warmup,
                             {"instants": instants, "supersample": supersample, "shutter_angle": shutter_angle,
                              "defines": {"BP_PREFILTER": 0, **defines}})
@@ -218,8 +223,13 @@ def run_methods(state, frames: int, fps: float, methods=METHODS, *, warmup: int 
         else:
             comparison = compare_with_film(lum, film)
             result.excess_maps[method.label] = comparison.excess_share
-        evaluations = evaluations_per_pixel(replace(state, speed=speed), {**defines, **method.defines}) \
-            if cost and method.pipeline != "film" else None
+        evaluations = None
+        if cost and method.pipeline != "film":
+            # Methods that differ only in their temporal passes march alike: measured once.
+            key = (speed, tuple(sorted(march_defines({**defines, **method.defines}).items())))
+            if key not in marches:
+                marches[key] = evaluations_per_pixel(replace(state, speed=speed), dict(key[1]))
+            evaluations = marches[key]
         result.stacks[method.label] = stack
         rows.append(MethodRow(
             method.label, method.pipeline, dict(method.defines), speed, pops,
