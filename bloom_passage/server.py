@@ -338,6 +338,8 @@ class BloomServer(ThreadingHTTPServer):
         self.host_names = (str(address[0]).strip("[]").lower(),)
         self.event_streams = threading.BoundedSemaphore(MAX_EVENT_STREAMS)
         self._slots = threading.BoundedSemaphore(max_connections)
+        self._slot_holders: set = set()          # requests that hold a slot
+        self._slot_lock = threading.Lock()
         self._closing = threading.Event()
         super().__init__(address, BloomRequestHandler)
         if live_reload:
@@ -364,17 +366,30 @@ class BloomServer(ThreadingHTTPServer):
             if self._closing.is_set():
                 self.shutdown_request(request)
                 return
+        with self._slot_lock:
+            self._slot_holders.add(request)
         try:
             super().process_request(request, client_address)
         except BaseException:
-            self._slots.release()
+            # The thread may have started before this (a Ctrl-C arriving while start() waits
+            # for it): whichever of the two comes first gives the slot back, once, and the
+            # KeyboardInterrupt goes on up (a second release would replace it by a ValueError
+            # that handle_error swallows, and the server would not stop).
+            self._release_slot(request)
             raise
 
     def process_request_thread(self, request, client_address):
         try:
             super().process_request_thread(request, client_address)
         finally:
-            self._slots.release()
+            self._release_slot(request)
+
+    def _release_slot(self, request) -> None:
+        with self._slot_lock:
+            if request not in self._slot_holders:
+                return
+            self._slot_holders.discard(request)
+        self._slots.release()
 
     def handle_error(self, request, client_address):
         """A client that went away (reset, broken pipe, timed out) is not an error: one line

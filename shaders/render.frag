@@ -92,13 +92,19 @@ void main() {
     float iterations = 0.0;
     float materialSamples = 0.0;
 
-    for (int i = 0; i < BP_MAX_STEPS; ++i) {       // bounded: BP_MAX_STEPS iterations
+    // Held still, the march refines too: shorter steps (BP_TAA_HELD_STEP) and as many more
+    // of them, so the running mean converges past the flight march's own error. (Not for a
+    // uniform march: the sweep's reference is the step it names.)
+    bool refine = BP_TEMPORAL_OUTPUT != 0 && u_held != 0 && BP_FIXED_STEP == 0.0;
+    float stepScale = refine ? BP_TAA_HELD_STEP : 1.0;
+    int stepCap = refine ? int(ceil(float(BP_MAX_STEPS) / BP_TAA_HELD_STEP)) : BP_MAX_STEPS;
+    for (int i = 0; i < stepCap; ++i) {            // bounded: BP_MAX_STEPS / BP_TAA_HELD_STEP iterations
         iterations += 1.0;
         vec3 p = ro + rd * t;
         float detailShell = pixelConeWidth(t, u_resolution.y);
         float footprint = BP_PREFILTER != 0 ? pixelWidth(t, u_resolution.y) : 0.0;
         SceneSample sc = evaluateScene(p, detailShell, footprint);
-        float ds = marchStep(sc.prox, sc.sigma, t, u_resolution.y);
+        float ds = stepScale * marchStep(sc.prox, sc.sigma, t, u_resolution.y);
         if (sc.sigma > 1e-4) {
             if (sc.sigma > BP_SIGMA_MATERIAL) {
                 materialSamples += 1.0;

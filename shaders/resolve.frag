@@ -1,8 +1,9 @@
 // resolve.frag: temporal accumulation (TAA). The new frame is blended into the history
 // reprojected to where each point was a frame ago; the history is clipped to the new
 // frame's neighbourhood (variance clipping in YCoCg, Salvi) and dropped where the previous
-// frame saw something else there (disocclusion). Where the image holds still the history
-// becomes a running mean of every frame since a reset, each at its own sub-pixel offset.
+// frame saw something else there (disocclusion). The new frame weighs more where the pixel
+// moves faster. Held still, the history becomes a running mean of every frame since a reset,
+// each at its own sub-pixel offset and march start.
 // provides: main
 // uses: settings.glsl (BP_TAA*), temporal.glsl
 
@@ -56,7 +57,10 @@ vec3 clipToBox(vec3 colour, vec3 lo, vec3 hi) {
 
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
-    vec3 current = finiteOr(texelFetch(u_frame, pixel, 0), vec4(0.0)).rgb;
+    vec4 sampled = texelFetch(u_frame, pixel, 0);
+    // A NaN or Inf in the new frame adds nothing: the history (or black, without one) stands.
+    bool finiteNew = finiteOr(sampled, vec4(-1.0)).a >= 0.0;
+    vec3 current = finiteOr(sampled, vec4(0.0)).rgb;
     vec4 fresh = vec4(current, 1.0);
     if (BP_TAA == 0 || u_historyValid == 0) {
         historyOut = fresh;
@@ -96,8 +100,9 @@ void main() {
         }
     }
     vec4 history = historyAt(then);
-    float moving = u_held != 0 ? 0.0 : 1.0;
-    if (BP_TAA_NO_CLIP == 0) {
+    // Held (camera and clock): nothing moves, so the history is the running mean of every
+    // jittered frame, unclipped (a clip would only bias it toward this frame's samples).
+    if (BP_TAA_NO_CLIP == 0 && u_held == 0) {
         vec3 sum = vec3(0.0);
         vec3 sumSquares = vec3(0.0);
         for (int dy = -1; dy <= 1; ++dy) {      // the 3x3 neighbourhood of the new frame
@@ -109,11 +114,16 @@ void main() {
         }
         vec3 mean = sum / 9.0;
         vec3 sigma = sqrt(max(sumSquares / 9.0 - mean * mean, vec3(0.0)));
-        float gamma = mix(BP_TAA_CLIP_GAMMA_STILL, BP_TAA_CLIP_GAMMA, moving);
+        float gamma = BP_TAA_CLIP_GAMMA;
         history.rgb = yCoCgToRgb(clipToBox(rgbToYCoCg(history.rgb), mean - gamma * sigma, mean + gamma * sigma));
     }
+    // The new frame's least weight: where the pixel barely moves the reprojection is nearly
+    // exact and the history may hold a few frames (the wind's sway and the slow far field);
+    // where it moves a pixel or more per frame, about two.
+    float least = u_held != 0 ? BP_TAA_ALPHA_STILL
+                : mix(BP_TAA_ALPHA_SLOW, BP_TAA_ALPHA, smoothstep(0.0, BP_TAA_ALPHA_MOTION, length(motion.xy)));
     float count = history.a;
-    float alpha = max(1.0 / (count + 1.0), mix(BP_TAA_ALPHA_STILL, BP_TAA_ALPHA, moving));
+    float alpha = finiteNew ? max(1.0 / (count + 1.0), least) : 0.0;
     vec4 resolved = vec4(mix(history.rgb, current, alpha), min(count + 1.0, HISTORY_COUNT_MAX));
     historyOut = finiteOr(resolved, fresh);   // a NaN in the history would stay there for good
 }

@@ -4,14 +4,16 @@ we chose (z 6, seed 1) and one we did not (z 31, seed 4), and the command end to
 The figures of the targets (320x180, 24 frames) belong to the diagnostic and README; here
 96x54, 8 frames, a film of 4 instants x 2x2 samples. Re-measure with
 `bloom-passage temporal --width 96 --height 54 --frames 8 --instants 4 --supersample 2 --z 6`
-(and `--z 31 --seed 4`): default against raw, PSNR to the film +2.28 dB (z 6) and +2.02 dB
-(z 31), excess pops 0.557x and 0.543x raw's; the film's middle frame against twice its
-instants and samples 33.6 and 33.8 dB, the default 24.9 and 25.6 dB to the film. The
-margins below sit between those and "no better than raw". (At this size a frame moves a
+(and `--z 31 --seed 4`): default against raw, PSNR to the film +3.25 dB (z 6) and +3.29 dB
+(z 31), excess pops 0.371x and 0.337x raw's; the film's middle frame against twice its
+instants and samples 33.6 and 33.8 dB, the default 25.9 and 26.9 dB to the film. The
+margins below sit between those and what the default measured while the new frame weighed
+0.5 wherever the camera moved (+2.0 to 2.3 dB, 0.54 to 0.56x), so they fail on that. (At this size a frame moves a
 fraction of a pixel, so the broken TAA variants differ little here; tests/test_temporal_passes.py
 checks each part against its broken variant on a scene made to show it.)"""
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -19,15 +21,16 @@ from PIL import Image
 
 from bloom_passage.cli import main
 from bloom_passage.diagnostics import temporal
+from bloom_passage.diagnostics.metrics import flicker_metrics
 from bloom_passage.state import FrameState
 
 SIZE = dict(width=96, height=54)
 FRAMES = 8
 FILM = dict(instants=4, supersample=2)
 VIEWS = {"chosen": (6.0, 1), "not chosen": (31.0, 4)}
-PSNR_GAIN_DB = 1.5          # measured +2.0..2.3
-EXCESS_RATIO = 0.7          # measured 0.54..0.56
-FILM_MARGIN_DB = 5.0        # measured 8.2..8.6 above the default's PSNR to it
+PSNR_GAIN_DB = 2.6          # measured +3.25..3.29
+EXCESS_RATIO = 0.46         # measured 0.34..0.37
+FILM_MARGIN_DB = 5.0        # measured 6.9..7.7 above the default's PSNR to it
 
 
 @pytest.fixture(scope="module", params=sorted(VIEWS))
@@ -82,6 +85,38 @@ def test_still_accumulation_converges_past_one_frame(gl_context, tmp_path, monke
 
 
 STILL_GAIN_DB = 3.0
+
+
+@pytest.mark.parametrize("held_step", [0.5, 1.0], ids=["refined-while-held", "flight-march-variant"])
+def test_still_accumulation_passes_the_flight_marchs_ceiling(gl_context, tmp_path, monkeypatch, held_step):
+    """Held, the march takes half steps (BP_TAA_HELD_STEP), so 32 frames pass what any
+    accumulation of the flight's march could reach (its mean over the same jitter): measured
+    at 48x27, z 6: 28.73 dB against 23.61 (+5.1); with the flight's march while held (1.0)
+    23.53, below it."""
+    monkeypatch.setenv("BLOOM_PASSAGE_CACHE", str(tmp_path))
+    still = temporal.run_still(FrameState(width=48, height=27, z=6.0), 32, {"BP_TAA_HELD_STEP": held_step},
+                               flicker_frames=3)
+    passed = still.psnr[-1] > still.march_ceiling_psnr + HELD_MARGIN_DB
+    assert passed == (held_step < 1.0), (still.psnr[-1], still.march_ceiling_psnr)
+
+
+HELD_MARGIN_DB = 2.0
+
+
+@pytest.mark.parametrize("view", [FrameState(z=6.0, seed=1), FrameState(z=31.0, seed=4, time=2.5)], ids=["z6", "z31"])
+def test_a_held_camera_in_the_wind_pops_less_than_with_a_flights_history(gl_context, view):
+    """Camera held, clock running (the wind blows): where nothing moves on screen the new frame
+    weighs BP_TAA_ALPHA_SLOW (0.25), not the flight's 0.5. At 96x54, 24 frames: popPct 0.227%
+    against 0.640% with 0.5 at z 6, 0.081% against 0.245% at z 31 (0.35x, 0.33x)."""
+    state = replace(view, width=96, height=54, speed=0.0)
+    pops = {}
+    for label, defines in (("default", {}), ("flight weight", {"BP_TAA_ALPHA_SLOW": 0.5})):
+        stack, _ = temporal.method_stack(temporal.Method(label, "temporal", defines), state, 24, 60.0)
+        pops[label] = flicker_metrics(temporal.luminance_stack(stack)).pop_pct
+    assert pops["default"] < WIND_POP_RATIO * pops["flight weight"], pops
+
+
+WIND_POP_RATIO = 0.6
 
 
 def test_temporal_command(tmp_path, gl_context, capsys, monkeypatch):

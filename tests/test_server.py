@@ -465,6 +465,35 @@ def test_idle_connections_time_out_and_threads_are_capped():
         stop(server)
 
 
+def test_ctrl_c_while_a_request_thread_starts_stops_the_server(monkeypatch):
+    """A Ctrl-C that arrives while process_request waits for the new thread to start used to
+    release the connection slot twice (the thread gave it back too): the second release raised
+    ValueError, which replaced the KeyboardInterrupt and was swallowed, so the server kept
+    running (seen under load in the suite). Now the interrupt goes on up and the slot is
+    given back once."""
+    server = make_server("127.0.0.1", 0, live_reload=False, max_connections=2)
+    start_thread = threading.Thread.start
+
+    def start_then_interrupt(thread):
+        start_thread(thread)
+        thread.join(5)                       # the request has been handled and its slot freed
+        raise KeyboardInterrupt
+
+    client, served = socket.socketpair()
+    try:
+        client.sendall(b"GET /main.js HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n")
+        monkeypatch.setattr(threading.Thread, "start", start_then_interrupt)
+        with pytest.raises(KeyboardInterrupt):
+            server.process_request(served, ("127.0.0.1", 0))
+        monkeypatch.undo()
+        assert client.recv(12).endswith(b" 200")          # the request itself was answered
+        acquired = [server._slots.acquire(blocking=False) for _ in range(3)]
+        assert acquired == [True, True, False]          # both slots free, and no more than two
+    finally:
+        client.close()
+        server.server_close()
+
+
 def test_the_event_stream_outlives_the_idle_timeout(site):
     site.idle_timeout = 0.3                                 # the stream never reads, so never idles out
     connection, response = open_events(site)

@@ -4,6 +4,8 @@ check fails on the variant that breaks that part (BP_TAA_NO_REPROJECTION, _NO_CL
 _NO_REJECT, _NO_NAN_GUARD). The passes run as the pipeline runs them; only their input
 targets are written by hand."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -17,10 +19,12 @@ RESOLVE = 1                      # the temporal pipeline's passes: march, resolv
 BLUR = 2
 
 
-def _pipeline(defines=None) -> Pipeline:
+def _pipeline(defines=None, held=True) -> Pipeline:
+    """A pipeline with a history; held: the previous frame had this camera and clock (the
+    paused page), else only its clock differs (the camera held, the wind blowing)."""
     pipeline = Pipeline("temporal", defines)
     pipeline._allocate(W, H)
-    pipeline.previous = STATE    # a history exists
+    pipeline.previous = STATE if held else replace(STATE, time=STATE.time - 1.0 / 60.0)
     return pipeline
 
 
@@ -66,13 +70,38 @@ def test_history_is_read_where_the_point_was(gl_context, broken):
 @pytest.mark.parametrize("broken", [False, True], ids=["clipped", "no-clip-variant"])
 def test_stale_history_is_clipped_to_the_new_neighbourhood(gl_context, broken):
     # The history remembers white where the new frame is dark everywhere: a ghost unless clipped.
-    out = _resolve(_pipeline({"BP_TAA_NO_CLIP": 1} if broken else {}), _grey(0.1), _still(),
+    out = _resolve(_pipeline({"BP_TAA_NO_CLIP": 1} if broken else {}, held=False), _grey(0.1), _still(),
                    _grey(1.0, count=9.0), _still())
     level = float(out[..., 0].mean())
     if broken:
-        assert level > 0.8                              # 0.91: nine parts old white to one new
+        assert level > 0.7                              # 0.775: three parts old white to one new
     else:
         assert level < 0.15
+
+
+def test_held_still_the_history_is_the_running_mean_unclipped(gl_context):
+    """Camera and clock held: nothing moves, so a frame unlike the history (another jitter
+    position) is weighed 1/(n+1) into it, never clipped (a clip would bias the mean)."""
+    out = _resolve(_pipeline(), _grey(0.1), _still(), _grey(1.0, count=9.0), _still())
+    assert np.allclose(out[..., 0], 0.9 * 1.0 + 0.1 * 0.1, atol=2e-3)
+    assert np.all(out[..., 3] == 10.0)
+
+
+@pytest.mark.parametrize("pixels, weight", [(0.0, "BP_TAA_ALPHA_SLOW"), (0.5, None), (1.0, "BP_TAA_ALPHA"),
+                                             (3.0, "BP_TAA_ALPHA")])
+def test_the_new_frame_weighs_more_where_the_pixel_moves_faster(gl_context, pixels, weight):
+    """In flight (or with the wind alone) the new frame's least weight rises from
+    BP_TAA_ALPHA_SLOW where a pixel stands to BP_TAA_ALPHA from BP_TAA_ALPHA_MOTION px/frame."""
+    from bloom_passage import settings
+
+    slow, fast = settings.value("BP_TAA_ALPHA_SLOW"), settings.value("BP_TAA_ALPHA")
+    motion = _still()
+    motion[..., 0] = pixels
+    out = _resolve(_pipeline({"BP_TAA_NO_CLIP": 1}, held=False), _grey(0.0), motion, _grey(1.0, count=40.0), _still())
+    alpha = 1.0 - float(out[H // 2, W // 2, 0])
+    expected = settings.value(weight) if weight else slow + 0.5 * (fast - slow)   # smoothstep's middle
+    assert alpha == pytest.approx(expected, abs=2e-3)
+    assert slow < fast
 
 
 @pytest.mark.parametrize("broken", [False, True], ids=["rejected", "no-reject-variant"])

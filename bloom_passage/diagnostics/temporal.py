@@ -12,7 +12,8 @@ on the same fixed clock, as a page that has been flying shows them.
 
 --still holds the camera and clock (the page paused): the history then converges frame by
 frame toward the converged march (the sweep's 5 mm uniform reference) integrated over the
-same sub-pixel positions, past the adaptive march's single-frame error.
+same sub-pixel positions, past the error of the flight's adaptive march over those positions
+(held, the march takes steps BP_TAA_HELD_STEP as long).
 """
 
 from __future__ import annotations
@@ -251,7 +252,7 @@ def run_methods(state, frames: int, fps: float, methods=METHODS, *, warmup: int 
 class StillResult:
     psnr: list[float]              # accumulated frame k (1-based) against the converged reference
     single_frame_psnr: float       # one raw frame (no jitter) against the same reference
-    march_ceiling_psnr: float      # the adaptive march over the same jitter positions, no history
+    march_ceiling_psnr: float      # the flight's adaptive march over the same jitter positions, no history
     reference: dict
     width: int
     height: int
@@ -334,9 +335,10 @@ def run_still(state, frames: int = STILL_FRAMES, defines=None, cache: bool = Tru
     psnr = [float(peak_signal_noise_ratio(reference, image.astype(np.float64), data_range=255))
             for image in progress(still_frames(pipeline, held, frames), frames, "still")]
     single = Renderer(defines=defines).render(held).astype(np.float64)
-    # What a perfect accumulation of the adaptive march could reach: its mean over the same
-    # sub-pixel positions (the film's march, integrated over the pixel) against the 5 mm one.
-    ceiling = jitter_mean(held, frames, {**dict(defines or {}), "BP_PREFILTER": 0})
+    # What a perfect accumulation of the flight's adaptive march could reach: its mean over
+    # the same sub-pixel positions (the film's march, integrated over the pixel) against the
+    # 5 mm one. Held, the march refines (BP_TAA_HELD_STEP), so the accumulation can pass it.
+    ceiling = jitter_mean(held, frames, {**dict(defines or {}), "BP_PREFILTER": 0, "BP_TAA_HELD_STEP": 1.0})
     # The still camera's popPct: camera held, wind blowing (the article's 0.03%), after warm-up.
     stack, _ = method_stack(Method("default", "temporal", dict(defines or {})), held, flicker_frames, 60.0)
     return StillResult(psnr, float(peak_signal_noise_ratio(reference, single, data_range=255)),
@@ -418,7 +420,7 @@ def run(args) -> int:
         print(f"temporal --still: {state.width}x{state.height}, z {state.z:g}, seed {state.seed}: accumulated "
               f"PSNR to the converged reference after 1, 8, 16, {len(still.psnr)} frames: "
               + ", ".join(f"{still.psnr[i - 1]:.2f}" for i in (1, 8, 16, len(still.psnr)) if i <= len(still.psnr))
-              + f" dB (one raw frame: {still.single_frame_psnr:.2f} dB; the adaptive march over the same "
+              + f" dB (one raw frame: {still.single_frame_psnr:.2f} dB; the flight's adaptive march over the same "
               f"jitter, no history: {still.march_ceiling_psnr:.2f} dB); held camera, wind blowing: popPct "
               f"{still.pop_pct:.3f}% (article {ARTICLE_STILL_POP_PCT}%)")
         if args.json:
