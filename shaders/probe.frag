@@ -156,6 +156,8 @@ void main() {
         put(PROBE_CONSTANTS_FOG_DENSITY, FOG_DENSITY);
         put(PROBE_CONSTANTS_DISC_FLORETS, float(DISC_FLORETS));
         put(PROBE_CONSTANTS_GOLDEN_ANGLE, GOLDEN_ANGLE);
+        put(PROBE_CONSTANTS_FILTER_FADE_START, FILTER_FADE_START);
+        put(PROBE_CONSTANTS_FILTER_FADE_END, FILTER_FADE_END);
     }
     out0 = vec4(slots[0], slots[1], slots[2], slots[3]);
     out1 = vec4(slots[4], slots[5], slots[6], slots[7]);

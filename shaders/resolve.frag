@@ -59,8 +59,8 @@ void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
     vec4 sampled = texelFetch(u_frame, pixel, 0);
     // A NaN or Inf in the new frame adds nothing: the history (or black, without one) stands.
-    bool finiteNew = finiteOr(sampled, vec4(-1.0)).a >= 0.0;
-    vec3 current = finiteOr(sampled, vec4(0.0)).rgb;
+    bool finiteNew = isFinite(sampled);
+    vec3 current = finiteNew ? sampled.rgb : vec3(0.0);
     vec4 fresh = vec4(current, 1.0);
     if (BP_TAA == 0 || u_historyValid == 0) {
         historyOut = fresh;

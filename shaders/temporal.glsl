@@ -1,6 +1,6 @@
 // temporal.glsl: what the temporal passes share: the sub-pixel jitter sequence, the colour
 // space the history is clipped in, and the target layouts.
-// provides: JITTER_PERIOD haltonJitter marchStartJitter rgbToYCoCg yCoCgToRgb finiteOr
+// provides: JITTER_PERIOD haltonJitter marchStartJitter rgbToYCoCg yCoCgToRgb isFinite finiteOr
 // uses: common.glsl (interleavedGradientNoise)
 //
 // The march's motion target (BP_TEMPORAL_OUTPUT): xy the pixel's screen motion over the last
@@ -46,10 +46,12 @@ vec3 yCoCgToRgb(vec3 c) {
     return vec3(c.x + c.y - c.z, c.x + c.z, c.x - c.y - c.z);
 }
 
+// Whether every component is finite (always, in the BP_TAA_NO_NAN_GUARD variant).
+bool isFinite(vec4 value) {
+    return BP_TAA_NO_NAN_GUARD != 0 || !(any(isnan(value)) || any(isinf(value)));
+}
+
 // value where every component is finite, fallback where one is NaN or infinite.
 vec4 finiteOr(vec4 value, vec4 fallback) {
-    if (BP_TAA_NO_NAN_GUARD != 0) {
-        return value;
-    }
-    return any(isnan(value)) || any(isinf(value)) ? fallback : value;
+    return isFinite(value) ? value : fallback;
 }

@@ -109,16 +109,19 @@ def test_floret_pattern_fades_to_its_mean_below_the_footprint(gl_context):
     q = q[np.linalg.norm(q, axis=1) < 0.999 * radius]
     sharp = probe.disc(q, radius, 0.0)
     spacing = float(sharp["spacing"][0])
-    wide = probe.disc(q, radius, 1.5 * spacing)
+    wide = probe.disc(q, radius, probe.constants()["filter_fade_end"] * spacing)
     assert abs(float(sharp["tone"].mean()) - float(wide["tone"].mean())) < 0.005
     assert np.all(wide["floret"] == -1)
     angle = np.linspace(0.0, 2.0 * np.pi, 5000, endpoint=False)
     ring = 0.5 * radius * np.column_stack([np.cos(angle), np.sin(angle)])
-    spread = {f: float(np.ptp(probe.disc(ring, radius, f * spacing)["tone"])) for f in (0.0, 1.0, 1.25, 1.5)}
-    assert spread[1.5] < 1e-6
-    assert np.array_equal(probe.disc(ring, radius, 0.75 * spacing)["tone"], probe.disc(ring, radius, 0.0)["tone"])
+    constants = probe.constants()
+    start, end = constants["filter_fade_start"], constants["filter_fade_end"]     # 3/4, 3/2
+    inside = (start + (end - start) / 3.0, start + 2.0 * (end - start) / 3.0)     # 1, 1.25
+    spread = {f: float(np.ptp(probe.disc(ring, radius, f * spacing)["tone"])) for f in (0.0, *inside, end)}
+    assert spread[end] < 1e-6
+    assert np.array_equal(probe.disc(ring, radius, start * spacing)["tone"], probe.disc(ring, radius, 0.0)["tone"])
     assert spread[0.0] > 0.5
-    assert spread[0.0] > spread[1.0] > spread[1.25] > 1e-3, spread
+    assert spread[0.0] > spread[inside[0]] > spread[inside[1]] > 1e-3, spread
 
 
 def test_sheet_thickness_and_bloom_phase_ranges(shapes):

@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from bloom_passage import settings
 from bloom_passage.cli import main
 from bloom_passage.diagnostics import temporal
 from bloom_passage.diagnostics.metrics import flicker_metrics
@@ -87,7 +88,8 @@ def test_still_accumulation_converges_past_one_frame(gl_context, tmp_path, monke
 STILL_GAIN_DB = 3.0
 
 
-@pytest.mark.parametrize("held_step", [0.5, 1.0], ids=["refined-while-held", "flight-march-variant"])
+@pytest.mark.parametrize("held_step", [settings.value("BP_TAA_HELD_STEP"), 1.0],
+                         ids=["refined-while-held", "flight-march-variant"])
 def test_still_accumulation_passes_the_flight_marchs_ceiling(gl_context, tmp_path, monkeypatch, held_step):
     """Held, the march takes half steps (BP_TAA_HELD_STEP), so 32 frames pass what any
     accumulation of the flight's march could reach (its mean over the same jitter): measured
@@ -110,7 +112,7 @@ def test_a_held_camera_in_the_wind_pops_less_than_with_a_flights_history(gl_cont
     against 0.640% with 0.5 at z 6, 0.081% against 0.245% at z 31 (0.35x, 0.33x)."""
     state = replace(view, width=96, height=54, speed=0.0)
     pops = {}
-    for label, defines in (("default", {}), ("flight weight", {"BP_TAA_ALPHA_SLOW": 0.5})):
+    for label, defines in (("default", {}), ("flight weight", {"BP_TAA_ALPHA_SLOW": settings.value("BP_TAA_ALPHA")})):
         stack, _ = temporal.method_stack(temporal.Method(label, "temporal", defines), state, 24, 60.0)
         pops[label] = flicker_metrics(temporal.luminance_stack(stack)).pop_pct
     assert pops["default"] < WIND_POP_RATIO * pops["flight weight"], pops

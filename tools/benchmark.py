@@ -26,7 +26,7 @@ from bloom_passage.cliutil import (OneLineParser, add_define_argument, define_pa
 from bloom_passage.diagnostics import budget
 from bloom_passage.gl import renderer_string
 from bloom_passage.renderer import Renderer
-from bloom_passage.state import FrameState
+from bloom_passage.state import DEFAULT_SPEED, FrameState
 
 POSITIONS = (0.0, 6.0, 15.0, 31.0, 52.0, 77.0)
 
@@ -105,7 +105,7 @@ def pipeline_report(args, parser) -> int:
     builds = {"raw, no prefilter (the article's drawing)": ("raw", {**extra, "BP_PREFILTER": 0}),
               "raw": ("raw", extra), "temporal (default)": ("temporal", extra)}
     try:
-        starts = [FrameState(width=args.width, height=args.height, z=z, seed=args.seed, speed=0.82).validate()
+        starts = [FrameState(width=args.width, height=args.height, z=z, seed=args.seed, speed=DEFAULT_SPEED).validate()
                   for z in POSITIONS]
     except ValueError as exc:
         parser.error(str(exc))
@@ -122,7 +122,7 @@ def pipeline_report(args, parser) -> int:
                 if k >= 0:
                     times[name].append(time.perf_counter() - began)
     print(f"renderer: {renderer_string()}")
-    print(f"{args.width}x{args.height}, seed {args.seed}, z in {POSITIONS}, speed 0.82, dt 1/60, "
+    print(f"{args.width}x{args.height}, seed {args.seed}, z in {POSITIONS}, speed {DEFAULT_SPEED:g}, dt 1/60, "
           f"{args.repeats} frames each, interleaved")
     base = statistics.median(times["raw"])
     for name in builds:

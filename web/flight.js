@@ -13,9 +13,10 @@ export const MAX_STEP_SECONDS = 0.1; // a slower frame moves the camera less, ne
 // A long session wraps before it gets there: at 0.5 m/s after 2 h 16 min each.
 export const Z_LIMIT = 4096;         // |z| <= Z_LIMIT, m
 export const TIME_LIMIT = 8192;      // 0 <= t <= TIME_LIMIT, s
+export const DEFAULT_SPEED = 0.82;   // m/s (bloom_passage/state.py DEFAULT_SPEED; README, "The flight speed")
 
 export class Flight {
-  constructor({ z = 6, t = 0, speed = 0.82, gx = 0, gy = 0, paused = false } = {}) {
+  constructor({ z = 6, t = 0, speed = DEFAULT_SPEED, gx = 0, gy = 0, paused = false } = {}) {
     this.z = z;
     this.t = t;
     this.speed = speed;

@@ -2,14 +2,14 @@
 // reads (bloom_passage/cliutil.py STATE_KEYS), so a shared link and the CLI give the same frame.
 // No DOM: parse a query string, format one.
 
-import { GAZE_LIMIT, TIME_LIMIT, Z_LIMIT } from "./flight.js";
+import { DEFAULT_SPEED, GAZE_LIMIT, TIME_LIMIT, Z_LIMIT } from "./flight.js";
 import { SCALE_MAX, SCALE_MIN } from "./render-scale.js";
 import { DEFAULT_PIPELINE } from "./pipeline.js";
 
 export const PIPELINES = ["raw", "temporal"];  // the manifest's pipelines
 
 export const DEFAULTS = Object.freeze({
-  seed: 1, z: 6.0, t: 0.0, speed: 0.82, near: 1.6, far: 10.8, gx: 0.0, gy: 0.0,
+  seed: 1, z: 6.0, t: 0.0, speed: DEFAULT_SPEED, near: 1.6, far: 10.8, gx: 0.0, gy: 0.0,
   w: null, h: null,            // fixed framebuffer size (pixels); null: follow the window
   scale: null,                 // fixed render scale; null: adaptive (SPEC §8)
   paused: false,
