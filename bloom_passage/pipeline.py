@@ -102,7 +102,7 @@ class Pipeline:
         uniforms = state.uniforms()
         held = (previous.z, previous.time, previous.gaze) == (state.z, state.time, state.gaze)
         uniforms.update({"u_frameIndex": self.frame_index, "u_prevCamZ": float(previous.z),
-                         "u_prevGaze": tuple(float(g) for g in previous.gaze),
+                         "u_prevGaze": tuple(float(g) for g in previous.gaze), "u_prevTime": float(previous.time),
                          "u_historyValid": int(self.previous is not None), "u_held": int(held),
                          "u_shutter": self.shutter})
         return uniforms

@@ -1,13 +1,13 @@
 // flower.glsl: the flowers. Placement cells, bloom, the petal skeleton, the thin petal
 // sheets, the head (floret core, calyx) and the stem (SPEC §1-§5).
-// provides: Flower makeFlower, cellKey wrapIndex, bloomOpen bloomReleases, Skeleton
+// provides: Flower makeFlower makeFlowerAt, cellKey wrapIndex, bloomOpen bloomReleases, Skeleton
 //           petalSkeleton nearestOnSkeleton petalHalfWidth, headBound, the distance bounds
 //           of petals, core and calyx, DiscSample discPattern, FlowerSample evaluateFlower
-//           unionFlowers, placement constants (CELL_LZ, SECTORS, SECTOR_ANGLE,
+//           unionFlowers flowerPointAt, placement constants (CELL_LZ, SECTORS, SECTOR_ANGLE,
 //           BOUNDARY_STRIP, HEAD_RADIUS, RING_MARGIN, WIND_AMPLITUDE)
 // uses: common.glsl, settings.glsl (the failure variants, BP_BLOOM_HEAD_BOUND,
 //       BP_SIGMA_MATERIAL), cavern.glsl (frame uniforms, cavernCenter/Radius, cameraOrigin),
-//       materials.glsl (Components, SIGMA_*), OWNER_* (manifest contract)
+//       materials.glsl (Components, SIGMA_*), OWNER_* TERM_* (manifest contract)
 
 // ---------------------------------------------------------------- SPEC §1 placement
 const float CELL_LZ = 2.65;                 // axial period L_z
@@ -102,6 +102,7 @@ struct Flower {
     float coreRadius;
     float tau;
     float phase;
+    float time;          // the clock it was made at (its wind and petal sway)
 };
 
 float ringRotation(int ring) {
@@ -120,15 +121,17 @@ float bloomOpen(float dist, float eta, float nearD, float farD) {
 }
 
 // Stem-tip sway in the anchor frame: a function of time only.
-vec3 windOffset(float phase) {
-    float t = u_time;
+vec3 windOffset(float phase, float t) {
     return WIND_AMPLITUDE * vec3(sin(0.83 * t + phase),
                                  0.35 * sin(1.27 * t + 2.0 * phase),
                                  sin(0.61 * t + 1.7 * phase + 0.4));
 }
 
-Flower makeFlower(int ring, int sectorRaw) {
+// The flower of a cell as a camera at `camera` sees it at time `time` (its bloom follows
+// that camera's distance, its sway that time).
+Flower makeFlowerAt(int ring, int sectorRaw, vec3 camera, float time) {
     Flower fl;
+    fl.time = time;
     int sector = wrapIndex(sectorRaw, SECTORS);
     fl.ring = ring;
     fl.sector = sector;
@@ -149,7 +152,7 @@ Flower makeFlower(int ring, int sectorRaw) {
     float stemHeight = mix(0.58, 0.82, cellHash(ring, sector, SALT_STEM_HEIGHT));
     fl.phase = TAU * cellHash(ring, sector, SALT_PHASE);
     vec3 restTip = vec3(leanT, stemHeight, fl.leanZ);
-    fl.stemTip = restTip + windOffset(fl.phase);
+    fl.stemTip = restTip + windOffset(fl.phase, time);
 
     vec3 axial = vec3(0.0, 0.0, 1.0);
     fl.center = fl.anchor + fl.stemTip.x * fl.tangent + fl.stemTip.y * fl.inward + fl.stemTip.z * axial;
@@ -182,8 +185,12 @@ Flower makeFlower(int ring, int sectorRaw) {
     fl.tau = mix(0.0088, 0.0102, cellHash(ring, sector, SALT_TAU));
     fl.eta = mix(-0.09, 0.09, cellHash(ring, sector, SALT_ETA));
 
-    fl.open = bloomOpen(length(restCenter - cameraOrigin()), fl.eta, u_near, u_far);
+    fl.open = bloomOpen(length(restCenter - camera), fl.eta, u_near, u_far);
     return fl;
+}
+
+Flower makeFlower(int ring, int sectorRaw) {
+    return makeFlowerAt(ring, sectorRaw, cameraOrigin(), u_time);
 }
 
 // ---------------------------------------------------------------- SPEC §3 skeleton
@@ -688,7 +695,7 @@ PetalGeometry petalGeometry(Flower fl, int petal) {
     PetalGeometry pg;
     pg.sk = petalSkeleton(fl.open, fl.budHeight, fl.inflation, shape.reach, fl.crown, shape.droop, fl.baseRadius);
     // Subtle oscillation from time only, carried by the free tip of the one skeleton.
-    pg.sk.p3.y += PETAL_TIP_SWAY * grow * sin(1.9 * u_time + TAU * hp);
+    pg.sk.p3.y += PETAL_TIP_SWAY * grow * sin(1.9 * fl.time + TAU * hp);
     pg.widthScale = shape.widthScale;
     return pg;
 }
@@ -997,4 +1004,58 @@ FlowerSample unionFlowers(FlowerSample a, FlowerSample b) {
     o.comp.open = aOwns ? a.comp.open : b.comp.open;
     o.prox = unionProximity(a.prox, b.prox);
     return o;
+}
+
+// ---------------------------------------------------------------- motion of the flowers
+// Where the material point x of a flower (flowerId: its cell key, as Components hold it) was
+// when a camera at `camera` saw it at time `time`: the bloom (which follows the camera's
+// distance) unfolds the petals and grows core and calyx, and the wind carries the head. A
+// petal point keeps its place on the petal (skeleton parameter, share of the half-width,
+// offset from the cupped mid-surface); core and calyx points their place in the ellipsoid;
+// a stem point its share of the stem. The rock, and a point of no flower, stay.
+vec3 flowerPointAt(vec3 x, float flowerId, float petalId, int term, vec3 camera, float time) {
+    if (flowerId < 0.0 || term == TERM_WALL) {
+        return x;
+    }
+    int key = int(flowerId);
+    int ring = int(floor(float(key) / 8.0));           // cellKey = ring * 8 + sector
+    int sector = key - ring * 8;
+    Flower now = makeFlower(ring, sector);
+    Flower then = makeFlowerAt(ring, sector, camera, time);
+    if (term == TERM_STEM) {
+        vec3 axis = now.center - now.anchor;
+        float along = clamp(dot(x - now.anchor, axis) / max(dot(axis, axis), 1e-8), 0.0, 1.0);
+        return x + along * (then.center - now.center);
+    }
+    vec3 rel = x - now.center;
+    vec3 qh = vec3(dot(rel, now.headX), dot(rel, now.headY), dot(rel, now.headZ));
+    vec3 qt = qh;
+    if (term == TERM_PETAL && petalId >= 0.0) {
+        int petal = int(petalId);
+        float centre = now.petalRotation + float(petal) * TAU / float(now.petalCount);
+        float radialDist = length(qh.xz);
+        float phiLocal = atan(qh.z, qh.x) - centre;
+        phiLocal -= TAU * floor(phiLocal / TAU + 0.5);   // in [-pi, pi)
+        float lateral = radialDist * sin(phiLocal);
+        vec2 q = vec2(radialDist * cos(phiLocal), qh.y);
+        PetalGeometry shapeNow = petalGeometry(now, petal);
+        Nearest nr = nearestOnSkeleton(shapeNow.sk, q);
+        float across = lateral / max(petalHalfWidth(nr.u, now.open, shapeNow.widthScale), 1e-5);
+        float sheetOffset = nr.normalOffset - PETAL_CUP * now.open * lateral * lateral;
+        PetalGeometry shapeThen = petalGeometry(then, petal);
+        float lateralThen = across * petalHalfWidth(nr.u, then.open, shapeThen.widthScale);
+        float normalThen = sheetOffset + PETAL_CUP * then.open * lateralThen * lateralThen;
+        vec2 tangent = normalize(bezierTangent(shapeThen.sk, nr.u) + vec2(1e-7, 0.0));
+        vec2 qThen = bezierPoint(shapeThen.sk, nr.u) + normalThen * vec2(-tangent.y, tangent.x)
+                   + nr.tangentResidual * tangent;
+        qt = vec3(qThen.x * cos(centre) - lateralThen * sin(centre), qThen.y,
+                  qThen.x * sin(centre) + lateralThen * cos(centre));
+    } else if (term == TERM_CORE) {
+        vec3 lift = vec3(0.0, CORE_LIFT, 0.0);
+        qt = (qh - lift) * coreRadii(then) / coreRadii(now) + lift;
+    } else if (term == TERM_CALYX) {
+        vec3 drop = vec3(0.0, CALYX_DROP, 0.0);
+        qt = (qh + drop) * calyxRadii(then) / calyxRadii(now) - drop;
+    }
+    return then.center + qt.x * then.headX + qt.y * then.headY + qt.z * then.headZ;
 }

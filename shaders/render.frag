@@ -10,6 +10,7 @@ uniform vec2 u_resolution;
 uniform int u_frameIndex;       // temporal: frames since the history was reset (the jitter's index)
 uniform float u_prevCamZ;       // temporal: the previous frame's camera
 uniform vec2 u_prevGaze;
+uniform float u_prevTime;       // temporal: the previous frame's clock (the flowers' sway then)
 uniform int u_held;             // temporal: 1 when the camera and clock are the previous frame's
 
 layout(location = 0) out vec4 fragColor;
@@ -57,10 +58,14 @@ vec3 sourceTerm(SceneSample sc, vec3 p, vec3 rd, float s, float detailShell, flo
     return albedo * light;
 }
 
-// Where the point at distance `depth` along the ray was on screen a frame ago (temporal.glsl).
-vec4 motionOf(vec2 samplePos, vec3 point, float depth) {
+// Where the point at distance `depth` along the ray was on screen under an earlier camera
+// and clock (temporal.glsl): the flowers' bloom and sway move their points too.
+vec4 motionOf(vec2 samplePos, vec3 point, float depth, float flowerId, float petalId, int term) {
     vec3 prevOrigin;
     mat3 prevBasis = cameraBasis(u_prevCamZ, u_prevGaze, prevOrigin);
+    if (BP_TAA_FLOWER_MOTION != 0 && u_held == 0) {     // held, nothing moves
+        point = flowerPointAt(point, flowerId, petalId, term, prevOrigin, u_prevTime);
+    }
     vec3 local = (point - prevOrigin) * prevBasis;          // = transpose(basis) (point - origin)
     if (local.z <= 1e-3) {
         return vec4(0.0, 0.0, depth, -1.0);                  // behind the previous camera
@@ -86,6 +91,9 @@ void main() {
     // A small dither of the ray origin only; the temporal pipeline moves it on each frame.
     float t = 0.01 * (temporal ? marchStartJitter(pixel, u_frameIndex) : dither);
     float firstDepth = -1.0;          // temporal: where the ray first turns DEPTH_OPACITY opaque
+    float hitFlower = -1.0;           // ... and what it met there (flower, petal, material)
+    float hitPetal = -1.0;
+    int hitTerm = TERM_WALL;
     float transmittance = 1.0;
     vec3 radiance = vec3(0.0);
     float endReason = float(END_STEP_CAP);
@@ -97,14 +105,20 @@ void main() {
     // uniform march: the sweep's reference is the step it names.)
     bool refine = BP_TEMPORAL_OUTPUT != 0 && u_held != 0 && BP_FIXED_STEP == 0.0;
     float stepScale = refine ? BP_TAA_HELD_STEP : 1.0;
-    int stepCap = refine ? int(ceil(float(BP_MAX_STEPS) / BP_TAA_HELD_STEP)) : BP_MAX_STEPS;
-    for (int i = 0; i < stepCap; ++i) {            // bounded: BP_MAX_STEPS / BP_TAA_HELD_STEP iterations
+    // In flight the temporal pipeline's steps follow a narrower pixel cone (BP_TAA_STEP_CONE
+    // of the pixel's, as a 2x2 supersample's rays do): the history averages the sampling's
+    // error over frames, so the march's own error is what shows next. Either way the cap
+    // grows with the steps' count.
+    float stepCone = BP_TEMPORAL_OUTPUT != 0 && BP_TAA != 0 && u_held == 0 ? BP_TAA_STEP_CONE : BP_STEP_CONE;
+    float stepHeight = u_resolution.y / stepCone;
+    int stepCap = int(ceil(float(BP_MAX_STEPS) / (stepScale * stepCone)));
+    for (int i = 0; i < stepCap; ++i) {            // bounded: BP_MAX_STEPS / (0.1 * 0.1) iterations at most
         iterations += 1.0;
         vec3 p = ro + rd * t;
         float detailShell = pixelConeWidth(t, u_resolution.y);
         float footprint = BP_PREFILTER != 0 ? pixelWidth(t, u_resolution.y) : 0.0;
         SceneSample sc = evaluateScene(p, detailShell, footprint);
-        float ds = stepScale * marchStep(sc.prox, sc.sigma, t, u_resolution.y);
+        float ds = stepScale * marchStep(sc.prox, sc.sigma, t, stepHeight);
         if (sc.sigma > 1e-4) {
             if (sc.sigma > BP_SIGMA_MATERIAL) {
                 materialSamples += 1.0;
@@ -125,6 +139,9 @@ void main() {
             radiance += transmittance * source * alpha;
             if (firstDepth < 0.0 && transmittance * stepT < 1.0 - DEPTH_OPACITY) {
                 firstDepth = t;
+                hitFlower = sc.comp.flowerId;
+                hitPetal = sc.comp.petalId;
+                hitTerm = dominantTerm(sc.shares);
             }
             transmittance *= stepT;
             if (transmittance < BP_T_MIN) {        // T < T_MIN: nothing behind is visible
@@ -146,7 +163,7 @@ void main() {
     // undithered: the blur pass dithers once, after the history
     fragColor = vec4(color, 1.0);
     float depth = firstDepth > 0.0 ? firstDepth : BP_MAX_DIST;
-    motionOut = motionOf(samplePos, ro + rd * depth, depth);
+    motionOut = motionOf(samplePos, ro + rd * depth, depth, hitFlower, hitPetal, hitTerm);
 #else
     color += (dither - 0.5) / 255.0;
     fragColor = vec4(clamp(color, 0.0, 1.0), 1.0);

@@ -24,6 +24,9 @@
 #ifndef BP_MAX_STEP
 #define BP_MAX_STEP 1.60          // float 0.01..10: longest step, m
 #endif
+#ifndef BP_STEP_CONE
+#define BP_STEP_CONE 1.0          // float 0.1..1: the pixel cone the march's step floor follows, as a share of the pixel's
+#endif
 #ifndef BP_MAX_STEPS
 #define BP_MAX_STEPS 128          // int 1..100000: hard cap on iterations per ray
 #endif
@@ -72,6 +75,12 @@
 #endif
 #ifndef BP_TAA_JITTER_IN_FLIGHT
 #define BP_TAA_JITTER_IN_FLIGHT 0 // switch: jitter while the camera moves too (measured worse; see README)
+#endif
+#ifndef BP_TAA_STEP_CONE
+#define BP_TAA_STEP_CONE 0.5      // float 0.1..1: BP_STEP_CONE of the temporal pipeline's march in flight
+#endif
+#ifndef BP_TAA_FLOWER_MOTION
+#define BP_TAA_FLOWER_MOTION 1    // switch: motion vectors follow the flowers' bloom and sway, not the camera alone
 #endif
 #ifndef BP_TAA_ALPHA
 #define BP_TAA_ALPHA 0.5          // float 0.01..1: least weight of the new frame where a pixel moves BP_TAA_ALPHA_MOTION or more

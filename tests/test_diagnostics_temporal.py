@@ -4,11 +4,12 @@ we chose (z 6, seed 1) and one we did not (z 31, seed 4), and the command end to
 The figures of the targets (320x180, 24 frames) belong to the diagnostic and README; here
 96x54, 8 frames, a film of 4 instants x 2x2 samples. Re-measure with
 `bloom-passage temporal --width 96 --height 54 --frames 8 --instants 4 --supersample 2 --z 6`
-(and `--z 31 --seed 4`): default against raw, PSNR to the film +3.25 dB (z 6) and +3.29 dB
-(z 31), excess pops 0.371x and 0.337x raw's; the film's middle frame against twice its
-instants and samples 33.6 and 33.8 dB, the default 25.9 and 26.9 dB to the film. The
-margins below sit between those and what the default measured while the new frame weighed
-0.5 wherever the camera moved (+2.0 to 2.3 dB, 0.54 to 0.56x), so they fail on that. (At this size a frame moves a
+(and `--z 31 --seed 4`): default against raw, PSNR to the film +5.23 dB (z 6) and +5.39 dB
+(z 31), excess pops 0.322x and 0.261x raw's; the film's middle frame against twice its
+instants and samples 33.6 and 33.8 dB, the default 27.9 and 29.0 dB to the film. The
+margins below sit between those and what the default measured while its motion followed
+the camera alone and its march stepped by the pixel-wide cone (+3.25 and +3.29 dB, 0.371x
+and 0.337x), so they fail on that. (At this size a frame moves a
 fraction of a pixel, so the broken TAA variants differ little here; tests/test_temporal_passes.py
 checks each part against its broken variant on a scene made to show it.)"""
 
@@ -29,9 +30,9 @@ SIZE = dict(width=96, height=54)
 FRAMES = 8
 FILM = dict(instants=4, supersample=2)
 VIEWS = {"chosen": (6.0, 1), "not chosen": (31.0, 4)}
-PSNR_GAIN_DB = 2.6          # measured +3.25..3.29
-EXCESS_RATIO = 0.46         # measured 0.34..0.37
-FILM_MARGIN_DB = 5.0        # measured 6.9..7.7 above the default's PSNR to it
+PSNR_GAIN_DB = 4.0          # measured +5.23..5.39
+EXCESS_RATIO = 0.335        # measured 0.261..0.322
+FILM_MARGIN_DB = 3.0        # measured 4.8..5.7 above the default's PSNR to it
 
 
 @pytest.fixture(scope="module", params=sorted(VIEWS))
@@ -108,8 +109,9 @@ HELD_MARGIN_DB = 2.0
 @pytest.mark.parametrize("view", [FrameState(z=6.0, seed=1), FrameState(z=31.0, seed=4, time=2.5)], ids=["z6", "z31"])
 def test_a_held_camera_in_the_wind_pops_less_than_with_a_flights_history(gl_context, view):
     """Camera held, clock running (the wind blows): where nothing moves on screen the new frame
-    weighs BP_TAA_ALPHA_SLOW (0.25), not the flight's 0.5. At 96x54, 24 frames: popPct 0.227%
-    against 0.640% with 0.5 at z 6, 0.081% against 0.245% at z 31 (0.35x, 0.33x)."""
+    weighs BP_TAA_ALPHA_SLOW (0.25), not the flight's 0.5. At 96x54, 24 frames: popPct 0.089%
+    against 0.263% with 0.5 at z 6, 0.017% against 0.025% at z 31 (0.34x, 0.66x; before the
+    flight march's narrower cone, which steadies the wind's frames too, 0.35x and 0.33x)."""
     state = replace(view, width=96, height=54, speed=0.0)
     pops = {}
     for label, defines in (("default", {}), ("flight weight", {"BP_TAA_ALPHA_SLOW": settings.value("BP_TAA_ALPHA")})):
@@ -118,7 +120,7 @@ def test_a_held_camera_in_the_wind_pops_less_than_with_a_flights_history(gl_cont
     assert pops["default"] < WIND_POP_RATIO * pops["flight weight"], pops
 
 
-WIND_POP_RATIO = 0.6
+WIND_POP_RATIO = 0.8        # measured 0.34..0.66
 
 
 def test_temporal_command(tmp_path, gl_context, capsys, monkeypatch):

@@ -164,3 +164,81 @@ def test_motion_blur_smears_a_moving_square_over_the_still_background(gl_context
 def test_raw_pipeline_is_the_renderer(gl_context):
     state = FrameState(width=48, height=27, z=9.0, seed=3, time=1.5)
     assert np.array_equal(Pipeline("raw").render(state), Renderer().render(state))
+
+
+def _screen(points, state, probe):
+    """Pixel positions (x right, y up) and depths of world points under the state's camera."""
+    camera = probe.camera(state.z, state.gaze)
+    focal = probe.constants()["camera_focal"]
+    rel = points - camera["origin"][0]
+    local = np.stack([rel @ camera["right"][0], rel @ camera["up"][0], rel @ camera["forward"][0]], -1)
+    return 0.5 * (local[:, :2] * focal / local[:, 2:3] * state.height + [state.width, state.height]), local[:, 2]
+
+
+@pytest.mark.parametrize("broken", [False, True], ids=["flowers-move", "camera-only-variant"])
+def test_motion_vectors_follow_the_wind(gl_context, broken):
+    """Camera held, clock on by 1 s: only the wind moves the heads. The motion target at each
+    head's centre is that centre's own screen motion (probe: the cells' centres at both
+    times), to 12-24% measured (the surface seen lies in front of the centre); the variant
+    whose motion follows the camera alone says nothing moved."""
+    from bloom_passage.probe import Probe
+
+    then = FrameState(width=192, height=108, z=6.0, time=1.0)
+    now = replace(then, time=2.0)
+    rings, sectors = np.repeat(np.arange(2, 7), 6), np.tile(np.arange(6), 5)
+    centre_then, depth = _screen(Probe(then).cells(rings, sectors)["center"], then, Probe(then))
+    centre_now, _ = _screen(Probe(now).cells(rings, sectors)["center"], now, Probe(now))
+    pipeline = Pipeline("temporal", {"BP_TAA_FLOWER_MOTION": 0} if broken else {})
+    pipeline._allocate(now.width, now.height)
+    pipeline.previous = then
+    pipeline.run_pass(0, pipeline.frame_uniforms(now))
+    motion = pipeline.read("motion")
+    checked = 0
+    for (x, y), expected, d in zip(centre_now, centre_now - centre_then, depth):
+        if d <= 0 or not (2 < x < now.width - 2 and 2 < y < now.height - 2) or np.hypot(*expected) < 0.1:
+            continue
+        seen = motion[now.height - 1 - int(y), int(x), :2]
+        error = float(np.hypot(*(seen - expected)))
+        assert (error > 0.5 * np.hypot(*expected)) if broken else (error < 0.3 * np.hypot(*expected) + 0.02)
+        checked += 1
+    assert checked >= 10                                 # 15 heads in view move 0.1-1.2 px
+
+
+def test_the_flight_march_steps_by_a_narrower_cone_nearer_the_converged_march(gl_context):
+    """BP_TAA_STEP_CONE: in flight the temporal pipeline's march (the debug march with that
+    BP_STEP_CONE marches alike) is nearer the sweep's converged 5 mm march than the raw
+    march's pixel-wide cone. At 64x36 measured +5.8 dB (z 6) and +4.8 dB (z 31) at 0.5, for
+    6-7% more field evaluations."""
+    from bloom_passage import settings
+    from bloom_passage.diagnostics.sweep import fixed_march
+    from bloom_passage.renderer import luminance
+
+    cone = settings.value("BP_TAA_STEP_CONE")
+    assert cone < settings.value("BP_STEP_CONE") == 1.0
+    for z, seed in ((6.0, 1), (31.0, 4)):
+        state = FrameState(width=64, height=36, z=z, seed=seed)
+        reference = luminance(Renderer(defines={**fixed_march(0.005), "BP_PREFILTER": 0}).render(state)).astype(float)
+
+        def psnr(step_cone):
+            image = luminance(Renderer(defines={"BP_PREFILTER": 0, "BP_STEP_CONE": step_cone}).render(state))
+            return 10 * np.log10(255.0 ** 2 / np.mean((image.astype(float) - reference) ** 2))
+
+        assert psnr(cone) > psnr(1.0) + 3.0
+
+
+def test_in_flight_the_temporal_march_is_the_march_with_its_cone(gl_context):
+    """What evaluations_per_pixel counts for the temporal pipeline (the raw march with
+    BP_STEP_CONE = BP_TAA_STEP_CONE) is what the pipeline's march draws in flight: equal but
+    for the raw frame's dither; the raw march's own cone draws another picture."""
+    from bloom_passage import settings
+
+    state = FrameState(width=64, height=36, z=6.0)
+    pipeline = Pipeline("temporal")
+    pipeline._allocate(state.width, state.height)
+    pipeline.previous = replace(state, z=state.z - 0.0137)
+    pipeline.run_pass(0, pipeline.frame_uniforms(state))
+    march = 255.0 * pipeline.read("frame")[..., :3]
+    cone = Renderer(defines={"BP_STEP_CONE": settings.value("BP_TAA_STEP_CONE")}).render(state).astype(float)
+    pixel_wide = Renderer().render(state).astype(float)
+    assert np.abs(march - cone).max() <= 1.5             # the dither's +-0.5, rounding, half floats
+    assert np.abs(march - pixel_wide).max() > 10.0

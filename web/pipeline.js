@@ -20,7 +20,7 @@ export function frameUniforms(state, previous, frameIndex, width, height, shutte
   return {
     u_resolution: [width, height], u_camZ: state.z, u_gaze: [state.gx, state.gy], u_time: state.t,
     u_seed: state.seed, u_near: state.near, u_far: state.far,
-    u_frameIndex: frameIndex, u_prevCamZ: prev.z, u_prevGaze: [prev.gx, prev.gy],
+    u_frameIndex: frameIndex, u_prevCamZ: prev.z, u_prevGaze: [prev.gx, prev.gy], u_prevTime: prev.t,
     u_historyValid: previous ? 1 : 0, u_held: held ? 1 : 0, u_shutter: shutterAngle / 360,
   };
 }

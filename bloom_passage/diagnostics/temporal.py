@@ -5,7 +5,9 @@ supersamples it: what a camera would record. A white edge that crosses a pixel b
 frames pops on film too, so popPct alone cannot tell an artefact from real motion; the
 excess pops (triples where |d2(sequence) - d2(film)| > 12) can. For the film, raw (one
 sample per pixel at the frame instant, no prefilter), each stage alone, the default
-pipeline, and raw at the article's slower 0.35 m/s (against its own film), this prints
+pipeline, the default with motion vectors of the camera alone (BP_TAA_FLOWER_MOTION=0), with
+the raw march's pixel-wide step cone (BP_TAA_STEP_CONE=1) and jittered in flight, and raw
+at the article's slower 0.35 m/s (against its own film), this prints
 popPct, excess pops, luminance PSNR and SSIM to the film (mean and worst frame), field
 evaluations per pixel and ms per frame. Temporal sequences are measured after a warm-up
 on the same fixed clock, as a page that has been flying shows them.
@@ -57,6 +59,8 @@ METHODS = (
     Method("TAA alone", "temporal", {"BP_PREFILTER": 0, "BP_MOTION_BLUR": 0}),
     Method("motion blur alone", "temporal", {"BP_PREFILTER": 0, "BP_TAA": 0}),
     Method("default", "temporal", {}),
+    Method("default, camera motion only", "temporal", {"BP_TAA_FLOWER_MOTION": 0}),
+    Method("default, pixel-wide steps", "temporal", {"BP_TAA_STEP_CONE": 1.0}),
     Method("default, jitter in flight", "temporal", {"BP_TAA_JITTER_IN_FLIGHT": 1}),
     Method(f"raw at {SLOW_SPEED} m/s", "raw", {"BP_PREFILTER": 0}, SLOW_SPEED),
 )
@@ -129,18 +133,23 @@ def method_stack(method: Method, state, frames: int, fps: float, warmup: int = D
     return np.stack(out), float(np.median(times))
 
 
-def march_defines(defines: dict) -> dict:
+def march_defines(defines: dict, pipeline: str = "raw") -> dict:
     """The defines the march sees: the temporal passes' own switches dropped (they add no
-    field evaluations)."""
-    return {k: v for k, v in defines.items() if not k.startswith(("BP_TAA", "BP_MOTION"))}
+    field evaluations), and in flight the temporal pipeline's narrower step cone."""
+    from ..settings import value
+
+    march = {k: v for k, v in defines.items() if not k.startswith(("BP_TAA", "BP_MOTION"))}
+    if pipeline == "temporal" and value("BP_TAA", defines):
+        march["BP_STEP_CONE"] = value("BP_TAA_STEP_CONE", defines)
+    return march
 
 
 def evaluations_per_pixel(state, defines: dict) -> float:
-    """Mean field evaluations per pixel of the march with these defines (the debug target;
-    the temporal passes add no field evaluations)."""
+    """Mean field evaluations per pixel of the march with these defines (march_defines; the
+    debug target; the temporal passes add no field evaluations)."""
     from ..renderer import Renderer
 
-    _, debug = Renderer(defines=march_defines(defines)).render_debug(state)
+    _, debug = Renderer(defines=defines).render_debug(state)
     return float(debug.evaluations.mean())
 
 
@@ -227,7 +236,7 @@ def run_methods(state, frames: int, fps: float, methods=METHODS, *, warmup: int 
         evaluations = None
         if cost and method.pipeline != "film":
             # Methods that differ only in their temporal passes march alike: measured once.
-            key = (speed, tuple(sorted(march_defines({**defines, **method.defines}).items())))
+            key = (speed, tuple(sorted(march_defines({**defines, **method.defines}, method.pipeline).items())))
             if key not in marches:
                 marches[key] = evaluations_per_pixel(replace(state, speed=speed), dict(key[1]))
             evaluations = marches[key]
