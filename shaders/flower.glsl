@@ -1,6 +1,6 @@
 // flower.glsl: the flowers. Placement cells, bloom, the petal skeleton, the thin petal
 // sheets, the head (floret core, calyx) and the stem (SPEC §1-§5).
-// provides: Flower makeFlower makeFlowerAt, cellKey wrapIndex, bloomOpen bloomReleases, Skeleton
+// provides: Flower makeFlower makeFlowerAt, cellKey cellOfKey wrapIndex, bloomOpen bloomReleases, Skeleton
 //           petalSkeleton nearestOnSkeleton petalHalfWidth, headBound, the distance bounds
 //           of petals, core and calyx, DiscSample discPattern, FlowerSample evaluateFlower
 //           unionFlowers flowerPointAt, placement constants (CELL_LZ, SECTORS, SECTOR_ANGLE,
@@ -69,8 +69,15 @@ int wrapIndex(int i, int n) {
 }
 
 // One integer per placement cell, for its hashes: sectors take 3 bits (SECTORS <= 8).
+const int CELL_KEY_SECTORS = 8;
 int cellKey(int ring, int sector) {
-    return ring * 8 + sector;
+    return ring * CELL_KEY_SECTORS + sector;
+}
+
+// The (ring, sector) of a cell key (floor division: rings may be negative).
+ivec2 cellOfKey(int key) {
+    int ring = int(floor(float(key) / float(CELL_KEY_SECTORS)));
+    return ivec2(ring, key - ring * CELL_KEY_SECTORS);
 }
 
 // ---------------------------------------------------------------- SPEC §1-§3 one flower
@@ -260,6 +267,11 @@ vec2 bezierTangent(Skeleton sk, float u) {
     return 3.0 * v * v * (sk.p1 - sk.p0) + 6.0 * v * u * (sk.p2 - sk.p1) + 3.0 * u * u * (sk.p3 - sk.p2);
 }
 
+// The unit tangent (a nudge keeps a zero tangent, at a cusp, finite).
+vec2 bezierUnitTangent(Skeleton sk, float u) {
+    return normalize(bezierTangent(sk, u) + vec2(1e-7, 0.0));
+}
+
 vec2 bezierCurvature(Skeleton sk, float u) {
     return 6.0 * (1.0 - u) * (sk.p2 - 2.0 * sk.p1 + sk.p0) + 6.0 * u * (sk.p3 - 2.0 * sk.p2 + sk.p1);
 }
@@ -300,7 +312,7 @@ Nearest nearestOnSkeleton(Skeleton sk, vec2 q) {
         u = clamp(u - delta, 0.0, 1.0);
     }
     vec2 c = bezierPoint(sk, u);
-    vec2 tangent = normalize(bezierTangent(sk, u) + vec2(1e-7, 0.0));
+    vec2 tangent = bezierUnitTangent(sk, u);
     vec2 offset = q - c;
     Nearest nr;
     nr.u = u;
@@ -336,6 +348,11 @@ const float NEAREST_RESIDUAL_MAX = 0.006;
 const float SHEET_MATERIAL_DENSITY = BP_SIGMA_MATERIAL / (SIGMA_PETAL + SIGMA_PETAL_RIDGE + SIGMA_PETAL_MARGIN);
 // ... so only within this many tau of its mid-surface (1.97 at the default threshold)
 const float SHEET_MATERIAL_REACH = sqrt(log(1.0 / SHEET_MATERIAL_DENSITY) / SHEET_FALLOFF);
+
+// How far an open petal's mid-surface lifts at a lateral offset (it cups: PETAL_CUP O x^2).
+float cupLift(float open, float lateral) {
+    return PETAL_CUP * open * lateral * lateral;
+}
 
 struct PetalShape {
     float reach;
@@ -415,7 +432,7 @@ float hullRadius(Skeleton sk) {
 // whatever u* Newton found: in the petal's plane it lies within petalTubeRadius of the
 // skeleton curve, and within w(u*) of that plane.
 float petalSheetReach(float tau, float open, float halfWidth) {     // off the skeleton, in its plane
-    return SHEET_MATERIAL_REACH * tau + PETAL_CUP * open * halfWidth * halfWidth;
+    return SHEET_MATERIAL_REACH * tau + cupLift(open, halfWidth);
 }
 
 // tip: also where the cap may be (TIP_CAP w past c(1), in no particular direction)
@@ -711,8 +728,7 @@ PetalSample petalSheet(Flower fl, PetalGeometry pg, float radialDist, float heig
     float halfWidth = max(petalHalfWidth(nr.u, fl.open, pg.widthScale), 1e-5);
     float side = abs(lateral) / halfWidth;
     // Open petals cup: the mid-surface lifts with the square of the lateral coordinate.
-    float cup = PETAL_CUP * fl.open;
-    float n = nr.normalOffset - cup * lateral * lateral;
+    float n = nr.normalOffset - cupLift(fl.open, lateral);
 
     float sheet = exp(-SHEET_FALLOFF * (n / fl.tau) * (n / fl.tau));
     float maskSide = 1.0 - smoothstep(SIDE_FADE_START, 1.0, side);
@@ -1017,11 +1033,9 @@ vec3 flowerPointAt(vec3 x, float flowerId, float petalId, int term, vec3 camera,
     if (flowerId < 0.0 || term == TERM_WALL) {
         return x;
     }
-    int key = int(flowerId);
-    int ring = int(floor(float(key) / 8.0));           // cellKey = ring * 8 + sector
-    int sector = key - ring * 8;
-    Flower now = makeFlower(ring, sector);
-    Flower then = makeFlowerAt(ring, sector, camera, time);
+    ivec2 cell = cellOfKey(int(flowerId));
+    Flower now = makeFlower(cell.x, cell.y);
+    Flower then = makeFlowerAt(cell.x, cell.y, camera, time);
     if (term == TERM_STEM) {
         vec3 axis = now.center - now.anchor;
         float along = clamp(dot(x - now.anchor, axis) / max(dot(axis, axis), 1e-8), 0.0, 1.0);
@@ -1041,11 +1055,11 @@ vec3 flowerPointAt(vec3 x, float flowerId, float petalId, int term, vec3 camera,
         PetalGeometry shapeNow = petalGeometry(now, petal);
         Nearest nr = nearestOnSkeleton(shapeNow.sk, q);
         float across = lateral / max(petalHalfWidth(nr.u, now.open, shapeNow.widthScale), 1e-5);
-        float sheetOffset = nr.normalOffset - PETAL_CUP * now.open * lateral * lateral;
+        float sheetOffset = nr.normalOffset - cupLift(now.open, lateral);
         PetalGeometry shapeThen = petalGeometry(then, petal);
         float lateralThen = across * petalHalfWidth(nr.u, then.open, shapeThen.widthScale);
-        float normalThen = sheetOffset + PETAL_CUP * then.open * lateralThen * lateralThen;
-        vec2 tangent = normalize(bezierTangent(shapeThen.sk, nr.u) + vec2(1e-7, 0.0));
+        float normalThen = sheetOffset + cupLift(then.open, lateralThen);
+        vec2 tangent = bezierUnitTangent(shapeThen.sk, nr.u);
         vec2 qThen = bezierPoint(shapeThen.sk, nr.u) + normalThen * vec2(-tangent.y, tangent.x)
                    + nr.tangentResidual * tangent;
         qt = vec3(qThen.x * cos(centre) - lateralThen * sin(centre), qThen.y,

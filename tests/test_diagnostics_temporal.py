@@ -109,8 +109,8 @@ HELD_MARGIN_DB = 2.0
 @pytest.mark.parametrize("view", [FrameState(z=6.0, seed=1), FrameState(z=31.0, seed=4, time=2.5)], ids=["z6", "z31"])
 def test_a_held_camera_in_the_wind_pops_less_than_with_a_flights_history(gl_context, view):
     """Camera held, clock running (the wind blows): where nothing moves on screen the new frame
-    weighs BP_TAA_ALPHA_SLOW (0.25), not the flight's 0.5. At 96x54, 24 frames: popPct 0.089%
-    against 0.263% with 0.5 at z 6, 0.017% against 0.025% at z 31 (0.34x, 0.66x; before the
+    weighs BP_TAA_ALPHA_SLOW, not the flight's BP_TAA_ALPHA. At 96x54, 24 frames: popPct 0.089%
+    against 0.263% with BP_TAA_ALPHA at z 6, 0.017% against 0.025% at z 31 (0.34x, 0.66x; before the
     flight march's narrower cone, which steadies the wind's frames too, 0.35x and 0.33x)."""
     state = replace(view, width=96, height=54, speed=0.0)
     pops = {}

@@ -235,7 +235,7 @@ def test_in_flight_the_temporal_march_is_the_march_with_its_cone(gl_context):
     state = FrameState(width=64, height=36, z=6.0)
     pipeline = Pipeline("temporal")
     pipeline._allocate(state.width, state.height)
-    pipeline.previous = replace(state, z=state.z - 0.0137)
+    pipeline.previous = state.advanced(-1, 60.0)        # a frame of flight ago
     pipeline.run_pass(0, pipeline.frame_uniforms(state))
     march = 255.0 * pipeline.read("frame")[..., :3]
     cone = Renderer(defines={"BP_STEP_CONE": settings.value("BP_TAA_STEP_CONE")}).render(state).astype(float)
