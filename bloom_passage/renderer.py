@@ -106,13 +106,13 @@ class Renderer:
             self._targets[key] = (ctx.framebuffer(color_attachments=attachments), attachments)
         return self._targets[key]
 
-    def _draw(self, state: FrameState, debug: bool):
+    def _draw(self, state: FrameState, debug: bool, subpixel=(0.0, 0.0)):
         state.validate()
         defines = dict(self.defines)
         if debug:
             defines["BP_DEBUG_OUTPUT"] = 1
         prog = get_program("render", defines)
-        set_uniforms(prog, state.uniforms())
+        set_uniforms(prog, {**state.uniforms(), "u_subpixel": tuple(float(v) for v in subpixel)})
         fbo, attachments = self._framebuffer(state.width, state.height, debug)
         fbo.use()
         fbo.viewport = (0, 0, state.width, state.height)
@@ -124,9 +124,10 @@ class Renderer:
         data = fbo.read(components=3, attachment=0, alignment=1)
         return np.ascontiguousarray(np.frombuffer(data, dtype=np.uint8).reshape(state.height, state.width, 3)[::-1])
 
-    def render(self, state: FrameState) -> np.ndarray:
-        """RGB uint8 image, shape (height, width, 3), first row at the top."""
-        return self._image(self._draw(state, debug=False), state)
+    def render(self, state: FrameState, subpixel=(0.0, 0.0)) -> np.ndarray:
+        """RGB uint8 image, shape (height, width, 3), first row at the top; `subpixel` moves
+        every pixel's ray off its centre by that many pixels (x right, y up; the film's samples)."""
+        return self._image(self._draw(state, debug=False, subpixel=subpixel), state)
 
     def render_debug(self, state: FrameState) -> tuple[np.ndarray, DebugFrame]:
         fbo = self._draw(state, debug=True)

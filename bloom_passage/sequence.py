@@ -8,7 +8,10 @@ Pipelines (PIPELINES, the manifest's): "raw" is one sample per pixel at the fram
 does when it opens at the sequence's first state. The film (film_frames) is the offline
 reference: each frame integrates its frame interval, centred on the frame's instant, over
 `instants` stratified times, each rendered at `supersample` times the resolution and
-box-filtered.
+box-filtered. Each instant moves its samples within their cells by its own offset
+(film_offsets), so the frame's instants x supersample^2 rays fall on as many different places
+of the pixel: a grid that every instant repeated would see a slow edge cross the pixel in
+supersample^2 jumps, and pop where no camera would (README, "The film").
 """
 
 from __future__ import annotations
@@ -33,6 +36,25 @@ def frame_times(k: int, fps: float, instants: int, shutter_angle: float) -> np.n
     shutter_angle/360 of the frame interval, centred on k (360: t_j = k - 1/2 + (j + 1/2)/N)."""
     open_fraction = shutter_angle / 360.0
     return k + open_fraction * ((np.arange(instants) + 0.5) / instants - 0.5)
+
+
+def _radical_inverse(index: int, base: int) -> float:
+    result, scale = 0.0, 1.0 / base
+    while index > 0:
+        index, digit = divmod(index, base)
+        result += digit * scale
+        scale /= base
+    return result
+
+
+def film_offsets(instants: int) -> np.ndarray:
+    """(instants, 2) sample offsets of a film's instants within their supersample cells, in
+    cells (x right, y up): instant j takes the Hammersley point (j + 1/2) / N, Phi_2(j),
+    Phi_3(j) of time and place, so time and each axis are stratified together (for N a power
+    of two, time and x form a (0, 2)-net), shifted so the offsets' mean is the cell's centre
+    (one instant: the centre itself)."""
+    points = np.array([(_radical_inverse(j, 2), _radical_inverse(j, 3)) for j in range(instants)])
+    return points - points.mean(axis=0)
 
 
 def frames(state: FrameState, count: int, fps: float, *, pipeline: str = DEFAULT_PIPELINE,
@@ -81,13 +103,17 @@ def single_frame(state: FrameState, fps: float, *, pipeline: str = DEFAULT_PIPEL
 
 
 def film_frame(renderer, state: FrameState, k: int, fps: float, *, instants: int = FILM_INSTANTS,
-               supersample: int = FILM_SUPERSAMPLE, shutter_angle: float = FILM_SHUTTER_ANGLE) -> np.ndarray:
+               supersample: int = FILM_SUPERSAMPLE, shutter_angle: float = FILM_SHUTTER_ANGLE,
+               offsets: bool = True) -> np.ndarray:
     """Frame k of the film: the mean over its instants of frames rendered at supersample x
-    the size and box-filtered down (display values, rounded once at the end)."""
+    the size, each with its film_offsets offset, and box-filtered down (display values,
+    rounded once at the end). offsets=False: every instant samples the cells' centres (the
+    grid variant, which pops where slow edges cross)."""
     big = replace(state, width=state.width * supersample, height=state.height * supersample).validate()
     total = np.zeros((state.height, state.width, 3), np.float64)
-    for t in frame_times(k, fps, instants, shutter_angle):
-        image = renderer.render(on_clock(big, float(t), fps)).astype(np.float64)
+    shifts = film_offsets(instants) if offsets else np.zeros((instants, 2))
+    for t, shift in zip(frame_times(k, fps, instants, shutter_angle), shifts):
+        image = renderer.render(on_clock(big, float(t), fps), subpixel=shift).astype(np.float64)
         total += image.reshape(state.height, supersample, state.width, supersample, 3).mean(axis=(1, 3))
     return np.clip(np.rint(total / instants), 0, 255).astype(np.uint8)
 

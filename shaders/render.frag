@@ -7,6 +7,7 @@
 // uses: everything before it in the manifest; END_* and DEBUG_* (manifest contract)
 
 uniform vec2 u_resolution;
+uniform vec2 u_subpixel;        // the film: this instant's sample offset in the pixel, px (0 otherwise)
 uniform int u_frameIndex;       // temporal: frames since the history was reset (the jitter's index)
 uniform float u_prevCamZ;       // temporal: the previous frame's camera
 uniform vec2 u_prevGaze;
@@ -81,7 +82,7 @@ void main() {
     // converges to the pixel's area; in flight the reprojection is not exact enough for the
     // jitter to average out, and unjittered frames match the film better (README).
     bool temporal = BP_TEMPORAL_OUTPUT != 0 && BP_TAA != 0 && (u_held != 0 || BP_TAA_JITTER_IN_FLIGHT != 0);
-    vec2 samplePos = pixel + (temporal ? haltonJitter(u_frameIndex) : vec2(0.0));
+    vec2 samplePos = pixel + u_subpixel + (temporal ? haltonJitter(u_frameIndex) : vec2(0.0));
     vec2 ndc = (2.0 * samplePos - u_resolution) / u_resolution.y;
     vec3 ro;
     mat3 basis = cameraBasis(u_camZ, u_gaze, ro);

@@ -20,10 +20,11 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from bloom_passage import settings
+from bloom_passage import sequence, settings
 from bloom_passage.cli import main
 from bloom_passage.diagnostics import temporal
-from bloom_passage.diagnostics.metrics import flicker_metrics
+from bloom_passage.diagnostics.metrics import compare_with_film, flicker_metrics
+from bloom_passage.renderer import Renderer
 from bloom_passage.state import FrameState
 
 SIZE = dict(width=96, height=54)
@@ -33,6 +34,7 @@ VIEWS = {"chosen": (6.0, 1), "not chosen": (31.0, 4)}
 PSNR_GAIN_DB = 4.0          # measured +5.23..5.39
 EXCESS_RATIO = 0.335        # measured 0.261..0.322
 FILM_MARGIN_DB = 3.0        # measured 4.8..5.7 above the default's PSNR to it
+FILM_OFFSET_POP_RATIO = 0.6   # measured 0.46 (2.34% against 5.06%; PSNR 33.63 against 30.84 dB)
 
 
 @pytest.fixture(scope="module", params=sorted(VIEWS))
@@ -65,10 +67,54 @@ def test_film_is_nearer_its_own_limit_than_any_pipeline_is_to_it(result):
     assert result.film["convergence_psnr"] > result.row("default").psnr_mean + FILM_MARGIN_DB
 
 
+@pytest.mark.parametrize("instants", [1, 2, 8, 16])
+def test_film_offsets_stratify_time_and_place(instants):
+    """Each instant samples its own place in the cells: offsets inside the cell, centred on
+    average, and for N a power of two one instant in each of N columns of x (time and x a
+    (0, 2)-net) and N different y."""
+    offsets = sequence.film_offsets(instants)
+    assert offsets.shape == (instants, 2)
+    assert np.all(np.abs(offsets) < 0.5)
+    assert np.allclose(offsets.mean(axis=0), 0.0)
+    columns = np.floor((offsets[:, 0] - offsets[:, 0].min()) * instants + 1e-9).astype(int)
+    assert sorted(columns) == list(range(instants))
+    assert len(set(np.round(offsets[:, 1], 9))) == instants
+
+
+def test_a_subpixel_offset_moves_the_rays(gl_context):
+    """render(subpixel=(1, 0)) samples where the next pixel to the right would: its columns
+    are nearer the centred image's next columns than its own (x right)."""
+    renderer = Renderer()
+    state = FrameState(width=64, height=36, z=6.0)
+    centred = renderer.render(state).astype(np.float64)
+    moved = renderer.render(state, subpixel=(1.0, 0.0)).astype(np.float64)
+    to_next = np.abs(moved[:, :-1] - centred[:, 1:]).mean()
+    to_own = np.abs(moved[:, :-1] - centred[:, :-1]).mean()
+    assert to_next < 0.5 * to_own, (to_next, to_own)
+    assert np.array_equal(renderer.render(state, subpixel=(0.0, 0.0)), centred.astype(np.uint8))
+
+
+def test_film_offsets_bring_the_film_nearer_a_finer_film_than_a_grid(gl_context):
+    """The same instants and samples, each instant on its own offsets, against a film of twice
+    the instants and samples: fewer excess pops than the grid every instant repeats (which
+    sees a slow edge cross the pixel in S^2 jumps). Measured at 64x36, 5 frames, 4 instants x
+    2x2 against 8 x 4x4 (z 31, seed 4): see FILM_OFFSET_POP_RATIO."""
+    state = FrameState(width=64, height=36, z=31.0, seed=4, time=2.5, speed=0.82)
+    renderer = Renderer(defines={"BP_PREFILTER": 0})
+
+    def film(instants, supersample, offsets):
+        return temporal.luminance_stack(np.stack([
+            sequence.film_frame(renderer, state, k, 60.0, instants=instants, supersample=supersample,
+                                offsets=offsets) for k in range(5)]))
+
+    finer = film(8, 4, True)
+    grid, offset = (compare_with_film(film(4, 2, offsets), finer) for offsets in (False, True))
+    assert offset.excess_pct < FILM_OFFSET_POP_RATIO * grid.excess_pct, (offset.excess_pct, grid.excess_pct)
+    assert offset.psnr_mean > grid.psnr_mean
+
+
 def test_the_film_is_its_own_zero():
     film = np.random.default_rng(3).integers(0, 256, (4, 18, 32)).astype(np.float64)
-    from bloom_passage.diagnostics.metrics import compare_with_film
-
     same = compare_with_film(film, film)
     assert same.excess_pct == 0.0 and same.ssim_mean == pytest.approx(1.0)
     shifted = compare_with_film(np.roll(film, 1, axis=2), film)

@@ -83,6 +83,7 @@ def _film_key(state, frames: int, fps: float, instants: int, supersample: int, s
     _, fragment = assemble_program("render", defines)
     payload = json.dumps({"shader": hashlib.sha256(fragment.text.encode()).hexdigest(), "state": repr(state),
                           "frames": frames, "fps": fps, "instants": instants, "supersample": supersample,
+                          "offsets": sequence.film_offsets(instants).round(9).tolist(),
                           "shutter": shutter_angle}, sort_keys=True)
     return hashlib.sha256(payload.encode()).hexdigest()[:24]
 
