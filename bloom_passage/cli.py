@@ -91,7 +91,8 @@ def build_parser() -> OneLineParser:
     film.add_argument("--instants", type=positive_int, default=sequence.FILM_INSTANTS,
                       help=f"stratified instants per frame interval (default {sequence.FILM_INSTANTS})")
     film.add_argument("--supersample", type=positive_int, default=sequence.FILM_SUPERSAMPLE,
-                      help=f"S x S samples per pixel, box-filtered (default {sequence.FILM_SUPERSAMPLE})")
+                      help=f"S x S samples per pixel, moved within their cells by each instant's own offset, "
+                           f"box-filtered (default {sequence.FILM_SUPERSAMPLE})")
     film.add_argument("--shutter-angle", type=shutter_angle, default=sequence.FILM_SHUTTER_ANGLE,
                       help="open part of the frame interval, degrees, centred on the frame (default 360)")
     add_verbose_argument(render)

@@ -86,7 +86,7 @@
 #define BP_TAA_ALPHA 0.5          // float 0.01..1: least weight of the new frame where a pixel moves BP_TAA_ALPHA_MOTION or more
 #endif
 #ifndef BP_TAA_ALPHA_SLOW
-#define BP_TAA_ALPHA_SLOW 0.25    // float 0.01..1: the same where it does not move (rising smoothly to BP_TAA_ALPHA)
+#define BP_TAA_ALPHA_SLOW 0.15    // float 0.01..1: the same where it does not move (rising smoothly to BP_TAA_ALPHA)
 #endif
 #ifndef BP_TAA_ALPHA_MOTION
 #define BP_TAA_ALPHA_MOTION 1.0   // float 0.01..100: screen motion per frame, px, from which the new frame weighs BP_TAA_ALPHA
@@ -95,7 +95,7 @@
 #define BP_TAA_ALPHA_STILL 0.015625 // float 0.001..1: least weight of the new frame while camera and clock hold still (1/64)
 #endif
 #ifndef BP_TAA_CLIP_GAMMA
-#define BP_TAA_CLIP_GAMMA 1.0     // float 0.25..8: history clipped to mean +- gamma sigma of the new neighbourhood (not while held)
+#define BP_TAA_CLIP_GAMMA 2.0     // float 0.25..8: history clipped to mean +- gamma sigma of the new neighbourhood (not while held)
 #endif
 #ifndef BP_TAA_HELD_STEP
 #define BP_TAA_HELD_STEP 0.5      // float 0.1..1: the march's steps scaled by this while camera and clock hold still

@@ -2,15 +2,16 @@
 we chose (z 6, seed 1) and one we did not (z 31, seed 4), and the command end to end.
 
 The figures of the targets (320x180, 24 frames) belong to the diagnostic and README; here
-96x54, 8 frames, a film of 4 instants x 2x2 samples. Re-measure with
+96x54, 8 frames, a film of 4 instants x 2x2 samples (each instant on its own offsets). Re-measure with
 `bloom-passage temporal --width 96 --height 54 --frames 8 --instants 4 --supersample 2 --z 6`
-(and `--z 31 --seed 4`): default against raw, PSNR to the film +5.23 dB (z 6) and +5.39 dB
-(z 31), excess pops 0.322x and 0.261x raw's; the film's middle frame against twice its
-instants and samples 33.6 and 33.8 dB, the default 27.9 and 29.0 dB to the film. The
-margins below sit between those and what the default measured while its motion followed
-the camera alone and its march stepped by the pixel-wide cone (+3.25 and +3.29 dB, 0.371x
-and 0.337x), so they fail on that. (At this size a frame moves a
-fraction of a pixel, so the broken TAA variants differ little here; tests/test_temporal_passes.py
+(and `--z 31 --seed 4`): default against raw, PSNR to the film +6.56 dB (z 6) and +6.99 dB
+(z 31), excess pops 0.213x and 0.132x raw's; the film's middle frame against twice its
+instants and samples 37.71 and 37.35 dB, the default 29.53 and 30.95 dB to the film. With
+the raw march's pixel-wide step cone the default measured +4.04 and +4.26 dB (0.220x and
+0.154x), so PSNR_GAIN_DB fails on it; the grid film of earlier commits (every instant on
+the cells' centres) was 33.6 and 33.8 dB from its doubled self, under the default's PSNR +
+FILM_MARGIN_DB, so that fails on it. (At this size a frame moves a
+fraction of a pixel, so the broken TAA variants and the camera-only motion differ little here; tests/test_temporal_passes.py
 checks each part against its broken variant on a scene made to show it.)"""
 
 import json
@@ -31,9 +32,9 @@ SIZE = dict(width=96, height=54)
 FRAMES = 8
 FILM = dict(instants=4, supersample=2)
 VIEWS = {"chosen": (6.0, 1), "not chosen": (31.0, 4)}
-PSNR_GAIN_DB = 4.0          # measured +5.23..5.39
-EXCESS_RATIO = 0.335        # measured 0.261..0.322
-FILM_MARGIN_DB = 3.0        # measured 4.8..5.7 above the default's PSNR to it
+PSNR_GAIN_DB = 5.0          # measured +6.56..6.99 (pixel-wide steps +4.04..4.26)
+EXCESS_RATIO = 0.30         # measured 0.132..0.213 (the target: 1/3)
+FILM_MARGIN_DB = 5.5        # measured 6.4..8.2 above the default's PSNR to it (the grid film 4.8..5.7 then)
 FILM_OFFSET_POP_RATIO = 0.6   # measured 0.46 (2.34% against 5.06%; PSNR 33.63 against 30.84 dB)
 
 
@@ -155,9 +156,9 @@ HELD_MARGIN_DB = 2.0
 @pytest.mark.parametrize("view", [FrameState(z=6.0, seed=1), FrameState(z=31.0, seed=4, time=2.5)], ids=["z6", "z31"])
 def test_a_held_camera_in_the_wind_pops_less_than_with_a_flights_history(gl_context, view):
     """Camera held, clock running (the wind blows): where nothing moves on screen the new frame
-    weighs BP_TAA_ALPHA_SLOW, not the flight's BP_TAA_ALPHA. At 96x54, 24 frames: popPct 0.089%
-    against 0.263% with BP_TAA_ALPHA at z 6, 0.017% against 0.025% at z 31 (0.34x, 0.66x; before the
-    flight march's narrower cone, which steadies the wind's frames too, 0.35x and 0.33x)."""
+    weighs BP_TAA_ALPHA_SLOW, not the flight's BP_TAA_ALPHA. At 96x54, 24 frames: popPct 0.037%
+    against 0.199% with BP_TAA_ALPHA at z 6, 0.0009% against 0.013% at z 31 (0.19x, 0.07x; with
+    BP_TAA_ALPHA_SLOW 0.25 and the clip at 1 sigma, 0.34x and 0.66x)."""
     state = replace(view, width=96, height=54, speed=0.0)
     pops = {}
     for label, defines in (("default", {}), ("flight weight", {"BP_TAA_ALPHA_SLOW": settings.value("BP_TAA_ALPHA")})):
@@ -166,7 +167,7 @@ def test_a_held_camera_in_the_wind_pops_less_than_with_a_flights_history(gl_cont
     assert pops["default"] < WIND_POP_RATIO * pops["flight weight"], pops
 
 
-WIND_POP_RATIO = 0.8        # measured 0.34..0.66
+WIND_POP_RATIO = 0.5        # measured 0.07..0.19
 
 
 def test_temporal_command(tmp_path, gl_context, capsys, monkeypatch):

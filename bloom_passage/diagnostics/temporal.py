@@ -466,7 +466,8 @@ def register(sub) -> None:
     p.add_argument("--instants", type=positive_int, default=sequence.FILM_INSTANTS,
                    help=f"film: instants per frame interval (default {sequence.FILM_INSTANTS})")
     p.add_argument("--supersample", type=positive_int, default=sequence.FILM_SUPERSAMPLE,
-                   help=f"film: S x S samples per pixel (default {sequence.FILM_SUPERSAMPLE})")
+                   help=f"film: S x S samples per pixel, moved within their cells by each instant's own offset "
+                        f"(default {sequence.FILM_SUPERSAMPLE})")
     p.add_argument("--shutter-angle", type=shutter_angle, default=sequence.FILM_SHUTTER_ANGLE,
                    help="film and motion blur: the open part of the frame interval, degrees (default 360)")
     p.add_argument("--still", action="store_true",
