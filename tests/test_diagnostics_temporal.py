@@ -1,5 +1,5 @@
-"""bloom-passage temporal at small sizes: the orderings issue 7's targets rest on, on a view
-we chose (z 6, seed 1) and one we did not (z 31, seed 4), and the command end to end.
+"""bloom-passage temporal at small sizes: the orderings issue 7's targets rest on, on two
+views (z 6, seed 1 and z 31, seed 4; README has a third at 320x180), and the command end to end.
 
 The figures of the targets (320x180, 24 frames) belong to the diagnostic and README; here
 96x54, 8 frames, a film of 4 instants x 2x2 samples (each instant on its own offsets). Re-measure with
@@ -31,7 +31,7 @@ from bloom_passage.state import FrameState
 SIZE = dict(width=96, height=54)
 FRAMES = 8
 FILM = dict(instants=4, supersample=2)
-VIEWS = {"chosen": (6.0, 1), "not chosen": (31.0, 4)}
+VIEWS = {"z6": (6.0, 1), "z31": (31.0, 4)}
 PSNR_GAIN_DB = 5.0          # measured +6.56..6.99 (pixel-wide steps +4.04..4.26)
 EXCESS_RATIO = 0.30         # measured 0.132..0.213 (the target: 1/3)
 FILM_MARGIN_DB = 5.5        # measured 6.4..8.2 above the default's PSNR to it (the grid film 4.8..5.7 then)
