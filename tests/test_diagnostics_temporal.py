@@ -26,7 +26,7 @@ from bloom_passage.cli import main
 from bloom_passage.diagnostics import temporal
 from bloom_passage.diagnostics.metrics import compare_with_film, flicker_metrics
 from bloom_passage.renderer import Renderer
-from bloom_passage.state import FrameState
+from bloom_passage.state import DEFAULT_SPEED, FrameState
 
 SIZE = dict(width=96, height=54)
 FRAMES = 8
@@ -45,7 +45,7 @@ def result(request, gl_context, tmp_path_factory):
     mp.setenv("BLOOM_PASSAGE_CACHE", str(tmp_path_factory.mktemp("cache")))
     try:
         methods = [m for m in temporal.METHODS if m.label in ("film", "raw", "default")]
-        yield temporal.run_methods(FrameState(**SIZE, z=z, seed=seed, speed=0.82), FRAMES, 60.0, methods,
+        yield temporal.run_methods(FrameState(**SIZE, z=z, seed=seed, speed=DEFAULT_SPEED), FRAMES, 60.0, methods,
                                    **FILM, cost=False, convergence=True)
     finally:
         mp.undo()
@@ -100,7 +100,7 @@ def test_film_offsets_bring_the_film_nearer_a_finer_film_than_a_grid(gl_context)
     the instants and samples: fewer excess pops than the grid every instant repeats (which
     sees a slow edge cross the pixel in S^2 jumps). Measured at 64x36, 5 frames, 4 instants x
     2x2 against 8 x 4x4 (z 31, seed 4): see FILM_OFFSET_POP_RATIO."""
-    state = FrameState(width=64, height=36, z=31.0, seed=4, time=2.5, speed=0.82)
+    state = FrameState(width=64, height=36, z=31.0, seed=4, time=2.5, speed=DEFAULT_SPEED)
     renderer = Renderer(defines={"BP_PREFILTER": 0})
 
     def film(instants, supersample, offsets):
@@ -158,7 +158,7 @@ def test_a_held_camera_in_the_wind_pops_less_than_with_a_flights_history(gl_cont
     """Camera held, clock running (the wind blows): where nothing moves on screen the new frame
     weighs BP_TAA_ALPHA_SLOW, not the flight's BP_TAA_ALPHA. At 96x54, 24 frames: popPct 0.037%
     against 0.199% with BP_TAA_ALPHA at z 6, 0.0009% against 0.013% at z 31 (0.19x, 0.07x; with
-    BP_TAA_ALPHA_SLOW 0.25 and the clip at 1 sigma, 0.34x and 0.66x)."""
+    the resolve's earlier weight where pixels stand and its tighter clip, 0.34x and 0.66x)."""
     state = replace(view, width=96, height=54, speed=0.0)
     pops = {}
     for label, defines in (("default", {}), ("flight weight", {"BP_TAA_ALPHA_SLOW": settings.value("BP_TAA_ALPHA")})):

@@ -7,7 +7,7 @@ excess pops (triples where |d2(sequence) - d2(film)| > 12) can. For the film, ra
 sample per pixel at the frame instant, no prefilter), each stage alone, the default
 pipeline, the default with motion vectors of the camera alone (BP_TAA_FLOWER_MOTION=0), with
 the raw march's pixel-wide step cone (BP_TAA_STEP_CONE=1) and jittered in flight, and raw
-at the article's slower 0.35 m/s (against its own film), this prints
+at the article's slower {slow} m/s (against its own film), this prints
 popPct, excess pops, luminance PSNR and SSIM to the film (mean and worst frame), field
 evaluations per pixel and ms per frame. Temporal sequences are measured after a warm-up
 on the same fixed clock, as a page that has been flying shows them.
@@ -419,7 +419,7 @@ def print_table(result: TemporalResult) -> None:
         f = result.film
         print(f"film convergence: frame {f['convergence_frame']} against {2 * f['instants']} instants x "
               f"{2 * f['supersample']}^2 samples: {f['convergence_psnr']:.2f} dB")
-    print(f"article: popPct {ARTICLE_POP_PCT}% at 765x595 (speed 0.82, dt 1/60), {ARTICLE_STILL_POP_PCT}% still")
+    print(f"article: popPct {ARTICLE_POP_PCT}% at 765x595 (speed {ARTICLE_SPEED:g}, dt 1/60), {ARTICLE_STILL_POP_PCT}% still")
 
 
 def run(args) -> int:
@@ -456,7 +456,7 @@ def run(args) -> int:
 
 def register(sub) -> None:
     p = sub.add_parser("temporal", help="each pipeline against a film of the same flight: excess pops, PSNR, cost",
-                       description=__doc__)
+                       description=__doc__.format(slow=SLOW_SPEED))
     add_state_arguments(p, width=320, height=180, speed=ARTICLE_SPEED,
                         speed_note=", the speed of the article's measurements")
     p.add_argument("--frames", type=positive_int, default=24, help="measured frames (default 24)")
