@@ -10,13 +10,26 @@ Timings are this machine's only; iterations and evaluations do not depend on it.
 and the temporal default, each flying a few frames from every camera position on the 60 Hz
 clock, interleaved, median ms per frame and the ratio to raw (issue 7's cost target).
 
+--baseline COMMIT measures this tree against an earlier commit built beside it (git archive
+into a temporary folder; each tree renders in its own worker process, tools/bench_worker.py,
+their frames interleaved in one run): the raw frame and the displayed frame in flight (each
+tree's default pipeline) at z 6, 17.3 and 31, medians, and the ratio of this tree to the
+baseline. `--baseline a5d973a` is issue 17's before/after table.
+
 --tiles measures the tiled draw instead (renderer.py): the time of each tile of one
 1024x1024 frame at z 6 (how long Ctrl-C can wait), and the frame time tiled against one
 draw at --width x --height.
 """
 
+import json
+import os
+import shutil
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -48,7 +61,12 @@ def main() -> int:
                         help="time each tile of a 1024x1024 frame, and tiled against one draw")
     parser.add_argument("--pipelines", action="store_true",
                         help="time the raw and temporal pipelines against each other, interleaved")
+    parser.add_argument("--baseline", metavar="COMMIT",
+                        help="time this tree against COMMIT built beside it (raw and default pipeline, "
+                             "interleaved; --repeats frames of flight from each of z 6, 17.3, 31)")
     args = parser.parse_args()
+    if args.baseline:
+        return baseline_report(args, parser)
     if args.tiles:
         return tile_report(args, parser)
     if args.pipelines:
@@ -128,6 +146,110 @@ def pipeline_report(args, parser) -> int:
     for name in builds:
         median = statistics.median(times[name])
         print(f"{name}: {1000 * median:.0f} ms per frame (median), {median / base:.2f}x raw")
+    return 0
+
+
+BASELINE_POSITIONS = (6.0, 17.3, 31.0)          # issue 17's views
+ROOT = Path(__file__).resolve().parents[1]
+
+
+class _Worker:
+    """One tree's bench_worker.py process (its own EGL context and shader build)."""
+
+    def __init__(self, tree: Path):
+        env = {**os.environ, "PYTHONPATH": str(tree)}
+        env.pop("BLOOM_PASSAGE_SHADER_DIR", None)
+        self.process = subprocess.Popen([sys.executable, str(ROOT / "tools" / "bench_worker.py")], cwd=tree,
+                                        env=env, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+        self.hello = self.ask(op="hello")
+        if Path(self.hello["root"]).resolve().parents[1] != tree.resolve():
+            raise RuntimeError(f"the worker for {tree} imported {self.hello['root']}")
+
+    def ask(self, **request) -> dict:
+        self.process.stdin.write(json.dumps(request) + "\n")
+        self.process.stdin.flush()
+        line = self.process.stdout.readline()
+        if not line:
+            raise RuntimeError(f"the benchmark worker stopped (exit {self.process.wait()})")
+        answer = json.loads(line)
+        if "error" in answer:
+            raise RuntimeError(answer["error"])
+        return answer
+
+    def close(self) -> None:
+        self.process.stdin.close()
+        self.process.wait(timeout=30)
+
+
+def _commit_tree(commit: str, parser) -> tuple[str, Path]:
+    found = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--verify", "--quiet", f"{commit}^{{commit}}"],
+                           capture_output=True, text=True)
+    if found.returncode != 0:
+        parser.error(f"--baseline: {commit!r} is not a commit of {ROOT}")
+    sha = found.stdout.strip()
+    folder = Path(tempfile.mkdtemp(prefix=f"bloom-baseline-{sha[:7]}-"))
+    archive = subprocess.run(["git", "-C", str(ROOT), "archive", "--format=tar", sha], capture_output=True, check=True)
+    subprocess.run(["tar", "-x", "-C", str(folder)], input=archive.stdout, check=True)
+    return sha, folder
+
+
+def _describe_this_tree() -> str:
+    head = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
+    dirty = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "--untracked-files=no"],
+                           capture_output=True, text=True)
+    return head.stdout.strip() + (" + uncommitted changes" if dirty.stdout.strip() else "")
+
+
+def baseline_report(args, parser) -> int:
+    try:
+        for z in BASELINE_POSITIONS:
+            FrameState(width=args.width, height=args.height, z=z, seed=args.seed).validate()
+    except ValueError as exc:
+        parser.error(str(exc))
+    extra = defines_from_args(args)
+    sha, folder = _commit_tree(args.baseline, parser)
+    workers = {}
+    try:
+        workers = {"baseline": _Worker(folder), "this tree": _Worker(ROOT)}
+        states = [dict(width=args.width, height=args.height, z=z, seed=args.seed, speed=DEFAULT_SPEED)
+                  for z in BASELINE_POSITIONS]
+        builds = []                                    # (tree, row, pipeline)
+        for tree, worker in workers.items():
+            pipelines = worker.hello["pipelines"]
+            default = worker.hello.get("default") or ("temporal" if "temporal" in pipelines else "raw")
+            for row, pipeline in (("raw", "raw"), ("default", default)):
+                if row == "default" and pipeline == "raw":
+                    continue                           # the raw build's frames are the default's too
+                worker.ask(op="build", name=row, pipeline=pipeline, defines=extra if tree == "this tree" else {},
+                           states=states)
+                builds.append((tree, row, pipeline))
+        times = {build: [] for build in builds}
+        for k in range(-1, args.repeats):              # frame -1 compiles and starts each history
+            for index in range(len(states)):
+                for build in builds:
+                    tree, row, _ = build
+                    seconds = workers[tree].ask(op="frame", name=row, index=index, k=k)["seconds"]
+                    if k >= 0:
+                        times[build].append(seconds)
+    finally:
+        for worker in workers.values():
+            worker.close()
+        shutil.rmtree(folder, ignore_errors=True)
+    medians = {(tree, row): statistics.median(values) for (tree, row, _), values in times.items()}
+    pipelines = {(tree, row): pipeline for tree, row, pipeline in builds}
+    for tree in workers:
+        if (tree, "default") not in medians:
+            medians[tree, "default"], pipelines[tree, "default"] = medians[tree, "raw"], "raw"
+    print(f"renderer: {renderer_string()}")
+    print(f"{args.width}x{args.height}, seed {args.seed}, z in {BASELINE_POSITIONS}, speed {DEFAULT_SPEED:g}, "
+          f"dt 1/60, {args.repeats} frames of flight from each, interleaved; medians")
+    print(f"baseline: {sha[:7]}; this tree: {_describe_this_tree()}")
+    print("| what | baseline | this tree | ratio |")
+    print("|---|---|---|---|")
+    for row, label in (("raw", "raw frame"), ("default", "displayed frame in flight (default pipeline)")):
+        base, this = medians["baseline", row], medians["this tree", row]
+        print(f"| {label} ({pipelines['baseline', row]} / {pipelines['this tree', row]}) | {1000 * base:.0f} ms | "
+              f"{1000 * this:.0f} ms | {this / base:.2f}x |")
     return 0
 
 
