@@ -202,3 +202,14 @@ def test_budget_rows_are_what_their_commands_print(gl_context):
     means = [budget.measure(FrameState(width=w, height=h, z=6.0)).figures.mean_iterations
              for w, h in ((160, 90), (320, 180))] + [big.mean_iterations]
     assert _row("mean iterations, 160×90 / 320×180 / 640×360") == " / ".join(f"{m:.1f}" for m in means)
+
+
+def test_readmes_python_runs(gl_context):
+    """README's Python example, at 64x36 and two frames of flight so that it stays cheap."""
+    code = re.search(r"```python\n(.*?)```", README, re.S).group(1)
+    code = re.sub(r"width=\d+, height=\d+", "width=64, height=36", code)
+    code = re.sub(r"range\(\d+\)", "range(2)", code)
+    scope: dict = {}
+    exec(compile(code, "README.md", "exec"), scope)
+    assert scope["image"].shape == (36, 64, 3) and scope["image"].std() > 0
+    assert scope["fields"]
