@@ -213,3 +213,15 @@ def test_readmes_python_runs(gl_context):
     exec(compile(code, "README.md", "exec"), scope)
     assert scope["image"].shape == (36, 64, 3) and scope["image"].std() > 0
     assert scope["fields"]
+
+
+# A repository path written in backticks, e.g. `shaders/march.glsl` or `tests/golden/*.png`.
+REPO_PATH = re.compile(r"`((?:shaders|web|bloom_passage|tools|tests|docs|\.ci)/[\w.*/-]*)`")
+
+
+@pytest.mark.parametrize("document", DOCUMENTS, ids=lambda p: str(p.relative_to(ROOT)))
+def test_every_path_named_exists(document):
+    """The file tables and prose name real files: a file that moves takes its documents along."""
+    named = set(REPO_PATH.findall(TEXTS[document]))
+    missing = sorted(p for p in named if not (any(ROOT.glob(p)) if "*" in p else (ROOT / p).exists()))
+    assert not missing, f"{document.name} names {missing}"
