@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
+import functools
 import math
 import os
 from dataclasses import dataclass, field
@@ -20,12 +23,20 @@ END_T_CUTOFF, END_DISTANCE, END_STEP_CAP = END.T_CUTOFF, END.DISTANCE, END.STEP_
 
 # A frame larger than one tile is drawn tile by tile, one draw call each, finished before the
 # next: Python handles Ctrl-C only between calls, and one draw of a 2048x2048 frame took 68 s.
+# Each tile is waited for on a fence polled every FENCE_POLL_NS (finish_interruptibly), not in
+# glFinish, so Ctrl-C acts within a poll even while a tile draws: a tile of the temporal march
+# costs about 2.6x one of raw (4.36 s against 1.66 s median at 2048x2048, load 10), and Ctrl-C
+# waited for it (1.22 / 2.20 s, issue 20 item 8). The tile left drawing does not hold up the
+# exit (a 21 s tile: exit 0.28 s after the interrupt).
 # Tiles are whole 64x64 blocks, the bins llvmpipe shares out to its threads, about two bins
 # per thread (2 threads: 128x128), so no thread idles. On 2 cores shared with other renders
 # (load 1.3 and 4.6) a 128x128 tile of a 1024x1024 frame at z 6 took 0.54 / 0.28 s median and
 # 0.98 / 1.40 s at most, and 640x360 took as long tiled as in one draw (5.2 s against 5.1 and
 # 5.8 s): python tools/benchmark.py --tiles --width 640 --height 360 --repeats 3.
 BIN_SIDE = 64
+FENCE_POLL_NS = 50_000_000
+_GL_SYNC_GPU_COMMANDS_COMPLETE, _GL_SYNC_FLUSH_COMMANDS_BIT = 0x9117, 0x1
+_GL_TIMEOUT_EXPIRED, _GL_WAIT_FAILED = 0x911B, 0x911D
 
 
 def default_tile_side() -> int:
@@ -43,9 +54,50 @@ def tiles(width: int, height: int, side: int) -> list[tuple[int, int, int, int]]
             for y in range(0, height, side) for x in range(0, width, side)]
 
 
+@functools.lru_cache(maxsize=1)
+def _sync_functions():
+    """glFenceSync, glClientWaitSync and glDeleteSync of the current EGL context (ctypes,
+    through eglGetProcAddress; moderngl has no fences), or None where EGL lacks them."""
+    try:
+        egl = ctypes.CDLL(ctypes.util.find_library("EGL") or "libEGL.so.1")
+        lookup = egl.eglGetProcAddress
+    except (OSError, AttributeError):
+        return None
+    lookup.restype, lookup.argtypes = ctypes.c_void_p, [ctypes.c_char_p]
+    types = {b"glFenceSync": ctypes.CFUNCTYPE(ctypes.c_void_p, ctypes.c_uint, ctypes.c_uint),
+             b"glClientWaitSync": ctypes.CFUNCTYPE(ctypes.c_uint, ctypes.c_void_p, ctypes.c_uint, ctypes.c_uint64),
+             b"glDeleteSync": ctypes.CFUNCTYPE(None, ctypes.c_void_p)}
+    addresses = {name: lookup(name) for name in types}
+    if not all(addresses.values()):
+        return None
+    return tuple(types[name](addresses[name]) for name in types)
+
+
+def finish_interruptibly(ctx) -> None:
+    """Wait until the GL commands issued so far are done, as ctx.finish() does, but on a
+    fence polled every FENCE_POLL_NS, so Python can raise KeyboardInterrupt between polls
+    (glFinish holds the interpreter until the work is done). Falls back to ctx.finish()."""
+    functions = _sync_functions()
+    fence = functions[0](_GL_SYNC_GPU_COMMANDS_COMPLETE, 0) if functions else None
+    if not fence:
+        ctx.finish()
+        return
+    _, wait, delete = functions
+    try:
+        while True:
+            status = wait(fence, _GL_SYNC_FLUSH_COMMANDS_BIT, FENCE_POLL_NS)
+            if status == _GL_WAIT_FAILED:
+                ctx.finish()
+            if status != _GL_TIMEOUT_EXPIRED:
+                return
+    finally:
+        delete(fence)
+
+
 def draw_tiled(program, fbo, width: int, height: int, side: int, show_progress: bool = False) -> None:
     """Draw the full-screen triangle with `program` into `fbo` tile by tile (tiles()),
-    finishing each, so a KeyboardInterrupt lands within a tile; a bar over the tiles when
+    finishing each (finish_interruptibly), so a KeyboardInterrupt lands within FENCE_POLL_NS,
+    the tile in flight left to the GL; a bar over the tiles when
     `show_progress` and there is more than one."""
     ctx = get_context()
     boxes = tiles(width, height, side)
@@ -58,7 +110,7 @@ def draw_tiled(program, fbo, width: int, height: int, side: int, show_progress: 
         for box in boxes:
             fbo.scissor = box
             vao.render(mode=ctx.TRIANGLES, vertices=3)
-            ctx.finish()           # a KeyboardInterrupt lands here, after this tile
+            finish_interruptibly(ctx)      # a KeyboardInterrupt lands here, within a poll
     finally:
         fbo.scissor = None
         vao.release()
