@@ -23,7 +23,6 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import os
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -31,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import sequence
+from ..cache import cached, usable as cache_usable
 from ..cliutil import (add_define_argument, add_state_arguments, defines_from_args, nonnegative_int,
                        positive_float, positive_int, progress, shutter_angle, state_from_args)
 from .common import overlay, save_png, upscale, write_json
@@ -72,10 +72,6 @@ BROKEN = (
 )
 
 
-def cache_dir() -> Path:
-    return Path(os.environ.get("BLOOM_PASSAGE_CACHE", Path.home() / ".cache" / "bloom-passage"))
-
-
 def _film_key(state, frames: int, fps: float, instants: int, supersample: int, shutter_angle: float,
               defines: dict) -> str:
     from ..assembly import assemble_program
@@ -92,23 +88,18 @@ def film_stack(state, frames: int, fps: float, *, instants: int = sequence.FILM_
                supersample: int = sequence.FILM_SUPERSAMPLE, shutter_angle: float = sequence.FILM_SHUTTER_ANGLE,
                defines=None, cache: bool = True, desc: str = "film") -> np.ndarray:
     """(frames, H, W, 3) uint8 film of the flight from `state`, cached on disk by the shader
-    text and every input (BLOOM_PASSAGE_CACHE, default ~/.cache/bloom-passage)."""
+    text and every input (bloom_passage.cache)."""
     from ..renderer import Renderer
 
     defines = dict(defines or {})
-    path = cache_dir() / "film" / f"{_film_key(state, frames, fps, instants, supersample, shutter_angle, defines)}.npy"
-    if cache and path.is_file():
-        return np.load(path)
-    renderer = Renderer(defines=defines)
-    images = sequence.film_frames(state, frames, fps, instants=instants, supersample=supersample,
-                                  shutter_angle=shutter_angle, renderer=renderer)
-    stack = np.stack(list(progress(images, frames, desc)))
-    if cache:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        partial = path.with_suffix(".partial.npy")
-        np.save(partial, stack)
-        partial.replace(path)
-    return stack
+
+    def render() -> np.ndarray:
+        images = sequence.film_frames(state, frames, fps, instants=instants, supersample=supersample,
+                                      shutter_angle=shutter_angle, renderer=Renderer(defines=defines))
+        return np.stack(list(progress(images, frames, desc)))
+
+    key = _film_key(state, frames, fps, instants, supersample, shutter_angle, defines)
+    return cached("film", key, render, shape=(frames, state.height, state.width, 3), dtype=np.uint8, enabled=cache)
 
 
 def method_stack(method: Method, state, frames: int, fps: float, warmup: int = DEFAULT_WARMUP,
@@ -293,14 +284,8 @@ def converged_reference(state, frames: int = STILL_FRAMES, step: float = 0.005, 
 
     defines = {**fixed_march(step), "BP_PREFILTER": 0}
     key = hashlib.sha256(f"{_film_key(state, frames, 0.0, 0, 0, 0.0, defines)}-still".encode()).hexdigest()[:24]
-    path = cache_dir() / "still" / f"{key}.npy"
-    if cache and path.is_file():
-        return np.load(path)
-    reference = jitter_mean(state, frames, defines)
-    if cache:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        np.save(path, reference)
-    return reference
+    return cached("still", key, lambda: jitter_mean(state, frames, defines), shape=(state.height, state.width, 3),
+                  dtype=np.float64, enabled=cache)
 
 
 def film_convergence(state, fps: float, frame: int, *, instants: int = sequence.FILM_INSTANTS,
@@ -319,15 +304,9 @@ def film_convergence(state, fps: float, frame: int, *, instants: int = sequence.
         film = film_stack(state, frame + 1, fps, instants=instants, supersample=supersample,
                           shutter_angle=shutter_angle, defines=defines, cache=cache)[frame]
     key = _film_key(state, frame, fps, 2 * instants, 2 * supersample, shutter_angle, defines)
-    path = cache_dir() / "film" / f"{key}-doubled.npy"
-    if cache and path.is_file():
-        doubled = np.load(path)
-    else:
-        doubled = sequence.film_frame(Renderer(defines=defines), state, frame, fps, instants=2 * instants,
-                                      supersample=2 * supersample, shutter_angle=shutter_angle)
-        if cache:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            np.save(path, doubled)
+    doubled = cached("film", f"{key}-doubled", lambda: sequence.film_frame(
+        Renderer(defines=defines), state, frame, fps, instants=2 * instants, supersample=2 * supersample,
+        shutter_angle=shutter_angle), shape=(state.height, state.width, 3), dtype=np.uint8, enabled=cache)
     lum = luminance_stack(np.stack([film, doubled]))
     return float(peak_signal_noise_ratio(lum[1], lum[0], data_range=255))
 
@@ -426,7 +405,7 @@ def run(args) -> int:
     state = state_from_args(args)
     defines = defines_from_args(args)
     if args.still:
-        still = run_still(state, args.still_frames, defines, cache=not args.no_cache)
+        still = run_still(state, args.still_frames, defines, cache=not args.no_cache and cache_usable())
         print(f"temporal --still: {state.width}x{state.height}, z {state.z:g}, seed {state.seed}: accumulated "
               f"PSNR to the converged reference after 1, 8, 16, {len(still.psnr)} frames: "
               + ", ".join(f"{still.psnr[i - 1]:.2f}" for i in (1, 8, 16, len(still.psnr)) if i <= len(still.psnr))
@@ -440,7 +419,7 @@ def run(args) -> int:
         raise ValueError(f"--frames: at least 3 (popPct needs a second difference), got {args.frames}")
     result = run_methods(state, args.frames, args.fps, warmup=args.warmup, instants=args.instants,
                          supersample=args.supersample, shutter_angle=args.shutter_angle, defines=defines,
-                         cache=not args.no_cache, convergence=not args.no_film_check)
+                         cache=not args.no_cache and cache_usable(), convergence=not args.no_film_check)
     print_table(result)
     if args.json:
         print(f"wrote {write_json(args.json, result)}")
