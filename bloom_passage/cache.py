@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 import sys
 import tempfile
@@ -113,7 +114,7 @@ def read(path: Path, key: str, shape: tuple | None = None, dtype=None) -> tuple[
     try:
         fields = json.loads(data[len(MAGIC):end])
         stored_key, stored_shape, name, digest = fields["key"], fields["shape"], fields["dtype"], fields["sha256"]
-    except (ValueError, TypeError, KeyError):
+    except (ValueError, TypeError, KeyError, RecursionError):
         return None, "its header is damaged"
     if stored_key != key:
         return None, f"holds the entry {str(stored_key)[:40]!r}, not this one"
@@ -125,7 +126,7 @@ def read(path: Path, key: str, shape: tuple | None = None, dtype=None) -> tuple[
     if dtype is not None and np.dtype(name) != np.dtype(dtype):
         return None, f"holds {name}, expected {np.dtype(dtype).name}"
     payload = memoryview(data)[end + 1:]
-    expected = int(np.prod(stored_shape, dtype=np.int64)) * np.dtype(name).itemsize
+    expected = math.prod(stored_shape) * np.dtype(name).itemsize
     if len(payload) != expected:
         return None, f"holds {len(payload)} bytes of data, its header says {expected} (truncated?)"
     if hashlib.sha256(payload).hexdigest() != digest:

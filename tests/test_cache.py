@@ -84,7 +84,23 @@ def _other_numbers_plain_npy(path):
         np.save(out, np.zeros((FRAMES, STATE.height, STATE.width, 3), np.uint8))
 
 
-DAMAGE = {"truncated to 200 bytes": _truncate, "empty": _empty, "random bytes": _random_bytes,
+def _nested_header(path):
+    """A header line of 3000 nested brackets (json recursion), then the entry's data."""
+    data = path.read_bytes()
+    path.write_bytes(cache.MAGIC + b"[" * 3000 + b"]" * 3000 + b"\n" + data[data.index(b"\n", len(cache.MAGIC)) + 1:])
+
+
+def _huge_shape(path):
+    """A header whose shape multiplies past 64 bits, the checksum of the real data kept."""
+    data = path.read_bytes()
+    end = data.index(b"\n", len(cache.MAGIC))
+    header = json.loads(data[len(cache.MAGIC):end])
+    header["shape"] = [2**40, 2**40, 2**40]
+    path.write_bytes(cache.MAGIC + json.dumps(header).encode() + b"\n" + data[end + 1:])
+
+
+DAMAGE = {"nested header": _nested_header, "huge shape": _huge_shape,
+          "truncated to 200 bytes": _truncate, "empty": _empty, "random bytes": _random_bytes,
           "other numbers under its header": _other_numbers, "other numbers, plain npy": _other_numbers_plain_npy}
 
 
