@@ -13,18 +13,22 @@ a page change sends `event: page` (the page reloads from the state in its URL).
 A quiet server: only Host names that cannot be DNS-rebound are answered (loopback names, IP
 literals, the --host given; others get 403, as Vite and webpack-dev-server do); a connection
 that sends nothing for IDLE_TIMEOUT_SECONDS is closed (the event stream sends keep-alives, so
-it stays); at most MAX_CONNECTIONS are served at once (the rest wait in the listen backlog);
+it stays), and so is one that has not finished a request's headers HEADER_TIMEOUT_SECONDS after
+it began waiting for them, however it trickles them in; a target over MAX_TARGET_LENGTH gets
+414, a name the OS cannot open (a segment over 255 bytes) 404; at most MAX_CONNECTIONS are served at once (the rest wait in the listen backlog);
 a client that goes away is not an error, and nothing prints a traceback unless --verbose.
 """
 
 from __future__ import annotations
 
 import errno
+import io
 import ipaddress
 import json
 import socket
 import sys
 import threading
+import time
 import traceback
 import webbrowser
 from http import HTTPStatus
@@ -54,6 +58,9 @@ SHADER_PREFIX = "/shaders/"
 POLL_SECONDS = 0.25          # a saved file shows in the page within about this
 KEEPALIVE_SECONDS = 15.0     # SSE comment so idle proxies and the browser keep the stream
 IDLE_TIMEOUT_SECONDS = 10.0  # a connection silent this long is closed (a browser reconnects)
+HEADER_TIMEOUT_SECONDS = 10.0  # a request line and headers not all in by then: closed (slowloris)
+MAX_TARGET_LENGTH = 8192     # bytes of request target; longer is 414 (browsers send far less)
+LOG_LINE_LENGTH = 200        # a --verbose log line quotes at most this much of a request
 MAX_CONNECTIONS = 128        # handler threads at once; 3000 idle sockets once cost 3003 threads
 MAX_EVENT_STREAMS = 32       # open pages with live reload; each holds one connection
 LOOPBACK_NAMES = ("localhost",)
@@ -138,12 +145,15 @@ def resolve_request(target: str, web_root: Path, shader_root: Path) -> Path | No
         return None                                   # no directory listings
     if any(segment.startswith(".") for segment in relative.split("/")):
         return None                                   # no dotfiles (.git, editor swap files)
-    root = root.resolve()
-    candidate = (root / relative).resolve()
-    if not candidate.is_relative_to(root):
-        raise RefusedPath("outside the served folder")  # e.g. a symlink pointing out
-    if not candidate.is_file():
-        return None
+    try:
+        root = root.resolve()
+        candidate = (root / relative).resolve()
+        if not candidate.is_relative_to(root):
+            raise RefusedPath("outside the served folder")  # e.g. a symlink pointing out
+        if not candidate.is_file():
+            return None
+    except OSError:
+        return None              # a name the OS cannot open (ENAMETOOLONG, ELOOP, EACCES): no such file
     return candidate
 
 
@@ -205,6 +215,28 @@ class FolderWatcher:
             return self.version, self.last_change
 
 
+class _DeadlineReader(io.RawIOBase):
+    """A socket's reads, each waiting at most the idle timeout and, while a deadline is set,
+    no later than it: a client trickling a header line now and then cannot hold a slot."""
+
+    def __init__(self, sock: socket.socket, idle_timeout: float):
+        self._sock = sock
+        self._idle = idle_timeout
+        self.deadline: float | None = None      # time.monotonic() by which the reads must end
+
+    def readable(self) -> bool:
+        return True
+
+    def readinto(self, buffer) -> int:
+        timeout = self._idle
+        if self.deadline is not None:
+            timeout = min(timeout, self.deadline - time.monotonic())
+            if timeout <= 0:
+                raise TimeoutError("the request's headers took too long")
+        self._sock.settimeout(timeout)
+        return self._sock.recv_into(buffer)
+
+
 class BloomRequestHandler(BaseHTTPRequestHandler):
     server_version = "BloomPassage"
     sys_version = ""
@@ -213,10 +245,35 @@ class BloomRequestHandler(BaseHTTPRequestHandler):
     def setup(self):
         self.timeout = self.server.idle_timeout     # StreamRequestHandler sets it on the socket
         super().setup()
+        self._reader = _DeadlineReader(self.connection, self.server.idle_timeout)
+        self.rfile = io.BufferedReader(self._reader)
+
+    def handle_one_request(self):
+        # The request line and headers have HEADER_TIMEOUT_SECONDS in all; the body-less
+        # methods served here read nothing after them.
+        self._reader.deadline = time.monotonic() + self.server.header_timeout
+        try:
+            super().handle_one_request()
+        finally:
+            self._reader.deadline = None
+
+    def parse_request(self) -> bool:
+        if not super().parse_request():
+            return False
+        self._reader.deadline = None
+        if len(self.path) > MAX_TARGET_LENGTH:
+            self.close_connection = True        # one log line (send_error would add a second)
+            self._send_text(HTTPStatus.REQUEST_URI_TOO_LONG, f"the request target is over "
+                            f"{MAX_TARGET_LENGTH} bytes", self.command == "HEAD")
+            return False
+        return True
 
     def log_message(self, format, *args):  # noqa: A002 - http.server API
         if self.server.verbose:
-            sys.stderr.write(f"{self.address_string()} {format % args}\n")
+            text = (format % args).replace("\n", " ")
+            if len(text) > LOG_LINE_LENGTH:
+                text = text[:LOG_LINE_LENGTH] + f"... ({len(text)} characters)"
+            sys.stderr.write(f"{self.address_string()} {text}\n")
 
     def _send_headers(self, status: HTTPStatus, content_type: str, length: int | None) -> None:
         self.send_response(status)
@@ -328,11 +385,12 @@ class BloomServer(ThreadingHTTPServer):
 
     def __init__(self, address, web_root: Path, shader_root: Path, live_reload: bool = True,
                  verbose: bool = False, idle_timeout: float = IDLE_TIMEOUT_SECONDS,
-                 max_connections: int = MAX_CONNECTIONS):
+                 header_timeout: float = HEADER_TIMEOUT_SECONDS, max_connections: int = MAX_CONNECTIONS):
         self.web_root = Path(web_root)
         self.shader_root = Path(shader_root)
         self.verbose = verbose
         self.idle_timeout = idle_timeout
+        self.header_timeout = header_timeout
         self.watcher = None
         self.address_family = address_family(address[0], address[1])
         self.host_names = (str(address[0]).strip("[]").lower(),)
@@ -419,7 +477,7 @@ def make_server(host: str = "127.0.0.1", port: int = 8000, web_root: Path | None
                 shader_root: Path | None = None, live_reload: bool = True,
                 verbose: bool = False, **limits) -> BloomServer:
     """A bound server (not yet serving); port 0 picks a free port (see .url). limits:
-    idle_timeout, max_connections (BloomServer)."""
+    idle_timeout, header_timeout, max_connections (BloomServer)."""
     return BloomServer((host, port), web_root or web_dir(), shader_root or shader_dir(),
                        live_reload=live_reload, verbose=verbose, **limits)
 

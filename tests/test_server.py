@@ -592,3 +592,84 @@ def test_live_reload_streams_are_capped(site):
         assert raw_get(site, "/main.js")[0] == 200
     finally:
         connection.close()
+
+
+# --------------------------------------------------------------------------- issue 20 item 4
+
+@pytest.mark.parametrize("target,expected", [
+    ("/shaders/" + "a" * 260 + ".glsl", 404),            # a segment over NAME_MAX (255 bytes)
+    ("/" + "a" * 260 + ".js", 404),
+    ("/shaders/" + "/".join(["b" * 200] * 30) + ".glsl", 404),   # a path over PATH_MAX in all
+    ("/" + "c" * 20000 + ".js", 414),                      # a target over MAX_TARGET_LENGTH
+], ids=["shader-segment", "web-segment", "deep", "over-long"])
+def test_names_the_os_cannot_open_get_a_status(site, target, expected):
+    """A 260-byte segment once got an empty reply (an OSError 'File name too long' escaped)."""
+    status, _, body = raw_get(site, target)
+    assert status == expected, body[:200]
+
+
+@pytest.mark.parametrize("verbose", [False, True], ids=["quiet", "verbose"])
+def test_an_unopenable_name_prints_at_most_one_short_line(verbose):
+    """The same request once printed the whole path in an OSError line (60 KB for a long URL)."""
+    process, url = _serve_process(*(["--verbose"] if verbose else []))
+    host, port = _address(url)
+    try:
+        for target in ("/shaders/" + "a" * 260 + ".glsl", "/" + "/".join(["d" * 250] * 200) + ".js"):
+            with socket.create_connection((host, port), timeout=10) as sock:
+                sock.sendall(f"GET {target} HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n\r\n".encode())
+                reply = b""
+                while chunk := sock.recv(65536):
+                    reply += chunk
+            assert reply.split(b"\r\n", 1)[0] in (b"HTTP/1.1 404 Not Found", b"HTTP/1.1 414 Request-URI Too Long"), reply[:100]
+    finally:
+        _, stderr = _stop(process)
+    lines = [line for line in stderr.splitlines() if line.strip()]
+    assert "Traceback" not in stderr and "OSError" not in stderr, stderr[:2000]
+    if verbose:
+        assert len(lines) == 2 and all(len(line) < 400 for line in lines), stderr[:2000]
+    else:
+        assert lines == [], stderr[:2000]
+
+
+def test_slow_headers_do_not_hold_every_slot():
+    """140 connections sending one header line every 4 s once held all 128 slots for ever: the
+    idle timeout counted each read. Here 6 slow senders (a line every 0.2 s, well inside the
+    0.5 s idle timeout) against 4 slots and a 1 s deadline for a request's headers; a normal GET
+    is then answered once the deadline frees a slot, where before it waited as long as the
+    senders kept going (here 6 s, past the GET's 4 s timeout)."""
+    server = start(make_server("127.0.0.1", 0, live_reload=False, idle_timeout=0.5, header_timeout=1.0,
+                               max_connections=4))
+    address = server.server_address[:2]
+    stop_sending = threading.Event()
+    closed_by_server = []
+
+    def slow_sender():
+        with socket.create_connection(address, timeout=10) as sock:
+            try:
+                sock.sendall(b"GET /main.js HTTP/1.1\r\n")
+                started = time.monotonic()
+                while not stop_sending.is_set() and time.monotonic() - started < 6.0:
+                    sock.sendall(b"X-Slow: 1\r\n")
+                    time.sleep(0.2)
+                sock.settimeout(3.0)                # a deadline frees each slot within 1 s more
+                closed = sock.recv(1) == b""
+            except OSError:
+                closed = True
+            closed_by_server.append(closed)
+
+    senders = [threading.Thread(target=slow_sender, daemon=True) for _ in range(6)]
+    try:
+        for thread in senders:
+            thread.start()
+        time.sleep(0.3)
+        started = time.monotonic()
+        with urllib.request.urlopen(server.url + "main.js", timeout=4) as response:
+            assert response.status == 200
+        waited = time.monotonic() - started
+        assert waited < 3.5, waited               # two rounds of 1 s deadlines at most, plus slack
+    finally:
+        stop_sending.set()
+        for thread in senders:
+            thread.join(10)
+        stop(server)
+    assert closed_by_server == [True] * 6, closed_by_server
