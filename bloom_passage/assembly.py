@@ -7,14 +7,14 @@ the program in manifest order.
 
 from __future__ import annotations
 
-import json
 import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping
 
 from .contract import contract_defines
-from .resources import ShaderFolderError, shader_dir
+from .manifest import load_manifest, manifest_path, program_files
+from .resources import ShaderFolderError, read_folder_text, shader_dir
 from .settings import resolve
 
 # Mesa: "0:12(5): error: ...";  ANGLE / glslang: "ERROR: 0:12: '...' : ..."
@@ -25,24 +25,6 @@ _DEFINE_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
 class ShaderCompileError(RuntimeError):
     """A program failed to compile or link; the message names file:line with an excerpt."""
-
-
-def load_manifest(directory: Path | None = None) -> dict:
-    """The manifest; ShaderFolderError naming the file if it cannot be read or is malformed."""
-    path = (directory or shader_dir()) / "manifest.json"
-    try:
-        with open(path, encoding="utf-8") as fh:
-            manifest = json.load(fh)
-    except json.JSONDecodeError as exc:
-        raise ShaderFolderError(f"{path}:{exc.lineno}: not valid JSON ({exc.msg})") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ShaderFolderError(f"{path}: cannot be read ({getattr(exc, 'strerror', None) or exc})") from None
-    if not isinstance(manifest, dict) or not isinstance(manifest.get("programs"), dict):
-        raise ShaderFolderError(f"{path}: no 'programs' table")
-    for key in ("version", "precision"):
-        if key not in manifest:
-            raise ShaderFolderError(f"{path}: no '{key}' entry")
-    return manifest
 
 
 def format_define(value) -> str:
@@ -119,11 +101,7 @@ def assemble(files: list[str], defines: Mapping[str, object] | None = None,
     text_lines = list(header)
     line_map = [("<header>", i + 1) for i in range(len(header))]
     for name in files:
-        try:
-            source = (directory / name).read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as exc:
-            raise ShaderFolderError(f"{directory / 'manifest.json'} lists {name}, which cannot be read "
-                                    f"({getattr(exc, 'strerror', None) or exc})") from None
+        source = read_folder_text(directory, name)     # plain names, regular UTF-8 files, capped
         file_lines = source.split("\n")
         if file_lines and file_lines[-1] == "":
             file_lines.pop()
@@ -138,12 +116,10 @@ def assemble_program(program: str, defines: Mapping[str, object] | None = None,
     settings.glsl first (an unknown name or a value out of range is a ValueError)."""
     directory = directory or shader_dir()
     manifest = load_manifest(directory)
-    spec = manifest["programs"].get(program)
-    if not isinstance(spec, dict) or "vertex" not in spec or "fragment" not in spec:
-        known = ", ".join(sorted(manifest["programs"])) or "none"
-        raise ShaderFolderError(f"{directory / 'manifest.json'}: no program '{program}' with vertex and "
-                                f"fragment files (known: {known})")
+    if program not in manifest["programs"] or program == "comment":
+        known = ", ".join(sorted(k for k in manifest["programs"] if k != "comment")) or "none"
+        raise ShaderFolderError(f"{manifest_path(directory)}: no program '{program}' (known: {known})")
     resolved = resolve(defines, directory)
-    vertex = assemble(spec["vertex"], resolved, directory, manifest, program)
-    fragment = assemble(spec["fragment"], resolved, directory, manifest, program)
+    vertex = assemble(program_files(manifest, program, "vertex"), resolved, directory, manifest, program)
+    fragment = assemble(program_files(manifest, program, "fragment"), resolved, directory, manifest, program)
     return vertex, fragment

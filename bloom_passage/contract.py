@@ -14,7 +14,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping
 
-from .resources import ShaderFolderError
+from .manifest import load_manifest, manifest_path, parse_field
+from .resources import ShaderFolderError, shader_dir
 
 
 @dataclass(frozen=True)
@@ -33,26 +34,15 @@ class Mode:
     fields: tuple[Field, ...]
 
 
-def parse_field(spec: str) -> tuple[str, int, bool]:
-    name, _, kind = spec.partition(":")
-    if kind == "int":
-        return name, 1, True
-    return name, int(kind) if kind else 1, False
-
-
 def probe_modes(layout: Mapping) -> dict[str, Mode]:
-    slots = 4 * int(layout["targets"])
+    """A probe layout the manifest's schema has checked (slots and inputs fit), as Modes."""
     modes = {}
-    for index, (mode, spec) in enumerate(layout["modes"].items()):
+    for index, (mode, spec) in enumerate((k, v) for k, v in layout["modes"].items() if k != "comment"):
         fields, slot = [], 0
         for item in spec["out"]:
             name, size, integer = parse_field(item)
             fields.append(Field(name, slot, size, integer))
             slot += size
-        if slot > slots:
-            raise ShaderFolderError(f"manifest contract: probe mode {mode!r} needs {slot} slots, the probe has {slots}")
-        if len(spec["in"]) > 4:
-            raise ShaderFolderError(f"manifest contract: probe mode {mode!r} takes more than 4 inputs")
         modes[mode] = Mode(mode, index, tuple(spec["in"]), tuple(fields))
     return modes
 
@@ -77,23 +67,16 @@ def contract_defines(manifest: Mapping, program: str) -> list[tuple[str, int]]:
 
 def _group(group: str, directory: Path | None):
     """A contract group by name; ShaderFolderError naming the manifest if it is missing."""
-    from .resources import shader_dir
-
     directory = directory or shader_dir()
     contract = _cached_contract(directory)
-    if group not in contract:
-        raise ShaderFolderError(f"{directory / 'manifest.json'}: the contract has no group '{group}'")
+    if group not in contract or group == "comment":
+        raise ShaderFolderError(f"{manifest_path(directory)}: the contract has no group '{group}'")
     return contract[group]
 
 
 @functools.lru_cache(maxsize=8)
 def _cached_contract(directory: Path) -> dict:
-    from .assembly import load_manifest
-
-    contract = load_manifest(directory).get("contract", {})
-    if not isinstance(contract, dict):
-        raise ShaderFolderError(f"{directory / 'manifest.json'}: 'contract' is not a table")
-    return contract
+    return load_manifest(directory).get("contract", {})      # checked by the manifest's schema
 
 
 def enum_of(group: str, directory: Path | None = None) -> type[enum.IntEnum]:

@@ -14,13 +14,12 @@ from typing import Mapping
 
 import numpy as np
 
-from .assembly import load_manifest
+from .manifest import TARGET_FORMATS as FORMATS, pipeline_spec
 from .gl import get_context
 from .programs import get_program, set_uniforms
 from .settings import resolve
 from .state import FrameState
 
-FORMATS = {"rgba8": "f1", "rgba16f": "f2"}
 DEFAULT_SHUTTER_ANGLE = 360.0
 STILL_FRAMES = 32         # a held camera (the paused page) accumulates this many frames, then rests
 
@@ -47,9 +46,7 @@ class Pipeline:
 
         self.tile_side = tile_side or default_tile_side()
         self.progress = progress
-        spec = load_manifest().get("pipelines", {}).get(name)
-        if not isinstance(spec, dict) or "passes" not in spec:
-            raise ValueError(f"no pipeline {name!r} in shaders/manifest.json")
+        spec = pipeline_spec(name)            # ShaderFolderError naming the folder's manifest
         if not 0.0 <= shutter_angle <= 360.0:
             raise ValueError(f"shutter angle must be in 0..360 degrees, got {shutter_angle:g}")
         self.name = name

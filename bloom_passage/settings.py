@@ -5,6 +5,9 @@ Each `#define BP_NAME DEFAULT  // KIND[ LO..HI]: meaning` line there is a settin
 additions to the article's), `variant` (a failure the article met, brought back) and
 `switch`; a switch is 0 or 1 and 0 always means off. `resolve()` checks names and values
 before any work and writes a float setting as a float, so `BP_STEP_FACTOR=1` compiles.
+settings.glsl is read as every shader-folder file is (resources.read_folder_text), and a
+line it cannot use (a range with LO > HI, a default outside it, a number that is not one) is
+a ShaderFolderError naming the file and line: the folder's fault, never the `--define`'s.
 """
 
 from __future__ import annotations
@@ -17,7 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping
 
-from .resources import ShaderFolderError, shader_dir
+from .resources import ShaderFolderError, read_folder_text, shader_dir
 
 SETTINGS_FILE = "settings.glsl"
 _LINE = re.compile(r"^#define\s+(BP_[A-Z0-9_]+)\s+(\S+)\s*//\s*(\w+)(?:\s+(\S+)\.\.(\S+))?:\s*(.+)$")
@@ -53,41 +56,59 @@ class Setting:
         return float(value) if self.kind == "float" else int(value)
 
 
-def _number(text: str):
-    return float(text) if any(c in text for c in ".eE") else int(text)
+def _number(text: str, kind: str, where: str):
+    """A GLSL literal of settings.glsl as a number of its kind, else ShaderFolderError."""
+    try:
+        number = float(text) if any(c in text for c in ".eE") else int(text)
+    except ValueError:
+        number = None
+    if number is None or not math.isfinite(number) or (kind == "int" and not isinstance(number, int)):
+        raise ShaderFolderError(f"{where}: {text!r} is not {'an integer' if kind == 'int' else 'a number'}")
+    return number
 
 
-def parse_settings(text: str) -> dict[str, Setting]:
+def parse_settings(text: str, source: str = SETTINGS_FILE) -> dict[str, Setting]:
+    """The settings of settings.glsl's text; `source` names the file in errors."""
     table = {}
-    for line in text.splitlines():
+    for number, line in enumerate(text.splitlines(), 1):
         match = _LINE.match(line.strip())
         if not match:
             continue
         name, default, kind, low, high, meaning = match.groups()
+        where = f"{source}:{number}: {name}"
+        if name in table:
+            raise ShaderFolderError(f"{where} is defined twice")
         if kind in ("float", "int"):
             if low is None:
-                raise ShaderFolderError(f"{SETTINGS_FILE}: {name} needs a range, e.g. 'float 0..1:'")
-            table[name] = Setting(name, kind, "tuning", _number(default), _number(low), _number(high), meaning)
+                raise ShaderFolderError(f"{where} needs a range, e.g. 'float 0..1:'")
+            lo, hi, value = (_number(t, kind, where) for t in (low, high, default))
+            if not lo <= hi:
+                raise ShaderFolderError(f"{where}: the range {low}..{high} is inverted (needs LO <= HI)")
+            if not lo <= value <= hi:
+                raise ShaderFolderError(f"{where}: the default {default} is outside its range {low}..{high}")
+            table[name] = Setting(name, kind, "tuning", value, lo, hi, meaning)
         elif kind in SWITCH_ROLES:
+            if default not in ("0", "1"):
+                raise ShaderFolderError(f"{where}: a switch's default is 0 or 1, not {default!r}")
             table[name] = Setting(name, "switch", kind, int(default), 0, 1, meaning)
         else:
-            raise ShaderFolderError(f"{SETTINGS_FILE}: {name} has an unknown kind {kind!r}")
+            raise ShaderFolderError(f"{where} has an unknown kind {kind!r}")
     return table
 
 
 @functools.lru_cache(maxsize=8)
-def _load(path: Path, mtime: int) -> dict[str, Setting]:
-    return parse_settings(path.read_text(encoding="utf-8"))
+def _load(path: Path, mtime: int, size: int) -> dict[str, Setting]:
+    return parse_settings(read_folder_text(path.parent, path.name), str(path))
 
 
 def settings(directory: Path | None = None) -> dict[str, Setting]:
     """Name -> Setting, in settings.glsl's order."""
     path = (directory or shader_dir()) / SETTINGS_FILE
     try:
-        mtime = path.stat().st_mtime_ns
+        info = path.stat()
     except OSError as exc:
         raise ShaderFolderError(f"{path}: cannot be read ({exc.strerror or exc})") from None
-    return _load(path, mtime)
+    return _load(path, info.st_mtime_ns, info.st_size)
 
 
 def resolve(defines: Mapping[str, object] | None, directory: Path | None = None) -> dict[str, float | int]:

@@ -6,7 +6,8 @@ import sys
 
 import pytest
 
-from bloom_passage.assembly import assemble_program, load_manifest
+from bloom_passage.assembly import assemble_program
+from bloom_passage.manifest import load_manifest
 from bloom_passage.programs import get_program
 
 VARIANTS = [

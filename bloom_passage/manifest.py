@@ -1,0 +1,270 @@
+"""The shader manifest (shaders/manifest.json): the one place it is read and checked.
+
+load_manifest() reads it as any shader-folder file is read (resources.read_folder_text: a
+regular UTF-8 file under the size cap), parses it and checks it against the schema below
+before anything uses it, so a malformed folder is one ShaderFolderError line naming the
+manifest's path and the field, `.../manifest.json: <problem> (in <field>)`, never a TypeError
+later. program_files() is a program's file list with its "@group" entries expanded.
+
+The schema (every table may also hold a "comment" string; other top-level tables are left to
+their readers):
+- version: a GLSL version such as "300 es"; precision: a non-empty list of
+  "<lowp|mediump|highp> <type>";
+- groups (optional): name -> a non-empty list of plain file names; a program's list names a
+  group as "@name", which expands in place (groups do not nest);
+- programs: name -> {vertex, fragment: non-empty lists of plain file names or "@group";
+  contract (optional): names of contract groups};
+- pipelines: name -> {targets: name -> {format: one of TARGET_FORMATS, history: bool,
+  filter: "linear" | "nearest"}; passes: a non-empty list of {name, program, defines
+  (BP_* -> number), inputs (sampler uniform -> "target" or, for a history target,
+  "target:previous"), outputs (targets)}};
+- contract: name -> either an enum (a list of distinct identifiers) or a probe layout
+  {targets: 1..8 render targets, modes: name -> {in: at most 4 names, out: fields "name",
+  "name:int" or "name:K" (K slots), fitting in 4 * targets slots}}.
+
+A plain file name has no separator, is not "." or "..", and holds no control character;
+resources.read_folder_text also refuses a name whose file (symlinks followed) lies outside.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+from typing import Mapping
+
+from .resources import ShaderFolderError, plain_name_problem, read_folder_text, shader_dir
+
+MANIFEST_FILE = "manifest.json"
+TARGET_FORMATS = {"rgba8": "f1", "rgba16f": "f2"}   # a target's format -> numpy read-back dtype
+TARGET_FILTERS = ("linear", "nearest")
+MAX_PROBE_TARGETS = 8                                # WebGL2 guarantees 4; desktop GL gives 8
+MAX_PROBE_INPUTS = 4                                 # a probe mode's inputs fill one vec4
+GROUP_PREFIX = "@"
+
+_IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_-]*$")
+_VERSION = re.compile(r"^[0-9]{3}( es)?$")
+_PRECISION = re.compile(r"^(lowp|mediump|highp) [A-Za-z_][A-Za-z0-9_]*$")
+_FIELD = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)(?::(int|[1-9][0-9]*))?$")
+_DEFINE = re.compile(r"^BP_[A-Z0-9_]+$")
+
+
+def parse_field(spec: str) -> tuple[str, int, bool]:
+    """A probe output field "name", "name:K" or "name:int" as (name, slots, integer)."""
+    match = _FIELD.match(spec)
+    if match is None:
+        raise ValueError(f"{spec!r} is not a field ('name', 'name:int' or 'name:K')")
+    name, kind = match.groups()
+    if kind == "int":
+        return name, 1, True
+    return name, int(kind) if kind else 1, False
+
+
+def manifest_path(directory: Path | None = None) -> Path:
+    return (directory or shader_dir()) / MANIFEST_FILE
+
+
+def load_manifest(directory: Path | None = None) -> dict:
+    """The manifest, checked; ShaderFolderError with one line naming it and the field."""
+    path = manifest_path(directory)
+    text = read_folder_text(path.parent, MANIFEST_FILE)
+    try:
+        manifest = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ShaderFolderError(f"{path}:{exc.lineno}: not valid JSON ({exc.msg})") from None
+    except RecursionError:
+        raise ShaderFolderError(f"{path}: nested too deeply to be a manifest") from None
+    check_manifest(manifest, path)
+    return manifest
+
+
+def program_files(manifest: Mapping, program: str, stage: str) -> list[str]:
+    """A checked manifest's file list for one program's stage ("vertex" or "fragment"),
+    with each "@group" entry replaced by that group's files."""
+    groups = manifest.get("groups", {})
+    files = []
+    for entry in manifest["programs"][program][stage]:
+        files += groups[entry[1:]] if entry.startswith(GROUP_PREFIX) else [entry]
+    return files
+
+
+def pipeline_spec(name: str, directory: Path | None = None) -> dict:
+    """One pipeline of the manifest; ShaderFolderError naming the manifest if it has none."""
+    path = manifest_path(directory)
+    pipelines = load_manifest(path.parent)["pipelines"]
+    if name not in pipelines or name == "comment":
+        known = ", ".join(sorted(k for k in pipelines if k != "comment")) or "none"
+        raise ShaderFolderError(f"{path}: no pipeline '{name}' (known: {known}) (in pipelines)")
+    return pipelines[name]
+
+
+# --------------------------------------------------------------------------- the schema
+
+class _Refused(Exception):
+    def __init__(self, field: str, problem: str):
+        super().__init__(problem)
+        self.field, self.problem = field, problem
+
+
+def _table(value, field: str, required: tuple[str, ...] = (), optional: tuple[str, ...] = (),
+           open_keys: bool = False) -> dict:
+    if not isinstance(value, dict):
+        raise _Refused(field, f"expected a table (a JSON object), got {_kind(value)}")
+    for key in required:
+        if key not in value:
+            raise _Refused(field, f"no '{key}' entry")
+    if not open_keys:
+        allowed = set(required) | set(optional) | {"comment"}
+        for key in value:
+            if key not in allowed:
+                raise _Refused(f"{field}.{key}", f"unknown entry (expected {', '.join(sorted(allowed))})")
+    if "comment" in value and not isinstance(value["comment"], str):
+        raise _Refused(f"{field}.comment", f"expected a string, got {_kind(value['comment'])}")
+    return value
+
+
+def _list(value, field: str, allow_empty: bool = False) -> list:
+    if not isinstance(value, list):
+        raise _Refused(field, f"expected a list, got {_kind(value)}")
+    if not value and not allow_empty:
+        raise _Refused(field, "an empty list")
+    return value
+
+
+def _string(value, field: str, pattern: re.Pattern | None = None, what: str = "") -> str:
+    if not isinstance(value, str):
+        raise _Refused(field, f"expected a string, got {_kind(value)}")
+    if pattern is not None and not pattern.match(value):
+        raise _Refused(field, f"{value!r} is not {what}")
+    return value
+
+
+def _entries(table: dict, field: str):
+    """A table's (name, value) pairs, less its comment, with names checked."""
+    for name, value in table.items():
+        if name == "comment":
+            continue
+        if not _NAME.match(name):
+            raise _Refused(f"{field}.{name}", f"{name!r} is not a name (letters, digits, '_', '-')")
+        yield name, value
+
+
+def _kind(value) -> str:
+    return {dict: "a table", list: "a list", str: "a string", bool: "true/false", type(None): "null",
+            int: "a number", float: "a number"}.get(type(value), type(value).__name__)
+
+
+def _plain_names(value, field: str, groups: Mapping | None) -> None:
+    for i, entry in enumerate(_list(value, field)):
+        here = f"{field}[{i}]"
+        if isinstance(entry, str) and entry.startswith(GROUP_PREFIX):
+            if groups is None:
+                raise _Refused(here, f"{entry!r} names a group, and groups do not nest")
+            if entry[1:] not in groups:
+                raise _Refused(here, f"no group '{entry[1:]}' (known: {', '.join(sorted(groups)) or 'none'})")
+            continue
+        problem = plain_name_problem(entry)
+        if problem is not None:
+            raise _Refused(here, problem)
+
+
+def _check_contract(contract) -> None:
+    for group, spec in _entries(_table(contract, "contract", open_keys=True), "contract"):
+        here = f"contract.{group}"
+        if not _IDENTIFIER.match(group):
+            raise _Refused(here, f"{group!r} is not an identifier")
+        if isinstance(spec, list):
+            for i, name in enumerate(_list(spec, here)):
+                _string(name, f"{here}[{i}]", _IDENTIFIER, "an identifier")
+            if len(set(spec)) != len(spec):
+                raise _Refused(here, "a name appears twice")
+            continue
+        _table(spec, here, required=("targets", "modes"))
+        targets = spec["targets"]
+        if isinstance(targets, bool) or not isinstance(targets, int) or not 1 <= targets <= MAX_PROBE_TARGETS:
+            raise _Refused(f"{here}.targets", f"expected a whole number in 1..{MAX_PROBE_TARGETS}, got {targets!r}")
+        for mode, layout in _entries(_table(spec["modes"], f"{here}.modes", open_keys=True), f"{here}.modes"):
+            at = f"{here}.modes.{mode}"
+            _table(layout, at, required=("in", "out"))
+            inputs = _list(layout["in"], f"{at}.in", allow_empty=True)
+            for i, name in enumerate(inputs):
+                _string(name, f"{at}.in[{i}]", _IDENTIFIER, "an identifier")
+            if len(inputs) > MAX_PROBE_INPUTS:
+                raise _Refused(f"{at}.in", f"{len(inputs)} inputs, at most {MAX_PROBE_INPUTS}")
+            slots = 0
+            for i, item in enumerate(_list(layout["out"], f"{at}.out")):
+                _string(item, f"{at}.out[{i}]", _FIELD, "a field ('name', 'name:int' or 'name:K')")
+                slots += parse_field(item)[1]
+            if slots > 4 * targets:
+                raise _Refused(f"{at}.out", f"needs {slots} slots, the probe has {4 * targets}")
+
+
+def _check_pipelines(pipelines, programs: Mapping) -> None:
+    for name, spec in _entries(_table(pipelines, "pipelines", open_keys=True), "pipelines"):
+        here = f"pipelines.{name}"
+        _table(spec, here, required=("targets", "passes"))
+        targets = _table(spec["targets"], f"{here}.targets", open_keys=True)
+        for target, info in _entries(targets, f"{here}.targets"):
+            at = f"{here}.targets.{target}"
+            _table(info, at, required=("format",), optional=("history", "filter"))
+            if info["format"] not in TARGET_FORMATS:
+                raise _Refused(f"{at}.format", f"{info['format']!r} is not one of {', '.join(TARGET_FORMATS)}")
+            if not isinstance(info.get("history", False), bool):
+                raise _Refused(f"{at}.history", f"expected true or false, got {_kind(info['history'])}")
+            if info.get("filter", "nearest") not in TARGET_FILTERS:
+                raise _Refused(f"{at}.filter", f"{info['filter']!r} is not one of {', '.join(TARGET_FILTERS)}")
+        known = {t for t in targets if t != "comment"}
+        for i, step in enumerate(_list(spec["passes"], f"{here}.passes")):
+            at = f"{here}.passes[{i}]"
+            _table(step, at, required=("name", "program", "outputs"), optional=("defines", "inputs"))
+            _string(step["name"], f"{at}.name", _NAME, "a name")
+            if _string(step["program"], f"{at}.program") not in programs:
+                raise _Refused(f"{at}.program", f"no program '{step['program']}'")
+            for define, value in _table(step.get("defines", {}), f"{at}.defines", open_keys=True).items():
+                _string(define, f"{at}.defines", _DEFINE, "a setting name (BP_...)")
+                if isinstance(value, bool) or not isinstance(value, (int, float)):
+                    raise _Refused(f"{at}.defines.{define}", f"expected a number, got {_kind(value)}")
+            for uniform, source in _table(step.get("inputs", {}), f"{at}.inputs", open_keys=True).items():
+                _string(uniform, f"{at}.inputs", _IDENTIFIER, "a uniform name")
+                target, _, when = _string(source, f"{at}.inputs.{uniform}").partition(":")
+                if target not in known or when not in ("", "previous"):
+                    raise _Refused(f"{at}.inputs.{uniform}", f"{source!r} is not a target of {here} "
+                                                             "('name' or 'name:previous')")
+                if when and not targets[target].get("history"):
+                    raise _Refused(f"{at}.inputs.{uniform}", f"'{target}' keeps no previous frame (no history)")
+            for j, target in enumerate(_list(step["outputs"], f"{at}.outputs")):
+                if _string(target, f"{at}.outputs[{j}]") not in known:
+                    raise _Refused(f"{at}.outputs[{j}]", f"'{target}' is not a target of {here}")
+
+
+def _check(manifest) -> None:
+    _table(manifest, "the manifest", required=("version", "precision", "programs", "pipelines"), open_keys=True)
+    _string(manifest["version"], "version", _VERSION, "a GLSL version such as '300 es'")
+    for i, line in enumerate(_list(manifest["precision"], "precision")):
+        _string(line, f"precision[{i}]", _PRECISION, "'<lowp|mediump|highp> <type>'")
+    groups = dict(_entries(_table(manifest.get("groups", {}), "groups", open_keys=True), "groups"))
+    for name, files in groups.items():
+        _plain_names(files, f"groups.{name}", None)          # groups do not nest
+    contract = manifest.get("contract", {})
+    _check_contract(contract)
+    programs = dict(_entries(_table(manifest["programs"], "programs", open_keys=True), "programs"))
+    if not programs:
+        raise _Refused("programs", "no program")
+    for name, spec in programs.items():
+        here = f"programs.{name}"
+        _table(spec, here, required=("vertex", "fragment"), optional=("contract",))
+        for stage in ("vertex", "fragment"):
+            _plain_names(spec[stage], f"{here}.{stage}", groups)
+        for i, group in enumerate(_list(spec.get("contract", []), f"{here}.contract", allow_empty=True)):
+            if _string(group, f"{here}.contract[{i}]") not in contract or group == "comment":
+                raise _Refused(f"{here}.contract[{i}]", f"the contract has no group '{group}'")
+    _check_pipelines(manifest["pipelines"], programs)
+
+
+def check_manifest(manifest, path: Path) -> None:
+    """ShaderFolderError `<path>: <problem> (in <field>)` at the first thing the schema refuses."""
+    try:
+        _check(manifest)
+    except _Refused as refused:
+        raise ShaderFolderError(f"{path}: {refused.problem} (in {refused.field})") from None
