@@ -13,8 +13,8 @@ import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from urllib.parse import parse_qs
 
+from .query import checked_query
 from .sequence import DEFAULT_PIPELINE, PIPELINES, WARMUP_FRAMES
 from .state import (DEFAULT_FAR, DEFAULT_NEAR, DEFAULT_SPEED, GAZE_LIMIT, SEED_LIMIT, TIME_LIMIT, Z_LIMIT,
                     FrameState)
@@ -325,10 +325,8 @@ def add_state_arguments(parser: argparse.ArgumentParser, *, width=320, height=18
 
 
 def _parse_query(query: str) -> dict:
-    if "?" in query:
-        query = query.split("?", 1)[1]
-    query = query.split("#", 1)[0]
-    return parse_qs(query, keep_blank_values=True)
+    """--state's fields as texts the URL grammar accepted (query.py; the page reads the same)."""
+    return {key: [text] for key, text in checked_query(query).texts.items()}
 
 
 def _apply_state_query(values: dict, query: str) -> None:

@@ -1,5 +1,6 @@
-// url-state.js: the view's state in the URL query, with the keys `bloom-passage render --state`
-// reads (bloom_passage/cliutil.py STATE_KEYS), so a shared link and the CLI give the same frame.
+// url-state.js: the view's state in the URL query, with the keys and the grammar
+// `bloom-passage render --state` reads (bloom_passage/query.py), so a shared link and the CLI
+// give the same frame.
 // No DOM: parse a query string, format one.
 
 import { DEFAULT_SPEED, GAZE_LIMIT, TIME_LIMIT, Z_LIMIT } from "./flight.js";
@@ -25,60 +26,114 @@ export const MAX_SIZE = 8192;                // FrameState.validate's bound
 export { GAZE_LIMIT, TIME_LIMIT, Z_LIMIT };    // flight.js's; state.py holds the same
 export const SCALE_RANGE = [SCALE_MIN, SCALE_MAX];   // SPEC §8
 
-const finite = (x) => Number.isFinite(x);
+// The URL grammar, the same as bloom_passage/query.py's (the shared table
+// tests/data/url-grammar.json holds both to it):
+// - the query follows the first "?" up to "#"; "&"-separated key=value pairs, form-decoded
+//   ("+" is a space: a plus sign is "%2B");
+//   empty pairs skipped; a key given twice counts once, its last value;
+// - a number is ASCII decimal [+-]?[0-9]+(.[0-9]+)?([eE][+-]?[0-9]+)?, finite: no whitespace,
+//   "_", 0x/0b/0o prefixes, other scripts' digits, Infinity, NaN or empty values;
+// - an integer is [+-]?[0-9]+; a switch is 1, true, 0, false or empty (on);
+// - each value in its field's range; w and h go together (both or neither).
+const NUMBER = /^[+-]?[0-9]+(?:\.[0-9]+)?(?:[eE][+-]?[0-9]+)?$/;
+const INTEGER = /^[+-]?[0-9]+$/;
+const SWITCH = new Map([["1", true], ["true", true], ["", true], ["0", false], ["false", false]]);
+const PAIRED = ["w", "h"];
 
-// Each key: how to read its text, and what makes the value acceptable.
+function number(low, high = null, lowOpen = false) {
+  return { pattern: NUMBER, low, high, lowOpen, noun: "a number" };
+}
+function integer(low, high = null) {
+  return { pattern: INTEGER, low, high, lowOpen: false, noun: "an integer" };
+}
+const SWITCH_FIELD = { switch: true };
+
+// Each key: its kind and range (bloom_passage/query.py FIELDS holds the same).
 const FIELDS = {
-  seed: { read: readInt, ok: (v) => v >= 0 && v < SEED_LIMIT, rule: "an integer in 0..2147483647" },
-  z: { read: Number, ok: (v) => finite(v) && Math.abs(v) <= Z_LIMIT, rule: `a number in ${-Z_LIMIT}..${Z_LIMIT}` },
-  t: { read: Number, ok: (v) => finite(v) && v >= 0 && v <= TIME_LIMIT, rule: `a number in 0..${TIME_LIMIT}` },
-  speed: { read: Number, ok: (v) => finite(v) && v >= 0, rule: "a number >= 0" },
-  near: { read: Number, ok: (v) => finite(v) && v >= 0, rule: "a number >= 0" },
-  far: { read: Number, ok: (v) => finite(v) && v > 0, rule: "a number > 0" },
-  gx: { read: Number, ok: (v) => finite(v) && Math.abs(v) <= GAZE_LIMIT, rule: `a number in ${-GAZE_LIMIT}..${GAZE_LIMIT}` },
-  gy: { read: Number, ok: (v) => finite(v) && Math.abs(v) <= GAZE_LIMIT, rule: `a number in ${-GAZE_LIMIT}..${GAZE_LIMIT}` },
-  w: { read: readInt, ok: (v) => v >= 1 && v <= MAX_SIZE, rule: `an integer in 1..${MAX_SIZE}` },
-  h: { read: readInt, ok: (v) => v >= 1 && v <= MAX_SIZE, rule: `an integer in 1..${MAX_SIZE}` },
-  scale: { read: Number, ok: (v) => v >= SCALE_RANGE[0] && v <= SCALE_RANGE[1], rule: `a number in ${SCALE_MIN}..${SCALE_MAX}` },
-  paused: { read: readFlag, ok: (v) => v !== null, rule: "0 or 1" },
-  pipeline: { read: String, ok: (v) => PIPELINES.includes(v), rule: PIPELINES.join(" or ") },
-  prefilter: { read: readFlag, ok: (v) => v !== null, rule: "0 or 1" },
-  taa: { read: readFlag, ok: (v) => v !== null, rule: "0 or 1" },
-  blur: { read: readFlag, ok: (v) => v !== null, rule: "0 or 1" },
-  fps: { read: Number, ok: (v) => finite(v) && v > 0 && v <= 1000, rule: "a number in (0, 1000]" },
-  frames: { read: readInt, ok: (v) => v >= 1, rule: "a positive integer" },
+  seed: integer(0, SEED_LIMIT - 1),
+  z: number(-Z_LIMIT, Z_LIMIT),
+  t: number(0, TIME_LIMIT),
+  speed: number(0),
+  near: number(0),
+  far: number(0, null, true),
+  gx: number(-GAZE_LIMIT, GAZE_LIMIT),
+  gy: number(-GAZE_LIMIT, GAZE_LIMIT),
+  w: integer(1, MAX_SIZE),
+  h: integer(1, MAX_SIZE),
+  scale: number(SCALE_MIN, SCALE_MAX),
+  paused: SWITCH_FIELD,
+  pipeline: { choices: PIPELINES },
+  prefilter: SWITCH_FIELD,
+  taa: SWITCH_FIELD,
+  blur: SWITCH_FIELD,
+  fps: number(0, 1000, true),
+  frames: integer(1),
 };
 
-function readInt(text) {
-  return /^\s*[+-]?\d+\s*$/.test(text) ? Number(text) : NaN;
+function rule(field) {
+  if (field.switch) return "0 or 1 (or true, false; empty is on)";
+  if (field.choices) return field.choices.join(" or ");
+  if (field.high === null) return `${field.lowOpen ? ">" : ">="} ${field.low} (${field.noun})`;
+  if (field.lowOpen) return `in (${field.low}, ${field.high}] (${field.noun})`;
+  return `in ${field.low}..${field.high} (${field.noun})`;
 }
 
-function readFlag(text) {
-  if (text === "1" || text === "true" || text === "") return true;
-  if (text === "0" || text === "false") return false;
-  return null;
+// A field's value for a text, or undefined where the grammar or the range refuses it.
+function read(field, text) {
+  if (field.switch) return SWITCH.get(text);
+  if (field.choices) return field.choices.includes(text) ? text : undefined;
+  if (!field.pattern.test(text)) return undefined;
+  const value = Number(text);
+  if (!Number.isFinite(value) || value < field.low || (field.lowOpen && value === field.low)) return undefined;
+  if (field.high !== null && value > field.high) return undefined;
+  return value;
+}
+
+export function queryText(query) {
+  let text = String(query ?? "");
+  if (text.includes("?")) text = text.slice(text.indexOf("?") + 1);
+  return text.split("#")[0];
+}
+
+// The grammar alone: { values: {key: value}, texts: {key: text}, problems: [{key, message}] }.
+export function parseQuery(query) {
+  const texts = new Map();
+  for (const [key, text] of new URLSearchParams(queryText(query))) {
+    texts.delete(key);                 // the last one counts, in its own place
+    texts.set(key, text);
+  }
+  const values = {};
+  const problems = [];
+  for (const [key, text] of texts) {
+    const field = Object.hasOwn(FIELDS, key) ? FIELDS[key] : null;
+    if (!field) {
+      problems.push({ key, message: `unknown state field '${key}' (known: ${Object.keys(FIELDS).join(", ")})` });
+      continue;
+    }
+    const value = read(field, text);
+    if (value === undefined) {
+      problems.push({ key, message: `${key}=${text}: must be ${rule(field)}` });
+      continue;
+    }
+    values[key] = value;
+  }
+  const given = PAIRED.filter((key) => texts.has(key));
+  if (given.length === 1) {
+    delete values[given[0]];
+    problems.push({ key: given[0], message: `fields ${PAIRED.join(" and ")}: go together (a fixed size is both or neither), got ${given[0]} alone` });
+  }
+  return { values, texts: Object.fromEntries(texts), problems };
 }
 
 // Parse a query string ("?seed=3&z=12.5" or a full URL). Unknown keys and bad values are
 // reported in `problems` and leave the default in place: a mistyped link still opens.
 export function parseState(query, defaults = DEFAULTS) {
-  let text = String(query ?? "");
-  if (text.includes("?")) text = text.slice(text.indexOf("?") + 1);
-  text = text.split("#")[0];
-  const state = { ...defaults };
-  const problems = [];
-  for (const [key, raw] of new URLSearchParams(text)) {
-    const field = FIELDS[key];
-    if (!field) {
-      problems.push(`unknown field '${key}'`);
-      continue;
-    }
-    const value = field.read(raw.trim());
-    if (!field.ok(value)) {
-      problems.push(`${key}=${raw}: must be ${field.rule}`);
-      continue;
-    }
-    state[key] = value;
+  const { values, problems: found } = parseQuery(query);
+  const state = { ...defaults, ...values };
+  const problems = found.map((p) => p.message);
+  if (found.some((p) => PAIRED.includes(p.key))) {    // a size is both or neither
+    state.w = defaults.w;
+    state.h = defaults.h;
   }
   if (!(state.near < state.far)) {
     problems.push(`near (${state.near}) must be less than far (${state.far}); using defaults`);
@@ -89,11 +144,6 @@ export function parseState(query, defaults = DEFAULTS) {
     problems.push(`gaze (${state.gx}, ${state.gy}) is more than ${GAZE_LIMIT} m off the path; using defaults`);
     state.gx = defaults.gx;
     state.gy = defaults.gy;
-  }
-  if ((state.w === null) !== (state.h === null)) {
-    problems.push("w and h go together; ignoring the one given");
-    state.w = null;
-    state.h = null;
   }
   return { state, problems };
 }

@@ -1,7 +1,11 @@
 // node --test: the page's URL state, with the keys `bloom-passage render --state` reads.
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { DEFAULTS, formatNumber, formatState, GAZE_LIMIT, parseState, TIME_LIMIT, Z_LIMIT } from "../../web/url-state.js";
+import { readFileSync } from "node:fs";
+import { DEFAULTS, formatNumber, formatState, GAZE_LIMIT, parseQuery, parseState, TIME_LIMIT, Z_LIMIT } from "../../web/url-state.js";
+
+// The URL grammar's shared cases; tests/test_url_grammar.py runs the same against the CLI.
+const GRAMMAR = JSON.parse(readFileSync(new URL("../data/url-grammar.json", import.meta.url), "utf-8"));
 
 test("no query gives the defaults, which match the CLI's", () => {
   const { state, problems } = parseState("");
@@ -114,4 +118,33 @@ test("z, t and the gaze keep to the CLI's float32 ranges", () => {
   assert.equal(long.state.gx, DEFAULTS.gx);
   assert.equal(long.state.gy, DEFAULTS.gy);
   assert.equal(long.problems.length, 1);
+});
+
+test("the shared grammar table: accepted queries give exactly their values", () => {
+  for (const { query, values } of GRAMMAR.accept) {
+    const parsed = parseQuery(query);
+    assert.deepEqual(parsed.problems, [], query);
+    assert.deepEqual(parsed.values, values, query);
+    assert.deepEqual(parseState(query).problems, [], query);   // and the page takes them
+  }
+});
+
+test("the shared grammar table: refused queries are refused at exactly their keys", () => {
+  // Before: z=0x10 read 16, z=0b101 5, and z= silently 0.
+  for (const { query, keys } of GRAMMAR.refuse) {
+    const parsed = parseQuery(query);
+    assert.deepEqual(parsed.problems.map((p) => p.key).sort(), [...keys].sort(), query);
+    for (const key of keys) assert.ok(!(key in parsed.values), `${query}: ${key} kept`);
+    const { state, problems } = parseState(query);
+    assert.ok(problems.length > 0, query);
+    for (const key of keys) if (key in DEFAULTS) assert.equal(state[key], DEFAULTS[key], `${query}: ${key}`);
+  }
+});
+
+test("w and h go together: one alone, or one refused, keeps the window's size", () => {
+  for (const query of ["w=16", "h=9", "w=12.5&h=10", "w=16&h=0"]) {
+    const { state, problems } = parseState(query);
+    assert.deepEqual([state.w, state.h], [null, null], query);
+    assert.ok(problems.some((p) => p.includes("w") || p.includes("h")), query);
+  }
 });
