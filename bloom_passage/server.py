@@ -261,6 +261,7 @@ class BloomRequestHandler(BaseHTTPRequestHandler):
         if not super().parse_request():
             return False
         self._reader.deadline = None
+        self.connection.settimeout(self.server.idle_timeout)   # the answer's writes: the idle timeout again
         if len(self.path) > MAX_TARGET_LENGTH:
             self.close_connection = True        # one log line (send_error would add a second)
             self._send_text(HTTPStatus.REQUEST_URI_TOO_LONG, f"the request target is over "
