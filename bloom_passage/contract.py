@@ -65,12 +65,16 @@ def contract_defines(manifest: Mapping, program: str) -> list[tuple[str, int]]:
     return out
 
 
-def _group(group: str, directory: Path | None):
-    """A contract group by name; ShaderFolderError naming the manifest if it is missing."""
+def _group(group: str, directory: Path | None, kind: type):
+    """A contract group by name, an enum (list) or a layout (dict); ShaderFolderError naming
+    the manifest if it is missing or of the other kind."""
     directory = directory or shader_dir()
     contract = _cached_contract(directory)
     if group not in contract or group == "comment":
         raise ShaderFolderError(f"{manifest_path(directory)}: the contract has no group '{group}'")
+    if not isinstance(contract[group], kind):
+        what = "an enum (a list of names)" if kind is list else "a probe layout (targets and modes)"
+        raise ShaderFolderError(f"{manifest_path(directory)}: expected {what} (in contract.{group})")
     return contract[group]
 
 
@@ -81,14 +85,14 @@ def _cached_contract(directory: Path) -> dict:
 
 def enum_of(group: str, directory: Path | None = None) -> type[enum.IntEnum]:
     """An enum group as an IntEnum: contract.enum_of("END").STEP_CAP == 2."""
-    names = _group(group, directory)
+    names = _group(group, directory, list)
     return enum.IntEnum(group, [(name.upper(), i) for i, name in enumerate(names)])
 
 
 def names_of(group: str, directory: Path | None = None) -> tuple[str, ...]:
-    return tuple(_group(group, directory))
+    return tuple(_group(group, directory, list))
 
 
 def probe_layout(directory: Path | None = None) -> tuple[int, dict[str, Mode]]:
-    spec = _group("PROBE", directory)
+    spec = _group("PROBE", directory, dict)
     return int(spec["targets"]), probe_modes(spec)

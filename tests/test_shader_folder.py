@@ -16,6 +16,7 @@ import time
 
 import pytest
 
+from bloom_passage import contract
 from bloom_passage import manifest as manifest_module
 from bloom_passage import settings
 from bloom_passage.assembly import assemble_program
@@ -267,6 +268,15 @@ def test_settings_lines_are_checked(line, problem):
     with pytest.raises(ShaderFolderError) as info:
         settings.parse_settings(line + "\n", "/x/settings.glsl")
     assert str(info.value).startswith("/x/settings.glsl:1: ") and problem in str(info.value), str(info.value)
+
+
+@pytest.mark.parametrize("group,value,call", [
+    ("END", {"targets": 1, "modes": {}}, lambda folder: contract.enum_of("END", folder)),
+    ("PROBE", ["a", "b"], lambda folder: contract.probe_layout(folder)),
+], ids=["enum-as-layout", "layout-as-enum"])
+def test_a_contract_group_of_the_other_kind_is_one_line(folder, group, value, call):
+    edit_manifest(folder, _set(("contract", group), value))
+    assert f"(in contract.{group})" in refused(folder, lambda: call(folder))
 
 
 # --------------------------------------------------------------------------- one home, no cycle
