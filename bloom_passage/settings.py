@@ -118,7 +118,8 @@ def resolve(defines: Mapping[str, object] | None, directory: Path | None = None)
     out = {}
     for name, value in (defines or {}).items():
         if name not in table:
-            raise ValueError(f"unknown setting {name} (the settings are listed in shaders/{SETTINGS_FILE})")
+            raise ValueError(f"unknown setting {name} (the settings are listed in "
+                             f"{(directory or shader_dir()) / SETTINGS_FILE})")
         out[name] = table[name].check(value)
     return out
 

@@ -255,6 +255,11 @@ def test_a_binary_settings_file_is_the_folders_fault_not_the_defines(folder):
     assert len(lines) == 1 and "settings.glsl" in lines[0] and "--define" not in lines[0], lines
 
 
+def test_an_unknown_setting_names_the_folders_settings_file(folder):
+    with pytest.raises(ValueError, match=f"listed in {folder / settings.SETTINGS_FILE}"):
+        settings.resolve({"BP_NO_SUCH_SETTING": 1}, folder)
+
+
 @pytest.mark.parametrize("line,problem", [
     ("#define BP_MAX_STEPS 128 // int 2..1: cap", "the range 2..1 is inverted"),
     ("#define BP_MAX_STEPS 128 // int 1..64: cap", "the default 128 is outside its range 1..64"),
