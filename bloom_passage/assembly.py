@@ -2,7 +2,7 @@
 
 The page (web/shader-assembly.js) builds exactly the same text: `#version`, the precision
 lines, one `#define` per setting given, the program's contract defines, then each file of
-the program in manifest order.
+the program in manifest order (an "@NAME" entry stands for the manifest group NAME's files).
 """
 
 from __future__ import annotations
@@ -43,6 +43,28 @@ def load_manifest(directory: Path | None = None) -> dict:
         if key not in manifest:
             raise ShaderFolderError(f"{path}: no '{key}' entry")
     return manifest
+
+
+def expand_groups(manifest: Mapping, files: list[str]) -> list[str]:
+    """A program's file list with each "@NAME" entry replaced in place by the files of the
+    manifest's group NAME (groups hold plain file names only: no nesting); ShaderFolderError
+    for an unknown group or a group entry inside a group."""
+    groups = manifest.get("groups", {})
+    out = []
+    for name in files:
+        if not name.startswith("@"):
+            out.append(name)
+            continue
+        members = groups.get(name[1:]) if isinstance(groups, dict) else None
+        if not isinstance(members, list):
+            known = ", ".join(sorted(groups)) if isinstance(groups, dict) and groups else "none"
+            raise ShaderFolderError(f"manifest.json: no file group '{name[1:]}' (known: {known})")
+        nested = [m for m in members if not isinstance(m, str) or m.startswith("@")]
+        if nested:
+            raise ShaderFolderError(f"manifest.json: group '{name[1:]}' holds {nested[0]!r}: groups "
+                                    f"list plain file names only")
+        out += members
+    return out
 
 
 def format_define(value) -> str:
@@ -144,6 +166,6 @@ def assemble_program(program: str, defines: Mapping[str, object] | None = None,
         raise ShaderFolderError(f"{directory / 'manifest.json'}: no program '{program}' with vertex and "
                                 f"fragment files (known: {known})")
     resolved = resolve(defines, directory)
-    vertex = assemble(spec["vertex"], resolved, directory, manifest, program)
-    fragment = assemble(spec["fragment"], resolved, directory, manifest, program)
+    vertex = assemble(expand_groups(manifest, spec["vertex"]), resolved, directory, manifest, program)
+    fragment = assemble(expand_groups(manifest, spec["fragment"]), resolved, directory, manifest, program)
     return vertex, fragment

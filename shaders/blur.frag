@@ -4,7 +4,8 @@
 // and by which of the two is in front (after McGuire et al. 2012, "A reconstruction filter
 // for plausible motion blur"), so a fast near petal smears over the still rock behind it.
 // provides: main
-// uses: common.glsl (interleavedGradientNoise), settings.glsl (BP_MOTION_BLUR, BP_BLUR_TAPS)
+// uses: common.glsl (interleavedGradientNoise), output.glsl (ditheredOutput),
+//       settings.glsl (BP_MOTION_BLUR, BP_BLUR_TAPS)
 
 uniform sampler2D u_color;        // the resolved colour (bilinear)
 uniform sampler2D u_motion;       // this frame's motion target (see temporal.glsl)
@@ -80,6 +81,5 @@ void main() {
     if (BP_MOTION_BLUR != 0) {
         colour = motionBlur(colour);
     }
-    colour += (interleavedGradientNoise(gl_FragCoord.xy) - 0.5) / 255.0;
-    fragColor = vec4(clamp(colour, 0.0, 1.0), 1.0);
+    fragColor = ditheredOutput(colour, interleavedGradientNoise(gl_FragCoord.xy));
 }

@@ -1,16 +1,9 @@
-// cavern.glsl: the frame state, the cavern's centre line and radius, the camera, and the
-// rock wall with its floor (SPEC §1, §6, §9).
-// provides: u_seed u_time u_camZ u_gaze u_near u_far, cavernCenter cavernRadius cavernPath
-//           cameraBasis cameraOrigin CAMERA_FOCAL CAMERA_LOOK_AHEAD, WallSample evaluateWall
-// uses: common.glsl (hashes, noise, smootherstep01), settings.glsl (BP_WALL_STEP_LOCAL_EDGE)
-
-// The frame state (the page's URL and the CLI's options hold the same fields).
-uniform int u_seed;     // "New cavern": positions and shapes
-uniform float u_time;   // wind and petal oscillation only (SPEC §2: never the bloom state)
-uniform float u_camZ;   // camera travel coordinate (SPEC §9)
-uniform vec2 u_gaze;    // drag offset of the look-ahead target along s and u, metres
-uniform float u_near;   // d_near, "Near bloom"
-uniform float u_far;    // d_far, "Far bud limit"
+// cavern.glsl: the cavern's centre line and radius, the camera, and the rock wall with its
+// floor (SPEC §1, §6, §9).
+// provides: cavernCenter cavernRadius cavernPath cameraBasis cameraOrigin CAMERA_FOCAL
+//           CAMERA_LOOK_AHEAD, WallSample evaluateWall
+// uses: common.glsl (smootherstep01, filtered), noise.glsl, frame.glsl (u_camZ),
+//       salts.glsl (SALT_PEBBLE_*, seededHash), settings.glsl (BP_WALL_STEP_LOCAL_EDGE)
 
 // ---------------------------------------------------------------- SPEC §1 centre line, radius
 // Each wave is (amplitude, frequency, phase): amplitude * sin(frequency * z + phase).
@@ -103,7 +96,6 @@ const float PEBBLE_CELL_Z = 0.76;
 const float PEBBLE_HEIGHT_MIN = 0.030;
 const float PEBBLE_HEIGHT_MAX = 0.095;
 const float PEBBLE_EDGE_CLEAR = 0.09;   // 0.5 - 0.22/2 - 0.30: footprint margin in its cell
-const int SALT_PEBBLE = 24;
 // SPEC §6 floor mask: smootherstep((-r_y/|r| - 0.24) / 0.56); widened by its own reach
 // (from 0.04) where pebbles may be.
 const float FLOOR_MASK_START = 0.24;
@@ -152,16 +144,16 @@ float pebbleHeight(vec2 xz, out float clearance) {
     vec2 toEdge = min(f, 1.0 - f) * cellSize;
     clearance = min(toEdge.x, toEdge.y) + PEBBLE_EDGE_CLEAR * min(cellSize.x, cellSize.y);
     ivec2 c = ivec2(cell);
-    float present = hash3i(c.x, c.y + 4096 * u_seed, SALT_PEBBLE);
+    float present = seededHash(c.x, c.y, SEED_STRIDE_PEBBLE, SALT_PEBBLE);
     if (present < 0.35) {
         return 0.0;
     }
-    vec2 centre = cell + 0.5 + 0.22 * vec2(hash3i(c.x, c.y + 4096 * u_seed, SALT_PEBBLE + 100) - 0.5,
-                                           hash3i(c.x, c.y + 4096 * u_seed, SALT_PEBBLE + 200) - 0.5);
+    vec2 centre = cell + 0.5 + 0.22 * vec2(seededHash(c.x, c.y, SEED_STRIDE_PEBBLE, SALT_PEBBLE_CENTRE_X) - 0.5,
+                                           seededHash(c.x, c.y, SEED_STRIDE_PEBBLE, SALT_PEBBLE_CENTRE_Y) - 0.5);
     vec2 radii = mix(vec2(0.18, 0.14), vec2(0.30, 0.26),
-                     vec2(hash3i(c.x, c.y + 4096 * u_seed, SALT_PEBBLE + 300),
-                          hash3i(c.x, c.y + 4096 * u_seed, SALT_PEBBLE + 400)));
-    float height = mix(PEBBLE_HEIGHT_MIN, PEBBLE_HEIGHT_MAX, hash3i(c.x, c.y + 4096 * u_seed, SALT_PEBBLE + 500));
+                     vec2(seededHash(c.x, c.y, SEED_STRIDE_PEBBLE, SALT_PEBBLE_RADIUS_X),
+                          seededHash(c.x, c.y, SEED_STRIDE_PEBBLE, SALT_PEBBLE_RADIUS_Y)));
+    float height = mix(PEBBLE_HEIGHT_MIN, PEBBLE_HEIGHT_MAX, seededHash(c.x, c.y, SEED_STRIDE_PEBBLE, SALT_PEBBLE_HEIGHT));
     float e = length((cellCoord - centre) / radii);
     // distance to the own ellipse: normalised excess times the smallest semi-axis in metres
     vec2 semiAxes = radii * cellSize;

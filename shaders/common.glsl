@@ -1,9 +1,9 @@
-// common.glsl: pure helpers (hashes, noise, primitives, easing, tone mapping, dither), and
-// the Proximity record a scene fills in for a march. Nothing here knows about the scene.
-// provides: PI TAU smootherstep01 SMOOTHERSTEP_MAX_SLOPE filtered gCubic pcgHash hash3i hash4i
-//           valueNoise3 valueNoise2 fbm2
-//           sdCapsule sdEllipsoid acesToneMap interleavedGradientNoise, Proximity and its helpers
+// common.glsl: pure helpers: constants, easing, the prefilter's fade, integer hashes, tone
+// mapping and the interleaved gradient noise. Nothing here knows about the scene.
+// provides: PI TAU smootherstep01 SMOOTHERSTEP_MAX_SLOPE FILTER_FADE_START FILTER_FADE_END
+//           filtered gCubic pcgHash hash3i hash4i acesToneMap interleavedGradientNoise
 // uses: nothing (assembled right after the header: version, precision, defines)
+
 
 const float PI = 3.14159265358979;
 const float TAU = 6.28318530717959;
@@ -60,60 +60,7 @@ float hash4i(ivec3 c, int salt) {
     return float(h >> 8u) * (1.0 / 16777216.0);
 }
 
-// Value noise for the rock: C2 (the quintic fade between lattice values), in [0, 1].
-float valueNoise3(vec3 p) {
-    vec3 cell = floor(p);
-    vec3 f = p - cell;
-    vec3 w = vec3(smootherstep01(f.x), smootherstep01(f.y), smootherstep01(f.z));
-    ivec3 c = ivec3(cell);
-    float n000 = hash4i(c,                17);
-    float n100 = hash4i(c + ivec3(1, 0, 0), 17);
-    float n010 = hash4i(c + ivec3(0, 1, 0), 17);
-    float n110 = hash4i(c + ivec3(1, 1, 0), 17);
-    float n001 = hash4i(c + ivec3(0, 0, 1), 17);
-    float n101 = hash4i(c + ivec3(1, 0, 1), 17);
-    float n011 = hash4i(c + ivec3(0, 1, 1), 17);
-    float n111 = hash4i(c + ivec3(1, 1, 1), 17);
-    float x00 = mix(n000, n100, w.x);
-    float x10 = mix(n010, n110, w.x);
-    float x01 = mix(n001, n101, w.x);
-    float x11 = mix(n011, n111, w.x);
-    return mix(mix(x00, x10, w.y), mix(x01, x11, w.y), w.z);
-}
 
-float valueNoise2(vec2 p) {
-    vec2 cell = floor(p);
-    vec2 f = p - cell;
-    vec2 w = vec2(smootherstep01(f.x), smootherstep01(f.y));
-    ivec2 c = ivec2(cell);
-    float n00 = hash3i(c.x,     c.y,     29);
-    float n10 = hash3i(c.x + 1, c.y,     29);
-    float n01 = hash3i(c.x,     c.y + 1, 29);
-    float n11 = hash3i(c.x + 1, c.y + 1, 29);
-    return mix(mix(n00, n10, w.x), mix(n01, n11, w.x), w.y);
-}
-
-// Two-octave noise in [0, 1]; the weights sum to 1 so the bound is exact.
-float fbm2(vec2 p) {
-    return 0.65 * valueNoise2(p) + 0.35 * valueNoise2(p * 2.03 + vec2(17.1, 9.2));
-}
-
-// Quilez: distance to the segment a-b, minus the radius.
-float sdCapsule(vec3 p, vec3 a, vec3 b, float r) {
-    vec3 pa = p - a;
-    vec3 ba = b - a;
-    float h = clamp(dot(pa, ba) / dot(ba, ba), 0.0, 1.0);
-    return length(pa - ba * h) - r;
-}
-
-// Quilez: ellipsoid bound (exact on the axes, a close estimate elsewhere).
-float sdEllipsoid(vec3 p, vec3 radii) {
-    float k0 = length(p / radii);
-    float k1 = length(p / (radii * radii));
-    return k0 * (k0 - 1.0) / max(k1, 1e-6);
-}
-
-// Narkowicz (2016) ACES filmic approximation: a 2.51, b 0.03, c 2.43, d 0.59, e 0.14.
 vec3 acesToneMap(vec3 x) {
     const float a = 2.51;
     const float b = 0.03;
@@ -130,49 +77,3 @@ float interleavedGradientNoise(vec2 pixel) {
 
 // ---------------------------------------------------------------- proximity
 // What a scene tells a march about the empty space around a point (SPEC §8), so that the
-// march alone decides how far to step: terms with only a proximity estimate (the march
-// scales them by its measured factor; only failure variants add any now), terms with a true
-// lower bound on the distance to material (spheres, the stem capsule, cell planes, the wall
-// gap over its Lipschitz constant, the petals', core's and calyx's bounds: these may be
-// stepped in full), every term as the article's d_macro takes it, and the thin sheets alone
-// (estimate, bound, the article's). Each minimum keeps the owner id of the term that set it.
-const float NO_PROXIMITY = 1e9;
-
-struct Proximity {
-    float estimate;
-    int estimateOwner;
-    float bound;
-    int boundOwner;
-    float article;
-    int articleOwner;
-    float thinEstimate;   // the thin sheets (petals, sepals): what the pixel-cone floor may not jump
-    float thinBound;
-    float thinArticle;    // the same as the article's d_macro takes them
-};
-
-Proximity noProximity() {
-    return Proximity(NO_PROXIMITY, -1, NO_PROXIMITY, -1, NO_PROXIMITY, -1, NO_PROXIMITY, NO_PROXIMITY, NO_PROXIMITY);
-}
-
-void addEstimate(inout Proximity x, float d, int owner) {
-    if (d < x.estimate) { x.estimate = d; x.estimateOwner = owner; }
-    if (d < x.article) { x.article = d; x.articleOwner = owner; }
-}
-
-// A true bound, and what the article's d_macro takes for the same term (often the bound).
-void addBound(inout Proximity x, float bound, float articleEstimate, int owner) {
-    if (bound < x.bound) { x.bound = bound; x.boundOwner = owner; }
-    if (articleEstimate < x.article) { x.article = articleEstimate; x.articleOwner = owner; }
-}
-
-// Commutative up to ties, which go to a.
-Proximity unionProximity(Proximity a, Proximity b) {
-    Proximity o = a;
-    if (b.estimate < a.estimate) { o.estimate = b.estimate; o.estimateOwner = b.estimateOwner; }
-    if (b.bound < a.bound) { o.bound = b.bound; o.boundOwner = b.boundOwner; }
-    if (b.article < a.article) { o.article = b.article; o.articleOwner = b.articleOwner; }
-    o.thinEstimate = min(a.thinEstimate, b.thinEstimate);
-    o.thinBound = min(a.thinBound, b.thinBound);
-    o.thinArticle = min(a.thinArticle, b.thinArticle);
-    return o;
-}

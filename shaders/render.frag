@@ -1,18 +1,16 @@
-// render.frag: camera ray, adaptive march, emission-absorption integration (SPEC §7-§9).
-// With BP_DEBUG_OUTPUT a second float target says how each ray went; with
+// render.frag: the march: camera ray, adaptive steps, emission-absorption integration
+// (SPEC §7-§9). With BP_DEBUG_OUTPUT a second float target says how each ray went; with
 // BP_TEMPORAL_OUTPUT (the temporal pipeline) the ray is jittered per frame, the colour is
 // written undithered to a float target and a second target holds the pixel's motion and
 // depth for the resolve and blur passes (temporal.glsl).
 // provides: main
-// uses: everything before it in the manifest; END_* and DEBUG_* (manifest contract)
+// uses: the scene group (manifest "@scene": the scene, march.glsl's step rule), lighting.glsl
+//       (sourceTerm ambientTerm), motion.glsl (motionOf, u_held), output.glsl (encodeDisplay
+//       ditheredOutput); END_* and DEBUG_* (manifest contract)
 
 uniform vec2 u_resolution;
 uniform vec2 u_subpixel;        // the film: this instant's sample offset in the pixel, px (0 otherwise)
 uniform int u_frameIndex;       // temporal: frames since the history was reset (the jitter's index)
-uniform float u_prevCamZ;       // temporal: the previous frame's camera
-uniform vec2 u_prevGaze;
-uniform float u_prevTime;       // temporal: the previous frame's clock (the flowers' sway then)
-uniform int u_held;             // temporal: 1 when the camera and clock are the previous frame's
 
 layout(location = 0) out vec4 fragColor;
 #if BP_DEBUG_OUTPUT && BP_TEMPORAL_OUTPUT
@@ -28,53 +26,9 @@ layout(location = 1) out vec4 debugOut;
 layout(location = 1) out vec4 motionOut;
 #endif
 
-const vec3 SUN_DIR = vec3(0.3093, 0.8762, 0.3696);   // normalize(0.30, 0.85, 0.36)
-const vec3 SUN_COLOR = vec3(1.00, 0.93, 0.80);
-const vec3 SKY_AMBIENT = vec3(0.10, 0.12, 0.15);
-const float SUN_PROBE = 0.03;        // offset for the density derivative toward the sun
-const float EXPOSURE = 1.35;
 // The depth the temporal passes reproject by: where the ray has lost this share of its light,
 // the front surface at a silhouette (a mean over the ray would sit between petal and rock).
 const float DEPTH_OPACITY = 0.05;
-
-// Henyey-Greenstein phase function.
-float phaseHG(float cosTheta, float g) {
-    float denom = 1.0 + g * g - 2.0 * g * cosTheta;
-    return (1.0 - g * g) / (4.0 * PI * denom * sqrt(denom));
-}
-
-// SPEC §7 source term: albedo x (ambient + sun from the density derivative toward the sun)
-// plus a combined forward/backward scattering lobe for thin tissue.
-vec3 sourceTerm(SceneSample sc, vec3 p, vec3 rd, float s, float detailShell, float footprint) {
-    float translucency;
-    vec3 albedo = materialAlbedo(sc.comp, sc.rock, sc.moss, sc.vein, translucency);
-    float sigmaSun = sceneExtinction(p + SUN_DIR * SUN_PROBE, detailShell, footprint);
-    float sunFacing = clamp((sc.sigma - sigmaSun) / (sc.sigma + 1e-3), 0.0, 1.0);
-    float cosTheta = dot(rd, SUN_DIR);
-    float phase = mix(phaseHG(cosTheta, 0.55), phaseHG(cosTheta, -0.30), 0.35) * 4.0 * PI;
-    // A lantern carried by the camera keeps the near cavern readable.
-    float lantern = 0.50 / (1.0 + 0.16 * s * s);
-    vec3 light = SKY_AMBIENT + lantern * vec3(1.0, 0.95, 0.86)
-               + SUN_COLOR * (0.60 * sunFacing + 0.35 * translucency * phase);
-    return albedo * light;
-}
-
-// Where the point at distance `depth` along the ray was on screen under an earlier camera
-// and clock (temporal.glsl): the flowers' bloom and sway move their points too.
-vec4 motionOf(vec2 samplePos, vec3 point, float depth, float flowerId, float petalId, int term) {
-    vec3 prevOrigin;
-    mat3 prevBasis = cameraBasis(u_prevCamZ, u_prevGaze, prevOrigin);
-    if (BP_TAA_FLOWER_MOTION != 0 && u_held == 0) {     // held, nothing moves
-        point = flowerPointAt(point, flowerId, petalId, term, prevOrigin, u_prevTime);
-    }
-    vec3 local = (point - prevOrigin) * prevBasis;          // = transpose(basis) (point - origin)
-    if (local.z <= 1e-3) {
-        return vec4(0.0, 0.0, depth, -1.0);                  // behind the previous camera
-    }
-    vec2 prevNdc = local.xy * CAMERA_FOCAL / local.z;
-    vec2 prevPixel = 0.5 * (prevNdc * u_resolution.y + u_resolution);
-    return vec4(samplePos - prevPixel, depth, length(point - prevOrigin));
-}
 
 void main() {
     vec2 pixel = gl_FragCoord.xy;
@@ -127,14 +81,12 @@ void main() {
             float stepT = exp(-sc.sigma * ds);      // Beer-Lambert over the interval
             float alpha = 1.0 - stepT;
             float fog = fogTransmittance(t);
-            // Thin tails below the material threshold are lit by ambient light alone, so a
-            // material sample costs exactly one extra field evaluation (the sun probe).
+            // Below the material threshold, ambient light alone (lighting.glsl).
             vec3 lit;
             if (sc.sigma > BP_SIGMA_MATERIAL) {
                 lit = sourceTerm(sc, p, rd, t, detailShell, footprint);
             } else {
-                float translucency;
-                lit = materialAlbedo(sc.comp, sc.rock, sc.moss, sc.vein, translucency) * SKY_AMBIENT;
+                lit = ambientTerm(sc);
             }
             vec3 source = mix(FOG_COLOR, lit, fog);
             radiance += transmittance * source * alpha;
@@ -158,16 +110,14 @@ void main() {
     }
     radiance += transmittance * FOG_COLOR;
 
-    vec3 color = acesToneMap(radiance * EXPOSURE);
-    color = pow(color, vec3(1.0 / 2.2));
+    vec3 color = encodeDisplay(radiance);
 #if BP_TEMPORAL_OUTPUT
     // undithered: the blur pass dithers once, after the history
     fragColor = vec4(color, 1.0);
     float depth = firstDepth > 0.0 ? firstDepth : BP_MAX_DIST;
-    motionOut = motionOf(samplePos, ro + rd * depth, depth, hitFlower, hitPetal, hitTerm);
+    motionOut = motionOf(samplePos, ro + rd * depth, depth, hitFlower, hitPetal, hitTerm, u_resolution);
 #else
-    color += (dither - 0.5) / 255.0;
-    fragColor = vec4(clamp(color, 0.0, 1.0), 1.0);
+    fragColor = ditheredOutput(color, dither);
 #endif
 #if BP_DEBUG_OUTPUT
     debugOut[DEBUG_ITERATIONS] = iterations;

@@ -58,10 +58,10 @@ def test_js_assembly_is_byte_identical_to_python(program):
     line = next(i for i, (name, _) in enumerate(fragment.line_map, 1) if name == "flower.glsl") + 40
     code = f"""
 import {{ readFileSync }} from "node:fs";
-import {{ assembleProgram }} from "WEB/shader-assembly.js";
+import {{ assembleProgram, programFiles }} from "WEB/shader-assembly.js";
 const dir = {json.dumps(str(shader_dir()))};
 const manifest = JSON.parse(readFileSync(dir + "/manifest.json", "utf8"));
-const spec = manifest.programs[{json.dumps(program)}];
+const spec = programFiles(manifest, {json.dumps(program)});
 const texts = {{}};
 for (const name of [...spec.vertex, ...spec.fragment]) texts[name] = readFileSync(dir + "/" + name, "utf8");
 const {{ vertex, fragment }} = assembleProgram(manifest, texts, {json.dumps(program)}, {json.dumps(ASSEMBLY_DEFINES)});

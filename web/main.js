@@ -4,7 +4,7 @@
 // to the canvas. The camera is in the shader (u_camZ, u_gaze); this file owns the clock, the
 // controls, the URL state and the failure paths.
 
-import { assembleProgram } from "./shader-assembly.js";
+import { assembleProgram, programFiles } from "./shader-assembly.js";
 import { RenderScaleController, scaledSize } from "./render-scale.js";
 import { formatState, parseState, SEED_LIMIT } from "./url-state.js";
 import { Flight } from "./flight.js";
@@ -141,8 +141,7 @@ async function loadSources() {
   for (const name of ["raw", "temporal"]) for (const p of passPrograms(manifest, name)) programs.add(p.program);
   const names = new Set();
   for (const program of programs) {
-    const spec = manifest.programs[program];
-    if (!spec) throw new Error(`manifest.json has no program '${program}'`);
+    const spec = programFiles(manifest, program);     // groups ("@scene") expanded
     for (const file of [...spec.vertex, ...spec.fragment]) names.add(file);
   }
   const files = [...names];

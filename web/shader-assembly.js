@@ -1,7 +1,8 @@
 // shader-assembly.js: the manifest's files behind one header, with a map back to file:line.
 // Builds byte-for-byte the text of bloom_passage/assembly.py (tests/test_page_js.py compares
 // them), so the page and the headless renderer compile the same program: version,
-// precision, the defines given, the program's contract defines, then its files in order.
+// precision, the defines given, the program's contract defines, then its files in order
+// (an "@NAME" entry stands for the manifest group NAME's files).
 // No DOM and no fetch: the caller passes the file texts in.
 
 // Mesa: "0:12(5): error: ...";  ANGLE / glslang: "ERROR: 0:12: '...' : ..."
@@ -129,13 +130,38 @@ export function assemble(files, texts, manifest, defines = {}, program = null) {
   return new AssembledSource(textLines.join("\n") + "\n", lineMap);
 }
 
+// A program's file list with each "@NAME" entry replaced in place by the manifest group
+// NAME's files (plain names only: groups do not nest), as bloom_passage/assembly.py does.
+export function expandGroups(manifest, files) {
+  const groups = manifest.groups || {};
+  const out = [];
+  for (const name of files) {
+    if (!name.startsWith("@")) {
+      out.push(name);
+      continue;
+    }
+    const members = groups[name.slice(1)];
+    if (!Array.isArray(members)) {
+      const known = Object.keys(groups).sort().join(", ") || "none";
+      throw new Error(`manifest.json: no file group '${name.slice(1)}' (known: ${known})`);
+    }
+    const nested = members.find((m) => typeof m !== "string" || m.startsWith("@"));
+    if (nested !== undefined) {
+      throw new Error(`manifest.json: group '${name.slice(1)}' holds '${nested}': groups list plain file names only`);
+    }
+    out.push(...members);
+  }
+  return out;
+}
+
+// A program's vertex and fragment file lists, groups expanded.
 export function programFiles(manifest, program) {
   const spec = manifest.programs[program];
   if (!spec) {
     const known = Object.keys(manifest.programs).sort().join(", ");
     throw new Error(`no program '${program}' in manifest.json (known: ${known})`);
   }
-  return spec;
+  return { vertex: expandGroups(manifest, spec.vertex), fragment: expandGroups(manifest, spec.fragment) };
 }
 
 export function assembleProgram(manifest, texts, program, defines = {}) {

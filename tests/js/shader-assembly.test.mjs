@@ -3,7 +3,8 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import {
-  assemble, assembleProgram, buildHeader, contractDefines, floatSettings, formatDefine,
+  assemble, assembleProgram, buildHeader, contractDefines, expandGroups, floatSettings, formatDefine,
+  programFiles,
 } from "../../web/shader-assembly.js";
 
 const manifest = {
@@ -96,4 +97,27 @@ test("an unparsable log is passed through; a missing file is an error", () => {
   assert.equal(vertex.explain("", "vertex"), "vertex shader: failed to compile");
   assert.throws(() => assemble(["nope.glsl"], texts, manifest), /not loaded: nope\.glsl/);
   assert.throws(() => assembleProgram(manifest, texts, "probe"), /no program 'probe'.*known: render/);
+});
+
+test("an @group entry expands in place to the group's files, in order", () => {
+  const grouped = {
+    ...manifest,
+    groups: { lib: ["lib.glsl"], pair: ["x.glsl", "y.glsl"] },
+    programs: { render: { vertex: ["a.vert"], fragment: ["@lib", "main.frag"] },
+                other: { vertex: ["a.vert"], fragment: ["first.glsl", "@pair", "last.glsl"] } },
+  };
+  assert.deepEqual(expandGroups(grouped, ["first.glsl", "@pair", "last.glsl"]),
+                   ["first.glsl", "x.glsl", "y.glsl", "last.glsl"]);
+  assert.deepEqual(programFiles(grouped, "other").fragment, ["first.glsl", "x.glsl", "y.glsl", "last.glsl"]);
+  // the grouped program assembles to exactly the text of the one that lists the files
+  assert.equal(assembleProgram(grouped, texts, "render").fragment.text,
+               assembleProgram(manifest, texts, "render").fragment.text);
+  assert.deepEqual(assembleProgram(grouped, texts, "render").fragment.locate(4), ["lib.glsl", 1]);
+});
+
+test("an unknown or nested group is refused, naming it", () => {
+  const grouped = { ...manifest, groups: { lib: ["lib.glsl"], outer: ["@lib"] } };
+  assert.throws(() => expandGroups(grouped, ["@nope"]), /no file group 'nope' \(known: lib, outer\)/);
+  assert.throws(() => expandGroups(grouped, ["@outer"]), /group 'outer' holds '@lib'/);
+  assert.throws(() => expandGroups(manifest, ["@lib"]), /no file group 'lib' \(known: none\)/);
 });
