@@ -2,7 +2,8 @@
 // it into a distance, with the step factor, and into a step, with the pixel cone.
 // provides: macroDistance thinDistance macroOwner pixelWidth pixelConeWidth marchStep
 // uses: settings.glsl (BP_* march settings), cavern.glsl (CAMERA_FOCAL),
-//       materials.glsl (fogTransmittance, fogInverse), common.glsl (Proximity)
+//       materials.glsl (fogTransmittance, fogInverse), proximity.glsl (Proximity, the protocol
+//       this file reads; assembled right before it)
 
 // d_macro: estimates need the measured factor; true bounds are stepped in full when
 // BP_EXACT_BOUNDS is on (they enter divided by the factor, so the step is the bound).

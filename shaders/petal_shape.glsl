@@ -62,7 +62,10 @@ float petalWidestHalfWidth(float open, float scale) {
     return mix(0.023, 0.0355, open) * scale;
 }
 
-// The widest half-width any petal of fl can have: the widest profile at the largest width spread.
+// The widest half-width any petal of fl can have: the widest profile at the largest width
+// spread (headBound, and evaluateFlower's far neighbour). coronaBound reaches the same width
+// another way, petalHalfWidthUpTo of petalVariation(fl, vec3(1.0)).widthScale: that product
+// is associated differently, and folding the two would move the bound by rounding (frames).
 float widestPetalHalfWidth(Flower fl) {
     return petalWidestHalfWidth(fl.open, fl.widthScale) * (1.0 + gCubic(fl.open) * PETAL_WIDTH_SPREAD);
 }

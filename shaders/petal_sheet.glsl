@@ -29,7 +29,6 @@ const float RIDGE_PERIOD = 2.0 / 9.0;
 const float MARGIN_WIDTH = 0.52;
 const float MARGIN_MEAN = 0.15;             // 1 - 0.98 + (0.98 - 0.72) / 2
 
-
 // One petal of flower fl, evaluated at head-local radial coordinate `radial`, height
 // `height`, and angular offset `phiLocal` from its centre line; footprint: the pixel's width
 // there (0: point-sampled), for the prefilter.

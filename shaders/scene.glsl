@@ -2,8 +2,9 @@
 // boundary strip, its neighbour), the wall, their extinction, and the proximity record the
 // march steps by (SPEC §1, §7, §8).
 // provides: SceneSample evaluateScene sceneExtinction
-// uses: cavern.glsl (evaluateWall, cavernCenter), flower.glsl (cells, evaluateFlower),
-//       materials.glsl (extinctions), common.glsl (Proximity), OWNER_* (manifest contract)
+// uses: cavern.glsl (evaluateWall, cavernCenter), placement.glsl (cells, ringRotation),
+//       flower.glsl (makeFlower), flower_sample.glsl (evaluateFlower unionFlowers),
+//       materials.glsl (extinctions), proximity.glsl (Proximity), OWNER_* (manifest contract)
 
 struct SceneSample {
     Components comp;

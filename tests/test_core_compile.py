@@ -86,3 +86,114 @@ def test_angle_style_log_is_mapped_too():
     name, local = fragment.locate(120)
     text = fragment.explain("ERROR: 0:120: 'foo' : undeclared identifier\n", "fragment")
     assert text.startswith(f"fragment shader: {name}:{local}: 'foo' : undeclared identifier")
+
+
+# ---------------------------------------------------------------- the manifest's file groups
+def test_group_entry_expands_in_place_and_unknown_or_nested_groups_are_refused():
+    from bloom_passage.assembly import expand_groups
+    from bloom_passage.resources import ShaderFolderError
+
+    manifest = {"groups": {"pair": ["x.glsl", "y.glsl"], "outer": ["@pair"]}}
+    assert expand_groups(manifest, ["a.glsl", "@pair", "b.frag"]) == ["a.glsl", "x.glsl", "y.glsl", "b.frag"]
+    assert expand_groups({}, ["a.glsl"]) == ["a.glsl"]
+    with pytest.raises(ShaderFolderError, match=r"no file group 'nope' \(known: outer, pair\)"):
+        expand_groups(manifest, ["@nope"])
+    with pytest.raises(ShaderFolderError, match=r"group 'outer' holds '@pair'"):
+        expand_groups(manifest, ["@outer"])
+
+
+def test_render_and_probe_share_the_scene_group(tmp_path):
+    """Both list "@scene", and the assembled program is exactly the text of the same manifest
+    with the group written out (so the group changes nothing but where the list is kept)."""
+    import json
+
+    from bloom_passage.resources import shader_dir
+
+    manifest = load_manifest()
+    for program in ("render", "probe"):
+        assert manifest["programs"][program]["fragment"][0] == "@scene"
+    target = tmp_path / "shaders"
+    shutil.copytree(shader_dir(), target)
+    flat = json.loads((target / "manifest.json").read_text())
+    for spec in flat["programs"].values():
+        spec["fragment"] = [f for name in spec["fragment"]
+                            for f in (flat["groups"][name[1:]] if name.startswith("@") else [name])]
+    del flat["groups"]
+    (target / "manifest.json").write_text(json.dumps(flat))
+    for program in ("render", "probe"):
+        grouped = assemble_program(program)[1]
+        written_out = assemble_program(program, directory=target)[1]
+        assert grouped.text == written_out.text
+        assert grouped.line_map == written_out.line_map
+
+
+# ---------------------------------------------------------------- the shader files' layout
+def _shader_files():
+    from bloom_passage.resources import shader_dir
+
+    return {p.name: p.read_text() for p in sorted(shader_dir().iterdir()) if p.suffix in (".glsl", ".frag", ".vert")}
+
+
+def test_every_shader_file_is_used_and_says_what_it_provides_and_uses():
+    from bloom_passage.assembly import expand_groups
+
+    manifest = load_manifest()
+    used = set()
+    for spec in manifest["programs"].values():
+        used |= set(expand_groups(manifest, spec["vertex"] + spec["fragment"]))
+    files = _shader_files()
+    assert set(files) == used
+    for name, text in files.items():
+        if name.endswith(".vert") or name == "settings.glsl":
+            continue                        # the quad, and the settings list (its own format)
+        head = text.split("\n\n", 1)[0]
+        assert head.startswith(f"// {name}:"), name
+        assert "// provides:" in head and "// uses:" in head, name
+
+
+# 400: the issue's hard limit (issue 18); the files hold one job each, about 300 lines at most.
+SHADER_FILE_MAX_LINES = 400
+
+
+def test_no_shader_file_is_over_the_limit():
+    long = {name: text.count("\n") for name, text in _shader_files().items()
+            if text.count("\n") > SHADER_FILE_MAX_LINES}
+    assert not long
+
+
+def _last_arguments(text, function):
+    """The last argument of each call of `function` in text (top-level commas split them)."""
+    import re
+
+    out = []
+    for match in re.finditer(rf"\b{function}\(", text):
+        depth, start, i = 1, match.end(), match.end()
+        last = start
+        while depth:
+            depth += {"(": 1, ")": -1}.get(text[i], 0)
+            if text[i] == "," and depth == 1:
+                last = i + 1
+            i += 1
+        out.append(text[last:i - 1].strip())
+    return out
+
+
+def test_salts_and_seeds_have_one_home():
+    """Every hash salt is named in salts.glsl (each hash call's salt is a SALT_ name, or the
+    salt parameter of a wrapper), and the seed enters hashes only through seededHash; the
+    output dither is written once (output.glsl)."""
+    import re
+
+    files = _shader_files()
+    calls = 0
+    for name, text in files.items():
+        if name != "salts.glsl":
+            assert not re.search(r"const int SALT_", text), name
+            assert name == "frame.glsl" or "u_seed" not in text, name
+        for function in ("hash3i", "hash4i", "seededHash", "cellHash"):
+            for salt in _last_arguments(text, function):
+                calls += 1
+                assert re.fullmatch(r"SALT_[A-Z_]+|(int )?salt", salt), f"{name}: {function}(..., {salt})"
+        assert name == "output.glsl" or "/ 255.0" not in text, name
+    assert calls > 40                     # it saw the calls: 47 today (45 in main at 47c47a7, 12 of them literal)
+    assert re.search(r"float seededHash\(", files["salts.glsl"])

@@ -253,10 +253,10 @@ def test_bound_check_catches_a_sheet_that_outgrows_its_bound(gl_context, tmp_pat
 
     mutated = tmp_path / "shaders"
     shutil.copytree(shader_dir(), mutated)
-    source = (mutated / "flower.glsl").read_text()
+    source = (mutated / "petal_shape.glsl").read_text()
     needle = "PetalShape shape = petalVariation(fl, 2.0 * vec3(hl, hw, hd) - 1.0);"
     assert needle in source
-    (mutated / "flower.glsl").write_text(
+    (mutated / "petal_shape.glsl").write_text(
         source.replace(needle, "PetalShape shape = petalVariation(fl, 3.0 * (2.0 * vec3(hl, hw, hd) - 1.0));"))
     monkeypatch.setenv("BLOOM_PASSAGE_SHADER_DIR", str(mutated))
     worst, _ = _density_just_outside_head_bounds(seeds=(1,), cam_zs=np.linspace(-4.0, 30.0, 5))
