@@ -155,7 +155,7 @@ class Probe:
         return self.query("aces", rgb[:, 0], rgb[:, 1], rgb[:, 2])["rgb"]
 
     def disc(self, points, radius, footprint=0.0) -> dict[str, np.ndarray]:
-        """The floret disc's pattern (flower.glsl discPattern) at disc-plane points (N, 2), m
+        """The floret disc's pattern (florets.glsl discPattern) at disc-plane points (N, 2), m
         from the centre, of a disc of this radius; footprint: the pixel's width (0: point
         samples). tone: what the renderer reads; floret: the nearest floret's index (-1 where
         the pattern is faded to its mean); distance: to that floret; spacing: between florets."""

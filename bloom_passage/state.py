@@ -110,7 +110,7 @@ class FrameState:
         return replace(self, time=self.time + frame / fps, z=self.z + self.speed * frame / fps)
 
     def uniforms(self) -> dict:
-        """The shader's frame uniforms (cavern.glsl) for this state."""
+        """The shader's frame uniforms (frame.glsl) for this state."""
         return {
             "u_resolution": (float(self.width), float(self.height)),
             "u_camZ": float(self.z),
