@@ -89,8 +89,19 @@ def capture(width: int, height: int) -> dict[str, np.ndarray]:
     return out
 
 
+def differing(reference: dict, candidate: dict) -> list[str]:
+    """Names whose arrays are not exactly equal (shape, dtype kind and every value; NaN equals
+    NaN), or that only one side has."""
+    names = [k for k in reference if k not in candidate
+             or reference[k].dtype != candidate[k].dtype
+             or not np.array_equal(reference[k], candidate[k], equal_nan=reference[k].dtype.kind == "f")]
+    return names + [k for k in candidate if k not in reference]
+
+
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    from bloom_passage.cliutil import OneLineParser
+
+    parser = OneLineParser(description=__doc__.split("\n\n")[0])
     root = Path(__file__).resolve().parent.parent
     parser.add_argument("--reference", default="/work/main/shaders", help="shader folder of the reference")
     parser.add_argument("--candidate", default=str(root / "shaders"), help="shader folder to compare")
@@ -121,8 +132,7 @@ def main(argv=None) -> int:
             with np.load(path) as data:
                 results[label] = {k: data[k] for k in data.files}
     ref, cand = results["reference"], results["candidate"]
-    differ = [k for k in ref if k not in cand or not np.array_equal(ref[k], cand[k], equal_nan=True)]
-    differ += [k for k in cand if k not in ref]
+    differ = differing(ref, cand)
     print(f"{len(ref)} arrays compared ({args.reference} against {args.candidate}, {args.size})")
     for k in differ:
         print(f"DIFFERS: {k}")
