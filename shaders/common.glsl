@@ -4,7 +4,6 @@
 //           filtered gCubic pcgHash hash3i hash4i acesToneMap interleavedGradientNoise
 // uses: nothing (assembled right after the header: version, precision, defines)
 
-
 const float PI = 3.14159265358979;
 const float TAU = 6.28318530717959;
 
@@ -60,7 +59,7 @@ float hash4i(ivec3 c, int salt) {
     return float(h >> 8u) * (1.0 / 16777216.0);
 }
 
-
+// Narkowicz (2016) ACES filmic approximation: a 2.51, b 0.03, c 2.43, d 0.59, e 0.14.
 vec3 acesToneMap(vec3 x) {
     const float a = 2.51;
     const float b = 0.03;
@@ -74,6 +73,3 @@ vec3 acesToneMap(vec3 x) {
 float interleavedGradientNoise(vec2 pixel) {
     return fract(52.9829189 * fract(dot(pixel, vec2(0.06711056, 0.00583715))));
 }
-
-// ---------------------------------------------------------------- proximity
-// What a scene tells a march about the empty space around a point (SPEC §8), so that the

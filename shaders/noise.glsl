@@ -2,6 +2,7 @@
 // provides: valueNoise3 valueNoise2 fbm2
 // uses: common.glsl (smootherstep01, hash3i, hash4i), salts.glsl (SALT_ROCK_NOISE, SALT_FLOOR_NOISE)
 
+// Value noise for the rock: C2 (the quintic fade between lattice values), in [0, 1].
 float valueNoise3(vec3 p) {
     vec3 cell = floor(p);
     vec3 f = p - cell;
@@ -38,4 +39,3 @@ float valueNoise2(vec2 p) {
 float fbm2(vec2 p) {
     return 0.65 * valueNoise2(p) + 0.35 * valueNoise2(p * 2.03 + vec2(17.1, 9.2));
 }
-

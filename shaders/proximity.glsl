@@ -3,6 +3,9 @@
 // provides: NO_PROXIMITY Proximity noProximity addEstimate addBound unionProximity
 // uses: nothing
 
+// What a scene tells a march about the empty space around a point (SPEC §8), so that the
+// march alone decides how far to step: terms with only a proximity estimate (the march
+// scales them by its measured factor; only failure variants add any now), terms with a true
 // lower bound on the distance to material (spheres, the stem capsule, cell planes, the wall
 // gap over its Lipschitz constant, the petals', core's and calyx's bounds: these may be
 // stepped in full), every term as the article's d_macro takes it, and the thin sheets alone

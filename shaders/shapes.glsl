@@ -4,6 +4,7 @@
 // provides: sdCapsule sdEllipsoid scaledRadii ellipsoidOutsideBound ellipsoidInsideBound cylinderBound
 // uses: nothing
 
+// Quilez: distance to the segment a-b, minus the radius.
 float sdCapsule(vec3 p, vec3 a, vec3 b, float r) {
     vec3 pa = p - a;
     vec3 ba = b - a;
@@ -18,11 +19,11 @@ float sdEllipsoid(vec3 p, vec3 radii) {
     return k0 * (k0 - 1.0) / max(k1, 1e-6);
 }
 
-
-// SPEC §5: the core's density is 0 where Quilez's estimate f = k0 (k0 - 1) / k1 is at least
-// CORE_EDGE, and f >= (k0 - 1) r_min (k1 <= k0 / r_min, k0 = |x / r|), so its material lies
-// inside the ellipsoid scaled by 1 + CORE_EDGE / r_min. Likewise the calyx shell (|f| below
-// SHELL_HALF + CALYX_SHELL_EDGE) lies between the ellipsoids scaled by 1 -+ that over r_min.
+// Where sdEllipsoid's estimate f = k0 (k0 - 1) / k1 is below `edge`, the point lies inside
+// the ellipsoid scaled by 1 + edge / r_min, since f >= (k0 - 1) r_min (k1 <= k0 / r_min,
+// k0 = |x / r|); where |f| is below it, between the ellipsoids scaled by 1 -+ edge / r_min.
+// (SPEC §5: the core's density is 0 where f >= CORE_EDGE; the calyx shell's where |f| >=
+// SHELL_HALF + CALYX_SHELL_EDGE.)
 vec3 scaledRadii(vec3 radii, float edge) {
     float smallest = min(radii.x, min(radii.y, radii.z));
     return radii * (1.0 + edge / smallest);
