@@ -2,7 +2,7 @@
 
 The page (web/shader-assembly.js) builds exactly the same text: `#version`, the precision
 lines, one `#define` per setting given, the program's contract defines, then each file of
-the program in manifest order.
+the program in manifest order (an "@NAME" entry stands for the manifest group NAME's files).
 """
 
 from __future__ import annotations

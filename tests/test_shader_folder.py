@@ -214,14 +214,14 @@ def test_the_packaged_manifest_passes_the_schema():
 def test_groups_expand_in_place_to_the_same_text(folder):
     plain = assemble_program("probe", directory=folder)
     original = load_manifest(folder)
-    scene = original["programs"]["probe"]["fragment"][:-1]
+    scene = program_files(original, "probe", "fragment")[:-1]      # the packaged manifest's own "@scene", written out
 
     def use_group(m):
         m["groups"] = {"scene": scene}
         for name in ("render", "probe"):
             m["programs"][name]["fragment"] = ["@scene", m["programs"][name]["fragment"][-1]]
     data = edit_manifest(folder, use_group)
-    assert program_files(data, "probe", "fragment") == original["programs"]["probe"]["fragment"]
+    assert program_files(data, "probe", "fragment") == program_files(original, "probe", "fragment")
     grouped = assemble_program("probe", directory=folder)
     assert [s.text for s in grouped] == [s.text for s in plain]
     assert grouped[1].line_map == plain[1].line_map
