@@ -37,6 +37,8 @@ from .resources import ShaderFolderError, plain_name_problem, read_folder_text, 
 
 MANIFEST_FILE = "manifest.json"
 TARGET_FORMATS = {"rgba8": "f1", "rgba16f": "f2"}   # a target's format -> numpy read-back dtype
+# A target is the output's size, or the march's (temporal upsampling: the output's over UPSAMPLE).
+TARGET_SIZES = ("output", "march")
 TARGET_FILTERS = ("linear", "nearest")
 MAX_PROBE_TARGETS = 8                                # WebGL2 guarantees 4; desktop GL gives 8
 MAX_PROBE_INPUTS = 4                                 # a probe mode's inputs fill one vec4
@@ -207,7 +209,9 @@ def _check_pipelines(pipelines, programs: Mapping) -> None:
         targets = _table(spec["targets"], f"{here}.targets", open_keys=True)
         for target, info in _entries(targets, f"{here}.targets"):
             at = f"{here}.targets.{target}"
-            _table(info, at, required=("format",), optional=("history", "filter"))
+            _table(info, at, required=("format",), optional=("history", "filter", "size"))
+            if info.get("size", "output") not in TARGET_SIZES:
+                raise _Refused(f"{at}.size", f"{info['size']!r} is not one of {', '.join(TARGET_SIZES)}")
             if info["format"] not in TARGET_FORMATS:
                 raise _Refused(f"{at}.format", f"{info['format']!r} is not one of {', '.join(TARGET_FORMATS)}")
             if not isinstance(info.get("history", False), bool):

@@ -17,7 +17,7 @@ import numpy as np
 from .manifest import TARGET_FORMATS as FORMATS, pipeline_spec
 from .gl import get_context
 from .programs import get_program, set_uniforms
-from .settings import resolve
+from .settings import resolve, value
 from .state import FrameState
 
 DEFAULT_SHUTTER_ANGLE = 360.0
@@ -52,6 +52,9 @@ class Pipeline:
         self.name = name
         self.defines = resolve(defines)
         self.shutter = shutter_angle / 360.0
+        # Temporal upsampling: the march's targets ("size": "march") are the output's over this
+        # factor, rounded up (temporal.glsl UPSAMPLE: none without the accumulation).
+        self.upsample = int(value("BP_TAA_UPSAMPLE", self.defines)) if value("BP_TAA", self.defines) else 1
         self._target_specs = spec["targets"]
         self._passes = [_Pass(p["name"], get_program(p["program"], {**self.defines, **resolve(p.get("defines"))}),
                               dict(p.get("inputs", {})), list(p["outputs"])) for p in spec["passes"]]
@@ -74,7 +77,8 @@ class Pipeline:
         self._textures, self._framebuffers = {}, {}
         for name, spec in self._target_specs.items():
             copies = 2 if spec.get("history") else 1
-            textures = [ctx.texture((width, height), 4, dtype=FORMATS[spec["format"]]) for _ in range(copies)]
+            textures = [ctx.texture(self.target_size(name, width, height), 4, dtype=FORMATS[spec["format"]])
+                        for _ in range(copies)]
             for tex in textures:
                 linear = spec.get("filter") == "linear"
                 tex.filter = (ctx.LINEAR, ctx.LINEAR) if linear else (ctx.NEAREST, ctx.NEAREST)
@@ -82,6 +86,12 @@ class Pipeline:
             self._textures[name] = textures
         self._size = (width, height)
         self.reset()
+
+    def target_size(self, name: str, width: int, height: int) -> tuple[int, int]:
+        """A target's size for an output of width x height."""
+        if self._target_specs[name].get("size") == "march":
+            return (-(-width // self.upsample), -(-height // self.upsample))
+        return (width, height)
 
     def _texture(self, ref: str):
         name, _, which = ref.partition(":")
@@ -110,14 +120,15 @@ class Pipeline:
 
         step = self._passes[index]
         fbo = self._framebuffer(step.outputs)
+        size = self.target_size(step.outputs[0].partition(":")[0], *self._size)
         fbo.use()
-        fbo.viewport = (0, 0, *self._size)
+        fbo.viewport = (0, 0, *size)
         values = dict(uniforms)
         for unit, (uniform, ref) in enumerate(step.inputs.items()):
             self._texture(ref).use(unit)
             values[uniform] = unit
         set_uniforms(step.program, values)
-        draw_tiled(step.program, fbo, *self._size, self.tile_side, self.progress and index == 0)
+        draw_tiled(step.program, fbo, *size, self.tile_side, self.progress and index == 0)
 
     def end_frame(self, state: FrameState) -> None:
         for copies in self._textures.values():
@@ -143,7 +154,7 @@ class Pipeline:
         """A target of the frame just drawn: uint8 RGB for display, float32 RGBA otherwise.
         (After render() returns, history targets hold this frame under NAME:previous.)"""
         tex = self._texture(target)
-        width, height = self._size
+        width, height = self.target_size(target.partition(":")[0], *self._size)
         if self._target_specs[target.partition(":")[0]]["format"] == "rgba8":
             data = np.frombuffer(tex.read(alignment=1), np.uint8).reshape(height, width, 4)[..., :3]
         else:

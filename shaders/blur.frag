@@ -22,9 +22,14 @@ ivec2 clampedPixel(vec2 position) {
     return clamp(ivec2(position), ivec2(0), ivec2(u_resolution) - 1);
 }
 
+// The motion target's texel under an output position (the march's size: UPSAMPLE).
+vec4 motionAt(vec2 position) {
+    return texelFetch(u_motion, clamp(ivec2(position) / UPSAMPLE, ivec2(0), textureSize(u_motion, 0) - 1), 0);
+}
+
 // Half the smear of a pixel's content over the open shutter, in pixels.
 vec2 smear(vec2 position) {
-    return 0.5 * u_shutter * texelFetch(u_motion, clampedPixel(position), 0).xy;
+    return 0.5 * u_shutter * motionAt(position).xy;
 }
 
 float cone(float distance, float radius) {
@@ -54,7 +59,7 @@ vec3 motionBlur(vec3 centre) {
     if (length(dominant) < 0.05) {
         return centre;                  // a twentieth of a pixel: nothing to gather
     }
-    float depth = texelFetch(u_motion, clampedPixel(gl_FragCoord.xy), 0).z;
+    float depth = motionAt(gl_FragCoord.xy).z;
     float ownRadius = length(own);
     float weightSum = 1.0 / max(ownRadius, 1.0);
     vec3 sum = centre * weightSum;
@@ -63,8 +68,7 @@ vec3 motionBlur(vec3 centre) {
         float tau = 2.0 * ((float(k) + 0.5 + offset) / float(BP_BLUR_TAPS)) - 1.0;   // in (-1, 1)
         vec2 position = gl_FragCoord.xy + tau * dominant;
         float distance = length(tau * dominant);
-        ivec2 at = clampedPixel(position);
-        vec4 other = texelFetch(u_motion, at, 0);
+        vec4 other = motionAt(position);
         float otherRadius = 0.5 * u_shutter * length(other.xy);
         float front = inFront(other.z, depth);
         float back = inFront(depth, other.z);

@@ -31,12 +31,17 @@ layout(location = 1) out vec4 motionOut;
 const float DEPTH_OPACITY = 0.05;
 
 void main() {
-    vec2 pixel = gl_FragCoord.xy;
+    // The output pixel this fragment draws (temporal upsampling: one of its block's, in turn).
+    vec2 pixel = BP_TEMPORAL_OUTPUT != 0 && UPSAMPLE > 1
+               ? vec2(marchedPixel(ivec2(gl_FragCoord.xy), u_frameIndex)) + 0.5 : gl_FragCoord.xy;
     // Jittered (sub-pixel and along the ray) while the camera holds still: the history then
     // converges to the pixel's area; in flight the reprojection is not exact enough for the
     // jitter to average out, and unjittered frames match the film better (README).
     bool temporal = BP_TEMPORAL_OUTPUT != 0 && BP_TAA != 0 && (u_held != 0 || BP_TAA_JITTER_IN_FLIGHT != 0);
-    vec2 samplePos = pixel + u_subpixel + (temporal ? haltonJitter(u_frameIndex) : vec2(0.0));
+    // Each output pixel's own sample count indexes its jitter (with upsampling it is drawn
+    // every N^2 frames; a stride of N^2 through Halton's points would keep to a corner).
+    int sampleIndex = u_frameIndex / (UPSAMPLE * UPSAMPLE);
+    vec2 samplePos = pixel + u_subpixel + (temporal ? haltonJitter(sampleIndex) : vec2(0.0));
     vec2 ndc = (2.0 * samplePos - u_resolution) / u_resolution.y;
     vec3 ro;
     mat3 basis = cameraBasis(u_camZ, u_gaze, ro);
@@ -44,7 +49,7 @@ void main() {
 
     float dither = interleavedGradientNoise(pixel);
     // A small dither of the ray origin only; the temporal pipeline moves it on each frame.
-    float t = 0.01 * (temporal ? marchStartJitter(pixel, u_frameIndex) : dither);
+    float t = 0.01 * (temporal ? marchStartJitter(pixel, sampleIndex) : dither);
     float firstDepth = -1.0;          // temporal: where the ray first turns DEPTH_OPACITY opaque
     float hitFlower = -1.0;           // ... and what it met there (flower, petal, material)
     float hitPetal = -1.0;

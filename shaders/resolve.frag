@@ -14,13 +14,35 @@ uniform sampler2D u_prevMotion;   // last frame's motion target: the depth it sa
 uniform vec2 u_resolution;
 uniform int u_historyValid;       // 0 on the first frame after a reset
 uniform int u_held;               // 1 when this frame's camera and clock are the previous frame's
+uniform int u_frameIndex;         // frames since the history was reset (the upsampling phase)
 
 layout(location = 0) out vec4 historyOut;
 
-vec3 frameAt(ivec2 pixel) {
-    ivec2 size = ivec2(u_resolution);
-    pixel = clamp(pixel, ivec2(0), size - 1);
-    return rgbToYCoCg(finiteOr(texelFetch(u_frame, pixel, 0), vec4(0.0)).rgb);
+// The march's targets are the output's size over UPSAMPLE (rounded up).
+ivec2 marchSize() {
+    return textureSize(u_frame, 0);
+}
+
+vec4 marchTexel(sampler2D target, ivec2 marchPixel) {
+    return texelFetch(target, clamp(marchPixel, ivec2(0), marchSize() - 1), 0);
+}
+
+vec3 frameAt(ivec2 marchPixel) {
+    return rgbToYCoCg(finiteOr(marchTexel(u_frame, marchPixel), vec4(0.0)).rgb);
+}
+
+// With upsampling, this frame's estimate at a pixel it did not sample: bilinear between the
+// four nearest pixels it did (they lie on a lattice of spacing N, moved by this frame's phase).
+vec3 interpolatedFrame(ivec2 pixel, ivec2 phase) {
+    vec2 lattice = vec2(pixel - phase) / float(UPSAMPLE);
+    vec2 base = floor(lattice);
+    vec2 f = lattice - base;
+    ivec2 b = ivec2(base);
+    vec3 c00 = finiteOr(marchTexel(u_frame, b), vec4(0.0)).rgb;
+    vec3 c10 = finiteOr(marchTexel(u_frame, b + ivec2(1, 0)), vec4(0.0)).rgb;
+    vec3 c01 = finiteOr(marchTexel(u_frame, b + ivec2(0, 1)), vec4(0.0)).rgb;
+    vec3 c11 = finiteOr(marchTexel(u_frame, b + ivec2(1, 1)), vec4(0.0)).rgb;
+    return mix(mix(c00, c10, f.x), mix(c01, c11, f.x), f.y);
 }
 
 // The history at a point between texels, by a Catmull-Rom filter over its 4x4 texels: a
@@ -57,22 +79,29 @@ vec3 clipToBox(vec3 colour, vec3 lo, vec3 hi) {
 
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
-    vec4 sampled = texelFetch(u_frame, pixel, 0);
+    // Temporal upsampling: this pixel's march pixel, and whether the march drew this pixel
+    // this frame (always, without upsampling) or the resolve estimates it from its neighbours.
+    ivec2 phase = upsamplePhase(u_frameIndex);
+    ivec2 cell = pixel / UPSAMPLE;
+    bool drawn = all(equal(cell * UPSAMPLE + phase, pixel));
+    // The march pixel whose sample this frame lies nearest (its own, without upsampling): the
+    // neighbourhoods below centre on it.
+    ivec2 nearest = ivec2(floor(vec2(pixel - phase) / float(UPSAMPLE) + 0.5));
+    vec4 sampled = texelFetch(u_frame, cell, 0);
     // A NaN or Inf in the new frame adds nothing: the history (or black, without one) stands.
-    bool finiteNew = isFinite(sampled);
-    vec3 current = finiteNew ? sampled.rgb : vec3(0.0);
-    vec4 fresh = vec4(current, 1.0);
+    bool finiteNew = isFinite(sampled) || !drawn;
+    vec3 current = drawn ? (finiteNew ? sampled.rgb : vec3(0.0)) : interpolatedFrame(pixel, phase);
+    vec4 fresh = vec4(current, drawn ? 1.0 : 0.0);
     if (BP_TAA == 0 || u_historyValid == 0) {
         historyOut = fresh;
         return;
     }
     // The motion of the nearest surface around: at a silhouette the pixel moves with the
     // foreground that covers part of it.
-    vec4 motion = texelFetch(u_motion, pixel, 0);
-    ivec2 size = ivec2(u_resolution);
+    vec4 motion = marchTexel(u_motion, nearest);
     for (int dy = -1; dy <= 1; ++dy) {
         for (int dx = -1; dx <= 1; ++dx) {
-            vec4 other = texelFetch(u_motion, clamp(pixel + ivec2(dx, dy), ivec2(0), size - 1), 0);
+            vec4 other = marchTexel(u_motion, nearest + ivec2(dx, dy));
             if (other.z < motion.z) {
                 motion = other;
             }
@@ -90,7 +119,7 @@ void main() {
         float farthest = 0.0;
         for (int dy = -1; dy <= 1; ++dy) {
             for (int dx = -1; dx <= 1; ++dx) {
-                float seen = texelFetch(u_prevMotion, clamp(ivec2(then) + ivec2(dx, dy), ivec2(0), size - 1), 0).z;
+                float seen = marchTexel(u_prevMotion, ivec2(then) / UPSAMPLE + ivec2(dx, dy)).z;
                 farthest = max(farthest, seen);
             }
         }
@@ -107,7 +136,7 @@ void main() {
         vec3 sumSquares = vec3(0.0);
         for (int dy = -1; dy <= 1; ++dy) {      // the 3x3 neighbourhood of the new frame
             for (int dx = -1; dx <= 1; ++dx) {
-                vec3 c = frameAt(pixel + ivec2(dx, dy));
+                vec3 c = frameAt(nearest + ivec2(dx, dy));
                 sum += c;
                 sumSquares += c * c;
             }
@@ -124,6 +153,9 @@ void main() {
                 : mix(BP_TAA_ALPHA_SLOW, BP_TAA_ALPHA, smoothstep(0.0, BP_TAA_ALPHA_MOTION, length(motion.xy)));
     float count = history.a;
     float alpha = finiteNew ? max(1.0 / (count + 1.0), least) : 0.0;
-    vec4 resolved = vec4(mix(history.rgb, current, alpha), min(count + 1.0, HISTORY_COUNT_MAX));
+    if (!drawn) {        // an interpolation: less weight in flight, none held (the mean waits for its sample)
+        alpha *= u_held != 0 ? 0.0 : BP_TAA_UNSAMPLED_WEIGHT;
+    }
+    vec4 resolved = vec4(mix(history.rgb, current, alpha), min(count + (drawn ? 1.0 : 0.0), HISTORY_COUNT_MAX));
     historyOut = finiteOr(resolved, fresh);   // a NaN in the history would stay there for good
 }

@@ -76,6 +76,12 @@
 #ifndef BP_TAA_JITTER_IN_FLIGHT
 #define BP_TAA_JITTER_IN_FLIGHT 0 // switch: jitter while the camera moves too (measured worse; see README)
 #endif
+#ifndef BP_TAA_UPSAMPLE
+#define BP_TAA_UPSAMPLE 1         // int 1..4: temporal upsampling: the march draws one pixel of each N x N block per frame, in turn, and the resolve fills the rest (2: a quarter of the rays; see docs/motion.md)
+#endif
+#ifndef BP_TAA_UNSAMPLED_WEIGHT
+#define BP_TAA_UNSAMPLED_WEIGHT 0.5 // float 0..1: with upsampling, the new frame's weight where it did not sample the pixel (its interpolation), as a share of a sampled pixel's
+#endif
 #ifndef BP_TAA_STEP_CONE
 #define BP_TAA_STEP_CONE 0.5      // float 0.1..1: BP_STEP_CONE of the temporal pipeline's march in flight
 #endif

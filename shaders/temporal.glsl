@@ -1,6 +1,6 @@
 // temporal.glsl: what the temporal passes share: the sub-pixel jitter sequence, the colour
 // space the history is clipped in, and the target layouts.
-// provides: JITTER_PERIOD haltonJitter marchStartJitter rgbToYCoCg yCoCgToRgb isFinite finiteOr
+// provides: JITTER_PERIOD UPSAMPLE upsamplePhase marchedPixel haltonJitter marchStartJitter rgbToYCoCg yCoCgToRgb isFinite finiteOr
 // uses: common.glsl (interleavedGradientNoise)
 //
 // The march's motion target (BP_TEMPORAL_OUTPUT): xy the pixel's screen motion over the last
@@ -11,6 +11,31 @@
 
 const int JITTER_PERIOD = 32;        // Halton points before the sub-pixel pattern repeats
 const float HISTORY_COUNT_MAX = 64.0;
+
+// Temporal upsampling (BP_TAA_UPSAMPLE = N): the march draws one pixel of each N x N block of
+// the output per frame, cycling through the block's pixels; this is that pixel's place in its
+// block at frame `frame` (N = 2: the diagonal first, then the other two).
+// Without the accumulation (BP_TAA off) there is nothing to fill the other pixels: no upsampling.
+const int UPSAMPLE = BP_TAA != 0 ? BP_TAA_UPSAMPLE : 1;
+
+ivec2 upsamplePhase(int frame) {
+    int n = UPSAMPLE;
+    if (n <= 1) {
+        return ivec2(0);
+    }
+    int cells = n * n;
+    int k = frame - (frame / cells) * cells;
+    if (n == 2) {
+        ivec2 order[4] = ivec2[4](ivec2(0, 0), ivec2(1, 1), ivec2(1, 0), ivec2(0, 1));
+        return order[k];
+    }
+    return ivec2(k - (k / n) * n, k / n);
+}
+
+// The output pixel a march pixel draws at frame `frame`.
+ivec2 marchedPixel(ivec2 marchPixel, int frame) {
+    return marchPixel * UPSAMPLE + upsamplePhase(frame);
+}
 
 // Van der Corput radical inverse of index in a base (index < base^12).
 float radicalInverse(int index, int base) {

@@ -8,7 +8,7 @@ import { assembleProgram, programFiles } from "./shader-assembly.js";
 import { RenderScaleController, scaledSize } from "./render-scale.js";
 import { formatState, parseState, SEED_LIMIT } from "./url-state.js";
 import { Flight } from "./flight.js";
-import { GpuPipeline, STILL_FRAMES, breaksHistory, passPrograms, stageDefines, supported } from "./pipeline.js";
+import { GpuPipeline, STILL_FRAMES, breaksHistory, passPrograms, stageDefines, supported, upsampleFactor } from "./pipeline.js";
 import { attachRecorder } from "./recorder.js";
 
 const STAGE_KEYS = { t: "temporal", a: "taa", m: "blur", p: "prefilter" };
@@ -202,7 +202,8 @@ function assemblePipeline(manifest, texts) {
   const name = pipelineName(manifest);
   const programs = passPrograms(manifest, name, stageDefines(view.stages))
     .map((p) => ({ pass: p.pass, assembled: assembleProgram(manifest, texts, p.program, p.defines) }));
-  return { name, manifest, programs };
+  const upsample = upsampleFactor(texts["settings.glsl"], stageDefines(view.stages));
+  return { name, manifest, programs, upsample };
 }
 
 function installPipeline(assembled) {
@@ -214,7 +215,7 @@ function installPipeline(assembled) {
     throw error;
   }
   if (gpu.pipeline) gpu.pipeline.dispose();
-  gpu.pipeline = new GpuPipeline(gl, assembled.manifest, assembled.name, built);
+  gpu.pipeline = new GpuPipeline(gl, assembled.manifest, assembled.name, built, assembled.upsample);
   page.pipeline = assembled.name;
   lastGood = assembled;
   page.compiles += 1;

@@ -41,6 +41,23 @@ export function stageDefines(stages) {
 }
 
 // The programs a pipeline needs, each with its defines: [{pass, program, defines}].
+// Temporal upsampling: the march's targets ("size": "march" in the manifest) are the output's
+// over this factor, rounded up: BP_TAA_UPSAMPLE of settings.glsl or the defines, and 1 without
+// the accumulation (temporal.glsl UPSAMPLE), as bloom_passage/pipeline.py reads it.
+export function upsampleFactor(settingsText = "", defines = {}) {
+  const taa = "BP_TAA" in defines ? Number(defines.BP_TAA) : 1;
+  if (!taa) return 1;
+  if ("BP_TAA_UPSAMPLE" in defines) return Number(defines.BP_TAA_UPSAMPLE);
+  const match = settingsText.match(/^#define\s+BP_TAA_UPSAMPLE\s+(\d+)/m);
+  return match ? Number(match[1]) : 1;
+}
+
+// A target's size for an output of width x height.
+export function targetSize(target, width, height, upsample = 1) {
+  if (target.size === "march") return [Math.ceil(width / upsample), Math.ceil(height / upsample)];
+  return [width, height];
+}
+
 export function passPrograms(manifest, name, defines = {}) {
   const spec = (manifest.pipelines || {})[name];
   if (!spec || !Array.isArray(spec.passes)) throw new Error(`no pipeline '${name}' in manifest.json`);
@@ -74,7 +91,7 @@ function uniformSetters(gl, program) {
 
 export class GpuPipeline {
   // programs: {passName: WebGLProgram}, compiled from passPrograms(manifest, name, defines).
-  constructor(gl, manifest, name, programs) {
+  constructor(gl, manifest, name, programs, upsample = 1) {
     // getExtension enables float targets on this context (a restored context starts without).
     if (!supported(gl, manifest, name)) {
       throw new Error(`the ${name} pipeline needs float render targets (EXT_color_buffer_float)`);
@@ -82,6 +99,7 @@ export class GpuPipeline {
     this.gl = gl;
     this.name = name;
     this.spec = manifest.pipelines[name];
+    this.upsample = upsample;
     this.passes = this.spec.passes.map((p) => ({
       name: p.name, program: programs[p.name], setters: uniformSetters(gl, programs[p.name]),
       inputs: Object.entries(p.inputs || {}), outputs: p.outputs,
@@ -123,7 +141,8 @@ export class GpuPipeline {
       for (let i = 0; i < (target.history ? 2 : 1); i++) {
         const texture = gl.createTexture();
         gl.bindTexture(gl.TEXTURE_2D, texture);
-        gl.texImage2D(gl.TEXTURE_2D, 0, internal, width, height, 0, format, type, null);
+        const [w, h] = targetSize(target, width, height, this.upsample);
+        gl.texImage2D(gl.TEXTURE_2D, 0, internal, w, h, 0, format, type, null);
         gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, filter);
         gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, filter);
         gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE);
@@ -164,8 +183,9 @@ export class GpuPipeline {
     const [width, height] = this.size;
     const uniforms = frameUniforms(state, this.previous, this.frameIndex, width, height, shutterAngle);
     gl.bindVertexArray(this.vao);
-    gl.viewport(0, 0, width, height);
     for (const pass of this.passes) {
+      const target = this.spec.targets[pass.outputs[0].split(":")[0]];
+      gl.viewport(0, 0, ...targetSize(target, width, height, this.upsample));
       gl.bindFramebuffer(gl.FRAMEBUFFER, this.framebuffer(pass.outputs));
       gl.useProgram(pass.program);
       pass.inputs.forEach(([uniform, ref], unit) => {

@@ -46,3 +46,17 @@ test("stage switches become the settings' defines; every pass gets them", () => 
   assert.ok(passes.every((p) => p.defines.BP_TAA === 0));
   assert.throws(() => passPrograms(manifest, "film"), /no pipeline 'film'/);
 });
+
+test("temporal upsampling: the factor follows settings.glsl and the defines, and sizes the march's targets", async () => {
+  const { upsampleFactor, targetSize } = await import("../../web/pipeline.js");
+  const settings = readFileSync(new URL("../../shaders/settings.glsl", import.meta.url), "utf8");
+  const fallback = Number(settings.match(/^#define\s+BP_TAA_UPSAMPLE\s+(\d+)/m)[1]);
+  assert.equal(upsampleFactor(settings, {}), fallback);
+  assert.equal(upsampleFactor(settings, { BP_TAA_UPSAMPLE: 3 }), 3);
+  assert.equal(upsampleFactor(settings, { BP_TAA: 0, BP_TAA_UPSAMPLE: 3 }), 1);   // nothing fills the rest
+  const targets = manifest.pipelines.temporal.targets;
+  assert.deepEqual(targetSize(targets.frame, 23, 13, 2), [12, 7]);
+  assert.deepEqual(targetSize(targets.motion, 23, 13, 2), [12, 7]);
+  assert.deepEqual(targetSize(targets.history, 23, 13, 2), [23, 13]);
+  assert.deepEqual(targetSize(targets.display, 23, 13, 2), [23, 13]);
+});
