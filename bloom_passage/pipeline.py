@@ -24,6 +24,14 @@ DEFAULT_SHUTTER_ANGLE = 360.0
 STILL_FRAMES = 32         # a held camera (the paused page) accumulates this many frames, then rests
 
 
+def _upsample(defines: Mapping[str, object]) -> int:
+    """temporal.glsl's UPSAMPLE for these defines (1 for a shader folder without the setting)."""
+    try:
+        return int(value("BP_TAA_UPSAMPLE", defines)) if value("BP_TAA", defines) else 1
+    except KeyError:
+        return 1
+
+
 @dataclass
 class _Pass:
     name: str
@@ -54,7 +62,7 @@ class Pipeline:
         self.shutter = shutter_angle / 360.0
         # Temporal upsampling: the march's targets ("size": "march") are the output's over this
         # factor, rounded up (temporal.glsl UPSAMPLE: none without the accumulation).
-        self.upsample = int(value("BP_TAA_UPSAMPLE", self.defines)) if value("BP_TAA", self.defines) else 1
+        self.upsample = _upsample(self.defines)
         self._target_specs = spec["targets"]
         self._passes = [_Pass(p["name"], get_program(p["program"], {**self.defines, **resolve(p.get("defines"))}),
                               dict(p.get("inputs", {})), list(p["outputs"])) for p in spec["passes"]]
