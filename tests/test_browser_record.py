@@ -3,8 +3,10 @@ Record button's short recording arrives as a WebM download named after the URL s
 chosen length stops it, a browser without MediaRecorder says so on the button, and the
 files `bloom-passage video` writes play in a <video> element.
 
-The page runs with a fixed 64x36 framebuffer (upscaled to the 160x90 canvas), where
-SwiftShader draws a few frames a second, so a one-second recording holds a few frames.
+The page runs with a fixed 64x36 framebuffer (upscaled to the 160x90 canvas). SwiftShader
+draws a few frames a second there on an idle machine and one every 2-40 s on a loaded one, so
+the tests follow the recorder's states (bloomPassage.recording: recording, its bytes, saving,
+idle) with budgets derived from the frame time measured on the page, not a fixed wait.
 """
 
 from __future__ import annotations
@@ -14,18 +16,37 @@ import time
 
 import pytest
 
-from test_browser import CHROMIUM, SMALL, browser, open_page, server  # noqa: F401 (fixtures)
+from test_browser import CHROMIUM, FRAME_TIMEOUT_MS, SMALL, browser, open_page, server  # noqa: F401 (fixtures)
 from test_video import decode
 
 pytestmark = [pytest.mark.browser,
               pytest.mark.skipif(not __import__("pathlib").Path(CHROMIUM).exists(), reason=f"{CHROMIUM} not installed")]
 
 EBML = b"\x1a\x45\xdf\xa3"                 # the first bytes of every Matroska/WebM file
+TIMESLICE_S = 1.0                          # recorder.js TIMESLICE_MS: a chunk a second once frames come
+SLACK_S = 10.0                             # the browser's own work (encoder start, download) on a loaded box
+
+
+def frame_seconds(page, frames=2) -> float:
+    """Seconds per drawn frame, timed between two screenshots (each waits until the GPU has
+    finished what was issued, so a queue of issued frames does not make it look fast)."""
+    page.page.screenshot(timeout=FRAME_TIMEOUT_MS)
+    first, begun = page.info()["frames"], time.monotonic()
+    page.wait_frames(first + frames)
+    page.page.screenshot(timeout=FRAME_TIMEOUT_MS)
+    seconds = (time.monotonic() - begun) / (page.info()["frames"] - first)
+    print(f"frame time {seconds:.2f} s")
+    return seconds
+
+
+def budget_ms(*seconds: float) -> float:
+    return 1000 * (sum(seconds) + SLACK_S)
 
 
 def test_record_then_stop_downloads_a_webm_named_after_the_view(server, open_page, tmp_path):  # noqa: F811
     page = open_page(f"{server.url}?{SMALL}&seed=5&z=8")
     page.wait_frames(2)
+    frame = frame_seconds(page)
     page.page.keyboard.press("h")
     assert page.page.text_content("#record") == "Record"
     assert page.page.is_hidden("#recording")
@@ -40,9 +61,10 @@ def test_record_then_stop_downloads_a_webm_named_after_the_view(server, open_pag
     page.wait("document.getElementById('recording').textContent.startsWith('REC 0:0')")
     assert page.page.is_visible("#recording")
     frames = page.info()["frames"]
-    time.sleep(1.0)
-    page.wait_frames(frames + 2)                          # the canvas changed while recording
-    with page.page.expect_download(timeout=30_000) as download_info:
+    page.wait_frames(frames + 2, timeout=budget_ms(2 * frame))   # the canvas changed while recording
+    # The encoder's first chunk: a frame reached it (a timeslice after the frame is shown).
+    page.wait("bloomPassage.recording.bytes > 0", timeout=budget_ms(2 * frame, TIMESLICE_S))
+    with page.page.expect_download(timeout=budget_ms(2 * frame)) as download_info:
         page.page.click("#record")                        # the second press stops it
     download = download_info.value
     name = download.suggested_filename
@@ -68,19 +90,32 @@ def test_record_then_stop_downloads_a_webm_named_after_the_view(server, open_pag
 
 
 def test_the_r_key_records_for_the_chosen_length(server, open_page):  # noqa: F811
+    """The length stops it: after 5 s on the recorder's clock, once a frame has reached the
+    encoder (frames 2-40 s apart on a loaded 2-core box: stopping on time alone saved nothing)."""
+    length = 5
     page = open_page(f"{server.url}?{SMALL}&z=8")
     page.wait_frames(1)
+    frame = frame_seconds(page)
     page.page.keyboard.press("h")
-    page.page.select_option("#record-length", "5")
+    page.page.select_option("#record-length", str(length))
     page.page.keyboard.press("h")                         # the panel may be hidden while recording
-    begun = time.monotonic()
-    with page.page.expect_download(timeout=60_000) as download_info:
+    # Stopped by the length: the length, then at most a frame and a timeslice until the first
+    # chunk, a frame for the last; then the download.
+    with page.page.expect_download(timeout=budget_ms(length, 3 * frame, TIMESLICE_S)) as download_info:
         page.page.keyboard.press("r")
-        page.wait("bloomPassage.recording.state === 'recording'")
-    elapsed = time.monotonic() - begun
+        page.wait("bloomPassage.recording.state === 'recording'", timeout=budget_ms())
+        page.wait("bloomPassage.recording.state !== 'recording'",
+                  timeout=budget_ms(length, 2 * frame, TIMESLICE_S))
     download = download_info.value
     assert download.suggested_filename.endswith(".webm")
-    assert 5.0 <= elapsed < 30, elapsed                   # stopped by the length, not by us
+    page.wait("bloomPassage.recording.state === 'idle' && bloomPassage.recording.saved",
+              timeout=budget_ms(frame))
+    status = page.page.evaluate("bloomPassage.recording")
+    print(status)
+    assert status["saved"]["size"] > 1000 and status["bytes"] > 0, status
+    # Stopped by the length, not by us: on the recorder's own clock, at the length or after it
+    # (waiting for a frame), and not more than the frames it waited for later.
+    assert length <= status["elapsed"] <= length + 2 * frame + TIMESLICE_S + 1, (status, frame)
     assert page.errors == []
 
 

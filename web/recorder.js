@@ -10,6 +10,10 @@ export const DEFAULT_LENGTH = 10;
 export const BITS_PER_SECOND = 8_000_000;  // MediaRecorder's 2.5 Mbit/s default smears the petals
 const TIMESLICE_MS = 1000;                 // chunks as it goes, not one buffer at the end
 const TICK_MS = 250;                       // indicator refresh and limit check
+// A recording that reaches its length before the encoder has handed over a byte (a software
+// GPU draws a frame every 2-40 s) keeps going until the first chunk arrives, at most this long:
+// stopping on time alone saved nothing at all (measured: 5 s at 320x180 on SwiftShader).
+export const FRAME_WAIT_S = 60;
 
 // The first of MIME_TYPES that isTypeSupported accepts, or null.
 export function pickMimeType(isTypeSupported) {
@@ -56,19 +60,25 @@ export function formatClock(seconds) {
   return `${Math.floor(whole / 60)}:${String(whole % 60).padStart(2, "0")}`;
 }
 
-// Where a recording that began at startMs (limit in seconds) stands at nowMs.
-export function recordingClock(startMs, nowMs, limitSeconds) {
+// Where a recording that began at startMs (limit in seconds) stands at nowMs; `bytes` is
+// what the encoder has handed over so far. Past the length it is done once it holds data,
+// or FRAME_WAIT_S later without any (then there is nothing to wait for).
+export function recordingClock(startMs, nowMs, limitSeconds, bytes = 1) {
   const elapsed = Math.max(0, (nowMs - startMs) / 1000);
+  const over = elapsed >= limitSeconds;
+  const waiting = over && bytes === 0 && elapsed < limitSeconds + FRAME_WAIT_S;
   return {
     elapsed,
     remaining: Math.max(0, limitSeconds - elapsed),
-    done: elapsed >= limitSeconds,
-    label: `REC ${formatClock(elapsed)} / ${formatClock(limitSeconds)}`,
+    done: over && !waiting,
+    waiting,
+    label: `REC ${formatClock(elapsed)} / ${formatClock(limitSeconds)}${waiting ? " waiting for a frame" : ""}`,
   };
 }
 
 // One recording at a time. `onChange(status)` hears every change: { state: "idle" |
-// "recording" | "saving", label, mimeType, error }; `onSaved(blob, name)` gets the file.
+// "recording" | "saving", label, mimeType, error, elapsed (seconds recorded), bytes (handed
+// over so far) }; `onSaved(blob, name)` gets the file.
 export class Recorder {
   constructor({
     canvas, MediaRecorder: Media = globalThis.MediaRecorder,
@@ -100,8 +110,12 @@ export class Recorder {
     const media = new this.Media(stream, { mimeType: this.mimeType, videoBitsPerSecond: BITS_PER_SECOND });
     const chunks = [];
     const started = this.now();
+    this.bytes = 0;
     media.ondataavailable = (event) => {
-      if (event.data && event.data.size > 0) chunks.push(event.data);
+      if (!event.data || event.data.size === 0) return;
+      chunks.push(event.data);
+      this.bytes += event.data.size;
+      this.tick();                         // a recording waiting for its first frame may end now
     };
     media.onstop = () => {
       this.stopEvery(this.timer);
@@ -119,8 +133,12 @@ export class Recorder {
     this.media = media;
     this.limit = limitSeconds;
     this.started = started;
+    this.stopped = null;
     this.state = "recording";
     media.start(TIMESLICE_MS);
+    // The image on the canvas now is the first frame, even where the next one is seconds away
+    // or the page is paused and draws none (captureStream otherwise waits for a draw).
+    for (const track of stream.getVideoTracks?.() ?? []) track.requestFrame?.();
     this.timer = this.every(() => this.tick(), TICK_MS);
     this.onChange(this.status());
     return true;
@@ -129,6 +147,7 @@ export class Recorder {
   // Stop now (the second press); the file follows through onSaved once the recorder flushes.
   stop() {
     if (this.state !== "recording") return false;
+    this.stopped = this.now();
     this.state = "saving";
     this.stopEvery(this.timer);
     this.onChange(this.status());
@@ -143,7 +162,7 @@ export class Recorder {
   // The interval's work: refresh the indicator, stop at the chosen length.
   tick() {
     if (this.state !== "recording") return;
-    if (recordingClock(this.started, this.now(), this.limit).done) {
+    if (recordingClock(this.started, this.now(), this.limit, this.bytes).done) {
       this.stop();
     } else {
       this.onChange(this.status());
@@ -151,12 +170,15 @@ export class Recorder {
   }
 
   status() {
-    const clock = this.state === "recording" ? recordingClock(this.started, this.now(), this.limit) : null;
+    const recording = this.state === "recording";
+    const clock = recording ? recordingClock(this.started, this.now(), this.limit, this.bytes) : null;
     return {
       state: this.state,
       label: clock ? clock.label : this.state === "saving" ? "REC saving…" : "",
       mimeType: this.mimeType,
       error: this.lastError ?? null,
+      elapsed: this.started === undefined ? 0 : ((this.stopped ?? this.now()) - this.started) / 1000,
+      bytes: this.bytes ?? 0,
     };
   }
 }

@@ -3,7 +3,7 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import {
-  BITS_PER_SECOND, DEFAULT_LENGTH, LENGTHS, MIME_TYPES, Recorder, downloadName, formatClock, pickMimeType,
+  BITS_PER_SECOND, DEFAULT_LENGTH, FRAME_WAIT_S, LENGTHS, MIME_TYPES, Recorder, downloadName, formatClock, pickMimeType,
   recordingClock, unsupportedReason,
 } from "../../web/recorder.js";
 import { DEFAULTS, formatState } from "../../web/url-state.js";
@@ -55,6 +55,16 @@ test("the recording clock counts up to the chosen length", () => {
   assert.ok(LENGTHS.includes(DEFAULT_LENGTH));
 });
 
+test("past its length a recording without a byte waits for a frame, for FRAME_WAIT_S at most", () => {
+  const late = recordingClock(0, 12_000, 10, 0);
+  assert.equal(late.done, false);
+  assert.equal(late.waiting, true);
+  assert.equal(late.label, "REC 0:12 / 0:10 waiting for a frame");
+  assert.equal(recordingClock(0, 12_000, 10, 1).done, true);
+  assert.equal(recordingClock(0, 9_000, 10, 0).waiting, false);      // not yet at the length
+  assert.equal(recordingClock(0, (10 + FRAME_WAIT_S) * 1000, 10, 0).done, true);
+});
+
 // A MediaRecorder stand-in: records what it was asked, and on stop() hands over one chunk
 // and fires onstop, as the real one does (there, asynchronously).
 class FakeMedia {
@@ -65,6 +75,7 @@ class FakeMedia {
   }
   constructor(stream, options) {
     this.stream = stream;
+    this.delivered = 0;
     this.options = options;
     this.state = "inactive";
     FakeMedia.made.push(this);
@@ -72,6 +83,11 @@ class FakeMedia {
   start(timeslice) {
     this.state = "recording";
     this.timeslice = timeslice;
+  }
+  // One timeslice's chunk from the encoder (the real one: every TIMESLICE_MS once frames come).
+  deliver(size = 3) {
+    this.delivered += size;
+    this.ondataavailable({ data: new Blob([new Uint8Array(size)]) });
   }
   stop() {
     this.state = "inactive";
@@ -86,7 +102,11 @@ function rig({ Media = FakeMedia, captureStream = true } = {}) {
   const intervals = [];
   const tracks = [];
   const canvas = captureStream
-    ? { captureStream: () => ({ getTracks: () => { const t = { stopped: false, stop() { this.stopped = true; } }; tracks.push(t); return [t]; } }) }
+    ? { captureStream: () => {
+      const track = { stopped: false, requested: 0, stop() { this.stopped = true; }, requestFrame() { this.requested += 1; } };
+      tracks.push(track);
+      return { getTracks: () => [track], getVideoTracks: () => [track] };
+    } }
     : {};
   const changes = [];
   const saved = [];
@@ -110,21 +130,60 @@ test("a recording stops itself at the chosen length and hands over a WebM blob",
   assert.equal(changes.at(-1).state, "recording");
   assert.equal(recorder.start("again.webm", 5), false);         // one at a time
 
-  advance(3200);
+  assert.equal(tracks[0].requested, 1);                         // the canvas as it is is frame one
+
+  advance(1000);
+  media.deliver(3);                                             // the first timeslice
+  advance(2200);
   intervals[0].fn();
   assert.equal(changes.at(-1).label, "REC 0:03 / 0:05");
+  assert.equal(changes.at(-1).bytes, 3);
   assert.equal(saved.length, 0);
   advance(1900);
   intervals[0].fn();                                            // 5.1 s: past the length
   assert.equal(saved.length, 1);
   assert.equal(saved[0].name, "flight.webm");
   assert.equal(saved[0].blob.type, "video/webm");
-  assert.equal(saved[0].blob.size, 5);
-  assert.equal(new Uint8Array(await saved[0].blob.arrayBuffer())[0], 0x1a);
+  assert.equal(saved[0].blob.size, 8);
+  assert.equal(new Uint8Array(await saved[0].blob.arrayBuffer())[3], 0x1a);
+  assert.equal(changes.at(-1).elapsed, 5.1);                    // the length it ran, on its clock
   assert.deepEqual(changes.map((c) => c.state).slice(-2), ["saving", "idle"]);
   assert.equal(intervals[0].live, false);
   assert.equal(tracks[0].stopped, true);                        // the capture is released
   assert.equal(recorder.state, "idle");
+});
+
+// The failure on a 2-core machine: SwiftShader's next frame was 2-40 s away, so at the length
+// the encoder had handed over nothing, the recording stopped on time and saved nothing.
+test("frames seconds apart: the length waits for the first chunk, then stops at once", () => {
+  const { recorder, intervals, changes, saved, advance } = rig();
+  recorder.start("slow.webm", 5);
+  const media = FakeMedia.made.at(-1);
+  for (let ms = 0; ms < 12_000; ms += 250) {                    // the interval, 48 ticks
+    advance(250);
+    intervals[0].fn();
+  }
+  assert.equal(recorder.state, "recording");
+  assert.equal(saved.length, 0);
+  assert.equal(changes.at(-1).label, "REC 0:12 / 0:05 waiting for a frame");
+  media.deliver(4);                                             // the frame drawn at 12 s arrives
+  assert.equal(saved.length, 1);
+  assert.equal(saved[0].blob.size, 9);
+  assert.deepEqual(changes.map((c) => c.state).slice(-2), ["saving", "idle"]);
+});
+
+test("a canvas that never draws ends FRAME_WAIT_S past the length, with an empty file", () => {
+  const { recorder, intervals, saved, advance } = rig({ Media: class Silent extends FakeMedia {
+    stop() { this.state = "inactive"; this.onstop(); }
+  } });
+  recorder.start("silent.webm", 5);
+  advance((5 + FRAME_WAIT_S) * 1000 - 1);
+  intervals[0].fn();
+  assert.equal(recorder.state, "recording");
+  advance(1);
+  intervals[0].fn();
+  assert.equal(recorder.state, "idle");
+  assert.equal(saved[0].blob.size, 0);                          // the page says "Nothing was recorded"
 });
 
 test("a second press stops early; the recorder can record again", () => {
