@@ -51,6 +51,9 @@ def test_record_then_stop_downloads_a_webm_named_after_the_view(server, open_pag
     assert page.page.text_content("#record") == "Record"
     assert page.page.is_hidden("#recording")
     assert page.page.input_value("#record-length") == "10"
+    # The longest length, so the second press stops it: with frames 2 s apart the waits below
+    # outlasted 10 s once, the length stopped it and the press began a second recording.
+    page.page.select_option("#record-length", "60")
     mime = page.page.evaluate("bloomPassage.recording.mimeType")
     assert mime == "video/webm;codecs=vp9", mime           # Chromium encodes VP9
 
@@ -64,6 +67,7 @@ def test_record_then_stop_downloads_a_webm_named_after_the_view(server, open_pag
     page.wait_frames(frames + 2, timeout=budget_ms(2 * frame))   # the canvas changed while recording
     # The encoder's first chunk: a frame reached it (a timeslice after the frame is shown).
     page.wait("bloomPassage.recording.bytes > 0", timeout=budget_ms(2 * frame, TIMESLICE_S))
+    assert page.page.evaluate("bloomPassage.recording.state") == "recording"
     with page.page.expect_download(timeout=budget_ms(2 * frame)) as download_info:
         page.page.click("#record")                        # the second press stops it
     download = download_info.value
