@@ -99,7 +99,7 @@ class PageUnderTest:
     def screenshot(self, hide_stats: bool = True) -> np.ndarray:
         if hide_stats:
             self.page.evaluate("document.getElementById('stats').style.visibility = 'hidden'")
-        png = self.page.screenshot()
+        png = self.page.screenshot(timeout=FRAME_TIMEOUT_MS)   # it waits for a frame: as slow as one
         if hide_stats:
             self.page.evaluate("document.getElementById('stats').style.visibility = ''")
         return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"))
@@ -502,4 +502,73 @@ def test_without_float_targets_the_page_falls_back_and_says_so(server, open_page
     assert page.page.evaluate("bloomPassage.pipeline") == "raw"
     assert "EXT_color_buffer_float" in page.page.text_content("#stats")
     assert_cavern_drawn(page.screenshot(hide_stats=True))
+    assert page.errors == []
+
+
+# --------------------------------------------------------------------------- a page that draws at once
+
+# Reads back every frame the page puts on the canvas (right after its blit, before the
+# compositor takes it) with the pipeline that drew it and the overlay's text at that moment.
+CANVAS_PROBE = """
+  window.__drawn = [];
+  const blit = WebGL2RenderingContext.prototype.blitFramebuffer;
+  WebGL2RenderingContext.prototype.blitFramebuffer = function (...args) {
+    blit.apply(this, args);
+    const [w, h] = [this.drawingBufferWidth, this.drawingBufferHeight];
+    const pixels = new Uint8Array(w * h * 4);
+    this.bindFramebuffer(this.READ_FRAMEBUFFER, null);
+    this.readPixels(0, 0, w, h, this.RGBA, this.UNSIGNED_BYTE, pixels);
+    let sum = 0, sq = 0;
+    for (let i = 0; i < pixels.length; i += 4) {
+      const y = 0.2126 * pixels[i] + 0.7152 * pixels[i + 1] + 0.0722 * pixels[i + 2];
+      sum += y; sq += y * y;
+    }
+    const n = w * h, mean = sum / n;
+    window.__drawn.push({ pipeline: bloomPassage.pipeline, compiling: bloomPassage.compiling, mean,
+                          std: Math.sqrt(Math.max(0, sq / n - mean * mean)),
+                          stats: document.getElementById('stats').textContent });
+  };
+"""
+
+
+def test_raw_is_drawn_while_temporal_compiles_then_temporal_without_a_black_frame(server, open_page):
+    """SwiftShader has no KHR_parallel_shader_compile, so the temporal programs compile after
+    the first raw frame. Every frame on the canvas, raw then temporal, is the cavern (the
+    thresholds of assert_cavern_drawn), and the overlay says which is shown meanwhile."""
+    page = open_page(f"{server.url}?{SMALL}&z=8", init_script=CANVAS_PROBE)
+    page.wait_frames(2)
+    shown = page.page.evaluate("bloomPassage.shown")
+    interim = page.page.evaluate("bloomPassage.interimFrames")
+    drawn = page.page.evaluate("window.__drawn")
+    print(shown, interim, [(d["pipeline"], round(d["mean"], 1), round(d["std"], 1)) for d in drawn])
+    assert [s["pipeline"] for s in shown] == ["raw", "temporal"], shown
+    assert interim >= 1 and shown[1]["at"] == interim + 1, (shown, interim)   # no frame missing between
+    pipelines = [d["pipeline"] for d in drawn]
+    assert pipelines[:interim] == ["raw"] * interim and set(pipelines[interim:]) == {"temporal"}, pipelines
+    for d in drawn:
+        assert 25 < d["mean"] < 230 and d["std"] > 12, d              # never a black or flat frame
+    assert all("temporal: compiling, raw shown" in d["stats"] for d in drawn[:interim]), drawn
+    assert "compiling" not in drawn[-1]["stats"] and "temporal: TAA" in drawn[-1]["stats"]
+    assert page.info()["compiles"] == 1                              # the interim is not a compile
+    assert page.errors == []
+
+
+def test_bench_mode_reports_ms_per_frame_for_each_pipeline(server, open_page):
+    """?bench=1 flies the fixed path through both pipelines and reports median and p95."""
+    import math
+
+    page = open_page(f"{server.url}?w=32&h=18&z=8&bench=1")
+    page.wait("bloomPassage.bench !== null && bloomPassage.bench.done", timeout=4 * FRAME_TIMEOUT_MS)
+    bench = page.page.evaluate("bloomPassage.bench")
+    print({name: (f["median"], f["p95"]) for name, f in bench["pipelines"].items()})
+    assert bench["size"] == [32, 18]
+    assert set(bench["pipelines"]) == {"raw", "temporal"}
+    for name, figures in bench["pipelines"].items():
+        assert figures["frames"] == bench["frames"] == len(figures["samples"]), name
+        for key in ("median", "p95"):
+            assert math.isfinite(figures[key]) and figures[key] > 0, (name, figures)
+        assert figures["median"] <= figures["p95"] <= max(figures["samples"]), (name, figures)
+    stats = page.page.text_content("#stats")
+    for name in ("raw", "temporal"):
+        assert f"{name}: median {bench['pipelines'][name]['median']:.1f} ms" in stats, stats
     assert page.errors == []
