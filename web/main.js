@@ -158,6 +158,7 @@ function frame(now) {
   const tick = clock.measureNext ? scaleControl.frame(seconds) : null;
   clock.measureNext = true;
   if (tick) {
+    view.frameTimed();
     if (tick.changed) view.invalidate();
     updateStats(tick);
   } else if (view.drawn + view.interimDrawn === 1) {

@@ -11,9 +11,10 @@ import { SEED_LIMIT } from "./url-state.js";
 export const MIN_GAP = 0.1;        // metres kept between Near bloom and Far bud limit
 export const STAGE_KEYS = Object.freeze({ t: "temporal", a: "taa", m: "blur", p: "prefilter" });
 export const INTERIM_PIPELINE = "raw";   // drawn while a slower pipeline's programs compile
-// Interim frames drawn before a compile that blocks starts (no KHR_parallel_shader_compile):
-// the second reports the first frame time, and both reach the screen before the GPU process
-// turns to the compile (measured at 480x270: the page answered at 251 s when it started after one).
+// A compile that blocks (no KHR_parallel_shader_compile) starts once the interim pipeline has
+// drawn this many frames and the overlay has reported a frame time: the first frames issue at
+// once and queue on a software GPU, so a fixed count started the compile before any was
+// timed (measured at 480x270: the first reported frame time came at 199-251 s, after temporal).
 export const INTERIM_LEAD = 2;
 export const PAGE_FLAGS = ["bench"];     // page modes read here, not part of the view's state
 
@@ -50,6 +51,7 @@ export class PageState {
     this.interimDrawn = 0;                     // frames drawn meanwhile by INTERIM_PIPELINE
     this.stillFrames = 0;                      // frames accumulated since the image last moved
     this.held = false;                         // a fixed-clock run of `frames` frames has ended
+    this.timed = false;                        // a frame time has been reported
   }
 
   // The url-state fields of what is on screen now.
@@ -81,7 +83,12 @@ export class PageState {
 
   // Whether a blocking compile behind the interim pipeline may start now.
   compileDue() {
-    return this.interimDrawn >= INTERIM_LEAD;
+    return this.interimDrawn >= INTERIM_LEAD && this.timed;
+  }
+
+  // The overlay reported a frame time (a render-scale tick).
+  frameTimed() {
+    this.timed = true;
   }
 
   // A pipeline was installed; `interim`: it stands in while `compiling` compiles.

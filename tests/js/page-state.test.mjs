@@ -49,21 +49,22 @@ test("interim frames are counted apart; the switch starts a new accumulation", (
   assert.equal(view.stagesText(), "temporal: compiling, raw shown; raw: prefilter");
   assert.equal(view.frame(0), true);
   view.frameDrawn();
-  for (let i = 1; i < INTERIM_LEAD; i++) {
-    assert.equal(view.compileDue(), false);
+  for (let i = 1; i < INTERIM_LEAD + 3; i++) {
+    assert.equal(view.compileDue(), false);      // not before a frame time is reported
     assert.equal(view.frame(0.016), true);       // held still, it draws the lead the compile waits for
     view.frameDrawn();
   }
+  view.frameTimed();
   assert.equal(view.compileDue(), true);
   assert.equal(view.frame(0.016), false);        // raw held still: nothing to accumulate
-  assert.deepEqual([view.drawn, view.interimDrawn], [0, INTERIM_LEAD]);
+  assert.deepEqual([view.drawn, view.interimDrawn], [0, INTERIM_LEAD + 3]);
   view.installed("temporal");
   assert.equal(view.stagesText(), "temporal: TAA + motion blur + prefilter");
   assert.equal(view.stillFrames, 0);
   let drawn = 0;
   for (let i = 0; i < 100; i++) if (view.frame(0.016)) { view.frameDrawn(); drawn += 1; }
   assert.equal(drawn, STILL_FRAMES);              // the history converges, then rests
-  assert.deepEqual([view.drawn, view.interimDrawn], [STILL_FRAMES, INTERIM_LEAD]);
+  assert.deepEqual([view.drawn, view.interimDrawn], [STILL_FRAMES, INTERIM_LEAD + 3]);
 });
 
 test("a fixed clock steps 1/fps per drawn frame and holds after `frames`", () => {
