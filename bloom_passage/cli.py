@@ -10,11 +10,15 @@ import traceback
 from pathlib import Path
 
 from . import sequence, server, video
-from .cliutil import (OneLineParser, add_pipeline_arguments, add_state_arguments, add_verbose_argument,
-                      output_folder, pipeline_from_args, png_path, positive_float, positive_int, progress,
-                      shutter_angle, state_from_args)
+from .assembly import ShaderCompileError
+from .cliutil import (OneLineParser, add_pipeline_arguments, add_state_arguments, add_verbose_argument, output_folder,
+                      pipeline_from_args, png_path, positive_float, positive_int, shutter_angle, state_from_args)
 from .diagnostics import botany, budget, flicker, steps, sweep, temporal
-from .diagnostics.common import save_png
+from .gl import GLUnavailable
+from .images import save_png
+from .progress import progress
+from .renderer import Renderer
+from .resources import ShaderFolderError
 
 # Subcommands that live in their own modules; each has register(subparsers) and sets `func`.
 MODULE_COMMANDS = (server, video, flicker, temporal, steps, budget, sweep, botany)
@@ -22,9 +26,6 @@ DEFAULT_OUT = "frame.png"
 
 
 def run_render(args) -> int:
-    from .diagnostics.common import save_png
-    from .renderer import Renderer
-
     state = state_from_args(args)
     choice = pipeline_from_args(args)
     fps = choice.fps or args.fps
@@ -114,10 +115,6 @@ def _restore_ctrl_c() -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from .assembly import ShaderCompileError
-    from .gl import GLUnavailable
-    from .resources import ShaderFolderError
-
     _restore_ctrl_c()
     parser = build_parser()
     try:

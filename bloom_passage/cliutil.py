@@ -1,6 +1,5 @@
 """What every subcommand shares: the one-line argument parser, every argument type (the
-validators live here and nowhere else), the output-path checks, the frame-state options,
-and progress output."""
+validators live here and nowhere else), the output-path checks and the frame-state options."""
 
 from __future__ import annotations
 
@@ -10,12 +9,12 @@ import os
 import re
 import sys
 import tempfile
-import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from urllib.parse import parse_qs
 
 from .sequence import DEFAULT_PIPELINE, PIPELINES, WARMUP_FRAMES
+from .settings import settings
 from .state import (DEFAULT_FAR, DEFAULT_NEAR, DEFAULT_SPEED, GAZE_LIMIT, SEED_LIMIT, TIME_LIMIT, Z_LIMIT,
                     FrameState)
 
@@ -164,8 +163,6 @@ def port_number(text: str) -> int:
 def setting_value(name: str):
     """An argument type for one setting of shaders/settings.glsl, with its range there."""
     def convert(text: str):
-        from .settings import settings
-
         raw = text.strip()
         value = int(raw) if re.fullmatch(r"[+-]?\d+", raw) else finite_float(raw)
         try:
@@ -186,7 +183,6 @@ def host_name(text: str) -> str:
 def define_pair(text: str) -> tuple[str, object]:
     """NAME=VALUE for --define, checked against shaders/settings.glsl; NAME alone switches
     a setting on (NAME=1)."""
-    from .settings import settings
 
     name, sep, raw = text.partition("=")
     name, raw = name.strip(), raw.strip()
@@ -427,64 +423,3 @@ def pipeline_from_args(args) -> PipelineChoice:
 def add_verbose_argument(parser: argparse.ArgumentParser, help_text: str | None = None) -> None:
     parser.add_argument("--verbose", action="store_true",
                         help=help_text or "on an error, print the Python traceback too")
-
-
-# Off a terminal, at most one progress line this often per loop (and one as it starts).
-STAGE_LINE_SECONDS = 10.0
-
-
-def progress(iterable, total: int, desc: str, unit: str = "it", stages: bool = False, label=None,
-             percent: bool = False):
-    """A progress bar on a terminal (stderr). Off a terminal (CI logs, a pipe) lines to
-    stderr instead, so a log shows where a long job is while stdout stays clean: with
-    stages=True one per item (label(item) names it); with percent=True one per 10% with the
-    rate and the time left; else one as the loop starts and then at most one every
-    STAGE_LINE_SECONDS, and a last one if any came after the first."""
-    if sys.stderr.isatty():
-        from tqdm import tqdm
-
-        return tqdm(iterable, total=total, desc=desc, unit=unit, leave=False)
-    if percent:
-        return _percent_lines(iterable, total, desc, unit)
-    return _progress_lines(iterable, total, desc, unit, 0.0 if stages else STAGE_LINE_SECONDS, label)
-
-
-def _progress_lines(iterable, total: int, desc: str, unit: str, interval: float, label):
-    start = last = time.monotonic()
-    lines = 0
-    for index, item in enumerate(iterable):
-        now = time.monotonic()
-        if index == 0 or now - last >= interval:
-            name = f": {label(item)}" if label is not None else ""
-            stage_line(f"{desc}: {index + 1}/{total} {unit} ({now - start:.0f} s){name}")
-            last, lines = now, lines + 1
-        yield item
-    if lines > 1 or (lines and interval == 0.0):
-        stage_line(f"{desc}: done, {total}/{total} {unit} in {time.monotonic() - start:.0f} s")
-
-
-def _percent_lines(iterable, total: int, desc: str, unit: str):
-    start = time.monotonic()
-    reported = 0                                   # tenths already reported
-    for done, item in enumerate(iterable, 1):
-        yield item
-        tenths = done * 10 // max(total, 1)
-        if tenths > reported:
-            reported = tenths
-            elapsed = time.monotonic() - start
-            rate = done / elapsed if elapsed > 0 else float("inf")
-            eta = (total - done) / rate if rate > 0 else 0.0
-            stage_line(f"{desc}: {done * 100 // total:3d}% ({done}/{total} {unit}s, "
-                       f"{rate:.2f} {unit}/s, ETA {_clock(eta)})")
-
-
-def _clock(seconds: float) -> str:
-    seconds = int(round(seconds))
-    return f"{seconds // 3600}:{seconds // 60 % 60:02d}:{seconds % 60:02d}"
-
-
-def stage_line(message: str) -> None:
-    """One line to stderr saying where a long job is, when no progress bar shows it."""
-    if not sys.stderr.isatty():
-        sys.stderr.write(message + "\n")
-        sys.stderr.flush()

@@ -17,6 +17,7 @@ import numpy as np
 from .assembly import load_manifest
 from .gl import get_context
 from .programs import get_program, set_uniforms
+from .renderer import default_tile_side, draw_tiled
 from .settings import resolve
 from .state import FrameState
 
@@ -43,7 +44,6 @@ class Pipeline:
     def __init__(self, name: str = "temporal", defines: Mapping[str, object] | None = None,
                  shutter_angle: float = DEFAULT_SHUTTER_ANGLE, tile_side: int | None = None,
                  progress: bool = False):
-        from .renderer import default_tile_side
 
         self.tile_side = tile_side or default_tile_side()
         self.progress = progress
@@ -109,7 +109,6 @@ class Pipeline:
 
     def run_pass(self, index: int, uniforms: dict) -> None:
         """Pass `index` of this frame (render() runs them all; tests step through)."""
-        from .renderer import draw_tiled
 
         step = self._passes[index]
         fbo = self._framebuffer(step.outputs)

@@ -5,15 +5,18 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass, field
-from typing import Mapping
+from typing import TYPE_CHECKING, Mapping
 
 import numpy as np
 
 from .contract import enum_of, names_of
 from .gl import get_context
 from .programs import get_program, set_uniforms
+from .progress import progress
 from .settings import resolve
-from .state import DEFAULT_FAR, DEFAULT_NEAR, DEFAULT_SPEED, FrameState  # noqa: F401 (re-exported)
+
+if TYPE_CHECKING:                    # FrameState's one import path is bloom_passage.state
+    from .state import FrameState
 
 END = enum_of("END")                 # how a ray ended: END.T_CUTOFF, END.DISTANCE, END.STEP_CAP
 END_T_CUTOFF, END_DISTANCE, END_STEP_CAP = END.T_CUTOFF, END.DISTANCE, END.STEP_CAP
@@ -50,7 +53,6 @@ def draw_tiled(program, fbo, width: int, height: int, side: int, show_progress: 
     ctx = get_context()
     boxes = tiles(width, height, side)
     if show_progress and len(boxes) > 1:
-        from .cliutil import progress
 
         boxes = progress(boxes, len(boxes), f"render {width}x{height}", unit="tile")
     vao = ctx.vertex_array(program, [])

@@ -21,6 +21,8 @@ from typing import Iterator
 
 import numpy as np
 
+from .pipeline import STILL_FRAMES, Pipeline, still_frames
+from .renderer import Renderer
 from .state import FrameState
 
 PIPELINES = ("raw", "temporal")
@@ -62,8 +64,6 @@ def frames(state: FrameState, count: int, fps: float, *, pipeline: str = DEFAULT
            progress: bool = False) -> Iterator[np.ndarray]:
     """RGB uint8 frames start .. start+count-1 of the fixed-clock sequence from `state`; a
     temporal pipeline first flies `warmup` frames before `start` to build its history."""
-    from .pipeline import Pipeline
-    from .renderer import Renderer
 
     if pipeline not in PIPELINES:
         raise ValueError(f"--pipeline must be one of {', '.join(PIPELINES)}, got {pipeline!r}")
@@ -94,7 +94,6 @@ def single_frame(state: FrameState, fps: float, *, pipeline: str = DEFAULT_PIPEL
     """The frame the page shows at `state`: raw, or temporal after `warmup` frames of flight
     on the fixed clock (or, with `still`, after the held camera's history has converged, as
     the paused page shows it)."""
-    from .pipeline import STILL_FRAMES, Pipeline, still_frames
 
     if still and pipeline != "raw":
         return list(still_frames(Pipeline(pipeline, defines, progress=progress), state, STILL_FRAMES))[-1]
@@ -121,7 +120,6 @@ def film_frame(renderer, state: FrameState, k: int, fps: float, *, instants: int
 def film_frames(state: FrameState, count: int, fps: float, *, instants: int = FILM_INSTANTS,
                 supersample: int = FILM_SUPERSAMPLE, shutter_angle: float = FILM_SHUTTER_ANGLE,
                 renderer=None, start: int = 0) -> Iterator[np.ndarray]:
-    from .renderer import Renderer
 
     state.validate_sequence(start + count + 1, fps)     # the last instant is within frame start+count
     renderer = renderer or Renderer()

@@ -28,8 +28,10 @@ from pathlib import Path
 import numpy as np
 
 from . import sequence
-from .cliutil import (add_state_arguments, int_in, nonnegative_int, positive_float, shutter_angle,
-                      positive_int, progress, state_from_args)
+from .cliutil import (add_state_arguments, int_in, nonnegative_int, positive_float, shutter_angle, positive_int,
+                      state_from_args)
+from .progress import progress
+from .renderer import Renderer
 from .state import MAX_SIZE, FrameState
 
 DEFAULT_SECONDS = 2.0
@@ -285,7 +287,6 @@ def _describe_source(plan: Plan) -> str:
 
 def run(args) -> int:
     plan = plan_from_args(args)
-    from .renderer import Renderer
 
     if plan.pad != (0, 0):
         width, height = plan.size

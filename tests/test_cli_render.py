@@ -169,7 +169,7 @@ def test_missing_egl_is_one_clear_line(monkeypatch, capsys):
 def test_state_keys_cover_the_frame_state():
     from dataclasses import fields
 
-    from bloom_passage.renderer import FrameState
+    from bloom_passage.state import FrameState
 
     targets = set(STATE_KEYS.values())
     assert {f.name for f in fields(FrameState)} - {"gaze"} <= targets

@@ -8,7 +8,8 @@ import pytest
 from PIL import Image
 from skimage.metrics import structural_similarity
 
-from bloom_passage.renderer import END_STEP_CAP, FrameState, Renderer, luminance
+from bloom_passage.renderer import END_STEP_CAP, Renderer, luminance
+from bloom_passage.state import FrameState
 
 GOLDEN = Path(__file__).resolve().parent / "golden"
 GOLDEN_STATES = {name: FrameState.from_mapping(fields)

@@ -3,7 +3,7 @@
 import pytest
 
 from bloom_passage.diagnostics import budget
-from bloom_passage.renderer import FrameState
+from bloom_passage.state import FrameState
 
 
 @pytest.mark.parametrize("z", [6.0, 20.0])

@@ -10,7 +10,7 @@ stayed at 4.6% from 270 to 1800 px. The trends are what these tests hold.
 import pytest
 
 from bloom_passage.diagnostics import flicker
-from bloom_passage.renderer import FrameState
+from bloom_passage.state import FrameState
 
 pytestmark = pytest.mark.slow
 

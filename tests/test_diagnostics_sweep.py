@@ -52,7 +52,7 @@ def test_reference_has_converged(gl_context):
     # and 57.8 dB at 192x108 (three views, sweep --check-reference; shaders at e40b31a),
     # against 12-36 dB for every setting in the sweep.
     from bloom_passage.diagnostics import sweep
-    from bloom_passage.renderer import FrameState
+    from bloom_passage.state import FrameState
 
     states = [FrameState(width=64, height=36, z=14.0)]
     ref = sweep.render_views(sweep.fixed_march(sweep.REFERENCE_STEP), states, warm=False)
@@ -65,7 +65,7 @@ def test_reference_has_converged(gl_context):
 @pytest.fixture(scope="module")
 def default_against_reference(gl_context):
     from bloom_passage.diagnostics import sweep
-    from bloom_passage.renderer import FrameState
+    from bloom_passage.state import FrameState
 
     states = [FrameState(width=192, height=108, z=6.0)]
     ref = sweep.render_views(sweep.fixed_march(sweep.REFERENCE_STEP), states, warm=False)
@@ -87,7 +87,7 @@ def test_cone_floor_without_thin_guard_shreds_petals(gl_context, default_against
     """The failure the sweep found: at 192x108 the cone floor (2 cm at 2 m) jumps 1 cm
     sheets. Measured 21.43 dB, SSIM 0.823 with BP_CONE_THIN_GUARD=0 on this view (e40b31a)."""
     from bloom_passage.diagnostics import sweep
-    from bloom_passage.renderer import FrameState
+    from bloom_passage.state import FrameState
 
     states = [FrameState(width=192, height=108, z=6.0)]
     ref = sweep.render_views(sweep.fixed_march(sweep.REFERENCE_STEP), states, warm=False)

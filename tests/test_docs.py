@@ -58,7 +58,7 @@ def test_flicker_rows_are_what_their_commands_print(gl_context):
     """bloom-passage flicker --pipeline raw --no-prefilter (160x90, speed 0.82, dt 1/60, 24
     frames, z 6: the article's drawing), and the same with the default pipeline."""
     from bloom_passage.diagnostics import flicker
-    from bloom_passage.renderer import FrameState
+    from bloom_passage.state import FrameState
 
     state = FrameState(width=160, height=90, z=6.0, speed=0.82)
     for label, kwargs in (("raw, no prefilter (speed 0.82, dt 1/60)", {"defines": {"BP_PREFILTER": 0}}),
@@ -71,7 +71,7 @@ def test_budget_rows_are_what_their_commands_print(gl_context):
     """bloom-passage budget --width 640 --height 360 --z 6 (and the same at 160x90, 320x180
     for the mean iterations)."""
     from bloom_passage.diagnostics import budget
-    from bloom_passage.renderer import FrameState
+    from bloom_passage.state import FrameState
 
     big = budget.measure(FrameState(width=640, height=360, z=6.0)).figures
     assert _row("exhausted, 640×360, z 6").startswith(f"{big.exhausted_pct:.4f}% ({big.exhausted_pixels} px")

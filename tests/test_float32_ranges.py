@@ -8,7 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from bloom_passage.renderer import FrameState, Renderer
+from bloom_passage.renderer import Renderer
+from bloom_passage.state import FrameState
 from bloom_passage.state import TIME_LIMIT, Z_LIMIT
 
 TOOL = Path(__file__).resolve().parent.parent / "tools" / "float32_ranges.py"

@@ -4,7 +4,8 @@ tiles, and the result is bit-identical to one draw, the debug target included.""
 import numpy as np
 import pytest
 
-from bloom_passage.renderer import BIN_SIDE, FrameState, Renderer, default_tile_side, tiles
+from bloom_passage.renderer import BIN_SIDE, Renderer, default_tile_side, tiles
+from bloom_passage.state import FrameState
 
 
 @pytest.mark.parametrize("width,height,side", [(150, 97, 37), (128, 128, 128), (129, 64, 64), (1, 300, 7)])

@@ -8,7 +8,8 @@ import pytest
 
 from bloom_passage import settings
 from bloom_passage.cliutil import define_pair
-from bloom_passage.renderer import FrameState, Renderer
+from bloom_passage.renderer import Renderer
+from bloom_passage.state import FrameState
 from bloom_passage.resources import shader_dir
 
 SMALL = FrameState(width=48, height=27, z=6.0)

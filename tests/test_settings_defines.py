@@ -10,7 +10,8 @@ import pytest
 
 from bloom_passage.assembly import assemble_program
 from bloom_passage.probe import Probe
-from bloom_passage.renderer import FrameState, Renderer
+from bloom_passage.renderer import Renderer
+from bloom_passage.state import FrameState
 from bloom_passage.settings import resolve, settings
 
 CLI = [sys.executable, "-m", "bloom_passage"]

@@ -24,7 +24,8 @@ import argparse
 import numpy as np
 
 from bloom_passage.diagnostics.metrics import FlickerAccumulator
-from bloom_passage.renderer import FrameState, Renderer, luminance
+from bloom_passage.renderer import Renderer, luminance
+from bloom_passage.state import FrameState
 
 Z_VALUES = (6.0, 1024.0, 2048.0, 4096.0, 6000.0, 8192.0, 16384.0, 65536.0, 262144.0)
 Z_OFFSETS = (0.0, 3.7, 11.3)

@@ -22,8 +22,11 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from .. import settings
 from ..cliutil import (add_define_argument, add_verbose_argument, defines_from_args, int_in, json_path, seed_int,
                        travel_coordinate)
+from ..probe import Probe
+from . import steps
 from .common import write_json
 
 FIBONACCI = (1, 2, 3, 5, 8, 13, 21, 34, 55, 89, 144, 233)
@@ -181,9 +184,6 @@ def aces_row(probe) -> Row:
 
 
 def step_row(seed: int, z: float, samples: int, defines: dict) -> Row:
-    from .. import settings
-    from . import steps
-
     factor = settings.value("BP_STEP_FACTOR", defines)
     report, _ = steps.run_factor(factor, samples, seed, z, 0.0, defines)
     estimated = report.estimate_claims
@@ -199,7 +199,6 @@ def step_row(seed: int, z: float, samples: int, defines: dict) -> Row:
 
 def measure(seed: int = 1, z: float = 6.0, step_samples: int = DEFAULT_STEP_SAMPLES, defines=None) -> list[Row]:
     """The article's table, in its order, measured on this build."""
-    from ..probe import Probe
 
     defines = dict(defines or {})
     probe = Probe(seed=seed, z=z, defines=defines)

@@ -18,7 +18,9 @@ import numpy as np
 from .. import settings
 from ..cliutil import (add_define_argument, add_state_arguments, add_verbose_argument, defines_from_args, json_path,
                        png_path, state_from_args, travel_coordinate, unit_interval)
-from .common import colour_scale, save_png, upscale, write_json
+from ..images import save_png
+from ..renderer import END, luminance, Renderer
+from .common import colour_scale, upscale, write_json
 from .metrics import dark_bright_split, exhausted_mask
 
 DEFAULT_T_HIGH = 0.5
@@ -76,8 +78,6 @@ class BudgetFrame:
 
 
 def measure(state, defines=None, t_high: float = DEFAULT_T_HIGH, renderer=None) -> BudgetFrame:
-    from ..renderer import END, Renderer, luminance
-
     renderer = renderer or Renderer(defines=dict(defines or {}))
     rgb, dbg = renderer.render_debug(state)
     exhausted = exhausted_mask(dbg.end_reason, dbg.transmittance, END.STEP_CAP, t_high)
@@ -103,7 +103,6 @@ def measure(state, defines=None, t_high: float = DEFAULT_T_HIGH, renderer=None) 
 def budget_map(rgb: np.ndarray, exhausted: np.ndarray, iterations: np.ndarray, max_steps: int) -> np.ndarray:
     """Left: the frame dimmed, exhausted pixels in red. Right: iterations per pixel (viridis,
     yellow = the step cap)."""
-    from ..renderer import luminance
 
     grey = (np.clip(luminance(rgb), 0, 255) * 0.5).astype(np.uint8)
     left = np.repeat(grey[..., None], 3, axis=2)
@@ -116,7 +115,6 @@ def budget_map(rgb: np.ndarray, exhausted: np.ndarray, iterations: np.ndarray, m
 def measure_views(state, zs, defines=None, t_high: float = DEFAULT_T_HIGH) -> BudgetFigures:
     """The budget over several camera positions: exhausted pixels counted over all views
     together (so one pixel in 345600 shows), the other figures per view."""
-    from ..renderer import Renderer
 
     renderer = Renderer(defines=dict(defines or {}))
     views = [measure(replace(state, z=float(z)), t_high=t_high, renderer=renderer).figures for z in zs]

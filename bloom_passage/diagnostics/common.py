@@ -1,18 +1,17 @@
-"""What the diagnostic commands and `render` share: JSON and picture output, each written
-to a temporary file beside the target and renamed over it, so an interrupted or failed write
-leaves no partial file."""
+"""What the diagnostic commands share: JSON output (written whole, images.replacing) and
+the pictures' helpers (enlarging, overlays, colour scales). PNG writing is the core's
+(bloom_passage/images.py)."""
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import json
 import math
-import os
-import secrets
 from pathlib import Path
 
 import numpy as np
+
+from ..images import replacing
 
 
 def _jsonable(value):
@@ -32,37 +31,11 @@ def _jsonable(value):
     return value
 
 
-@contextlib.contextmanager
-def _replacing(path: Path):
-    """A temporary file in path's folder (made if missing) that becomes `path` only if the
-    block finishes."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    # Not mkstemp: its file is private (0600); this one gets the usual permissions.
-    part = path.parent / f".{path.name}.{os.getpid()}-{secrets.token_hex(4)}.part"
-    try:
-        yield part
-        os.replace(part, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            part.unlink()
-        raise
-
-
 def write_json(path, payload: dict) -> Path:
     path = Path(path)
     text = json.dumps(_jsonable(payload), indent=2) + "\n"
-    with _replacing(path) as part:
+    with replacing(path) as part:
         part.write_text(text)
-    return path
-
-
-def save_png(image: np.ndarray, path) -> Path:
-    """The image as PNG (the commands accept only .png names for images)."""
-    from PIL import Image
-
-    path = Path(path)
-    with _replacing(path) as part:
-        Image.fromarray(np.ascontiguousarray(image)).save(part, format="PNG")
     return path
 
 

@@ -14,9 +14,12 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .. import sequence
-from ..cliutil import (add_pipeline_arguments, add_state_arguments, add_verbose_argument, json_path, pipeline_from_args,
-                       png_path, positive_float, positive_int, progress, state_from_args)
-from .common import overlay, save_png, upscale, write_json
+from ..cliutil import (add_pipeline_arguments, add_state_arguments, add_verbose_argument, json_path,
+                       pipeline_from_args, png_path, positive_float, positive_int, state_from_args)
+from ..images import save_png
+from ..progress import progress
+from ..renderer import luminance, Renderer
+from .common import overlay, upscale, write_json
 from .metrics import POP_THRESHOLD, FlickerAccumulator, FlickerResult
 
 # The article measured flicker at its original flight speed; the page now flies at 0.50.
@@ -53,7 +56,6 @@ def measure(state, frames: int, fps: float, defines=None, threshold: float = POP
             warmup: int = 0) -> FlickerRun:
     """Render the sequence on its fixed clock (a temporal one after `warmup` frames of
     flight) and measure it."""
-    from ..renderer import luminance
 
     images = sequence.frames(state, frames, fps, pipeline=pipeline, defines=defines, renderer=renderer,
                              warmup=warmup)
@@ -83,7 +85,6 @@ def sweep_dt(state, frames_at_60: int, defines=None, threshold: float = POP_THRE
              warmup: int = 0) -> list[DtRow]:
     """The article's dt table. Every run covers the same stretch of flight (the duration of
     frames_at_60 frames at 1/60 s), so only the sampling rate changes, not the scene."""
-    from ..renderer import Renderer
 
     renderer = Renderer(defines=dict(defines or {})) if pipeline == "raw" else None
     rows = []
@@ -97,7 +98,6 @@ def sweep_dt(state, frames_at_60: int, defines=None, threshold: float = POP_THRE
 
 def sweep_speed(state, frames: int, fps: float, defines=None, threshold: float = POP_THRESHOLD,
                 pipeline: str = "raw", warmup: int = 0) -> list[SpeedRow]:
-    from ..renderer import Renderer
 
     renderer = Renderer(defines=dict(defines or {})) if pipeline == "raw" else None
     rows = []

@@ -28,8 +28,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import settings
-from ..cliutil import (add_define_argument, add_verbose_argument, defines_from_args, int_in, json_path, progress,
-                       seed_int, setting_value, travel_coordinate, wind_clock)
+from ..cliutil import (add_define_argument, add_verbose_argument, defines_from_args, int_in, json_path, seed_int,
+                       setting_value, travel_coordinate, wind_clock)
+from ..probe import owners, Probe, terms
+from ..progress import progress
 from .common import write_json
 from .metrics import breakdown, first_material_index, step_violations
 
@@ -196,7 +198,6 @@ def measure(probe, s: StepSamples, chunk: int = 16384, desc: str = "steps") -> S
     so it is reported apart. (A claim above BP_MAX_STEP only makes the step shorter.)
     tunnel_pct: claim violations whose end point is empty again: the claim crossed material.
     """
-    from ..probe import owners, terms
 
     owner_names, term_names = owners(), terms()
     at = probe.scene(s.points)
@@ -253,7 +254,6 @@ def run_factor(factor: float, samples: int, seed: int, z: float, time: float, de
                points: StepSamples | None = None) -> tuple[StepReport, StepSamples]:
     """The step test at one factor; pass the points of an earlier run to compare factors
     on the same points and directions."""
-    from ..probe import Probe
 
     defines = dict(defines or {})
     defines["BP_STEP_FACTOR"] = float(factor)

@@ -20,9 +20,14 @@ from pathlib import Path
 import numpy as np
 
 from .. import settings as build_settings
-from ..cliutil import (add_verbose_argument, nonnegative_int, output_folder, positive_int, progress, seed_int,
-                       stage_line, travel_coordinate)
-from .common import save_png, upscale, write_json
+from ..cliutil import (add_verbose_argument, nonnegative_int, output_folder, positive_int, seed_int,
+                       travel_coordinate)
+from ..images import save_png
+from ..progress import progress, stage_line
+from ..renderer import END, Renderer
+from ..state import FrameState
+from .budget import DEFAULT_T_HIGH
+from .common import upscale, write_json
 from .metrics import exhausted_mask, pareto_front
 
 
@@ -129,8 +134,6 @@ def settings(quick: bool = False) -> list[Setting]:
 
 def render_views(defines: dict, states, warm: bool = True) -> ViewSet:
     """One setting over the views (exhausted: the budget diagnostic's rule, T > 0.5)."""
-    from ..renderer import END, Renderer
-    from .budget import DEFAULT_T_HIGH
 
     renderer = Renderer(defines=dict(defines))
     images, evaluations, iterations, exhausted = [], [], [], []
@@ -369,8 +372,6 @@ def plot(path: Path, result: SweepResult, title: str) -> Path:
 
 
 def run(args) -> int:
-    from ..state import FrameState
-
     states = [FrameState(width=args.width, height=args.height, z=z, seed=args.seed).validate() for z in args.z]
     out_dir = Path(args.out_dir)          # made only once the states are known to be good
     result = run_sweep(states, settings(args.quick), repeats=args.repeats, check_reference=args.check_reference)

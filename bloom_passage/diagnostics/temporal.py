@@ -31,10 +31,17 @@ from pathlib import Path
 import numpy as np
 
 from .. import sequence
-from ..cliutil import (add_define_argument, add_state_arguments, defines_from_args, nonnegative_int,
-                       positive_float, positive_int, progress, shutter_angle, state_from_args)
-from .common import overlay, save_png, upscale, write_json
+from ..assembly import assemble_program
+from ..cliutil import (add_define_argument, add_state_arguments, defines_from_args, nonnegative_int, positive_float,
+                       positive_int, shutter_angle, state_from_args)
+from ..images import save_png
+from ..pipeline import Pipeline, still_frames
+from ..progress import progress
+from ..renderer import luminance, Renderer
+from ..settings import value
+from .common import overlay, upscale, write_json
 from .metrics import POP_THRESHOLD, compare_with_film, flicker_metrics
+from .sweep import fixed_march
 
 ARTICLE_SPEED = 0.82
 SLOW_SPEED = 0.35            # the article's "slower camera" fallback
@@ -78,7 +85,6 @@ def cache_dir() -> Path:
 
 def _film_key(state, frames: int, fps: float, instants: int, supersample: int, shutter_angle: float,
               defines: dict) -> str:
-    from ..assembly import assemble_program
 
     _, fragment = assemble_program("render", defines)
     payload = json.dumps({"shader": hashlib.sha256(fragment.text.encode()).hexdigest(), "state": repr(state),
@@ -93,7 +99,6 @@ def film_stack(state, frames: int, fps: float, *, instants: int = sequence.FILM_
                defines=None, cache: bool = True, desc: str = "film") -> np.ndarray:
     """(frames, H, W, 3) uint8 film of the flight from `state`, cached on disk by the shader
     text and every input (BLOOM_PASSAGE_CACHE, default ~/.cache/bloom-passage)."""
-    from ..renderer import Renderer
 
     defines = dict(defines or {})
     path = cache_dir() / "film" / f"{_film_key(state, frames, fps, instants, supersample, shutter_angle, defines)}.npy"
@@ -114,8 +119,6 @@ def film_stack(state, frames: int, fps: float, *, instants: int = sequence.FILM_
 def method_stack(method: Method, state, frames: int, fps: float, warmup: int = DEFAULT_WARMUP,
                  shutter_angle: float = sequence.FILM_SHUTTER_ANGLE, extra_defines=None) -> tuple[np.ndarray, float]:
     """(frames, H, W, 3) uint8 and the median ms per measured frame of a pipeline's sequence."""
-    from ..pipeline import Pipeline
-    from ..renderer import Renderer
 
     defines = {**(extra_defines or {}), **method.defines}
     if method.pipeline == "raw":
@@ -137,7 +140,6 @@ def method_stack(method: Method, state, frames: int, fps: float, warmup: int = D
 def march_defines(defines: dict, pipeline: str = "raw") -> dict:
     """The defines the march sees: the temporal passes' own switches dropped (they add no
     field evaluations), and in flight the temporal pipeline's narrower step cone."""
-    from ..settings import value
 
     march = {k: v for k, v in defines.items() if not k.startswith(("BP_TAA", "BP_MOTION"))}
     if pipeline == "temporal" and value("BP_TAA", defines):
@@ -148,7 +150,6 @@ def march_defines(defines: dict, pipeline: str = "raw") -> dict:
 def evaluations_per_pixel(state, defines: dict) -> float:
     """Mean field evaluations per pixel of the march with these defines (march_defines; the
     debug target; the temporal passes add no field evaluations)."""
-    from ..renderer import Renderer
 
     _, debug = Renderer(defines=defines).render_debug(state)
     return float(debug.evaluations.mean())
@@ -196,8 +197,6 @@ class TemporalResult:
 
 
 def luminance_stack(stack: np.ndarray) -> np.ndarray:
-    from ..renderer import luminance
-
     return np.stack([luminance(f) for f in stack])
 
 
@@ -274,7 +273,6 @@ class StillResult:
 def jitter_mean(state, frames: int, defines: dict) -> np.ndarray:
     """The march with these defines averaged over the sub-pixel jitter positions of the first
     `frames` frames of the accumulation, in display values (float, 0-255, undithered)."""
-    from ..pipeline import Pipeline
 
     pipeline = Pipeline("temporal", defines)
     pipeline._allocate(state.width, state.height)
@@ -289,7 +287,6 @@ def jitter_mean(state, frames: int, defines: dict) -> np.ndarray:
 def converged_reference(state, frames: int = STILL_FRAMES, step: float = 0.005, cache: bool = True) -> np.ndarray:
     """The sweep's converged march (uniform `step`) averaged over the same sub-pixel jitter
     positions the accumulation visits, in display values (float, 0-255, undithered)."""
-    from .sweep import fixed_march
 
     defines = {**fixed_march(step), "BP_PREFILTER": 0}
     key = hashlib.sha256(f"{_film_key(state, frames, 0.0, 0, 0, 0.0, defines)}-still".encode()).hexdigest()[:24]
@@ -312,8 +309,6 @@ def film_convergence(state, fps: float, frame: int, *, instants: int = sequence.
     from its own limit."""
     from skimage.metrics import peak_signal_noise_ratio
 
-    from ..renderer import Renderer
-
     defines = {**dict(defines or {}), "BP_PREFILTER": 0}
     if film is None:
         film = film_stack(state, frame + 1, fps, instants=instants, supersample=supersample,
@@ -335,9 +330,6 @@ def film_convergence(state, fps: float, frame: int, *, instants: int = sequence.
 def run_still(state, frames: int = STILL_FRAMES, defines=None, cache: bool = True,
               flicker_frames: int = 24) -> StillResult:
     from skimage.metrics import peak_signal_noise_ratio
-
-    from ..pipeline import Pipeline, still_frames
-    from ..renderer import Renderer
 
     held = replace(state, speed=0.0)
     reference = converged_reference(held, frames, cache=cache)
@@ -387,7 +379,6 @@ def chart(path: Path, result: TemporalResult, title: str) -> Path:
 def strip(result: TemporalResult, labels=("film", "raw", "default"), frame: int | None = None) -> np.ndarray:
     """Top: the same frame from each method; bottom: where each has excess pops."""
     frame = result.frames // 2 if frame is None else frame
-    from ..renderer import luminance
 
     top = [result.stacks[label][frame] for label in labels]
     bottom = []

@@ -1,0 +1,87 @@
+"""The package's layers point one way (issue 18): the core (frame state, settings, manifest,
+assembly, GL, renderer, pipeline, probe, sequence, progress and image output) imports
+nothing above it; the diagnostics import no command module; and no import statement,
+inside a function or not, closes a cycle. Read from the source, so a function-local
+import counts as much as a top-level one."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+PACKAGE = Path(__file__).resolve().parent.parent / "bloom_passage"
+CORE = {"state", "settings", "resources", "contract", "assembly", "gl", "programs", "renderer", "pipeline",
+        "probe", "sequence", "progress", "images"}
+COMMANDS = {"cli", "video", "server", "__main__", "chromium"}     # the CLI's top: what no layer below imports
+ARGUMENTS = {"cliutil"}       # the shared option types; the diagnostics' register() still use them
+
+
+def _module_name(path: Path) -> str:
+    return ".".join(path.relative_to(PACKAGE).with_suffix("").parts)
+
+
+def _imports() -> dict[str, set[str]]:
+    """Every module of the package and the package modules it imports (anywhere in it)."""
+    found = {}
+    for path in PACKAGE.rglob("*.py"):
+        name = _module_name(path)
+        package = name.split(".")[:-1] if not path.name == "__init__.py" else name.split(".")[:-1]
+        targets = set()
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level:
+                base = package[:len(package) - node.level + 1] if node.level > 1 else package
+                stem = [*base, *(node.module.split(".") if node.module else [])]
+                for alias in node.names:        # `from . import steps` names a module
+                    candidate = ".".join([*stem, alias.name])
+                    targets.add(candidate if (PACKAGE / Path(*stem, alias.name + ".py")).is_file() else ".".join(stem))
+            elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("bloom_passage"):
+                targets.add(node.module.removeprefix("bloom_passage").lstrip("."))
+            elif isinstance(node, ast.Import):
+                targets |= {a.name.removeprefix("bloom_passage.") for a in node.names
+                            if a.name.startswith("bloom_passage.")}
+        found[name] = {t for t in targets if t and t != name and t != "__init__"}
+    return found
+
+
+def _layer(name: str) -> str:
+    if name.split(".")[0] == "diagnostics":
+        return "diagnostics"
+    if name in CORE:
+        return "core"
+    if name in ARGUMENTS:
+        return "arguments"
+    assert name in COMMANDS or name == "__init__", f"bloom_passage/{name}.py is in no layer of this test"
+    return "commands"
+
+
+def test_the_core_imports_nothing_above_it():
+    upward = sorted(f"{m} -> {t}" for m, ts in _imports().items() if _layer(m) == "core"
+                    for t in ts if _layer(t) != "core")
+    assert upward == []
+
+
+def test_the_diagnostics_import_no_command_module():
+    upward = sorted(f"{m} -> {t}" for m, ts in _imports().items() if _layer(m) == "diagnostics"
+                    for t in ts if _layer(t) == "commands")
+    assert upward == []
+
+
+def test_no_import_closes_a_cycle():
+    graph = _imports()
+    # assembly <-> contract is issue 18's third cycle, another branch's (load_manifest's home).
+    graph["contract"] = graph.get("contract", set()) - {"assembly"}
+    cycles, state = [], {}
+
+    def visit(node, path):
+        state[node] = "open"
+        for nxt in sorted(graph.get(node, ())):
+            if state.get(nxt) == "open":
+                cycles.append(" -> ".join([*path[path.index(nxt):], nxt]))
+            elif nxt not in state:
+                visit(nxt, [*path, nxt])
+        state[node] = "done"
+
+    for module in sorted(graph):
+        if module not in state:
+            visit(module, [module])
+    assert cycles == []
