@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import importlib.metadata
 import signal
 import sys
 import threading
@@ -11,8 +12,9 @@ from pathlib import Path
 
 from . import sequence, server, video
 from .assembly import ShaderCompileError
-from .cliutil import (OneLineParser, add_pipeline_arguments, add_state_arguments, add_verbose_argument, output_folder,
-                      pipeline_from_args, png_path, positive_float, positive_int, shutter_angle, state_from_args)
+from .cliutil import (OneLineParser, add_film_arguments, add_pipeline_arguments, add_state_arguments,
+                      add_verbose_argument, film_from_args, output_folder, pipeline_from_args, png_path, positive_float,
+                      positive_int, refuse_with_film, state_from_args, warmup_from_args)
 from .diagnostics import botany, budget, flicker, steps, sweep, temporal
 from .gl import GLUnavailable
 from .images import save_png
@@ -26,6 +28,12 @@ DEFAULT_OUT = "frame.png"
 
 
 def run_render(args) -> int:
+    if args.out_dir is None and args.out is None:
+        try:                                    # the default output is checked before the work, as a given one
+            args.out = png_path(DEFAULT_OUT)
+        except argparse.ArgumentTypeError as exc:
+            raise ValueError(f"--out {DEFAULT_OUT} (the default): {exc}") from None
+    refuse_with_film(args)
     state = state_from_args(args)
     choice = pipeline_from_args(args)
     fps = choice.fps or args.fps
@@ -36,30 +44,23 @@ def run_render(args) -> int:
         raise ValueError("--frames needs --out-dir DIR")
     if args.out_dir is not None and args.out is not None:
         raise ValueError("--out names a single frame; a sequence's frames go to --out-dir")
-    state.validate_sequence(count or 1, fps)
     what = "film" if args.film else choice.pipeline
+    # Each source checks its whole sequence (warm-up included) before its first render.
     if args.film:
-        images = sequence.film_frames(state, count or 1, fps, instants=args.instants, supersample=args.supersample,
-                                      shutter_angle=args.shutter_angle, renderer=Renderer(defines=choice.defines))
+        images = sequence.film_frames(state, count or 1, fps, film_from_args(args, state))
     elif count is None and choice.pipeline == "raw":
-        images = iter([Renderer(defines=choice.defines, progress=True).render(state)])
+        images = iter([Renderer(defines=choice.defines, progress=True).render(state.validate())])
     elif count is None:
         images = iter([sequence.single_frame(state, fps, pipeline=choice.pipeline, defines=choice.defines,
-                                             warmup=args.warmup, still=choice.still, progress=True)])
+                                             warmup=warmup_from_args(args), still=choice.still, progress=True)])
     else:
         images = sequence.frames(state, count, fps, pipeline=choice.pipeline, defines=choice.defines)
     if args.out_dir is None:
         # one frame: a --state with the page's frames=N shows the last of its N frames
-        out = args.out
-        if out is None:
-            try:
-                out = png_path(DEFAULT_OUT)
-            except argparse.ArgumentTypeError as exc:
-                raise ValueError(f"--out {DEFAULT_OUT} (the default): {exc}") from None
         image = None
         for image in (progress(images, count, "render", unit="frame") if count else images):
             pass
-        path = save_png(image, out)
+        path = save_png(image, args.out)
         print(f"wrote {path} ({state.width}x{state.height}, z={state.z:g}, seed={state.seed}, {what})")
         return 0
     out_dir = Path(args.out_dir)
@@ -72,6 +73,7 @@ def run_render(args) -> int:
 
 def build_parser() -> OneLineParser:
     parser = OneLineParser(prog="bloom-passage", description=__doc__)
+    parser.add_argument("--version", action="version", version=f"%(prog)s {package_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     sub.required = True
 
@@ -87,21 +89,21 @@ def build_parser() -> OneLineParser:
     render.add_argument("--fps", type=positive_float, default=60.0,
                         help="sequence clock: time = frame/fps, z advances speed/fps (default 60)")
     render.add_argument("--out-dir", type=output_folder, help="folder for a sequence's frame_NNNN.png files")
-    film = render.add_argument_group("film: the offline reference (each frame integrates its interval, supersampled)")
-    film.add_argument("--film", action="store_true", help="render the film instead of a pipeline")
-    film.add_argument("--instants", type=positive_int, default=sequence.FILM_INSTANTS,
-                      help=f"stratified instants per frame interval (default {sequence.FILM_INSTANTS})")
-    film.add_argument("--supersample", type=positive_int, default=sequence.FILM_SUPERSAMPLE,
-                      help=f"S x S samples per pixel, moved within their cells by each instant's own offset, "
-                           f"box-filtered (default {sequence.FILM_SUPERSAMPLE})")
-    film.add_argument("--shutter-angle", type=shutter_angle, default=sequence.FILM_SHUTTER_ANGLE,
-                      help="open part of the frame interval, degrees, centred on the frame (default 360)")
+    add_film_arguments(render)
     add_verbose_argument(render)
     render.set_defaults(func=run_render)
 
     for module in MODULE_COMMANDS:
         module.register(sub)
     return parser
+
+
+def package_version() -> str:
+    """The installed distribution's version (pyproject.toml's, through the package metadata)."""
+    try:
+        return importlib.metadata.version("bloom-passage")
+    except importlib.metadata.PackageNotFoundError:
+        return "unknown (not installed)"
 
 
 def _restore_ctrl_c() -> None:

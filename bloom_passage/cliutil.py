@@ -13,7 +13,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from urllib.parse import parse_qs
 
-from .sequence import DEFAULT_PIPELINE, PIPELINES, WARMUP_FRAMES
+from .sequence import (DEFAULT_PIPELINE, FILM_INSTANTS, FILM_SHUTTER_ANGLE, FILM_SUPERSAMPLE, INSTANTS_RANGE,
+                       PIPELINES, SUPERSAMPLE_RANGE, WARMUP_FRAMES, FilmSettings, film_settings)
 from .settings import settings
 from .state import (DEFAULT_FAR, DEFAULT_NEAR, DEFAULT_SPEED, GAZE_LIMIT, SEED_LIMIT, TIME_LIMIT, Z_LIMIT,
                     FrameState)
@@ -329,6 +330,9 @@ def _parse_query(query: str) -> dict:
 
 def _apply_state_query(values: dict, query: str) -> None:
     parsed = _parse_query(query)
+    if "" in parsed:
+        raise ValueError(f"--state {query!r}: a field without a name; give key=value pairs joined by &, the keys "
+                         f"being {', '.join(sorted({*STATE_KEYS, *PIPELINE_KEYS, *PAGE_ONLY_KEYS}))}")
     unknown = sorted(set(parsed) - set(STATE_KEYS) - PIPELINE_KEYS - PAGE_ONLY_KEYS)
     if unknown:
         raise ValueError(f"unknown state field(s) in --state: {', '.join(unknown)}")
@@ -361,21 +365,80 @@ def state_from_args(args) -> FrameState:
 
 
 # ---------------------------------------------------------------------------- pipeline
-def add_pipeline_arguments(parser: argparse.ArgumentParser) -> None:
+def add_pipeline_arguments(parser: argparse.ArgumentParser, *, warmup: bool = True) -> None:
+    """The pipeline and its stages (the page's H panel), --warmup (warmup=False: the command
+    starts its sequences with an empty history, as the page does) and --define. Every option
+    is unset (None) unless given, so a command can refuse one that does not apply
+    (refuse_with_film); pipeline_from_args gives the defaults."""
     group = parser.add_argument_group("pipeline (the page's H panel and URL hold the same)")
-    group.add_argument("--pipeline", choices=PIPELINES, default=DEFAULT_PIPELINE,
+    group.add_argument("--pipeline", choices=PIPELINES,
                        help=f"raw: one sample per pixel at the frame instant; temporal: with temporal accumulation "
                             f"and motion blur (default {DEFAULT_PIPELINE}, what the page shows)")
-    group.add_argument("--prefilter", action=argparse.BooleanOptionalAction, default=True,
+    group.add_argument("--prefilter", action=argparse.BooleanOptionalAction,
                        help="fade detail finer than a pixel to its mean (default on)")
-    group.add_argument("--taa", action=argparse.BooleanOptionalAction, default=True,
+    group.add_argument("--taa", action=argparse.BooleanOptionalAction,
                        help="temporal pipeline: temporal accumulation (default on)")
-    group.add_argument("--motion-blur", action=argparse.BooleanOptionalAction, default=True,
+    group.add_argument("--motion-blur", action=argparse.BooleanOptionalAction,
                        help="temporal pipeline: motion blur over the shutter (default on)")
-    group.add_argument("--warmup", type=nonnegative_int, default=WARMUP_FRAMES,
-                       help=f"temporal: frames of flight on the fixed clock before a single frame or a measured "
-                            f"sequence, so the history is what a flying page has (default {WARMUP_FRAMES})")
+    if warmup:
+        group.add_argument("--warmup", type=nonnegative_int,
+                           help=f"temporal: frames of flight on the fixed clock before a single frame or a measured "
+                                f"sequence, so the history is what a flying page has (default {WARMUP_FRAMES})")
     add_define_argument(parser)
+
+
+PIPELINE_OPTIONS = (("--pipeline", "pipeline"), ("--prefilter/--no-prefilter", "prefilter"),
+                    ("--taa/--no-taa", "taa"), ("--motion-blur/--no-motion-blur", "motion_blur"),
+                    ("--warmup", "warmup"))
+FILM_OPTIONS = (("--instants", "instants"), ("--supersample", "supersample"), ("--shutter-angle", "shutter_angle"))
+
+
+def warmup_from_args(args) -> int:
+    value = getattr(args, "warmup", None)
+    return WARMUP_FRAMES if value is None else value
+
+
+def add_film_arguments(parser: argparse.ArgumentParser, *, switch: bool = True, title: str | None = None) -> None:
+    """The film's options, for every command that renders the film (switch: with --film to
+    ask for it; temporal always renders it). Unset unless given: film_from_args gives the
+    defaults, and refuse_with_film refuses them without --film."""
+    group = parser.add_argument_group(title or "film: the offline reference (each frame integrates its interval, "
+                                               "supersampled; slow: instants x supersample^2 renders a frame)")
+    if switch:
+        group.add_argument("--film", action="store_true",
+                           help="render the film instead of a pipeline: the raw march (no prefilter) integrated "
+                                "over the shutter and supersampled")
+    group.add_argument("--instants", type=int_in(*INSTANTS_RANGE),
+                       help=f"stratified instants per frame interval, {INSTANTS_RANGE[0]}..{INSTANTS_RANGE[1]} "
+                            f"(default {FILM_INSTANTS})")
+    group.add_argument("--supersample", type=int_in(*SUPERSAMPLE_RANGE),
+                       help=f"S x S samples per pixel, {SUPERSAMPLE_RANGE[0]}..{SUPERSAMPLE_RANGE[1]}, moved within "
+                            f"their cells by each instant's own offset, box-filtered (default {FILM_SUPERSAMPLE})")
+    group.add_argument("--shutter-angle", type=shutter_angle,
+                       help=f"open part of the frame interval, degrees, (0, 360], centred on the frame "
+                            f"(default {FILM_SHUTTER_ANGLE:g})")
+
+
+def film_from_args(args, state: FrameState | None = None) -> FilmSettings:
+    """The film's settings (sequence.film_settings, the one builder) from the options and
+    --define; checked against the state's size when given."""
+    film = film_settings(args.instants, args.supersample, args.shutter_angle, defines_from_args(args))
+    return film.check_size(state) if state is not None else film
+
+
+def refuse_with_film(args) -> None:
+    """ValueError for options that do not apply: the pipeline's with --film (the film is the
+    raw march integrated, with no prefilter and no temporal stages), the film's without it."""
+    given = lambda name: getattr(args, name, None) is not None     # noqa: E731
+    if args.film:
+        for option, name in PIPELINE_OPTIONS:
+            if given(name):
+                raise ValueError(f"{option} and --film exclude each other: the film is the raw march without "
+                                 "the prefilter, integrated over the shutter (drop one of them)")
+    else:
+        for option, name in FILM_OPTIONS:
+            if given(name):
+                raise ValueError(f"{option} belongs to --film (the offline reference); add --film or drop it")
 
 
 @dataclass
@@ -391,8 +454,9 @@ class PipelineChoice:
 def pipeline_from_args(args) -> PipelineChoice:
     """The pipeline, its stages as defines, and the page's clock fields, from the options
     and a --state URL (whose fields win, as for the frame state)."""
-    stages = {"prefilter": args.prefilter, "taa": args.taa, "blur": args.motion_blur}
-    choice = PipelineChoice(args.pipeline, {}, stages=stages)
+    stages = {"prefilter": args.prefilter is not False, "taa": args.taa is not False,
+              "blur": args.motion_blur is not False}
+    choice = PipelineChoice(args.pipeline or DEFAULT_PIPELINE, {}, stages=stages)
     if getattr(args, "state", None):
         converters = {"pipeline": None, "fps": clock_fps, "frames": positive_int, "paused": url_flag,
                       "prefilter": url_flag, "taa": url_flag, "blur": url_flag}

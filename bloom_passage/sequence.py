@@ -11,19 +11,23 @@ reference: each frame integrates its frame interval, centred on the frame's inst
 box-filtered. Each instant moves its samples within their cells by its own offset
 (film_offsets), so the frame's instants x supersample^2 rays fall on as many different places
 of the pixel: a grid that every instant repeated would see a slow edge cross the pixel in
-supersample^2 jumps, and pop where no camera would (README, "The film").
+supersample^2 jumps, and pop where no camera would (README, "The film"). The film is the
+raw march integrated: no prefilter (the prefilter is the pipelines' stand-in for that
+integration). film_settings builds what a film depends on besides the state and clock, for
+`render --film`, `video --film` and `temporal` alike, so the same inputs give the same film.
 """
 
 from __future__ import annotations
 
-from dataclasses import replace
-from typing import Iterator
+from dataclasses import dataclass, field, replace
+from typing import Iterator, Mapping
 
 import numpy as np
 
 from .pipeline import STILL_FRAMES, Pipeline, still_frames
 from .renderer import Renderer
-from .state import FrameState
+from .progress import progress as progress_bar
+from .state import MAX_SIZE, FrameState
 
 PIPELINES = ("raw", "temporal")
 DEFAULT_PIPELINE = "temporal"
@@ -31,6 +35,44 @@ WARMUP_FRAMES = 16      # flight before a single temporal frame, so it has the h
 FILM_INSTANTS = 8
 FILM_SUPERSAMPLE = 2
 FILM_SHUTTER_ANGLE = 360.0
+INSTANTS_RANGE = (1, 64)      # film instants per frame: 64 already takes 64 renders a frame
+SUPERSAMPLE_RANGE = (1, 4)    # film supersampling per side: 4 is 16 pixels per pixel
+
+
+@dataclass(frozen=True)
+class FilmSettings:
+    """What a film frame depends on besides the state and the clock (film_settings builds it)."""
+
+    instants: int = FILM_INSTANTS
+    supersample: int = FILM_SUPERSAMPLE
+    shutter_angle: float = FILM_SHUTTER_ANGLE
+    defines: Mapping[str, object] = field(default_factory=lambda: {"BP_PREFILTER": 0})
+
+    def check_size(self, state: FrameState) -> "FilmSettings":
+        """These settings, if `state` supersampled stays within MAX_SIZE per side; else ValueError."""
+        big = (state.width * self.supersample, state.height * self.supersample)
+        if max(big) > MAX_SIZE:
+            raise ValueError(f"--supersample {self.supersample} renders {big[0]}x{big[1]}, over the {MAX_SIZE} px "
+                             f"per side limit: --supersample must be in {SUPERSAMPLE_RANGE[0]}.."
+                             f"{max(1, MAX_SIZE // max(state.width, state.height))} at {state.width}x{state.height}")
+        return self
+
+
+def film_settings(instants: int | None = None, supersample: int | None = None, shutter_angle: float | None = None,
+                  defines: Mapping[str, object] | None = None) -> FilmSettings:
+    """The film's settings (None: the default), each checked against its range (ValueError
+    naming the option), with the march's defines and the prefilter off: the one builder
+    every command's film goes through."""
+    instants = FILM_INSTANTS if instants is None else instants
+    supersample = FILM_SUPERSAMPLE if supersample is None else supersample
+    shutter_angle = FILM_SHUTTER_ANGLE if shutter_angle is None else shutter_angle
+    for option, value, (low, high) in (("--instants", instants, INSTANTS_RANGE),
+                                       ("--supersample", supersample, SUPERSAMPLE_RANGE)):
+        if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
+            raise ValueError(f"{option} must be an integer in {low}..{high}, got {value!r}")
+    if not 0.0 < shutter_angle <= 360.0:
+        raise ValueError(f"--shutter-angle must be in (0, 360] degrees, got {shutter_angle!r}")
+    return FilmSettings(instants, supersample, float(shutter_angle), {**dict(defines or {}), "BP_PREFILTER": 0})
 
 
 def frame_times(k: int, fps: float, instants: int, shutter_angle: float) -> np.ndarray:
@@ -63,18 +105,23 @@ def frames(state: FrameState, count: int, fps: float, *, pipeline: str = DEFAULT
            defines=None, renderer=None, start: int = 0, warmup: int = 0,
            progress: bool = False) -> Iterator[np.ndarray]:
     """RGB uint8 frames start .. start+count-1 of the fixed-clock sequence from `state`; a
-    temporal pipeline first flies `warmup` frames before `start` to build its history."""
-
+    temporal pipeline first flies `warmup` frames before `start` to build its history.
+    progress=True: one progress bar (or line) over the warm-up and the frames together."""
     if pipeline not in PIPELINES:
         raise ValueError(f"--pipeline must be one of {', '.join(PIPELINES)}, got {pipeline!r}")
-    state.validate_sequence(start + count, fps)         # the last frame in range, before the first
+    warmup = 0 if pipeline == "raw" else warmup
+    state.validate_sequence(start + count, fps, warmup=warmup)   # first and last frame in range, before any
+    clock = range(start - warmup, start + count)
+    if progress:
+        flight = f" ({warmup} warm-up frames, then {count})" if warmup else ""
+        clock = progress_bar(clock, len(clock), f"render {state.width}x{state.height}{flight}", unit="frame")
     if pipeline == "raw":
         renderer = renderer or Renderer(defines=defines)
-        for k in range(start, start + count):
+        for k in clock:
             yield renderer.render(state.advanced(k, fps))
         return
-    runner = Pipeline(pipeline, defines, progress=progress)
-    for k in range(start - warmup, start + count):
+    runner = Pipeline(pipeline, defines)
+    for k in clock:
         image = runner.render(on_clock(state, k, fps))
         if k >= start:
             yield image
@@ -93,12 +140,16 @@ def single_frame(state: FrameState, fps: float, *, pipeline: str = DEFAULT_PIPEL
                  progress: bool = False) -> np.ndarray:
     """The frame the page shows at `state`: raw, or temporal after `warmup` frames of flight
     on the fixed clock (or, with `still`, after the held camera's history has converged, as
-    the paused page shows it)."""
-
+    the paused page shows it); progress=True: one bar (or line) over all the frames drawn."""
     if still and pipeline != "raw":
-        return list(still_frames(Pipeline(pipeline, defines, progress=progress), state, STILL_FRAMES))[-1]
-    return next(frames(state, 1, fps, pipeline=pipeline, defines=defines, renderer=renderer, warmup=warmup,
-                       progress=progress))
+        held = still_frames(Pipeline(pipeline, defines), state, STILL_FRAMES)
+        if progress:
+            held = progress_bar(held, STILL_FRAMES, f"render {state.width}x{state.height} (held camera)",
+                                unit="frame")
+        return list(held)[-1]
+    *_, image = frames(state, 1, fps, pipeline=pipeline, defines=defines, renderer=renderer, warmup=warmup,
+                       progress=progress)           # run to the end, so the progress says it is done
+    return image
 
 
 def film_frame(renderer, state: FrameState, k: int, fps: float, *, instants: int = FILM_INSTANTS,
@@ -117,12 +168,14 @@ def film_frame(renderer, state: FrameState, k: int, fps: float, *, instants: int
     return np.clip(np.rint(total / instants), 0, 255).astype(np.uint8)
 
 
-def film_frames(state: FrameState, count: int, fps: float, *, instants: int = FILM_INSTANTS,
-                supersample: int = FILM_SUPERSAMPLE, shutter_angle: float = FILM_SHUTTER_ANGLE,
-                renderer=None, start: int = 0) -> Iterator[np.ndarray]:
-
+def film_frames(state: FrameState, count: int, fps: float, film: FilmSettings | None = None, *,
+                start: int = 0) -> Iterator[np.ndarray]:
+    """Frames start .. start+count-1 of the film (film_settings() when None), rendered with
+    the film's own defines."""
+    film = film or film_settings()
+    film.check_size(state)
     state.validate_sequence(start + count + 1, fps)     # the last instant is within frame start+count
-    renderer = renderer or Renderer()
+    renderer = Renderer(defines=film.defines)
     for k in range(start, start + count):
-        yield film_frame(renderer, state, k, fps, instants=instants, supersample=supersample,
-                         shutter_angle=shutter_angle)
+        yield film_frame(renderer, state, k, fps, instants=film.instants, supersample=film.supersample,
+                         shutter_angle=film.shutter_angle)

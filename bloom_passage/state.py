@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 import numbers
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, replace
 
 DEFAULT_SPEED = 0.82          # the article's speed: SPEC §9 lowered it to 0.50 for flicker alone, which
                               # the temporal pipeline removes (README, "The flight speed")
@@ -79,12 +79,23 @@ class FrameState:
             raise ValueError(f"speed must be >= 0, got {self.speed:g}")
         return self
 
-    def validate_sequence(self, frames: int, fps: float) -> "FrameState":
-        """This state, if a fixed-clock sequence of `frames` frames at `fps` from it stays in
-        range to its last frame (checked before the first is rendered); else ValueError."""
+    def validate_sequence(self, frames: int, fps: float, warmup: int = 0) -> "FrameState":
+        """This state, if a fixed-clock sequence of `frames` frames at `fps` from it, after
+        `warmup` frames of flight before it, stays in range from its first frame to its last
+        (checked before the first is rendered); else ValueError. The wind clock holds at 0
+        during a warm-up that starts before it, so only the camera's z limits the warm-up."""
         if isinstance(fps, bool) or not isinstance(fps, numbers.Real) or not (math.isfinite(fps) and fps > 0):
             raise ValueError(f"fps must be a finite number > 0, got {fps!r}")
+        for name, count in (("frames", frames), ("warmup", warmup)):
+            if isinstance(count, bool) or not isinstance(count, numbers.Integral) or count < 0:
+                raise ValueError(f"{name} must be an integer >= 0, got {count!r}")
         self.validate()
+        first = self.advanced(-warmup, fps)
+        if warmup and not (math.isfinite(first.z) and abs(first.z) <= Z_LIMIT):
+            most = math.floor((Z_LIMIT + self.z) * fps / self.speed)
+            raise ValueError(f"--warmup {warmup}: the warm-up flight would start at z {first.z:g} m, beyond the "
+                             f"range {-Z_LIMIT:g}..{Z_LIMIT:g} m; --warmup must be in 0..{most} from z {self.z:g} "
+                             f"at {self.speed:g} m/s and {fps:g} fps")
         if frames <= 1:
             return self
         last = self.advanced(frames - 1, fps)
@@ -121,5 +132,3 @@ class FrameState:
             "u_far": float(self.far),
         }
 
-
-FIELD_NAMES = tuple(f.name for f in fields(FrameState))

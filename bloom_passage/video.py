@@ -28,20 +28,17 @@ from pathlib import Path
 import numpy as np
 
 from . import sequence
-from .cliutil import (add_state_arguments, int_in, nonnegative_int, positive_float, shutter_angle, positive_int,
-                      state_from_args)
+from .cliutil import (add_film_arguments, add_pipeline_arguments, add_state_arguments, add_verbose_argument,
+                      film_from_args, nonnegative_int, pipeline_from_args, positive_float, positive_int,
+                      refuse_with_film, state_from_args)
 from .progress import progress
-from .renderer import Renderer
-from .state import MAX_SIZE, FrameState
+from .state import TIME_LIMIT, FrameState
 
 DEFAULT_SECONDS = 2.0
 DEFAULT_FPS = 60.0
 DEFAULT_GIF_FPS = 25.0        # GIF delays are whole hundredths: 60 fps cannot be written
 FPS_RANGE = (1.0, 1000.0)     # what the containers are asked to hold (a rational of the fps)
 MIN_GIF_DELAY = 2             # hundredths; browsers play shorter delays as 0.1 s
-
-INSTANTS_RANGE = (1, 64)      # film instants per frame: 64 already takes 64 renders a frame
-SUPERSAMPLE_RANGE = (1, 4)    # film supersampling per side: 4 is 16 pixels per pixel
 
 # BT.709 matrix, limited range, and the tags that say so (setparams: the stream is tagged
 # from the frames), so that players do not guess.
@@ -90,7 +87,8 @@ class Plan:
     count: int
     fps: float
     pipeline: str | None                    # None: the film
-    film: dict | None                       # instants, supersample, shutter_angle
+    film: sequence.FilmSettings | None      # the film's settings, or None: a pipeline
+    defines: dict                           # a pipeline's stages and --define (the film has its own)
     crf: int | None
     loop: bool
     pad: tuple[int, int]                    # columns, rows added at the right and bottom
@@ -120,6 +118,7 @@ def plan_from_args(args) -> Plan:
     if not folder.is_dir() or not os.access(folder, os.W_OK | os.X_OK):
         raise ValueError(f"--out {out}: cannot write in {folder}")
 
+    refuse_with_film(args)
     state = state_from_args(args)
     gif = fmt.codec == "gif"
     if args.fps is None:
@@ -137,29 +136,19 @@ def plan_from_args(args) -> Plan:
         count = args.frames
     else:
         seconds = DEFAULT_SECONDS if args.seconds is None else args.seconds
+        if seconds > TIME_LIMIT:
+            raise ValueError(f"--seconds must be in (0, {TIME_LIMIT:g}] (the wind clock's range), got {seconds:g}")
         count = int(round(seconds * fps))
         if count < 1:
             raise ValueError(f"--seconds {seconds:g} at {fps:g} fps is less than one frame "
                              f"(at least {1 / fps:.4g} s)")
 
+    choice = pipeline_from_args(args)
     if args.film:
-        if args.pipeline is not None:
-            raise ValueError("--pipeline and --film exclude each other: --film renders its own reference")
-        film = {"instants": args.instants or sequence.FILM_INSTANTS,
-                "supersample": args.supersample or sequence.FILM_SUPERSAMPLE,
-                "shutter_angle": args.shutter_angle or sequence.FILM_SHUTTER_ANGLE}
-        big = (state.width * film["supersample"], state.height * film["supersample"])
-        if max(big) > MAX_SIZE:
-            raise ValueError(f"--supersample {film['supersample']} renders {big[0]}x{big[1]}, over the "
-                             f"{MAX_SIZE} px per side limit; lower --supersample or the size")
-        pipeline = None
+        film, pipeline = film_from_args(args, state), None
     else:
-        for option, value in (("--instants", args.instants), ("--supersample", args.supersample),
-                              ("--shutter-angle", args.shutter_angle)):
-            if value is not None:
-                raise ValueError(f"{option} belongs to --film (the offline reference); add --film or drop it")
-        film = None
-        pipeline = args.pipeline or sequence.DEFAULT_PIPELINE
+        film, pipeline = None, choice.pipeline
+    state.validate_sequence(count + (1 if film else 0), fps)
 
     if fmt.crf_range is None:
         if args.crf is not None:
@@ -183,14 +172,14 @@ def plan_from_args(args) -> Plan:
     if odd:
         pad = (state.width % 2, state.height % 2)
     return Plan(out=out, fmt=fmt, state=state, count=count, fps=fps, pipeline=pipeline, film=film,
-                crf=crf, loop=not args.no_loop, pad=pad)
+                defines=choice.defines, crf=crf, loop=not args.no_loop, pad=pad)
 
 
-def source_frames(plan: Plan, renderer=None):
+def source_frames(plan: Plan):
     """The plan's frames, from sequence.py and nowhere else."""
     if plan.film is not None:
-        return sequence.film_frames(plan.state, plan.count, plan.fps, renderer=renderer, **plan.film)
-    return sequence.frames(plan.state, plan.count, plan.fps, pipeline=plan.pipeline, renderer=renderer)
+        return sequence.film_frames(plan.state, plan.count, plan.fps, plan.film)
+    return sequence.frames(plan.state, plan.count, plan.fps, pipeline=plan.pipeline, defines=plan.defines)
 
 
 def _padded(image: np.ndarray, pad: tuple[int, int]) -> np.ndarray:
@@ -282,7 +271,7 @@ def _describe_source(plan: Plan) -> str:
     if plan.film is None:
         return f"pipeline {plan.pipeline}"
     f = plan.film
-    return f"film: {f['instants']} instants, {f['supersample']}x supersampled, {f['shutter_angle']:g} deg shutter"
+    return f"film: {f.instants} instants, {f.supersample}x supersampled, {f.shutter_angle:g} deg shutter"
 
 
 def run(args) -> int:
@@ -292,7 +281,7 @@ def run(args) -> int:
         width, height = plan.size
         sys.stderr.write(f"note: {plan.state.width}x{plan.state.height} padded to {width}x{height} "
                          f"(yuv420p needs even sides; the last column/row is repeated)\n")
-    count = encode(plan, source_frames(plan, Renderer()))
+    count = encode(plan, source_frames(plan))
     width, height = plan.size
     size_kb = plan.out.stat().st_size / 1024
     quality = f", crf {plan.crf}" if plan.crf is not None else ("" if plan.loop else ", plays once")
@@ -315,20 +304,8 @@ def register(sub) -> None:
                    help=f"frames per second of the clock and the file, {FPS_RANGE[0]:g}..{FPS_RANGE[1]:g} "
                         f"(default {DEFAULT_FPS:g}; .gif: {DEFAULT_GIF_FPS:g}, and it must be 100/n)")
     add_state_arguments(p)
-    p.add_argument("--pipeline", choices=sequence.PIPELINES,
-                   help=f"how each frame is drawn (default {sequence.DEFAULT_PIPELINE}, what the page shows)")
-    film = p.add_argument_group("the offline film (slow: instants x supersample^2 renders a frame)")
-    film.add_argument("--film", action="store_true",
-                      help="encode the offline reference: motion blur by shutter integration, supersampled")
-    film.add_argument("--instants", type=int_in(*INSTANTS_RANGE),
-                      help=f"stratified instants over the shutter, {INSTANTS_RANGE[0]}..{INSTANTS_RANGE[1]} "
-                           f"(default {sequence.FILM_INSTANTS})")
-    film.add_argument("--supersample", type=int_in(*SUPERSAMPLE_RANGE),
-                      help=f"render at this many times the size per side, {SUPERSAMPLE_RANGE[0]}.."
-                           f"{SUPERSAMPLE_RANGE[1]} (default {sequence.FILM_SUPERSAMPLE})")
-    film.add_argument("--shutter-angle", type=shutter_angle,
-                      help=f"open share of the frame interval in degrees, (0, 360] "
-                           f"(default {sequence.FILM_SHUTTER_ANGLE:g})")
+    add_pipeline_arguments(p, warmup=False)
+    add_film_arguments(p)
     enc = p.add_argument_group("encoding")
     enc.add_argument("--crf", type=nonnegative_int,
                      help="constant quality, lower is better: .mp4 0..51 (default 18), .webm 0..63 (default 30)")
@@ -336,4 +313,5 @@ def register(sub) -> None:
                      help=".mp4/.webm: pad an odd width or height by repeating the last column/row "
                           "(yuv420p needs even sides); without it an odd size is refused")
     enc.add_argument("--no-loop", action="store_true", help=".gif: play once (default: loop forever)")
+    add_verbose_argument(p)
     p.set_defaults(func=run)

@@ -121,6 +121,19 @@ def test_temporal_frames_are_the_pipelines_and_a_single_frame_is_warmed(tmp_path
     (["--frames", "2", "--out-dir", "/etc/hostname"], "argument --out-dir: /etc/hostname is a file"),
     (["--frames", "2", "--out-dir", "/proc/seq"], "argument --out-dir: cannot write in /proc"),
     (["--frames", "2", "--out-dir", "d", "--out", "x.png"], "--out names a single frame"),
+    # issue 20 item 3: options that do not apply are refused; --instants has one range
+    (["--instants", "4"], "--instants belongs to --film"),
+    (["--shutter-angle", "90"], "--shutter-angle belongs to --film"),
+    (["--film", "--no-prefilter"], "--prefilter/--no-prefilter and --film exclude each other"),
+    (["--film", "--pipeline", "raw"], "--pipeline and --film exclude each other"),
+    (["--film", "--warmup", "3"], "--warmup and --film exclude each other"),
+    (["--film", "--instants", "65"], "argument --instants: must be in 1..64"),
+    (["--film", "--instants", "0"], "argument --instants: must be in 1..64"),
+    # issue 20 item 7: one line naming the option and its range
+    (["--warmup", "100000000"], "--warmup must be in 0..300146 from z 6"),
+    (["--film", "--supersample", "5000"], "argument --supersample: must be in 1..4"),
+    (["--film", "--supersample", "4", "--width", "4096", "--height", "8"], "--supersample must be in 1..2 at 4096x8"),
+    (["--state", "="], "--state '=': a field without a name"),
 ])
 def test_bad_values_exit_2_with_one_line(tmp_path, args, needle):
     result = _run("render", *args, cwd=tmp_path)           # the default output would go here
@@ -136,6 +149,92 @@ def test_the_default_output_is_checked_before_the_work_too():
     assert result.returncode == 2
     assert result.stderr.strip() == ("bloom-passage render: error: --out frame.png (the default): "
                                      "cannot write in . (No such file or directory)")
+
+
+def test_a_folder_named_like_the_default_output_is_refused_before_rendering(tmp_path, monkeypatch, capsys):
+    (tmp_path / cli.DEFAULT_OUT).mkdir()
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(cli.sequence, "single_frame", lambda *_, **__: pytest.fail("rendering started"))
+    assert cli.main(["render", "--width", "8", "--height", "8"]) == 2
+    assert capsys.readouterr().err.strip() == ("bloom-passage render: error: --out frame.png (the default): "
+                                               "frame.png is a folder; give a file name")
+
+
+def test_one_progress_line_covers_the_warm_up_and_the_frame(tmp_path, gl_context, capsys):
+    assert cli.main(["render", "--width", "64", "--height", "36", "--warmup", "3",
+                     "--out", str(tmp_path / "f.png")]) == 0
+    lines = capsys.readouterr().err.strip().splitlines()      # stderr is not a terminal here
+    assert len(lines) == 2, lines
+    assert lines[0] == "render 64x36 (3 warm-up frames, then 1): 1/4 frame (0 s)"
+    assert lines[1].startswith("render 64x36 (3 warm-up frames, then 1): done, 4/4 frame in ")
+
+
+def test_on_a_terminal_the_bar_stays(monkeypatch):
+    import io
+
+    from bloom_passage import progress
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    screen = Terminal()
+    monkeypatch.setattr(sys, "stderr", screen)
+    assert list(progress.progress(range(4), 4, "render 8x8", unit="frame")) == [0, 1, 2, 3]
+    last = [part for part in screen.getvalue().split("\r") if part.strip()][-1]
+    assert "render 8x8" in last and "4/4" in last, screen.getvalue()      # not wiped when the loop ends
+
+
+def test_version_comes_from_the_package_metadata(capsys):
+    import importlib.metadata
+
+    with pytest.raises(SystemExit) as exit_:
+        cli.main(["--version"])
+    assert exit_.value.code == 0
+    assert capsys.readouterr().out.strip() == f"bloom-passage {importlib.metadata.version('bloom-passage')}"
+
+
+def test_the_film_is_the_same_whichever_command_renders_it(tmp_path, gl_context, monkeypatch):
+    """`render --film`, `video --film` and `temporal` build the film through one function
+    (sequence.film_settings): the same inputs give the same frame 0, bit for bit, with the
+    prefilter off in all three."""
+    from bloom_passage import video
+    from bloom_passage.diagnostics import temporal
+
+    size = ["--width", "64", "--height", "36", "--z", "9", "--seed", "3", "--speed", "0.82"]
+    film = ["--instants", "2", "--supersample", "2", "--shutter-angle", "180", "--define", "BP_MAX_STEPS=96"]
+    out = tmp_path / "film.png"
+    assert cli.main(["render", *size, "--film", *film, "--out", str(out)]) == 0
+    rendered = np.array(Image.open(out))
+
+    encoded = []
+
+    def capture(plan, images, **_):
+        encoded.extend(images)
+        plan.out.write_bytes(b"-")                              # what the summary line measures
+        return len(encoded)
+
+    monkeypatch.setattr(video, "encode", capture)
+    assert cli.main(["video", *size, "--film", *film, "--frames", "1", "--fps", "60",
+                     "--out", str(tmp_path / "film.mp4")]) == 0
+
+    class Enough(Exception):
+        pass
+
+    measured = []
+    film_stack = temporal.film_stack
+
+    def first_film(*args, **kwargs):
+        measured.append(film_stack(*args, **kwargs))
+        raise Enough
+
+    monkeypatch.setattr(temporal, "film_stack", first_film)
+    with pytest.raises(Enough):
+        temporal.run(cli.build_parser().parse_args(["temporal", *size, *film, "--frames", "3",
+                                                    "--no-cache"]))
+    assert rendered.std() > 5                                   # a frame, not a blank
+    assert np.array_equal(encoded[0], rendered)
+    assert np.array_equal(measured[0][0], rendered)
 
 
 def test_help_says_render_writes_png_only():

@@ -57,7 +57,7 @@ def test_budget_views_count_pixels_over_all_views(tmp_path, gl_context, capsys):
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["flicker", "--frames", "2"], "at least 3 frames"),
+    (["flicker", "--frames", "2"], "--frames must be at least 3"),
     (["flicker", "--sweep", "dt", "--heatmap", "x.png"], "--heatmap"),
     (["steps", "--define", "BP_STEP_FACTOR=0.7"], "--factor"),
     (["budget", "--views", "0", "6", "--map", "x.png"], "--map"),

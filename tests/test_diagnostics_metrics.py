@@ -107,7 +107,7 @@ def test_flicker_needs_three_frames_and_one_shape():
     acc = FlickerAccumulator()
     acc.add(np.zeros((H, W)))
     acc.add(np.zeros((H, W)))
-    with pytest.raises(ValueError, match="at least 3 frames"):
+    with pytest.raises(ValueError, match="must be at least 3"):
         acc.result()
     with pytest.raises(ValueError, match="shape changed"):
         acc.add(np.zeros((H, W + 1)))

@@ -15,6 +15,7 @@ fraction of a pixel, so the broken TAA variants and the camera-only motion diffe
 checks each part against its broken variant on a scene made to show it.)"""
 
 import json
+import os
 from dataclasses import replace
 
 import numpy as np
@@ -65,7 +66,7 @@ def test_default_pipeline_has_fewer_excess_pops_than_raw(result):
 def test_film_is_nearer_its_own_limit_than_any_pipeline_is_to_it(result):
     """The reference is not the bottleneck: doubling its instants and samples changes it
     less than the best pipeline differs from it."""
-    assert result.film["convergence_psnr"] > result.row("default").psnr_mean + FILM_MARGIN_DB
+    assert result.convergence.psnr > result.row("default").psnr_mean + FILM_MARGIN_DB
 
 
 @pytest.mark.parametrize("instants", [1, 2, 8, 16])
@@ -187,7 +188,7 @@ def test_temporal_command(tmp_path, gl_context, capsys, monkeypatch):
                 "evaluations", "ms"} <= set(row)
         if row["label"] != "film":
             assert row["evaluations"] > 0 and row["ms"] > 0 and row["excess_pct"] is not None
-    assert data["film"]["convergence_psnr"] > 0
+    assert data["convergence"]["psnr"] > 0 and data["film"]["defines"]["BP_PREFILTER"] == 0
     for picture in (chart, strip):
         image = np.asarray(Image.open(picture).convert("L"), np.float64)
         assert image.std() > 5, picture
@@ -196,4 +197,34 @@ def test_temporal_command(tmp_path, gl_context, capsys, monkeypatch):
 def test_temporal_command_refuses_too_few_frames(capsys):
     assert main(["temporal", "--frames", "2"]) != 0
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "--frames" in err[0] and "at least 3" in err[0], err
+    assert len(err) == 1 and "--frames must be at least 3" in err[0], err
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["--chart", "c.txt"], "argument --chart: the image is written as PNG only"),
+    (["--heatmap", "h.jpg"], "argument --heatmap: the image is written as PNG only"),
+    (["--json", ""], "argument --json: an empty path"),
+    (["--json", "."], "argument --json: . is a folder"),
+    (["--json", "a-file/t.json"], "argument --json: a-file is a file, not a folder"),
+    (["--json", "locked/t.json"], "argument --json: cannot write in locked"),
+    (["--instants", "65"], "argument --instants: must be in 1..64"),
+    (["--supersample", "5"], "argument --supersample: must be in 1..4"),
+    (["--frames", "2"], "--frames must be at least 3"),
+    (["--warmup", "100000000"], "--warmup must be in 0.."),
+])
+def test_temporal_checks_every_output_and_option_before_the_work(tmp_path, monkeypatch, capsys, args, needle):
+    """Issue 20 item 1: the outputs are checked before the film (13 minutes at the default size)."""
+    (tmp_path / "a-file").write_text("not a folder")
+    (tmp_path / "locked").mkdir(mode=0o555)
+    if "locked" in " ".join(args) and os.access(tmp_path / "locked", os.W_OK):
+        pytest.skip("this user can write in a read-only folder (root)")
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(temporal, "run_methods", lambda *_, **__: pytest.fail("the work started"))
+    try:
+        code = main(["temporal", *args])
+    except SystemExit as exc:                        # argparse's own errors
+        code = exc.code
+    assert code == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0], lines
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file", "locked"]

@@ -73,6 +73,7 @@ def test_a_sequence_in_range_passes():
 def test_python_sequences_are_checked_before_the_first_frame(make):
     from bloom_passage import sequence
 
-    frames = getattr(sequence, make)(FrameState(z=Z_LIMIT - 6.0, speed=1.0), 600, 60.0, renderer=object())
+    extra = {"renderer": object()} if make == "frames" else {}     # film_frames makes its renderer after the check
+    frames = getattr(sequence, make)(FrameState(z=Z_LIMIT - 6.0, speed=1.0), 600, 60.0, **extra)
     with pytest.raises(ValueError, match="ends at z"):      # object() would fail at the first render
         next(frames)

@@ -180,7 +180,7 @@ def test_film_frames_go_through_the_same_encoder(tmp_path, gl_context):
     decoded, _ = decode(out)
     assert len(decoded) == 2 and decoded[0].shape == (36, 64, 3)
     state = FrameState(width=64, height=36)
-    film = sequence.film_frames(state, 2, 60.0, instants=2, supersample=2, shutter_angle=180)
+    film = sequence.film_frames(state, 2, 60.0, sequence.film_settings(instants=2, supersample=2, shutter_angle=180))
     for frame, reference in zip(decoded, film):
         ssim = structural_similarity(frame, reference, channel_axis=2, data_range=255)
         assert ssim >= 0.88, ssim
@@ -199,7 +199,7 @@ def _synthetic(count, width=32, height=18):
 def test_pipeline_choices_and_default_come_from_sequence(tmp_path, monkeypatch):
     calls = []
 
-    def fake_frames(state, count, fps, *, pipeline, renderer=None, start=0):
+    def fake_frames(state, count, fps, *, pipeline, defines=None, renderer=None, start=0):
         calls.append((state.width, count, fps, pipeline))
         return _synthetic(count)
 
@@ -214,11 +214,26 @@ def test_pipeline_choices_and_default_come_from_sequence(tmp_path, monkeypatch):
     assert [int(round(frame[:, :, 1].mean() / 20)) for frame in decoded] == [0, 1, 2, 3]
 
 
+def test_stage_switches_and_defines_reach_sequence_frames(tmp_path, monkeypatch):
+    calls = []
+
+    def fake_frames(state, count, fps, *, pipeline, defines=None, renderer=None, start=0):
+        calls.append(dict(defines))
+        return _synthetic(count)
+
+    monkeypatch.setattr(sequence, "frames", fake_frames)
+    out = tmp_path / "s.gif"
+    assert cli.main(["video", "--width", "32", "--height", "18", "--frames", "3", "--no-prefilter", "--no-taa",
+                     "--define", "BP_MAX_STEPS=64", "--out", str(out)]) == 0
+    assert calls == [{"BP_PREFILTER": 0, "BP_TAA": 0, "BP_MOTION_BLUR": 1, "BP_MAX_STEPS": 64}]
+
+
 def test_film_options_reach_sequence_film_frames(tmp_path, monkeypatch):
     calls = []
 
-    def fake_film(state, count, fps, *, instants, supersample, shutter_angle, renderer=None, start=0):
-        calls.append((count, instants, supersample, shutter_angle))
+    def fake_film(state, count, fps, film, *, start=0):
+        assert film.defines["BP_PREFILTER"] == 0                # the film is the raw march, unfiltered
+        calls.append((count, film.instants, film.supersample, film.shutter_angle))
         return _synthetic(count)
 
     monkeypatch.setattr(sequence, "film_frames", fake_film)
@@ -254,12 +269,15 @@ def test_film_options_reach_sequence_film_frames(tmp_path, monkeypatch):
     (["--out", "x.webm", "--fps", "5000"], "1..1000"),
     (["--out", "x.mp4", "--pipeline", "magic"], "invalid choice"),
     (["--out", "x.mp4", "--film", "--pipeline", "raw"], "exclude each other"),
+    (["--out", "x.mp4", "--film", "--no-prefilter"], "--prefilter/--no-prefilter and --film exclude each other"),
+    (["--out", "x.mp4", "--seconds", "1e308", "--fps", "1000"], "--seconds must be in (0, 8192]"),
+    (["--out", "x.mp4", "--seconds", "9000"], "--seconds must be in (0, 8192]"),
     (["--out", "x.mp4", "--instants", "4"], "belongs to --film"),
     (["--out", "x.mp4", "--film", "--instants", "0"], "1..64"),
     (["--out", "x.mp4", "--film", "--supersample", "5"], "1..4"),
     (["--out", "x.mp4", "--film", "--shutter-angle", "0"], "(0, 360]"),
     (["--out", "x.mp4", "--film", "--shutter-angle", "400"], "(0, 360]"),
-    (["--out", "x.mp4", "--film", "--supersample", "4", "--width", "4096", "--height", "2048"], "8192 px"),
+    (["--out", "x.mp4", "--film", "--supersample", "4", "--width", "4096", "--height", "2048"], "--supersample 4 renders"),
     (["--out", "x.mp4", "--near", "5", "--far", "2"], "less than far"),
     (["--width", "64"], "--out"),
     (["--out", "."], "unknown extension"),
@@ -305,7 +323,7 @@ def video_help() -> str:
 # --------------------------------------------------------------------------- nothing half-written
 
 def _failing_source(error: BaseException):
-    def frames(state, count, fps, *, pipeline, renderer=None, start=0):
+    def frames(state, count, fps, *, pipeline, defines=None, renderer=None, start=0):
         yield from _synthetic(2)
         raise error
     return frames

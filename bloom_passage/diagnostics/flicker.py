@@ -15,12 +15,12 @@ import numpy as np
 
 from .. import sequence
 from ..cliutil import (add_pipeline_arguments, add_state_arguments, add_verbose_argument, json_path,
-                       pipeline_from_args, png_path, positive_float, positive_int, state_from_args)
+                       pipeline_from_args, png_path, positive_float, positive_int, state_from_args, warmup_from_args)
 from ..images import save_png
 from ..progress import progress
-from ..renderer import luminance, Renderer
+from ..renderer import Renderer, luminance
 from .common import overlay, upscale, write_json
-from .metrics import POP_THRESHOLD, FlickerAccumulator, FlickerResult
+from .metrics import POP_THRESHOLD, FlickerAccumulator, FlickerResult, check_frames
 
 # The article measured flicker at its original flight speed; the page now flies at 0.50.
 ARTICLE_SPEED = 0.82
@@ -116,9 +116,8 @@ def run(args) -> int:
     state = state_from_args(args)
     choice = pipeline_from_args(args)
     defines, pipeline = choice.defines, choice.pipeline
-    warmup = args.warmup if pipeline != "raw" else 0
-    if args.frames < 3:
-        raise ValueError(f"flicker needs at least 3 frames (a second difference), got {args.frames}")
+    warmup = warmup_from_args(args) if pipeline != "raw" else 0
+    check_frames(args.frames)
     if args.sweep and args.heatmap:
         raise ValueError("--heatmap belongs to a single sequence, not to --sweep")
     # Every sequence the command will render stays in range to its last frame, checked first.

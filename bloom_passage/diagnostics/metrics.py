@@ -14,6 +14,14 @@ import numpy as np
 
 # SPEC §10: a pixel "pops" when |L(k+1) - 2 L(k) + L(k-1)| exceeds 12 on 0-255 luminance.
 POP_THRESHOLD = 12.0
+MIN_FRAMES = 3                # popPct needs a second difference: three frames at least
+
+
+def check_frames(frames: int, option: str = "--frames") -> int:
+    """`frames`, if a flicker measurement can be made of that many; else ValueError naming the option."""
+    if frames < MIN_FRAMES:
+        raise ValueError(f"{option} must be at least {MIN_FRAMES} (popPct needs a second difference), got {frames}")
+    return frames
 
 
 # ---------------------------------------------------------------------------- flicker
@@ -62,8 +70,7 @@ class FlickerAccumulator:
         self._frames += 1
 
     def result(self) -> FlickerResult:
-        if self._frames < 3:
-            raise ValueError(f"flicker needs at least 3 frames, got {self._frames}")
+        check_frames(self._frames, "flicker's frame count")
         triples = self._frames - 2
         pixels = self._prev.size
         pops = self._pops

@@ -25,28 +25,28 @@ import json
 import math
 import os
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
 import numpy as np
 
 from .. import sequence
 from ..assembly import assemble_program
-from ..cliutil import (add_define_argument, add_state_arguments, defines_from_args, nonnegative_int, positive_float,
-                       positive_int, shutter_angle, state_from_args)
+from ..cliutil import (add_define_argument, add_film_arguments, add_state_arguments, add_verbose_argument,
+                       defines_from_args, film_from_args, json_path, nonnegative_int, png_path, positive_float,
+                       positive_int, state_from_args, warmup_from_args)
 from ..images import save_png
-from ..pipeline import Pipeline, still_frames
+from ..pipeline import STILL_FRAMES, Pipeline, still_frames
 from ..progress import progress
-from ..renderer import luminance, Renderer
+from ..renderer import Renderer, luminance
 from ..settings import value
 from .common import overlay, upscale, write_json
-from .metrics import POP_THRESHOLD, compare_with_film, flicker_metrics
+from .metrics import POP_THRESHOLD, check_frames, compare_with_film, flicker_metrics
 from .sweep import fixed_march
 
 ARTICLE_SPEED = 0.82
 SLOW_SPEED = 0.35            # the article's "slower camera" fallback
-DEFAULT_WARMUP = 16          # frames of flight before the measured ones (and before a single render)
-STILL_FRAMES = 32
+DEFAULT_WARMUP = sequence.WARMUP_FRAMES      # frames of flight before the measured ones
 ARTICLE_POP_PCT = 4.22       # 765x595, speed 0.82, dt 1/60
 ARTICLE_STILL_POP_PCT = 0.03
 
@@ -97,17 +97,16 @@ def _film_key(state, frames: int, fps: float, instants: int, supersample: int, s
 def film_stack(state, frames: int, fps: float, *, instants: int = sequence.FILM_INSTANTS,
                supersample: int = sequence.FILM_SUPERSAMPLE, shutter_angle: float = sequence.FILM_SHUTTER_ANGLE,
                defines=None, cache: bool = True, desc: str = "film") -> np.ndarray:
-    """(frames, H, W, 3) uint8 film of the flight from `state`, cached on disk by the shader
-    text and every input (BLOOM_PASSAGE_CACHE, default ~/.cache/bloom-passage)."""
-
-    defines = dict(defines or {})
+    """(frames, H, W, 3) uint8 film of the flight from `state` (sequence.film_frames, with the
+    film's settings: the prefilter off), cached on disk by the shader text and every input
+    (BLOOM_PASSAGE_CACHE, default ~/.cache/bloom-passage)."""
+    film = sequence.film_settings(instants, supersample, shutter_angle, defines)
+    defines = dict(film.defines)
     path = cache_dir() / "film" / f"{_film_key(state, frames, fps, instants, supersample, shutter_angle, defines)}.npy"
     if cache and path.is_file():
         return np.load(path)
-    renderer = Renderer(defines=defines)
-    images = sequence.film_frames(state, frames, fps, instants=instants, supersample=supersample,
-                                  shutter_angle=shutter_angle, renderer=renderer)
-    stack = np.stack(list(progress(images, frames, desc)))
+    images = sequence.film_frames(state, frames, fps, film)
+    stack = np.stack(list(progress(images, frames, desc, unit="frame")))
     if cache:
         path.parent.mkdir(parents=True, exist_ok=True)
         partial = path.with_suffix(".partial.npy")
@@ -172,6 +171,17 @@ class MethodRow:
 
 
 @dataclass
+class FilmConvergence:
+    """How far the film is from its own limit: frame `frame` against the same frame with
+    `instants` instants and `supersample`^2 samples (twice the film's), luminance PSNR."""
+
+    frame: int
+    instants: int
+    supersample: int
+    psnr: float
+
+
+@dataclass
 class TemporalResult:
     rows: list[MethodRow]
     width: int
@@ -181,7 +191,8 @@ class TemporalResult:
     z: float
     seed: int
     warmup: int
-    film: dict
+    film: sequence.FilmSettings
+    convergence: FilmConvergence | None = None
     stacks: dict = field(default_factory=dict, repr=False)         # label -> (F, H, W, 3)
     excess_maps: dict = field(default_factory=dict, repr=False)    # label -> (H, W)
 
@@ -189,11 +200,8 @@ class TemporalResult:
         return next(r for r in self.rows if r.label == label)
 
     def to_json(self) -> dict:
-        from dataclasses import asdict
-
-        return {"rows": [asdict(r) for r in self.rows], "width": self.width, "height": self.height,
-                "frames": self.frames, "fps": self.fps, "z": self.z, "seed": self.seed, "warmup": self.warmup,
-                "film": self.film}
+        """The figures (every field but the frames and maps), as common.write_json writes a dataclass."""
+        return {f.name: getattr(self, f.name) for f in fields(self) if f.name not in ("stacks", "excess_maps")}
 
 
 def luminance_stack(stack: np.ndarray) -> np.ndarray:
@@ -206,9 +214,8 @@ def run_methods(state, frames: int, fps: float, methods=METHODS, *, warmup: int 
                 cost: bool = True, convergence: bool = False) -> TemporalResult:
     defines = dict(defines or {})
     films, rows, marches = {}, [], {}
-    result = TemporalResult([], state.width, state.height, frames, fps, state.z, state.seed, warmup,
-                            {"instants": instants, "supersample": supersample, "shutter_angle": shutter_angle,
-                             "defines": {"BP_PREFILTER": 0, **defines}})
+    settings = sequence.film_settings(instants, supersample, shutter_angle, defines)
+    result = TemporalResult([], state.width, state.height, frames, fps, state.z, state.seed, warmup, settings)
 
     def film_for(speed: float) -> np.ndarray:
         if speed not in films:
@@ -249,10 +256,9 @@ def run_methods(state, frames: int, fps: float, methods=METHODS, *, warmup: int 
     result.rows = rows
     if convergence:
         frame = frames // 2
-        result.film["convergence_frame"] = frame
-        result.film["convergence_psnr"] = film_convergence(
+        result.convergence = FilmConvergence(frame, 2 * instants, 2 * supersample, film_convergence(
             state, fps, frame, instants=instants, supersample=supersample, shutter_angle=shutter_angle,
-            defines=defines, cache=cache, film=film_for(state.speed)[frame])
+            defines=defines, cache=cache, film=film_for(state.speed)[frame]))
     return result
 
 
@@ -398,18 +404,18 @@ def _fmt(value, spec: str, empty: str = "-") -> str:
 
 def print_table(result: TemporalResult) -> None:
     print(f"temporal: {result.frames} frames {result.width}x{result.height}, dt 1/{result.fps:g} s, z {result.z:g}, "
-          f"seed {result.seed}; film {result.film['instants']} instants x {result.film['supersample']}^2 samples, "
-          f"shutter {result.film['shutter_angle']:g} deg; temporal sequences after {result.warmup} frames of warm-up")
+          f"seed {result.seed}; film {result.film.instants} instants x {result.film.supersample}^2 samples, "
+          f"shutter {result.film.shutter_angle:g} deg; temporal sequences after {result.warmup} frames of warm-up")
     print("method                   speed  popPct  excess   PSNR mean/worst   SSIM mean/worst  evals/px  ms/frame")
     for r in result.rows:
         print(f"{r.label:<24} {r.speed:5.2f} {r.pop_pct:6.2f}% {_fmt(r.excess_pct, '6.2f'):>6}%  "
               f"{_fmt(r.psnr_mean, '6.2f'):>6} / {_fmt(r.psnr_worst, '6.2f'):>6}  "
               f"{_fmt(r.ssim_mean, '.4f'):>6} / {_fmt(r.ssim_worst, '.4f'):>6}  {_fmt(r.evaluations, '7.1f'):>7}  "
               f"{_fmt(r.ms, '8.0f'):>8}")
-    if "convergence_psnr" in result.film:
-        f = result.film
-        print(f"film convergence: frame {f['convergence_frame']} against {2 * f['instants']} instants x "
-              f"{2 * f['supersample']}^2 samples: {f['convergence_psnr']:.2f} dB")
+    if result.convergence is not None:
+        c = result.convergence
+        print(f"film convergence: frame {c.frame} against {c.instants} instants x {c.supersample}^2 samples: "
+              f"{c.psnr:.2f} dB")
     print(f"article: popPct {ARTICLE_POP_PCT}% at 765x595 (speed {ARTICLE_SPEED:g}, dt 1/60), {ARTICLE_STILL_POP_PCT}% still")
 
 
@@ -427,10 +433,11 @@ def run(args) -> int:
         if args.json:
             print(f"wrote {write_json(args.json, still)}")
         return 0
-    if args.frames < 3:
-        raise ValueError(f"--frames: at least 3 (popPct needs a second difference), got {args.frames}")
-    result = run_methods(state, args.frames, args.fps, warmup=args.warmup, instants=args.instants,
-                         supersample=args.supersample, shutter_angle=args.shutter_angle, defines=defines,
+    film = film_from_args(args, state)
+    check_frames(args.frames)
+    state.validate_sequence(args.frames + 1, args.fps, warmup=warmup_from_args(args))
+    result = run_methods(state, args.frames, args.fps, warmup=warmup_from_args(args), instants=film.instants,
+                         supersample=film.supersample, shutter_angle=film.shutter_angle, defines=defines,
                          cache=not args.no_cache, convergence=not args.no_film_check)
     print_table(result)
     if args.json:
@@ -452,15 +459,10 @@ def register(sub) -> None:
                         speed_note=", the speed of the article's measurements")
     p.add_argument("--frames", type=positive_int, default=24, help="measured frames (default 24)")
     p.add_argument("--fps", type=positive_float, default=60.0, help="clock: dt = 1/fps (default 60)")
-    p.add_argument("--warmup", type=nonnegative_int, default=DEFAULT_WARMUP,
+    p.add_argument("--warmup", type=nonnegative_int,
                    help=f"frames of flight before the measured ones, for the history (default {DEFAULT_WARMUP})")
-    p.add_argument("--instants", type=positive_int, default=sequence.FILM_INSTANTS,
-                   help=f"film: instants per frame interval (default {sequence.FILM_INSTANTS})")
-    p.add_argument("--supersample", type=positive_int, default=sequence.FILM_SUPERSAMPLE,
-                   help=f"film: S x S samples per pixel, moved within their cells by each instant's own offset "
-                        f"(default {sequence.FILM_SUPERSAMPLE})")
-    p.add_argument("--shutter-angle", type=shutter_angle, default=sequence.FILM_SHUTTER_ANGLE,
-                   help="film and motion blur: the open part of the frame interval, degrees (default 360)")
+    add_film_arguments(p, switch=False, title="the film every method is measured against (and, for --shutter-angle, "
+                                              "the pipelines' motion blur)")
     p.add_argument("--still", action="store_true",
                    help="hold the camera and clock: accumulation against the converged reference, frame by frame")
     p.add_argument("--still-frames", type=positive_int, default=STILL_FRAMES,
@@ -469,8 +471,12 @@ def register(sub) -> None:
     p.add_argument("--no-film-check", action="store_true",
                    help="skip the film's convergence figure (its middle frame at twice the instants and twice "
                         "the samples per axis)")
-    p.add_argument("--json", help="write the figures to this JSON file")
-    p.add_argument("--chart", help="write a PNG: PSNR to the film against excess pops, a point per method")
-    p.add_argument("--heatmap", help="write a PNG strip: film, raw and default, with their excess pops")
+    outputs = p.add_argument_group("outputs (each checked before any work starts)")
+    outputs.add_argument("--json", type=json_path, help="write the figures to this JSON file")
+    outputs.add_argument("--chart", type=png_path,
+                         help="write a PNG: PSNR to the film against excess pops, a point per method")
+    outputs.add_argument("--heatmap", type=png_path,
+                         help="write a PNG strip: film, raw and default, with their excess pops")
     add_define_argument(p)
+    add_verbose_argument(p)
     p.set_defaults(func=run)
