@@ -300,12 +300,19 @@ def defines_from_args(args) -> dict:
 
 # ---------------------------------------------------------------------------- frame state
 def add_state_arguments(parser: argparse.ArgumentParser, *, width=320, height=180, z=6.0,
-                        speed=DEFAULT_SPEED, speed_note: str = "") -> None:
+                        speed=DEFAULT_SPEED, speed_note: str = "", views: bool = False) -> None:
+    """The frame state's options. views=True: --z takes one or more camera positions, the
+    one view convention of the commands that measure several (args.z is then a list)."""
     group = parser.add_argument_group("frame state (the page's URL holds the same fields)")
     group.add_argument("--width", type=positive_int, default=width, help=f"pixels (default {width})")
     group.add_argument("--height", type=positive_int, default=height, help=f"pixels (default {height})")
-    group.add_argument("--z", type=travel_coordinate, default=z,
-                       help=f"camera travel coordinate, m, {-Z_LIMIT:g}..{Z_LIMIT:g} (default {z})")
+    if views:
+        group.add_argument("--z", type=travel_coordinate, nargs="+", default=[z], metavar="Z",
+                           help=f"camera travel coordinate(s), m, {-Z_LIMIT:g}..{Z_LIMIT:g}; several: measure "
+                                f"at each (default {z})")
+    else:
+        group.add_argument("--z", type=travel_coordinate, default=z,
+                           help=f"camera travel coordinate, m, {-Z_LIMIT:g}..{Z_LIMIT:g} (default {z})")
     group.add_argument("--time", type=wind_clock, default=0.0, help=f"wind clock, s, 0..{TIME_LIMIT:g} (default 0)")
     group.add_argument("--seed", type=seed_int, default=1, help="cavern seed (default 1)")
     group.add_argument("--speed", type=nonnegative_float, default=speed,
@@ -352,7 +359,8 @@ def _apply_state_query(values: dict, query: str) -> None:
 
 def state_from_args(args) -> FrameState:
     """The FrameState the options describe; raises ValueError with a one-line reason."""
-    values = {"width": args.width, "height": args.height, "z": args.z, "time": args.time,
+    values = {"width": args.width, "height": args.height, "z": args.z[0] if isinstance(args.z, list) else args.z,
+              "time": args.time,
               "seed": args.seed, "speed": args.speed, "near": args.near, "far": args.far,
               "gaze_x": args.gaze[0], "gaze_y": args.gaze[1]}
     if args.state:

@@ -8,7 +8,7 @@ from bloom_passage.state import FrameState
 
 @pytest.mark.parametrize("z", [6.0, 20.0])
 def test_no_ray_is_exhausted_at_defaults(gl_context, z):
-    # bloom-passage budget --width 160 --height 90 --views 0 6 12 20 30
+    # bloom-passage budget --width 160 --height 90 --z 0 6 12 20 30
     # measured 0 of 72000 pixels exhausted (0 of 14400 at each z; article 0.00% after the fix)
     # (shaders at e40b31a)
     frame = budget.measure(FrameState(width=160, height=90, z=z))
@@ -19,7 +19,7 @@ def test_no_ray_is_exhausted_at_defaults(gl_context, z):
 
 @pytest.mark.slow
 def test_exhausted_is_000_pct_at_320x180(gl_context):
-    # bloom-passage budget --width 320 --height 180 --views 0 6 15 31 52 77
+    # bloom-passage budget --width 320 --height 180 --z 0 6 15 31 52 77
     # measured 0 pixels of 345600 above T 0.5 at e40b31a; 1 (0.0003%; at z 15, T 0.565) with
     # the bud shapes of 866c04f; none above 0.9 at either. "0.00%" in the article's two
     # decimals is what this asserts (0.37% before march.glsl widened the cone with the fog;

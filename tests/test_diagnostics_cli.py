@@ -16,7 +16,7 @@ def test_flicker_command(tmp_path, gl_context, capsys):
     line = capsys.readouterr().out.splitlines()[0]
     assert line.startswith("flicker: popPct")
     data = json.loads(out.read_text())
-    assert {"popPct", "d1", "d2", "frames", "width", "height", "speed", "dt"} <= set(data)
+    assert {"pop_pct", "d1", "d2", "frames", "width", "height", "speed", "dt"} <= set(data)
     assert data["frames"] == 4 and data["width"] == 32 and data["speed"] == 0.82
     assert data["dt"] == pytest.approx(1 / 60)
     image = np.asarray(Image.open(heat))
@@ -46,7 +46,7 @@ def test_budget_command(tmp_path, gl_context):
 
 def test_budget_views_count_pixels_over_all_views(tmp_path, gl_context, capsys):
     out = tmp_path / "b.json"
-    assert main(["budget", "--width", "32", "--height", "18", "--views", "0", "6", "--define", "BP_MAX_STEPS=16",
+    assert main(["budget", "--width", "32", "--height", "18", "--z", "0", "6", "--define", "BP_MAX_STEPS=16",
                  "--json", str(out)]) == 0
     line = capsys.readouterr().out.splitlines()[0]
     data = json.loads(out.read_text())
@@ -60,7 +60,8 @@ def test_budget_views_count_pixels_over_all_views(tmp_path, gl_context, capsys):
     (["flicker", "--frames", "2"], "--frames must be at least 3"),
     (["flicker", "--sweep", "dt", "--heatmap", "x.png"], "--heatmap"),
     (["steps", "--define", "BP_STEP_FACTOR=0.7"], "--factor"),
-    (["budget", "--views", "0", "6", "--map", "x.png"], "--map"),
+    (["budget", "--z", "0", "6", "--map", "x.png"], "--map draws one view"),
+    (["budget", "--views", "0", "6"], "--views: the views are given as --z Z [Z ...]"),
 ])
 def test_bad_combinations_are_one_line_errors(argv, message, capsys):
     assert main(argv) == 2
@@ -112,7 +113,7 @@ def _cli(*args, cwd=None):
     (["flicker", "--z", "4095.9", "--frames", "60"], "ends at z 4096.7"),
     (["flicker", "--z", "4095.95", "--sweep", "speed"], "ends at z"),
     (["flicker", "--time", "8192", "--sweep", "dt"], "ends at time"),
-    (["budget", "--views", "0", "1e9"], "argument --views: must be in -4096..4096 m"),
+    (["budget", "--z", "0", "1e9"], "argument --z: must be in -4096..4096 m"),
     (["sweep", "--out-dir", "osw", "--z", "6", "-inf"], "argument --z: not a finite number"),
     # issue 11: botany and steps over several seeds and z
     (["botany", "--step-samples", "3"], "argument --step-samples: must be in 4..1000000"),

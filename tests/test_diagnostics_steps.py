@@ -203,3 +203,17 @@ def test_nearest_material_check_catches_the_estimates(gl_context):
     measured 4384 of 192000 claims (2.3%) reach past material, by up to 2.8 cm."""
     over, points, excess, _ = claims_against_nearest_material({**ESTIMATES, "BP_STEP_FACTOR": 1.0})
     assert over > 0.01 * points and excess > 0.01
+
+
+def test_several_runs_are_a_typed_result_whose_total_sums_the_runs(gl_context, tmp_path, capsys):
+    """steps over several (seed, z) returns StepRuns (not a dict), written as JSON like every result."""
+    import json
+
+    from bloom_passage.diagnostics.common import write_json
+
+    many = steps.run_many(0.6, 2000, [1, 2], [6.0], 0.0)
+    assert isinstance(many, steps.StepRuns) and isinstance(many.total, steps.StepTotals)
+    assert many.total.samples == sum(r.samples for r in many.runs) == 4000
+    assert many.total.violations == sum(r.violations for r in many.runs)
+    data = json.loads(write_json(tmp_path / "s.json", many).read_text())
+    assert data["total"]["samples"] == 4000 and len(data["runs"]) == 2

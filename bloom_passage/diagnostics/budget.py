@@ -11,15 +11,17 @@ how it ruled out shading as the cause of the shredded flowers).
 
 from __future__ import annotations
 
+import argparse
+
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from .. import settings
 from ..cliutil import (add_define_argument, add_state_arguments, add_verbose_argument, defines_from_args, json_path,
-                       png_path, state_from_args, travel_coordinate, unit_interval)
+                       png_path, state_from_args, unit_interval)
 from ..images import save_png
-from ..renderer import END, luminance, Renderer
+from ..renderer import END, Renderer, luminance
 from .common import colour_scale, upscale, write_json
 from .metrics import dark_bright_split, exhausted_mask
 
@@ -143,14 +145,17 @@ def exhausted_text(r: BudgetFigures) -> str:
 def run(args) -> int:
     state = state_from_args(args)
     defines = defines_from_args(args)
-    if args.views:
+    if args.views is not None:
+        raise ValueError("--views: the views are given as --z Z [Z ...], as in steps and sweep")
+    views = list(dict.fromkeys(args.z))
+    if len(views) > 1:
         if args.map:
-            raise ValueError("--map draws one view: leave out --views or --map")
-        result = measure_views(state, args.views, defines, args.t_high)
+            raise ValueError("--map draws one view: give one --z or leave out --map")
+        result = measure_views(state, views, defines, args.t_high)
         print(f"budget: {exhausted_text(result)} (step cap with T > {args.t_high:g}; article 0.00%, 17.21% "
               f"before the fix), step cap reached {result.step_cap_pct:.2f}%, mean iterations "
               f"{result.mean_iterations:.1f}, evaluations/pixel {result.mean_evaluations:.1f} "
-              f"({len(args.views)} views {state.width}x{state.height}, z {' '.join(f'{z:g}' for z in args.views)}, "
+              f"({len(views)} views {state.width}x{state.height}, z {' '.join(f'{z:g}' for z in views)}, "
               f"seed {state.seed})")
         for v in result.views:
             print(f"  z {v.z:g}: {exhausted_text(v)}, mean iterations {v.mean_iterations:.1f}, "
@@ -180,14 +185,12 @@ def run(args) -> int:
 def register(sub) -> None:
     p = sub.add_parser("budget", help="march budget: exhausted rays, iterations, dark vs bright statistics",
                        description=__doc__)
-    add_state_arguments(p, width=192, height=108)
+    add_state_arguments(p, width=192, height=108, views=True)
     p.add_argument("--t-high", type=unit_interval, default=DEFAULT_T_HIGH,
                    help=f"transmittance above which a capped ray counts as exhausted (default {DEFAULT_T_HIGH})")
     p.add_argument("--json", type=json_path, help="write the figures to this JSON file")
     p.add_argument("--map", type=png_path, help="write a PNG (.png): exhausted pixels, and iterations per pixel")
-    p.add_argument("--views", type=travel_coordinate, nargs="+", metavar="Z",
-                   help="measure at each of these camera z and count exhausted pixels over all of them "
-                        "(replaces --z; no --map)")
+    p.add_argument("--views", nargs="+", help=argparse.SUPPRESS)     # refused with a hint: the views are --z
     add_define_argument(p)
     add_verbose_argument(p)
     p.set_defaults(func=run)

@@ -70,7 +70,7 @@ def measure(state, frames: int, fps: float, defines=None, threshold: float = POP
 
 
 def _payload(result, state, frames, fps, threshold, defines) -> dict:
-    return {"popPct": result.pop_pct, "d1": result.d1, "d2": result.d2, "ratio": result.ratio,
+    return {"pop_pct": result.pop_pct, "d1": result.d1, "d2": result.d2, "ratio": result.ratio,
             "frames": frames, "width": state.width, "height": state.height, "speed": state.speed,
             "dt": 1.0 / fps, "fps": fps, "z": state.z, "time": state.time, "seed": state.seed,
             "threshold": threshold, "defines": dict(defines)}

@@ -279,7 +279,33 @@ def _line(r: StepReport) -> str:
             + f"; apart from that, the 7 mm minimum step lands in material at {r.min_step_pct:.2f}%")
 
 
-def run_many(factor: float, samples: int, seeds, zs, time: float, defines=None) -> dict:
+@dataclass
+class StepTotals:
+    """The counts of several step tests summed (run_many)."""
+
+    samples: int
+    violations: int
+    estimate_claims: int
+    min_step_violations: int
+    by_material: dict[str, int]
+    worst_ratio: float | None
+
+
+@dataclass
+class StepRuns:
+    """The step test at one factor for every (seed, z), each run with its own points."""
+
+    factor: float
+    seeds: list[int]
+    z: list[float]
+    time: float
+    samples_per_run: int
+    defines: dict
+    total: StepTotals
+    runs: list[StepReport]
+
+
+def run_many(factor: float, samples: int, seeds, zs, time: float, defines=None) -> StepRuns:
     """The step test at one factor for every (seed, z): each run its own points; the counts
     summed."""
     runs = []
@@ -288,13 +314,12 @@ def run_many(factor: float, samples: int, seeds, zs, time: float, defines=None) 
             report, _ = run_factor(factor, samples, seed, z, time, defines)
             print("steps: " + _line(report) + f" (seed {seed}, z {z:g})", flush=True)
             runs.append(report)
-    total = {"samples": sum(r.samples for r in runs), "violations": sum(r.violations for r in runs),
-             "estimate_claims": sum(r.estimate_claims for r in runs),
-             "min_step_violations": sum(r.min_step_violations for r in runs),
-             "by_material": {k: sum(r.by_material[k] for r in runs) for k in runs[0].by_material},
-             "worst_ratio": min((r.worst_ratio for r in runs if r.worst_ratio is not None), default=None)}
-    return {"factor": factor, "seeds": list(seeds), "z": list(zs), "time": time, "samples_per_run": samples,
-            "defines": dict(defines or {}), "total": total, "runs": runs}
+    total = StepTotals(samples=sum(r.samples for r in runs), violations=sum(r.violations for r in runs),
+                       estimate_claims=sum(r.estimate_claims for r in runs),
+                       min_step_violations=sum(r.min_step_violations for r in runs),
+                       by_material={k: sum(r.by_material[k] for r in runs) for k in runs[0].by_material},
+                       worst_ratio=min((r.worst_ratio for r in runs if r.worst_ratio is not None), default=None))
+    return StepRuns(factor, list(seeds), list(zs), time, samples, dict(defines or {}), total, runs)
 
 
 def run(args) -> int:
@@ -328,11 +353,11 @@ def run(args) -> int:
                    "defines": defines, "rows": rows}
     elif several:
         payload = run_many(args.factor, args.samples, seeds, zs, args.time, defines)
-        t = payload["total"]
-        mats = ", ".join(f"{k} {v}" for k, v in t["by_material"].items() if v)
-        print(f"steps: {t['violations']} violations in {t['samples']} samples at factor {args.factor:g} "
-              f"({len(payload['runs'])} runs: seeds {' '.join(map(str, seeds))}, z {' '.join(f'{z:g}' for z in zs)})"
-              + (f"; material hit: {mats}" if mats else "") + f"; {t['estimate_claims']} claims set by estimates")
+        t = payload.total
+        mats = ", ".join(f"{k} {v}" for k, v in t.by_material.items() if v)
+        print(f"steps: {t.violations} violations in {t.samples} samples at factor {args.factor:g} "
+              f"({len(payload.runs)} runs: seeds {' '.join(map(str, seeds))}, z {' '.join(f'{z:g}' for z in zs)})"
+              + (f"; material hit: {mats}" if mats else "") + f"; {t.estimate_claims} claims set by estimates")
     else:
         payload, _ = run_factor(args.factor, args.samples, seeds[0], zs[0], args.time, defines)
         print("steps: " + _line(payload) + f" (seed {seeds[0]}, z {zs[0]:g}; article 0.29% at 0.60)")
