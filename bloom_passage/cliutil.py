@@ -16,8 +16,8 @@ from urllib.parse import parse_qs
 from .sequence import (DEFAULT_PIPELINE, FILM_INSTANTS, FILM_SHUTTER_ANGLE, FILM_SUPERSAMPLE, INSTANTS_RANGE,
                        PIPELINES, SUPERSAMPLE_RANGE, WARMUP_FRAMES, FilmSettings, film_settings)
 from .settings import settings
-from .state import (DEFAULT_FAR, DEFAULT_NEAR, DEFAULT_SPEED, GAZE_LIMIT, SEED_LIMIT, TIME_LIMIT, Z_LIMIT,
-                    FrameState)
+from .state import (DEFAULT_FAR, DEFAULT_NEAR, DEFAULT_SPEED, GAZE_LIMIT, TIME_LIMIT, Z_LIMIT, FrameState,
+                    range_error)
 
 # Keys of the page's URL state (web/url-state.js writes the same ones).
 STATE_KEYS = {"seed": "seed", "z": "z", "t": "time", "speed": "speed", "near": "near",
@@ -77,24 +77,24 @@ def positive_float(text: str) -> float:
 def travel_coordinate(text: str) -> float:
     """Camera z, m, in the range float32 renders correctly (state.Z_LIMIT)."""
     value = finite_float(text)
-    if not -Z_LIMIT <= value <= Z_LIMIT:
-        raise argparse.ArgumentTypeError(f"must be in {-Z_LIMIT:g}..{Z_LIMIT:g} m (float32 precision), got {text}")
+    if (error := range_error("z", value, text)) is not None:
+        raise argparse.ArgumentTypeError(error)
     return value
 
 
 def wind_clock(text: str) -> float:
     """Wind clock, s, in 0..state.TIME_LIMIT."""
     value = finite_float(text)
-    if not 0 <= value <= TIME_LIMIT:
-        raise argparse.ArgumentTypeError(f"must be in 0..{TIME_LIMIT:g} s (float32 precision), got {text}")
+    if (error := range_error("time", value, text)) is not None:
+        raise argparse.ArgumentTypeError(error)
     return value
 
 
 def gaze_offset(text: str) -> float:
     """One component of the gaze, m; the pair's length is checked with the state."""
     value = finite_float(text)
-    if abs(value) > GAZE_LIMIT:
-        raise argparse.ArgumentTypeError(f"must be in {-GAZE_LIMIT:g}..{GAZE_LIMIT:g} m, got {text}")
+    if (error := range_error("gaze", value, text)) is not None:
+        raise argparse.ArgumentTypeError(error)
     return value
 
 
@@ -146,8 +146,8 @@ def seed_int(text: str) -> int:
         value = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"not an integer seed: {text!r}") from None
-    if not 0 <= value < SEED_LIMIT:
-        raise argparse.ArgumentTypeError(f"seed must be in 0..{SEED_LIMIT - 1}, got {text}")
+    if (error := range_error("seed", value, text)) is not None:
+        raise argparse.ArgumentTypeError(f"seed {error}")
     return value
 
 

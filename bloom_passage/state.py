@@ -32,6 +32,23 @@ TIME_LIMIT = 8192.0           # 0 <= time <= TIME_LIMIT, s
 GAZE_LIMIT = 2.5              # |gaze| <= GAZE_LIMIT, m
 
 
+def range_error(name: str, value: float, shown: str | None = None) -> str | None:
+    """Why `value` is outside field `name`'s range ("z", "time", "gaze" for one component,
+    "seed"), as "must be in LO..HI ..., got SHOWN" (shown: the value as the user wrote it);
+    None when it is inside. The one home of these ranges: FrameState.validate and the CLI's
+    option types (bloom_passage/cliutil.py) both ask it."""
+    shown = f"{value:g}" if shown is None else shown
+    if name == "z" and not -Z_LIMIT <= value <= Z_LIMIT:
+        return f"must be in {-Z_LIMIT:g}..{Z_LIMIT:g} m (float32 precision), got {shown}"
+    if name == "time" and not 0 <= value <= TIME_LIMIT:
+        return f"must be in 0..{TIME_LIMIT:g} s (float32 precision), got {shown}"
+    if name == "gaze" and abs(value) > GAZE_LIMIT:
+        return f"must be in {-GAZE_LIMIT:g}..{GAZE_LIMIT:g} m, got {shown}"
+    if name == "seed" and not 0 <= value < SEED_LIMIT:
+        return f"must be in 0..{SEED_LIMIT - 1}, got {shown}"
+    return None
+
+
 @dataclass(frozen=True)
 class FrameState:
     """Everything a frame depends on; the page's URL holds the same fields."""
@@ -54,8 +71,8 @@ class FrameState:
                 raise ValueError(f"{name} must be an integer, got {value!r}")
         if not (1 <= self.width <= MAX_SIZE and 1 <= self.height <= MAX_SIZE):
             raise ValueError(f"image size must be 1..{MAX_SIZE} pixels per side, got {self.width}x{self.height}")
-        if not 0 <= self.seed < SEED_LIMIT:
-            raise ValueError(f"seed must be in 0..{SEED_LIMIT - 1}, got {self.seed}")
+        if (error := range_error("seed", self.seed, str(self.seed))) is not None:
+            raise ValueError(f"seed {error}")
         if not (isinstance(self.gaze, (tuple, list)) and len(self.gaze) == 2):
             raise ValueError(f"gaze must be a pair of numbers (gx, gy), got {self.gaze!r}")
         for name, value in (("z", self.z), ("time", self.time), ("speed", self.speed), ("near", self.near),
@@ -64,10 +81,9 @@ class FrameState:
                 raise ValueError(f"{name} must be a number, got {value!r}")
             if not math.isfinite(value):
                 raise ValueError(f"{name} must be a finite number, got {value!r}")
-        if not -Z_LIMIT <= self.z <= Z_LIMIT:
-            raise ValueError(f"z must be in {-Z_LIMIT:g}..{Z_LIMIT:g} m (float32 precision), got {self.z:g}")
-        if not 0 <= self.time <= TIME_LIMIT:
-            raise ValueError(f"time must be in 0..{TIME_LIMIT:g} s (float32 precision), got {self.time:g}")
+        for name in ("z", "time"):
+            if (error := range_error(name, getattr(self, name))) is not None:
+                raise ValueError(f"{name} {error}")
         if math.hypot(*self.gaze) > GAZE_LIMIT:
             raise ValueError(f"gaze must be at most {GAZE_LIMIT:g} m off the path (length of gx, gy; the "
                              f"page's drag limit), got {math.hypot(*self.gaze):g}")

@@ -77,3 +77,18 @@ def test_python_sequences_are_checked_before_the_first_frame(make):
     frames = getattr(sequence, make)(FrameState(z=Z_LIMIT - 6.0, speed=1.0), 600, 60.0, **extra)
     with pytest.raises(ValueError, match="ends at z"):      # object() would fail at the first render
         next(frames)
+
+
+@pytest.mark.parametrize("field,option,value", [("Z_LIMIT", "travel_coordinate", "200"),
+                                                ("TIME_LIMIT", "wind_clock", "200"),
+                                                ("GAZE_LIMIT", "gaze_offset", "2")])
+def test_the_options_and_the_state_share_one_home_of_ranges(monkeypatch, field, option, value):
+    """Issue 18 item 4: the CLI's option types ask state.range_error, so a range changed in
+    state.py changes what both accept."""
+    import argparse
+
+    from bloom_passage import cliutil, state
+
+    monkeypatch.setattr(state, field, 1.0)
+    with pytest.raises(argparse.ArgumentTypeError, match="must be in"):
+        getattr(cliutil, option)(value)
