@@ -1,5 +1,7 @@
-"""What every subcommand shares: the one-line argument parser, every argument type (the
-validators live here and nowhere else), the output-path checks and the frame-state options."""
+"""What every subcommand shares: the one-line argument parser; the argument types (the
+frame state's ranges are state.py's, asked through state.range_error); the output-path
+checks, made before any work; and the shared option groups, each declared once: the frame
+state, the pipeline and its stages, the film (sequence.film_settings builds it) and --define."""
 
 from __future__ import annotations
 
@@ -269,6 +271,11 @@ def _output_file(text: str, suffix: str | None, kind: str) -> str:
 def png_path(text: str) -> str:
     """An image output: PNG only (the name must end in .png), writable before any work starts."""
     return _output_file(text, ".png", "the image")
+
+
+def output_file(text: str) -> str:
+    """An output file of any kind (the command checks the extension), writable before any work starts."""
+    return _output_file(text, None, "the file")
 
 
 def json_path(text: str) -> str:

@@ -15,6 +15,7 @@ from typing import Mapping
 import numpy as np
 
 from .assembly import load_manifest
+from .contract import enum_of
 from .gl import get_context
 from .programs import get_program, set_uniforms
 from .renderer import default_tile_side, draw_tiled
@@ -47,6 +48,7 @@ class Pipeline:
 
         self.tile_side = tile_side or default_tile_side()
         self.progress = progress
+        enum_of("END")          # the manifest's contract, read before any shader is assembled (one clear line)
         spec = load_manifest().get("pipelines", {}).get(name)
         if not isinstance(spec, dict) or "passes" not in spec:
             raise ValueError(f"no pipeline {name!r} in shaders/manifest.json")

@@ -18,8 +18,30 @@ from .settings import resolve
 if TYPE_CHECKING:                    # FrameState's one import path is bloom_passage.state
     from .state import FrameState
 
-END = enum_of("END")                 # how a ray ended: END.T_CUTOFF, END.DISTANCE, END.STEP_CAP
-END_T_CUTOFF, END_DISTANCE, END_STEP_CAP = END.T_CUTOFF, END.DISTANCE, END.STEP_CAP
+
+
+class _ManifestEnum:
+    """An enum of the manifest's contract, read when first used rather than at import, so
+    that the commands start, and say in one line what is wrong, with a broken shader folder."""
+
+    def __init__(self, group: str):
+        self._group = group
+
+    def __getattr__(self, name: str):
+        return getattr(enum_of(self._group), name)
+
+    def __iter__(self):
+        return iter(enum_of(self._group))
+
+
+END = _ManifestEnum("END")           # how a ray ended: END.T_CUTOFF, END.DISTANCE, END.STEP_CAP
+
+
+def __getattr__(name: str):
+    """END_T_CUTOFF, END_DISTANCE, END_STEP_CAP: END's members, read when asked for."""
+    if name in ("END_T_CUTOFF", "END_DISTANCE", "END_STEP_CAP"):
+        return getattr(END, name.removeprefix("END_"))
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 # A frame larger than one tile is drawn tile by tile, one draw call each, finished before the
 # next: Python handles Ctrl-C only between calls, and one draw of a 2048x2048 frame took 68 s.
@@ -97,6 +119,7 @@ class Renderer:
 
     def __post_init__(self):
         self.defines = resolve(self.defines)
+        enum_of("END")          # the manifest's contract, read before any shader is assembled (one clear line)
 
     def _framebuffer(self, width: int, height: int, debug: bool):
         key = (width, height, debug)

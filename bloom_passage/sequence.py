@@ -111,18 +111,18 @@ def frames(state: FrameState, count: int, fps: float, *, pipeline: str = DEFAULT
         raise ValueError(f"--pipeline must be one of {', '.join(PIPELINES)}, got {pipeline!r}")
     warmup = 0 if pipeline == "raw" else warmup
     state.validate_sequence(start + count, fps, warmup=warmup)   # first and last frame in range, before any
-    clock = range(start - warmup, start + count)
-    if progress:
-        flight = f" ({warmup} warm-up frames, then {count})" if warmup else ""
-        clock = progress_bar(clock, len(clock), f"render {state.width}x{state.height}{flight}", unit="frame")
     if pipeline == "raw":
         renderer = renderer or Renderer(defines=defines)
-        for k in clock:
-            yield renderer.render(state.advanced(k, fps))
-        return
-    runner = Pipeline(pipeline, defines)
-    for k in clock:
-        image = runner.render(on_clock(state, k, fps))
+        draw = lambda k: renderer.render(state.advanced(k, fps))            # noqa: E731
+    else:
+        runner = Pipeline(pipeline, defines)
+        draw = lambda k: runner.render(on_clock(state, k, fps))             # noqa: E731
+    clock = range(start - warmup, start + count)
+    drawn = ((k, draw(k)) for k in clock)
+    if progress:                     # counts frames drawn, so nothing shows before the first is
+        flight = f" ({warmup} warm-up frames, then {count})" if warmup else ""
+        drawn = progress_bar(drawn, len(clock), f"render {state.width}x{state.height}{flight}", unit="frame")
+    for k, image in drawn:
         if k >= start:
             yield image
 

@@ -18,6 +18,7 @@ leaves nothing under the final name. Every option is checked before the first fr
 
 from __future__ import annotations
 
+import argparse
 import os
 import sys
 import tempfile
@@ -29,7 +30,7 @@ import numpy as np
 
 from . import sequence
 from .cliutil import (add_film_arguments, add_pipeline_arguments, add_state_arguments, add_verbose_argument,
-                      film_from_args, nonnegative_int, pipeline_from_args, positive_float, positive_int,
+                      film_from_args, nonnegative_int, output_file, pipeline_from_args, positive_float, positive_int,
                       refuse_with_film, state_from_args)
 from .progress import progress
 from .state import TIME_LIMIT, FrameState
@@ -110,13 +111,10 @@ def plan_from_args(args) -> Plan:
     if fmt is None:
         shown = repr(out.suffix) if out.suffix else "none"
         raise ValueError(f"--out {out}: unknown extension ({shown}); use .mp4 (H.264), .webm (VP9) or .gif")
-    if out.is_dir():
-        raise ValueError(f"--out {out} is a folder; name the video file")
-    folder = out.absolute().parent
-    while not folder.exists():                  # the folders still to be made go in the nearest one
-        folder = folder.parent
-    if not folder.is_dir() or not os.access(folder, os.W_OK | os.X_OK):
-        raise ValueError(f"--out {out}: cannot write in {folder}")
+    try:
+        output_file(args.out)                   # the same checks as every command's outputs
+    except argparse.ArgumentTypeError as exc:
+        raise ValueError(f"--out {out}: {exc}") from None
 
     refuse_with_film(args)
     state = state_from_args(args)

@@ -318,8 +318,8 @@ def test_a_large_render_shows_a_progress_bar_on_a_terminal(tmp_path):
     master, slave = pty.openpty()
     # A real terminal has a size; tqdm draws nothing on a 0-column one.
     fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))
-    process = subprocess.Popen([sys.executable, "-m", "bloom_passage", "render", "--width", "300", "--height",
-                                "140", "--out", str(out)], stdout=subprocess.PIPE, stderr=slave)
+    process = subprocess.Popen([sys.executable, "-m", "bloom_passage", "render", "--pipeline", "raw", "--width",
+                                "300", "--height", "140", "--out", str(out)], stdout=subprocess.PIPE, stderr=slave)
     os.close(slave)
     shown = b""
     while True:
@@ -338,9 +338,10 @@ def test_a_large_render_shows_a_progress_bar_on_a_terminal(tmp_path):
 
 
 def test_off_a_terminal_a_large_render_prints_a_progress_line(tmp_path):
-    result = _run("render", "--width", "300", "--height", "140", "--out", str(tmp_path / "f.png"))
+    result = _run("render", "--pipeline", "raw", "--width", "300", "--height", "140", "--out", str(tmp_path / "f.png"))
     assert result.returncode == 0, result.stderr
     assert result.stderr.startswith("render 300x140: 1/6 tile (0 s)"), result.stderr
+    assert "render 300x140: done, 6/6 tile in " in result.stderr.splitlines()[-1], result.stderr
     assert result.stdout.startswith("wrote ")                # stdout stays parseable
 
 

@@ -303,8 +303,13 @@ def test_an_unwritable_folder_is_refused_before_rendering(tmp_path, monkeypatch,
     monkeypatch.setattr(sequence, "frames", lambda *_, **__: pytest.fail("rendering started"))
     (tmp_path / "a-file").write_text("not a folder")
     assert cli.main(["video", "--out", str(tmp_path / "a-file" / "flight.mp4")]) == 2
-    assert "cannot write in" in capsys.readouterr().err
-    assert [p.name for p in tmp_path.iterdir()] == ["a-file"]
+    assert f"{tmp_path / 'a-file'} is a file, not a folder" in capsys.readouterr().err
+    assert cli.main(["video", "--out", "/proc/flight.mp4"]) == 2
+    assert "cannot write in /proc" in capsys.readouterr().err
+    (tmp_path / "d.mp4").mkdir()
+    assert cli.main(["video", "--out", str(tmp_path / "d.mp4")]) == 2
+    assert "is a folder; give a file name" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file", "d.mp4"]
 
 
 def test_help_lists_the_formats_and_options():
