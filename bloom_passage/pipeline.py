@@ -14,9 +14,11 @@ from typing import Mapping
 
 import numpy as np
 
-from .manifest import TARGET_FORMATS as FORMATS, pipeline_spec
+from .contract import enum_of
 from .gl import get_context
+from .manifest import TARGET_FORMATS as FORMATS, pipeline_spec
 from .programs import get_program, set_uniforms
+from .renderer import default_tile_side, draw_tiled
 from .settings import resolve, value
 from .state import FrameState
 
@@ -50,10 +52,10 @@ class Pipeline:
     def __init__(self, name: str = "temporal", defines: Mapping[str, object] | None = None,
                  shutter_angle: float = DEFAULT_SHUTTER_ANGLE, tile_side: int | None = None,
                  progress: bool = False):
-        from .renderer import default_tile_side
 
         self.tile_side = tile_side or default_tile_side()
         self.progress = progress
+        enum_of("END")          # the manifest's contract, read before any shader is assembled (one clear line)
         spec = pipeline_spec(name)            # ShaderFolderError naming the folder's manifest
         if not 0.0 <= shutter_angle <= 360.0:
             raise ValueError(f"shutter angle must be in 0..360 degrees, got {shutter_angle:g}")
@@ -124,7 +126,6 @@ class Pipeline:
 
     def run_pass(self, index: int, uniforms: dict) -> None:
         """Pass `index` of this frame (render() runs them all; tests step through)."""
-        from .renderer import draw_tiled
 
         step = self._passes[index]
         fbo = self._framebuffer(step.outputs)

@@ -11,14 +11,18 @@ how it ruled out shading as the cause of the shredded flowers).
 
 from __future__ import annotations
 
+import argparse
+
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from .. import settings
 from ..cliutil import (add_define_argument, add_state_arguments, add_verbose_argument, defines_from_args, json_path,
-                       png_path, state_from_args, travel_coordinate, unit_interval)
-from .common import colour_scale, save_png, upscale, write_json
+                       png_path, state_from_args, unit_interval)
+from ..images import save_png
+from ..renderer import END, Renderer, luminance
+from .common import colour_scale, upscale, write_json
 from .metrics import dark_bright_split, exhausted_mask
 
 DEFAULT_T_HIGH = 0.5
@@ -76,8 +80,6 @@ class BudgetFrame:
 
 
 def measure(state, defines=None, t_high: float = DEFAULT_T_HIGH, renderer=None) -> BudgetFrame:
-    from ..renderer import END, Renderer, luminance
-
     renderer = renderer or Renderer(defines=dict(defines or {}))
     rgb, dbg = renderer.render_debug(state)
     exhausted = exhausted_mask(dbg.end_reason, dbg.transmittance, END.STEP_CAP, t_high)
@@ -103,7 +105,6 @@ def measure(state, defines=None, t_high: float = DEFAULT_T_HIGH, renderer=None) 
 def budget_map(rgb: np.ndarray, exhausted: np.ndarray, iterations: np.ndarray, max_steps: int) -> np.ndarray:
     """Left: the frame dimmed, exhausted pixels in red. Right: iterations per pixel (viridis,
     yellow = the step cap)."""
-    from ..renderer import luminance
 
     grey = (np.clip(luminance(rgb), 0, 255) * 0.5).astype(np.uint8)
     left = np.repeat(grey[..., None], 3, axis=2)
@@ -116,7 +117,6 @@ def budget_map(rgb: np.ndarray, exhausted: np.ndarray, iterations: np.ndarray, m
 def measure_views(state, zs, defines=None, t_high: float = DEFAULT_T_HIGH) -> BudgetFigures:
     """The budget over several camera positions: exhausted pixels counted over all views
     together (so one pixel in 345600 shows), the other figures per view."""
-    from ..renderer import Renderer
 
     renderer = Renderer(defines=dict(defines or {}))
     views = [measure(replace(state, z=float(z)), t_high=t_high, renderer=renderer).figures for z in zs]
@@ -145,14 +145,17 @@ def exhausted_text(r: BudgetFigures) -> str:
 def run(args) -> int:
     state = state_from_args(args)
     defines = defines_from_args(args)
-    if args.views:
+    if args.views is not None:
+        raise ValueError("--views: the views are given as --z Z [Z ...], as in steps and sweep")
+    views = list(dict.fromkeys(args.z))
+    if len(views) > 1:
         if args.map:
-            raise ValueError("--map draws one view: leave out --views or --map")
-        result = measure_views(state, args.views, defines, args.t_high)
+            raise ValueError("--map draws one view: give one --z or leave out --map")
+        result = measure_views(state, views, defines, args.t_high)
         print(f"budget: {exhausted_text(result)} (step cap with T > {args.t_high:g}; article 0.00%, 17.21% "
               f"before the fix), step cap reached {result.step_cap_pct:.2f}%, mean iterations "
               f"{result.mean_iterations:.1f}, evaluations/pixel {result.mean_evaluations:.1f} "
-              f"({len(args.views)} views {state.width}x{state.height}, z {' '.join(f'{z:g}' for z in args.views)}, "
+              f"({len(views)} views {state.width}x{state.height}, z {' '.join(f'{z:g}' for z in views)}, "
               f"seed {state.seed})")
         for v in result.views:
             print(f"  z {v.z:g}: {exhausted_text(v)}, mean iterations {v.mean_iterations:.1f}, "
@@ -182,14 +185,12 @@ def run(args) -> int:
 def register(sub) -> None:
     p = sub.add_parser("budget", help="march budget: exhausted rays, iterations, dark vs bright statistics",
                        description=__doc__)
-    add_state_arguments(p, width=192, height=108)
+    add_state_arguments(p, width=192, height=108, views=True)
     p.add_argument("--t-high", type=unit_interval, default=DEFAULT_T_HIGH,
                    help=f"transmittance above which a capped ray counts as exhausted (default {DEFAULT_T_HIGH})")
     p.add_argument("--json", type=json_path, help="write the figures to this JSON file")
     p.add_argument("--map", type=png_path, help="write a PNG (.png): exhausted pixels, and iterations per pixel")
-    p.add_argument("--views", type=travel_coordinate, nargs="+", metavar="Z",
-                   help="measure at each of these camera z and count exhausted pixels over all of them "
-                        "(replaces --z; no --map)")
+    p.add_argument("--views", nargs="+", help=argparse.SUPPRESS)     # refused with a hint: the views are --z
     add_define_argument(p)
     add_verbose_argument(p)
     p.set_defaults(func=run)

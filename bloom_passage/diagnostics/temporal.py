@@ -24,22 +24,29 @@ import hashlib
 import json
 import math
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
 import numpy as np
 
 from .. import sequence
+from ..assembly import assemble_program
 from ..cache import cached, usable as cache_usable
-from ..cliutil import (add_define_argument, add_state_arguments, defines_from_args, nonnegative_int,
-                       positive_float, positive_int, progress, shutter_angle, state_from_args)
-from .common import overlay, save_png, upscale, write_json
-from .metrics import POP_THRESHOLD, compare_with_film, flicker_metrics
+from ..cliutil import (add_define_argument, add_film_arguments, add_state_arguments, add_verbose_argument,
+                       defines_from_args, film_from_args, json_path, nonnegative_int, png_path, positive_float,
+                       positive_int, state_from_args, warmup_from_args)
+from ..images import save_png
+from ..pipeline import STILL_FRAMES, Pipeline, still_frames
+from ..progress import progress
+from ..renderer import Renderer, luminance
+from ..settings import value
+from .common import overlay, upscale, write_json
+from .metrics import POP_THRESHOLD, check_frames, compare_with_film, flicker_metrics
+from .sweep import fixed_march
 
 ARTICLE_SPEED = 0.82
 SLOW_SPEED = 0.35            # the article's "slower camera" fallback
-DEFAULT_WARMUP = 16          # frames of flight before the measured ones (and before a single render)
-STILL_FRAMES = 32
+DEFAULT_WARMUP = sequence.WARMUP_FRAMES      # frames of flight before the measured ones
 ARTICLE_POP_PCT = 4.22       # 765x595, speed 0.82, dt 1/60
 ARTICLE_STILL_POP_PCT = 0.03
 
@@ -74,7 +81,6 @@ BROKEN = (
 
 def _film_key(state, frames: int, fps: float, instants: int, supersample: int, shutter_angle: float,
               defines: dict) -> str:
-    from ..assembly import assemble_program
 
     _, fragment = assemble_program("render", defines)
     payload = json.dumps({"shader": hashlib.sha256(fragment.text.encode()).hexdigest(), "state": repr(state),
@@ -87,16 +93,14 @@ def _film_key(state, frames: int, fps: float, instants: int, supersample: int, s
 def film_stack(state, frames: int, fps: float, *, instants: int = sequence.FILM_INSTANTS,
                supersample: int = sequence.FILM_SUPERSAMPLE, shutter_angle: float = sequence.FILM_SHUTTER_ANGLE,
                defines=None, cache: bool = True, desc: str = "film") -> np.ndarray:
-    """(frames, H, W, 3) uint8 film of the flight from `state`, cached on disk by the shader
-    text and every input (bloom_passage.cache)."""
-    from ..renderer import Renderer
-
-    defines = dict(defines or {})
+    """(frames, H, W, 3) uint8 film of the flight from `state` (sequence.film_frames, with the
+    film's settings: the prefilter off), cached on disk by the shader text and every input
+    (bloom_passage.cache)."""
+    film = sequence.film_settings(instants, supersample, shutter_angle, defines)
+    defines = dict(film.defines)
 
     def render() -> np.ndarray:
-        images = sequence.film_frames(state, frames, fps, instants=instants, supersample=supersample,
-                                      shutter_angle=shutter_angle, renderer=Renderer(defines=defines))
-        return np.stack(list(progress(images, frames, desc)))
+        return np.stack(list(progress(sequence.film_frames(state, frames, fps, film), frames, desc, unit="frame")))
 
     key = _film_key(state, frames, fps, instants, supersample, shutter_angle, defines)
     return cached("film", key, render, shape=(frames, state.height, state.width, 3), dtype=np.uint8, enabled=cache)
@@ -105,8 +109,6 @@ def film_stack(state, frames: int, fps: float, *, instants: int = sequence.FILM_
 def method_stack(method: Method, state, frames: int, fps: float, warmup: int = DEFAULT_WARMUP,
                  shutter_angle: float = sequence.FILM_SHUTTER_ANGLE, extra_defines=None) -> tuple[np.ndarray, float]:
     """(frames, H, W, 3) uint8 and the median ms per measured frame of a pipeline's sequence."""
-    from ..pipeline import Pipeline
-    from ..renderer import Renderer
 
     defines = {**(extra_defines or {}), **method.defines}
     if method.pipeline == "raw":
@@ -128,7 +130,6 @@ def method_stack(method: Method, state, frames: int, fps: float, warmup: int = D
 def march_defines(defines: dict, pipeline: str = "raw") -> dict:
     """The defines the march sees: the temporal passes' own switches dropped (they add no
     field evaluations), and in flight the temporal pipeline's narrower step cone."""
-    from ..settings import value
 
     march = {k: v for k, v in defines.items() if not k.startswith(("BP_TAA", "BP_MOTION"))}
     if pipeline == "temporal" and value("BP_TAA", defines):
@@ -139,7 +140,6 @@ def march_defines(defines: dict, pipeline: str = "raw") -> dict:
 def evaluations_per_pixel(state, defines: dict) -> float:
     """Mean field evaluations per pixel of the march with these defines (march_defines; the
     debug target; the temporal passes add no field evaluations)."""
-    from ..renderer import Renderer
 
     _, debug = Renderer(defines=defines).render_debug(state)
     return float(debug.evaluations.mean())
@@ -162,6 +162,17 @@ class MethodRow:
 
 
 @dataclass
+class FilmConvergence:
+    """How far the film is from its own limit: frame `frame` against the same frame with
+    `instants` instants and `supersample`^2 samples (twice the film's), luminance PSNR."""
+
+    frame: int
+    instants: int
+    supersample: int
+    psnr: float
+
+
+@dataclass
 class TemporalResult:
     rows: list[MethodRow]
     width: int
@@ -171,7 +182,8 @@ class TemporalResult:
     z: float
     seed: int
     warmup: int
-    film: dict
+    film: sequence.FilmSettings
+    convergence: FilmConvergence | None = None
     stacks: dict = field(default_factory=dict, repr=False)         # label -> (F, H, W, 3)
     excess_maps: dict = field(default_factory=dict, repr=False)    # label -> (H, W)
 
@@ -179,16 +191,11 @@ class TemporalResult:
         return next(r for r in self.rows if r.label == label)
 
     def to_json(self) -> dict:
-        from dataclasses import asdict
-
-        return {"rows": [asdict(r) for r in self.rows], "width": self.width, "height": self.height,
-                "frames": self.frames, "fps": self.fps, "z": self.z, "seed": self.seed, "warmup": self.warmup,
-                "film": self.film}
+        """The figures (every field but the frames and maps), as common.write_json writes a dataclass."""
+        return {f.name: getattr(self, f.name) for f in fields(self) if f.name not in ("stacks", "excess_maps")}
 
 
 def luminance_stack(stack: np.ndarray) -> np.ndarray:
-    from ..renderer import luminance
-
     return np.stack([luminance(f) for f in stack])
 
 
@@ -198,9 +205,8 @@ def run_methods(state, frames: int, fps: float, methods=METHODS, *, warmup: int 
                 cost: bool = True, convergence: bool = False) -> TemporalResult:
     defines = dict(defines or {})
     films, rows, marches = {}, [], {}
-    result = TemporalResult([], state.width, state.height, frames, fps, state.z, state.seed, warmup,
-                            {"instants": instants, "supersample": supersample, "shutter_angle": shutter_angle,
-                             "defines": {"BP_PREFILTER": 0, **defines}})
+    settings = sequence.film_settings(instants, supersample, shutter_angle, defines)
+    result = TemporalResult([], state.width, state.height, frames, fps, state.z, state.seed, warmup, settings)
 
     def film_for(speed: float) -> np.ndarray:
         if speed not in films:
@@ -241,10 +247,9 @@ def run_methods(state, frames: int, fps: float, methods=METHODS, *, warmup: int 
     result.rows = rows
     if convergence:
         frame = frames // 2
-        result.film["convergence_frame"] = frame
-        result.film["convergence_psnr"] = film_convergence(
+        result.convergence = FilmConvergence(frame, 2 * instants, 2 * supersample, film_convergence(
             state, fps, frame, instants=instants, supersample=supersample, shutter_angle=shutter_angle,
-            defines=defines, cache=cache, film=film_for(state.speed)[frame])
+            defines=defines, cache=cache, film=film_for(state.speed)[frame]))
     return result
 
 
@@ -265,7 +270,6 @@ class StillResult:
 def jitter_mean(state, frames: int, defines: dict) -> np.ndarray:
     """The march with these defines averaged over the sub-pixel jitter positions of the first
     `frames` frames of the accumulation, in display values (float, 0-255, undithered)."""
-    from ..pipeline import Pipeline
 
     pipeline = Pipeline("temporal", defines)
     pipeline._allocate(state.width, state.height)
@@ -280,7 +284,6 @@ def jitter_mean(state, frames: int, defines: dict) -> np.ndarray:
 def converged_reference(state, frames: int = STILL_FRAMES, step: float = 0.005, cache: bool = True) -> np.ndarray:
     """The sweep's converged march (uniform `step`) averaged over the same sub-pixel jitter
     positions the accumulation visits, in display values (float, 0-255, undithered)."""
-    from .sweep import fixed_march
 
     defines = {**fixed_march(step), "BP_PREFILTER": 0}
     key = hashlib.sha256(f"{_film_key(state, frames, 0.0, 0, 0, 0.0, defines)}-still".encode()).hexdigest()[:24]
@@ -297,8 +300,6 @@ def film_convergence(state, fps: float, frame: int, *, instants: int = sequence.
     from its own limit."""
     from skimage.metrics import peak_signal_noise_ratio
 
-    from ..renderer import Renderer
-
     defines = {**dict(defines or {}), "BP_PREFILTER": 0}
     if film is None:
         film = film_stack(state, frame + 1, fps, instants=instants, supersample=supersample,
@@ -314,9 +315,6 @@ def film_convergence(state, fps: float, frame: int, *, instants: int = sequence.
 def run_still(state, frames: int = STILL_FRAMES, defines=None, cache: bool = True,
               flicker_frames: int = 24) -> StillResult:
     from skimage.metrics import peak_signal_noise_ratio
-
-    from ..pipeline import Pipeline, still_frames
-    from ..renderer import Renderer
 
     held = replace(state, speed=0.0)
     reference = converged_reference(held, frames, cache=cache)
@@ -366,7 +364,6 @@ def chart(path: Path, result: TemporalResult, title: str) -> Path:
 def strip(result: TemporalResult, labels=("film", "raw", "default"), frame: int | None = None) -> np.ndarray:
     """Top: the same frame from each method; bottom: where each has excess pops."""
     frame = result.frames // 2 if frame is None else frame
-    from ..renderer import luminance
 
     top = [result.stacks[label][frame] for label in labels]
     bottom = []
@@ -386,18 +383,18 @@ def _fmt(value, spec: str, empty: str = "-") -> str:
 
 def print_table(result: TemporalResult) -> None:
     print(f"temporal: {result.frames} frames {result.width}x{result.height}, dt 1/{result.fps:g} s, z {result.z:g}, "
-          f"seed {result.seed}; film {result.film['instants']} instants x {result.film['supersample']}^2 samples, "
-          f"shutter {result.film['shutter_angle']:g} deg; temporal sequences after {result.warmup} frames of warm-up")
+          f"seed {result.seed}; film {result.film.instants} instants x {result.film.supersample}^2 samples, "
+          f"shutter {result.film.shutter_angle:g} deg; temporal sequences after {result.warmup} frames of warm-up")
     print("method                   speed  popPct  excess   PSNR mean/worst   SSIM mean/worst  evals/px  ms/frame")
     for r in result.rows:
         print(f"{r.label:<24} {r.speed:5.2f} {r.pop_pct:6.2f}% {_fmt(r.excess_pct, '6.2f'):>6}%  "
               f"{_fmt(r.psnr_mean, '6.2f'):>6} / {_fmt(r.psnr_worst, '6.2f'):>6}  "
               f"{_fmt(r.ssim_mean, '.4f'):>6} / {_fmt(r.ssim_worst, '.4f'):>6}  {_fmt(r.evaluations, '7.1f'):>7}  "
               f"{_fmt(r.ms, '8.0f'):>8}")
-    if "convergence_psnr" in result.film:
-        f = result.film
-        print(f"film convergence: frame {f['convergence_frame']} against {2 * f['instants']} instants x "
-              f"{2 * f['supersample']}^2 samples: {f['convergence_psnr']:.2f} dB")
+    if result.convergence is not None:
+        c = result.convergence
+        print(f"film convergence: frame {c.frame} against {c.instants} instants x {c.supersample}^2 samples: "
+              f"{c.psnr:.2f} dB")
     print(f"article: popPct {ARTICLE_POP_PCT}% at 765x595 (speed {ARTICLE_SPEED:g}, dt 1/60), {ARTICLE_STILL_POP_PCT}% still")
 
 
@@ -415,10 +412,11 @@ def run(args) -> int:
         if args.json:
             print(f"wrote {write_json(args.json, still)}")
         return 0
-    if args.frames < 3:
-        raise ValueError(f"--frames: at least 3 (popPct needs a second difference), got {args.frames}")
-    result = run_methods(state, args.frames, args.fps, warmup=args.warmup, instants=args.instants,
-                         supersample=args.supersample, shutter_angle=args.shutter_angle, defines=defines,
+    film = film_from_args(args, state)
+    check_frames(args.frames)
+    state.validate_sequence(args.frames + 1, args.fps, warmup=warmup_from_args(args))
+    result = run_methods(state, args.frames, args.fps, warmup=warmup_from_args(args), instants=film.instants,
+                         supersample=film.supersample, shutter_angle=film.shutter_angle, defines=defines,
                          cache=not args.no_cache and cache_usable(), convergence=not args.no_film_check)
     print_table(result)
     if args.json:
@@ -440,15 +438,10 @@ def register(sub) -> None:
                         speed_note=", the speed of the article's measurements")
     p.add_argument("--frames", type=positive_int, default=24, help="measured frames (default 24)")
     p.add_argument("--fps", type=positive_float, default=60.0, help="clock: dt = 1/fps (default 60)")
-    p.add_argument("--warmup", type=nonnegative_int, default=DEFAULT_WARMUP,
+    p.add_argument("--warmup", type=nonnegative_int,
                    help=f"frames of flight before the measured ones, for the history (default {DEFAULT_WARMUP})")
-    p.add_argument("--instants", type=positive_int, default=sequence.FILM_INSTANTS,
-                   help=f"film: instants per frame interval (default {sequence.FILM_INSTANTS})")
-    p.add_argument("--supersample", type=positive_int, default=sequence.FILM_SUPERSAMPLE,
-                   help=f"film: S x S samples per pixel, moved within their cells by each instant's own offset "
-                        f"(default {sequence.FILM_SUPERSAMPLE})")
-    p.add_argument("--shutter-angle", type=shutter_angle, default=sequence.FILM_SHUTTER_ANGLE,
-                   help="film and motion blur: the open part of the frame interval, degrees (default 360)")
+    add_film_arguments(p, switch=False, title="the film every method is measured against (and, for --shutter-angle, "
+                                              "the pipelines' motion blur)")
     p.add_argument("--still", action="store_true",
                    help="hold the camera and clock: accumulation against the converged reference, frame by frame")
     p.add_argument("--still-frames", type=positive_int, default=STILL_FRAMES,
@@ -457,8 +450,12 @@ def register(sub) -> None:
     p.add_argument("--no-film-check", action="store_true",
                    help="skip the film's convergence figure (its middle frame at twice the instants and twice "
                         "the samples per axis)")
-    p.add_argument("--json", help="write the figures to this JSON file")
-    p.add_argument("--chart", help="write a PNG: PSNR to the film against excess pops, a point per method")
-    p.add_argument("--heatmap", help="write a PNG strip: film, raw and default, with their excess pops")
+    outputs = p.add_argument_group("outputs (each checked before any work starts)")
+    outputs.add_argument("--json", type=json_path, help="write the figures to this JSON file")
+    outputs.add_argument("--chart", type=png_path,
+                         help="write a PNG: PSNR to the film against excess pops, a point per method")
+    outputs.add_argument("--heatmap", type=png_path,
+                         help="write a PNG strip: film, raw and default, with their excess pops")
     add_define_argument(p)
+    add_verbose_argument(p)
     p.set_defaults(func=run)
