@@ -40,7 +40,7 @@ def fake_film(monkeypatch):
     """sequence.film_frames replaced by fixed random frames; counts the films rendered."""
     calls = []
 
-    def film_frames(state, count, fps, **kwargs):
+    def film_frames(state, count, fps, film=None, **kwargs):
         calls.append(count)
         return iter(list(_film(state, count)))
 
@@ -193,7 +193,7 @@ def test_films_written_at_once_by_threads_are_whole(fresh_cache, monkeypatch):
     big = FrameState(width=480, height=270, z=6.0)                  # 1.2 MB a frame, written at once
     barrier = threading.Barrier(4)
 
-    def film_frames(state, count, fps, **kwargs):
+    def film_frames(state, count, fps, film=None, **kwargs):
         frames = list(_film(state, count))
         barrier.wait(timeout=30)
         return iter(frames)

@@ -11,7 +11,7 @@ from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parent.parent / "bloom_passage"
 CORE = {"state", "settings", "resources", "contract", "assembly", "gl", "programs", "renderer", "pipeline",
-        "probe", "sequence", "progress", "images"}
+        "probe", "sequence", "progress", "images", "manifest", "cache", "query"}
 COMMANDS = {"cli", "video", "server", "__main__", "chromium"}     # the CLI's top: what no layer below imports
 ARGUMENTS = {"cliutil"}       # the shared option types; the diagnostics' register() still use them
 
