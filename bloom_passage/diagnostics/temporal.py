@@ -39,7 +39,7 @@ from ..images import save_png
 from ..pipeline import STILL_FRAMES, Pipeline, still_frames
 from ..progress import progress
 from ..renderer import Renderer, luminance
-from ..settings import value
+from ..settings import article_march, value
 from .common import overlay, upscale, write_json
 from .metrics import POP_THRESHOLD, check_frames, compare_with_film, flicker_metrics
 from .sweep import fixed_march
@@ -57,6 +57,11 @@ class Method:
     pipeline: str                    # "film", or a pipeline of the manifest
     defines: dict = field(default_factory=dict)
     speed: float | None = None       # None: the state's speed
+    article: bool = False            # the article's march: every addition of settings.glsl off
+
+    def build_defines(self) -> dict:
+        """The method's defines (the article's march read from settings.glsl when it is run)."""
+        return {**(article_march() if self.article else {}), **self.defines}
 
 
 METHODS = (
@@ -70,6 +75,10 @@ METHODS = (
     Method("default, pixel-wide steps", "temporal", {"BP_TAA_STEP_CONE": 1.0}),
     Method("default, jitter in flight", "temporal", {"BP_TAA_JITTER_IN_FLIGHT": 1}),
     Method(f"raw at {SLOW_SPEED} m/s", "raw", {"BP_PREFILTER": 0}, SLOW_SPEED),
+    # The article's own march (its step rule, no additions), one sample per pixel: the point
+    # the cost chart starts from; and the upsampling lever (docs/motion.md).
+    Method("article's march", "raw", {"BP_PREFILTER": 0}, article=True),
+    Method("default, upsampled 2x2", "temporal", {"BP_TAA_UPSAMPLE": 2}),
 )
 # The temporal accumulation with one of its parts broken: what each part's check must catch.
 BROKEN = (
@@ -110,7 +119,7 @@ def method_stack(method: Method, state, frames: int, fps: float, warmup: int = D
                  shutter_angle: float = sequence.FILM_SHUTTER_ANGLE, extra_defines=None) -> tuple[np.ndarray, float]:
     """(frames, H, W, 3) uint8 and the median ms per measured frame of a pipeline's sequence."""
 
-    defines = {**(extra_defines or {}), **method.defines}
+    defines = {**(extra_defines or {}), **method.build_defines()}
     if method.pipeline == "raw":
         renderer = Renderer(defines=defines)
         draw, start = renderer.render, 0
@@ -135,6 +144,13 @@ def march_defines(defines: dict, pipeline: str = "raw") -> dict:
     if pipeline == "temporal" and value("BP_TAA", defines):
         march["BP_STEP_CONE"] = value("BP_TAA_STEP_CONE", defines)
     return march
+
+
+def rays_per_pixel_inverse(defines: dict, pipeline: str) -> int:
+    """N^2 for a temporal pipeline upsampled N x N (temporal.glsl UPSAMPLE), else 1."""
+    if pipeline != "temporal" or not value("BP_TAA", defines):
+        return 1
+    return int(value("BP_TAA_UPSAMPLE", defines)) ** 2
 
 
 def evaluations_per_pixel(state, defines: dict) -> float:
@@ -234,13 +250,14 @@ def run_methods(state, frames: int, fps: float, methods=METHODS, *, warmup: int 
         evaluations = None
         if cost and method.pipeline != "film":
             # Methods that differ only in their temporal passes march alike: measured once.
-            key = (speed, tuple(sorted(march_defines({**defines, **method.defines}, method.pipeline).items())))
+            key = (speed, tuple(sorted(march_defines({**defines, **method.build_defines()}, method.pipeline).items())))
             if key not in marches:
                 marches[key] = evaluations_per_pixel(replace(state, speed=speed), dict(key[1]))
-            evaluations = marches[key]
+            # per displayed pixel: an upsampled march draws one pixel in N^2 each frame
+            evaluations = marches[key] / rays_per_pixel_inverse({**defines, **method.build_defines()}, method.pipeline)
         result.stacks[method.label] = stack
         rows.append(MethodRow(
-            method.label, method.pipeline, dict(method.defines), speed, pops,
+            method.label, method.pipeline, method.build_defines(), speed, pops,
             comparison.excess_pct if comparison else None, comparison.psnr_mean if comparison else None,
             comparison.psnr_worst if comparison else None, comparison.ssim_mean if comparison else None,
             comparison.ssim_worst if comparison else None, evaluations, ms))
@@ -336,25 +353,39 @@ def run_still(state, frames: int = STILL_FRAMES, defines=None, cache: bool = Tru
 
 # ---------------------------------------------------------------------------- pictures
 def chart(path: Path, result: TemporalResult, title: str) -> Path:
+    """Left: PSNR to the film against excess pops, a point per method. Right: the same PSNR
+    against the cost, field evaluations per displayed pixel (machine-independent; the
+    temporal passes add none), each point labelled with its excess pops. The default is the
+    star, raw methods squares, the article's march a diamond."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(8.5, 5.5))
+    fig, (ax, cost) = plt.subplots(1, 2, figsize=(14, 5.5))
     for row in result.rows:
         if row.excess_pct is None:
             continue
-        marker = "*" if row.label == "default" else ("s" if row.pipeline == "raw" else "o")
-        ax.plot([row.excess_pct], [row.psnr_mean], marker, ms=16 if marker == "*" else 9,
-                mec="black", label=row.label)
+        marker = ("*" if row.label == "default" else "D" if row.label == "article's march"
+                  else "s" if row.pipeline == "raw" else "o")
+        size = 16 if marker == "*" else 9
+        ax.plot([row.excess_pct], [row.psnr_mean], marker, ms=size, mec="black", label=row.label)
         ax.annotate(row.label, (row.excess_pct, row.psnr_mean), xytext=(7, 5), textcoords="offset points", fontsize=8)
+        if row.evaluations is not None:
+            cost.plot([row.evaluations], [row.psnr_mean], marker, ms=size, mec="black")
+            cost.annotate(f"{row.label} ({row.excess_pct:.2f}%)", (row.evaluations, row.psnr_mean), xytext=(7, 5),
+                          textcoords="offset points", fontsize=8)
     ax.set_xlabel("excess pops against the film (% of pixel-frame triples)")
     ax.set_ylabel("luminance PSNR to the film (dB, mean over frames)")
     ax.set_xlim(left=0)
     ax.grid(True, alpha=0.3)
     ax.set_title(title, fontsize=9)
     ax.legend(fontsize=8, loc="lower left")
+    cost.set_xlabel("field evaluations per displayed pixel (the cost; excess pops in brackets)")
+    cost.set_ylabel("luminance PSNR to the film (dB, mean over frames)")
+    cost.set_xlim(left=0)
+    cost.grid(True, alpha=0.3)
+    cost.set_title("cost against the picture", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
