@@ -1,8 +1,8 @@
 """Shader assembly: the manifest's files behind one header, with a map back to file:line.
 
 The page (web/shader-assembly.js) builds exactly the same text: `#version`, the precision
-lines, one `#define` per setting given, the program's contract defines, then each file of
-the program in manifest order (an "@NAME" entry stands for the manifest group NAME's files).
+lines, one `#define` per setting given, the program's contract defines, the manifest's shader
+constants (`#define CONST_NAME value`), then each file of the program in manifest order (an "@NAME" entry stands for the manifest group NAME's files).
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Mapping
 
 from .contract import contract_defines
-from .manifest import load_manifest, manifest_path, program_files
+from .manifest import constant_defines, load_manifest, manifest_path, program_files
 from .resources import ShaderFolderError, read_folder_text, shader_dir
 from .settings import resolve
 
@@ -89,6 +89,7 @@ def build_header(manifest: Mapping, defines: Mapping[str, object] | None = None,
         lines.append(f"#define {name} {format_define(value)}")
     if program is not None:
         lines += [f"#define {name} {value}" for name, value in contract_defines(manifest, program)]
+    lines += [f"#define {name} {value}" for name, value in constant_defines(manifest)]
     return lines
 
 

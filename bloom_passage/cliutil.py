@@ -17,6 +17,7 @@ from pathlib import Path
 from .query import checked_query
 from .sequence import (DEFAULT_PIPELINE, FILM_INSTANTS, FILM_SHUTTER_ANGLE, FILM_SUPERSAMPLE, INSTANTS_RANGE,
                        PIPELINES, SUPERSAMPLE_RANGE, WARMUP_FRAMES, FilmSettings, film_settings)
+from .manifest import stage_defines
 from .settings import settings
 from .state import (DEFAULT_FAR, DEFAULT_NEAR, DEFAULT_SPEED, GAZE_LIMIT, TIME_LIMIT, Z_LIMIT, FrameState,
                     range_error)
@@ -24,12 +25,12 @@ from .state import (DEFAULT_FAR, DEFAULT_NEAR, DEFAULT_SPEED, GAZE_LIMIT, TIME_L
 # Keys of the page's URL state (web/url-state.js writes the same ones).
 STATE_KEYS = {"seed": "seed", "z": "z", "t": "time", "speed": "speed", "near": "near",
               "far": "far", "gx": "gaze_x", "gy": "gaze_y", "w": "width", "h": "height"}
+# The stages the page switches (the H panel, the URL) and the setting each is (the manifest's).
+STAGE_DEFINES = stage_defines()
 # How the page draws (its pipeline, stages, fixed clock, pause): the CLI reproduces them.
-PIPELINE_KEYS = frozenset({"pipeline", "prefilter", "taa", "blur", "fps", "frames", "paused"})
+PIPELINE_KEYS = frozenset({"pipeline", *STAGE_DEFINES, "fps", "frames", "paused"})
 # The page's render scale changes only the page's framebuffer; the CLI accepts and ignores it.
 PAGE_ONLY_KEYS = frozenset({"scale"})
-# The stages the page switches (the H panel, the URL) and the setting each is.
-STAGE_DEFINES = {"prefilter": "BP_PREFILTER", "taa": "BP_TAA", "blur": "BP_MOTION_BLUR"}
 
 
 # A command-line word that is a number, negative ones included: argparse's own pattern
@@ -472,7 +473,7 @@ def pipeline_from_args(args) -> PipelineChoice:
     choice = PipelineChoice(args.pipeline or DEFAULT_PIPELINE, {}, stages=stages)
     if getattr(args, "state", None):
         converters = {"pipeline": None, "fps": clock_fps, "frames": positive_int, "paused": url_flag,
-                      "prefilter": url_flag, "taa": url_flag, "blur": url_flag}
+                      **{stage: url_flag for stage in STAGE_DEFINES}}
         for key, items in _parse_query(args.state).items():
             if key not in PIPELINE_KEYS:
                 continue

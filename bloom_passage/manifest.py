@@ -20,7 +20,13 @@ their readers):
   "target:previous"), outputs (targets)}};
 - contract: name -> either an enum (a list of distinct identifiers) or a probe layout
   {targets: 1..8 render targets, modes: name -> {in: at most 4 names, out: fields "name",
-  "name:int" or "name:K" (K slots), fitting in 4 * targets slots}}.
+  "name:int" or "name:K" (K slots), fitting in 4 * targets slots}};
+- stages (optional): a switchable stage's name -> the BP_* setting it sets (its switch);
+- constants (optional): NAME (upper-case identifier) -> {value: a number, glsl (optional):
+  "float" or "int" (an "int" value whole), comment}: the numbers GLSL, Python and JavaScript
+  share, their one home. A constant with a glsl type reaches every program's header as
+  `#define CONST_NAME value` (constant_defines; web/shader-assembly.js writes the same), the
+  rest are read by Python (constants()) and the page (web/constants.js).
 
 A plain file name has no separator, is not "." or "..", and holds no control character;
 resources.read_folder_text also refuses a name whose file (symlinks followed) lies outside.
@@ -28,12 +34,14 @@ resources.read_folder_text also refuses a name whose file (symlinks followed) li
 
 from __future__ import annotations
 
+import functools
 import json
+import math
 import re
 from pathlib import Path
 from typing import Mapping
 
-from .resources import ShaderFolderError, plain_name_problem, read_folder_text, shader_dir
+from .resources import ShaderFolderError, plain_name_problem, read_folder_text, shader_dir, shipped_shader_dir
 
 MANIFEST_FILE = "manifest.json"
 TARGET_FORMATS = {"rgba8": "f1", "rgba16f": "f2"}   # a target's format -> numpy read-back dtype
@@ -43,6 +51,11 @@ TARGET_FILTERS = ("linear", "nearest")
 MAX_PROBE_TARGETS = 8                                # WebGL2 guarantees 4; desktop GL gives 8
 MAX_PROBE_INPUTS = 4                                 # a probe mode's inputs fill one vec4
 GROUP_PREFIX = "@"
+CONSTANT_PREFIX = "CONST_"                           # a constant NAME's define in GLSL
+CONSTANT_TYPES = ("float", "int")
+# Where Python's repr and JavaScript's String write a number alike (no exponent), so both
+# headers stay byte-identical.
+GLSL_CONSTANT_RANGE = (1e-4, 1e15)
 
 _IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_-]*$")
@@ -50,6 +63,7 @@ _VERSION = re.compile(r"^[0-9]{3}( es)?$")
 _PRECISION = re.compile(r"^(lowp|mediump|highp) [A-Za-z_][A-Za-z0-9_]*$")
 _FIELD = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)(?::(int|[1-9][0-9]*))?$")
 _DEFINE = re.compile(r"^BP_[A-Z0-9_]+$")
+_CONSTANT = re.compile(r"^[A-Z][A-Z0-9_]*$")
 
 
 def parse_field(spec: str) -> tuple[str, int, bool]:
@@ -99,6 +113,52 @@ def pipeline_spec(name: str, directory: Path | None = None) -> dict:
         known = ", ".join(sorted(k for k in pipelines if k != "comment")) or "none"
         raise ShaderFolderError(f"{path}: no pipeline '{name}' (known: {known}) (in pipelines)")
     return pipelines[name]
+
+
+def constant_values(manifest: Mapping) -> dict[str, float | int]:
+    """A checked manifest's constants, name -> value."""
+    return {name: spec["value"] for name, spec in manifest.get("constants", {}).items() if name != "comment"}
+
+
+def constant_defines(manifest: Mapping) -> list[tuple[str, str]]:
+    """The header's `#define CONST_NAME value` pairs, one per constant with a glsl type, in
+    manifest order: a float always with a point or an exponent (web/shader-assembly.js
+    formats them the same way)."""
+    out = []
+    for name, spec in manifest.get("constants", {}).items():
+        if name == "comment" or "glsl" not in spec:
+            continue
+        value = spec["value"]
+        if spec["glsl"] == "int":
+            text = str(int(value))
+        else:
+            text = repr(float(value)) if not float(value).is_integer() else f"{int(value)}.0"
+        out.append((CONSTANT_PREFIX + name, text))
+    return out
+
+
+@functools.lru_cache(maxsize=None)
+def shipped_manifest() -> dict:
+    """The manifest of the package's own shader folder (not BLOOM_PASSAGE_SHADER_DIR's), read
+    once: where Python takes the values it shares with the page at import (constants, the
+    pipeline and stage names), so that a broken working shader folder is still reported by
+    the command that reads it, one line, rather than at import."""
+    return load_manifest(shipped_shader_dir())
+
+
+def constants() -> dict[str, float | int]:
+    """The shared constants (manifest "constants"), name -> value."""
+    return constant_values(shipped_manifest())
+
+
+def pipeline_names() -> tuple[str, ...]:
+    """The manifest's pipelines, in manifest order."""
+    return tuple(name for name in shipped_manifest()["pipelines"] if name != "comment")
+
+
+def stage_defines() -> dict[str, str]:
+    """The switchable stages (manifest "stages"), stage name -> the BP_* switch it sets."""
+    return {name: define for name, define in shipped_manifest().get("stages", {}).items() if name != "comment"}
 
 
 # --------------------------------------------------------------------------- the schema
@@ -242,6 +302,26 @@ def _check_pipelines(pipelines, programs: Mapping) -> None:
                     raise _Refused(f"{at}.outputs[{j}]", f"'{target}' is not a target of {here}")
 
 
+def _check_constants(constants) -> None:
+    for name, spec in _entries(_table(constants, "constants", open_keys=True), "constants"):
+        here = f"constants.{name}"
+        if not _CONSTANT.match(name):
+            raise _Refused(here, f"{name!r} is not an upper-case identifier")
+        _table(spec, here, required=("value",), optional=("glsl",))
+        value = spec["value"]
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise _Refused(f"{here}.value", f"expected a finite number, got {_kind(value)} {value!r}")
+        if "glsl" in spec:
+            kind = _string(spec["glsl"], f"{here}.glsl")
+            if kind not in CONSTANT_TYPES:
+                raise _Refused(f"{here}.glsl", f"{kind!r} is not one of {', '.join(CONSTANT_TYPES)}")
+            if kind == "int" and not float(value).is_integer():
+                raise _Refused(f"{here}.value", f"an int constant must be whole, got {value!r}")
+            if value != 0 and not GLSL_CONSTANT_RANGE[0] <= abs(value) < GLSL_CONSTANT_RANGE[1]:
+                raise _Refused(f"{here}.value", f"a shader constant's magnitude must be 0 or in "
+                                                f"{GLSL_CONSTANT_RANGE[0]:g}..{GLSL_CONSTANT_RANGE[1]:g}, got {value!r}")
+
+
 def _check(manifest) -> None:
     _table(manifest, "the manifest", required=("version", "precision", "programs", "pipelines"), open_keys=True)
     _string(manifest["version"], "version", _VERSION, "a GLSL version such as '300 es'")
@@ -264,6 +344,9 @@ def _check(manifest) -> None:
             if _string(group, f"{here}.contract[{i}]") not in contract or group == "comment":
                 raise _Refused(f"{here}.contract[{i}]", f"the contract has no group '{group}'")
     _check_pipelines(manifest["pipelines"], programs)
+    _check_constants(manifest.get("constants", {}))
+    for name, define in _entries(_table(manifest.get("stages", {}), "stages", open_keys=True), "stages"):
+        _string(define, f"stages.{name}", _DEFINE, "a setting name (BP_...)")
 
 
 def check_manifest(manifest, path: Path) -> None:

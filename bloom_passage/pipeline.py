@@ -16,14 +16,14 @@ import numpy as np
 
 from .contract import enum_of
 from .gl import get_context
-from .manifest import TARGET_FORMATS as FORMATS, pipeline_spec
+from .manifest import TARGET_FORMATS as FORMATS, constants, pipeline_spec
 from .programs import get_program, set_uniforms
 from .renderer import default_tile_side, draw_tiled
 from .settings import resolve, value
 from .state import FrameState
 
 DEFAULT_SHUTTER_ANGLE = 360.0
-STILL_FRAMES = 32         # a held camera (the paused page) accumulates this many frames, then rests
+STILL_FRAMES = constants()["STILL_FRAMES"]    # a held camera (the paused page) accumulates this many frames, then rests
 
 
 def _upsample(defines: Mapping[str, object]) -> int:

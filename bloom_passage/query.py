@@ -26,6 +26,7 @@ import re
 from dataclasses import dataclass
 from urllib.parse import parse_qsl
 
+from .manifest import stage_defines
 from .sequence import PIPELINES
 from .state import GAZE_LIMIT, MAX_SIZE, SEED_LIMIT, TIME_LIMIT, Z_LIMIT
 
@@ -88,9 +89,7 @@ FIELDS = {
     "scale": Field("number", *SCALE_RANGE),
     "paused": Field("switch"),
     "pipeline": Field("choice"),
-    "prefilter": Field("switch"),
-    "taa": Field("switch"),
-    "blur": Field("switch"),
+    **{stage: Field("switch") for stage in stage_defines()},     # the manifest's stages
     "fps": Field("number", 0, MAX_FPS, low_open=True),
     "frames": Field("integer", 1),
 }

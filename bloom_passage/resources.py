@@ -37,6 +37,11 @@ def shader_dir() -> Path:
         if not (path / "manifest.json").is_file():
             raise ShaderFolderError(f"BLOOM_PASSAGE_SHADER_DIR={override}: no manifest.json there")
         return path
+    return shipped_shader_dir()
+
+
+def shipped_shader_dir() -> Path:
+    """The package's own GLSL folder, whatever BLOOM_PASSAGE_SHADER_DIR says."""
     return _locate("shaders")
 
 

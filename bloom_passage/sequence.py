@@ -26,10 +26,11 @@ import numpy as np
 
 from .pipeline import STILL_FRAMES, Pipeline, still_frames
 from .renderer import Renderer
+from .manifest import pipeline_names
 from .progress import progress as progress_bar
 from .state import MAX_SIZE, FrameState
 
-PIPELINES = ("raw", "temporal")
+PIPELINES = pipeline_names()
 DEFAULT_PIPELINE = "temporal"
 WARMUP_FRAMES = 16      # flight before a single temporal frame, so it has the history the page would
 FILM_INSTANTS = 8

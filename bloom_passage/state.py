@@ -8,12 +8,16 @@ import math
 import numbers
 from dataclasses import dataclass, replace
 
-DEFAULT_SPEED = 0.82          # the article's speed: SPEC §9 lowered it to 0.50 for flicker alone, which
-                              # the temporal pipeline removes (README, "The flight speed")
-DEFAULT_NEAR = 1.6            # SPEC §2 d_near, "Near bloom"
-DEFAULT_FAR = 10.8            # SPEC §2 d_far, "Far bud limit"
-MAX_SIZE = 8192               # pixels per side
-SEED_LIMIT = 2**31            # seeds are 0..2^31-1
+from .manifest import constants
+
+# The defaults and limits the page shares: their one home is shaders/manifest.json
+# "constants" (each with its comment there; web/constants.js reads the same).
+_SHARED = constants()
+DEFAULT_SPEED = _SHARED["DEFAULT_SPEED"]      # m/s, the article's flight speed
+DEFAULT_NEAR = _SHARED["DEFAULT_NEAR"]        # SPEC §2 d_near, "Near bloom"
+DEFAULT_FAR = _SHARED["DEFAULT_FAR"]          # SPEC §2 d_far, "Far bud limit"
+MAX_SIZE = _SHARED["MAX_SIZE"]                # pixels per side
+SEED_LIMIT = _SHARED["SEED_LIMIT"]            # seeds are 0..SEED_LIMIT-1
 
 # Where float32 (the shader's precision) still renders the scene: measured by
 # `python tools/float32_ranges.py` (96x54, seed 1; README "Accepted ranges"). The finest
@@ -26,10 +30,10 @@ SEED_LIMIT = 2**31            # seeds are 0..2^31-1
 # - gaze: float32 is not what limits it (frames are identical from 1e5 m to 1e19 m, all
 #   looking sideways, and fog from 1e20 m); the range is the page's drag limit, the look-
 #   ahead target at most 2.5 m off the path (about 37 degrees), so the CLI and the page
-#   accept the same views (web/flight.js GAZE_LIMIT, checked by tests/test_page_js.py).
-Z_LIMIT = 4096.0              # |z| <= Z_LIMIT, m
-TIME_LIMIT = 8192.0           # 0 <= time <= TIME_LIMIT, s
-GAZE_LIMIT = 2.5              # |gaze| <= GAZE_LIMIT, m
+#   accept the same views (both read GAZE_LIMIT from the manifest's constants).
+Z_LIMIT = _SHARED["Z_LIMIT"]                  # |z| <= Z_LIMIT, m
+TIME_LIMIT = _SHARED["TIME_LIMIT"]            # 0 <= time <= TIME_LIMIT, s
+GAZE_LIMIT = _SHARED["GAZE_LIMIT"]            # |gaze| <= GAZE_LIMIT, m
 
 
 def range_error(name: str, value: float, shown: str | None = None) -> str | None:

@@ -3,7 +3,8 @@
 // provides: cavernCenter cavernRadius cavernPath cameraBasis cameraOrigin CAMERA_FOCAL
 //           CAMERA_LOOK_AHEAD, WallSample evaluateWall
 // uses: common.glsl (smootherstep01, filtered), noise.glsl, frame.glsl (u_camZ),
-//       salts.glsl (SALT_PEBBLE_*, seededHash), settings.glsl (BP_WALL_STEP_LOCAL_EDGE)
+//       salts.glsl (SALT_PEBBLE_*, seededHash), settings.glsl (BP_WALL_STEP_LOCAL_EDGE),
+//       the header (CONST_CAMERA_FOCAL, CONST_CAMERA_LOOK_AHEAD: manifest.json "constants")
 
 // ---------------------------------------------------------------- SPEC §1 centre line, radius
 // Each wave is (amplitude, frequency, phase): amplitude * sin(frequency * z + phase).
@@ -61,8 +62,8 @@ vec3 cavernPath(float z) {
 }
 
 // ---------------------------------------------------------------- SPEC §9 camera
-const float CAMERA_LOOK_AHEAD = 3.35;   // the camera looks at path(z + 3.35)
-const float CAMERA_FOCAL = 1.78;        // pinhole focal length, in half-heights of the image
+const float CAMERA_LOOK_AHEAD = CONST_CAMERA_LOOK_AHEAD;   // the camera looks at path(z + look-ahead), m
+const float CAMERA_FOCAL = CONST_CAMERA_FOCAL;             // pinhole focal length, in half-heights of the image
 
 // Look-ahead + roll camera. Columns: right s, up u, forward f.
 mat3 cameraBasis(float camZ, vec2 gaze, out vec3 origin) {

@@ -6,8 +6,9 @@
 
 import { Flight } from "./flight.js";
 import { GpuPipeline, supported } from "./pipeline.js";
+import { PIPELINES } from "./constants.js";
 
-export const BENCH_PIPELINES = ["raw", "temporal"];
+export const BENCH_PIPELINES = PIPELINES;   // the manifest's
 export const BENCH_FPS = 60;          // the fixed clock: frame k is k/60 s after the start
 export const BENCH_WARMUP = 2;        // untimed frames first (the driver finishes compiling)
 export const BENCH_FRAMES = 16;       // timed frames per pipeline

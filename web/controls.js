@@ -3,13 +3,15 @@
 // the canvas (SPEC §9). What each input means is page-state.js's; what follows it (a
 // rebuild, the URL) is the caller's, through the callbacks.
 
+import { STAGES } from "./pipeline.js";
+
 // Run `action` and give the focus back: Space must keep meaning pause.
 const andBlur = (element, action) => () => { action(); element.blur(); };
 
 // Show `view`'s values on the panel.
 export function syncControls(ui, view) {
   ui.stages.temporal.checked = view.pipeline === "temporal";
-  for (const stage of ["taa", "blur", "prefilter"]) ui.stages[stage].checked = view.stages[stage];
+  for (const stage of Object.keys(STAGES)) ui.stages[stage].checked = view.stages[stage];
   ui.stages.taa.disabled = ui.stages.blur.disabled = view.pipeline !== "temporal";
   ui.speed.value = String(view.flight.speed);
   ui.near.value = String(view.near);

@@ -4,16 +4,19 @@
 // where along the path the camera is, what the wind clock reads, and how far the drag has
 // moved the look-ahead target.
 
-export const LOOK_AHEAD = 3.35;      // SPEC §9, the shader's CAMERA_LOOK_AHEAD
-export const FOCAL = 1.78;           // march.glsl BP_FOCAL, in half-heights of the image
-export const GAZE_LIMIT = 2.5;       // metres off the path at the target (about 37 degrees)
+import { CONSTANTS } from "./constants.js";
+
+// The shader's camera (the manifest's constants, which the shaders get as CONST_* defines).
+export const LOOK_AHEAD = CONSTANTS.CAMERA_LOOK_AHEAD;   // m, SPEC §9
+export const FOCAL = CONSTANTS.CAMERA_FOCAL;             // in half-heights of the image
+export const GAZE_LIMIT = CONSTANTS.GAZE_LIMIT;          // metres off the path at the target (about 37 degrees)
 export const MAX_STEP_SECONDS = 0.1; // a slower frame moves the camera less, never jumps it
-// Where the shader's float32 still renders the scene (bloom_passage/state.py Z_LIMIT and
-// TIME_LIMIT, measured by tools/float32_ranges.py; tests/test_page_js.py checks they agree).
-// A long session wraps before it gets there: at 0.5 m/s after 2 h 16 min each.
-export const Z_LIMIT = 4096;         // |z| <= Z_LIMIT, m
-export const TIME_LIMIT = 8192;      // 0 <= t <= TIME_LIMIT, s
-export const DEFAULT_SPEED = 0.82;   // m/s (bloom_passage/state.py DEFAULT_SPEED; README, "The flight speed")
+// Where the shader's float32 still renders the scene (measured by tools/float32_ranges.py;
+// the manifest's constants, which bloom_passage/state.py reads too).
+// A long session wraps before it gets there.
+export const Z_LIMIT = CONSTANTS.Z_LIMIT;                // |z| <= Z_LIMIT, m
+export const TIME_LIMIT = CONSTANTS.TIME_LIMIT;          // 0 <= t <= TIME_LIMIT, s
+export const DEFAULT_SPEED = CONSTANTS.DEFAULT_SPEED;    // m/s, the article's flight speed
 
 export class Flight {
   constructor({ z = 6, t = 0, speed = DEFAULT_SPEED, gx = 0, gy = 0, paused = false } = {}) {

@@ -5,7 +5,7 @@
 // overlay's text. main.js wires it to the canvas, the controls and the GL objects.
 
 import { Flight } from "./flight.js";
-import { STILL_FRAMES } from "./pipeline.js";
+import { STAGES, STILL_FRAMES } from "./pipeline.js";
 import { SEED_LIMIT } from "./url-state.js";
 
 export const MIN_GAP = 0.1;        // metres kept between Near bloom and Far bud limit
@@ -40,7 +40,7 @@ export class PageState {
     this.fixedSize = initial.w !== null ? [initial.w, initial.h] : null;
     this.fixedScale = initial.scale;
     this.pipeline = initial.pipeline;          // the pipeline the view asks for
-    this.stages = { prefilter: initial.prefilter, taa: initial.taa, blur: initial.blur };
+    this.stages = Object.fromEntries(Object.keys(STAGES).map((stage) => [stage, initial[stage]]));
     this.fps = initial.fps;                    // a fixed clock, or null for the wall clock
     this.frames = initial.frames;              // with fps: stop after this many frames
     this.running = null;                       // the pipeline drawing: "raw" or "temporal"

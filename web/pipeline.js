@@ -7,9 +7,11 @@
 
 export const DEFAULT_PIPELINE = "temporal";
 export const DEFAULT_SHUTTER_ANGLE = 360;
-export const STILL_FRAMES = 32;           // a held camera accumulates this many frames, then rests
-// Stages the page can switch, and the define each sets (settings.glsl).
-export const STAGES = Object.freeze({ prefilter: "BP_PREFILTER", taa: "BP_TAA", blur: "BP_MOTION_BLUR" });
+import { CONSTANTS, STAGES } from "./constants.js";
+
+export const STILL_FRAMES = CONSTANTS.STILL_FRAMES;   // a held camera accumulates this many frames, then rests
+// Stages the page can switch, and the define each sets (the manifest's "stages").
+export { STAGES };
 // A camera that moves more than this between two drawn frames has jumped: the history goes.
 export const JUMP_METRES = 1.0;
 

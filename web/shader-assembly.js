@@ -1,7 +1,8 @@
 // shader-assembly.js: the manifest's files behind one header, with a map back to file:line.
 // Builds byte-for-byte the text of bloom_passage/assembly.py (tests/test_page_js.py compares
 // them), so the page and the headless renderer compile the same program: version,
-// precision, the defines given, the program's contract defines, then its files in order
+// precision, the defines given, the program's contract defines, the manifest's shader
+// constants (#define CONST_NAME value), then its files in order
 // (an "@NAME" entry stands for the manifest group NAME's files).
 // No DOM and no fetch: the caller passes the file texts in.
 
@@ -57,6 +58,18 @@ export function contractDefines(manifest, program) {
   return out;
 }
 
+// The manifest's constants with a glsl type, as [CONST_NAME, text] in manifest order: a float
+// always with a point (bloom_passage/manifest.py constant_defines writes the same text).
+export function constantDefines(manifest) {
+  const out = [];
+  for (const [name, spec] of Object.entries(manifest.constants || {})) {
+    if (name === "comment" || spec.glsl === undefined) continue;
+    const text = spec.glsl === "int" ? String(Math.trunc(spec.value)) : formatDefine(spec.value, true);
+    out.push([`CONST_${name}`, text]);
+  }
+  return out;
+}
+
 export function buildHeader(manifest, defines = {}, program = null, floats = new Set()) {
   const lines = [`#version ${manifest.version}`];
   for (const precision of manifest.precision) lines.push(`precision ${precision};`);
@@ -67,6 +80,7 @@ export function buildHeader(manifest, defines = {}, program = null, floats = new
   if (program !== null) {
     for (const [name, value] of contractDefines(manifest, program)) lines.push(`#define ${name} ${value}`);
   }
+  for (const [name, value] of constantDefines(manifest)) lines.push(`#define ${name} ${value}`);
   return lines;
 }
 

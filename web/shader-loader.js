@@ -4,10 +4,11 @@
 
 import { passPrograms } from "./pipeline.js";
 import { programFiles } from "./shader-assembly.js";
+import { PIPELINES } from "./constants.js";
 
 export const SHADER_BASES = ["shaders/", "../shaders/"];   // served by `bloom-passage serve`, or a checkout
 export const LIVE_RELOAD_HEADER = "X-Bloom-Live-Reload";   // set by `bloom-passage serve`: the stream's path
-export const PAGE_PIPELINES = ["raw", "temporal"];         // the page loads both: it switches between them
+export const PAGE_PIPELINES = PIPELINES;                   // the page loads all: it switches between them
 
 export class ShaderLoader {
   constructor({ fetch: get = (...args) => globalThis.fetch(...args), bases = SHADER_BASES } = {}) {

@@ -6,24 +6,26 @@
 import { DEFAULT_SPEED, GAZE_LIMIT, TIME_LIMIT, Z_LIMIT } from "./flight.js";
 import { SCALE_MAX, SCALE_MIN } from "./render-scale.js";
 import { DEFAULT_PIPELINE } from "./pipeline.js";
+import { CONSTANTS, PIPELINES, STAGES } from "./constants.js";
 
-export const PIPELINES = ["raw", "temporal"];  // the manifest's pipelines
+export { PIPELINES };   // the manifest's pipelines
 
 export const DEFAULTS = Object.freeze({
-  seed: 1, z: 6.0, t: 0.0, speed: DEFAULT_SPEED, near: 1.6, far: 10.8, gx: 0.0, gy: 0.0,
+  seed: 1, z: 6.0, t: 0.0, speed: DEFAULT_SPEED, near: CONSTANTS.DEFAULT_NEAR, far: CONSTANTS.DEFAULT_FAR,
+  gx: 0.0, gy: 0.0,
   w: null, h: null,            // fixed framebuffer size (pixels); null: follow the window
   scale: null,                 // fixed render scale; null: adaptive (SPEC §8)
   paused: false,
   pipeline: DEFAULT_PIPELINE,  // raw | temporal
-  prefilter: true, taa: true, blur: true,   // the temporal stages (settings.glsl switches)
+  ...Object.fromEntries(Object.keys(STAGES).map((stage) => [stage, true])),   // the stages (manifest "stages")
   fps: null,                   // a fixed clock: each drawn frame is 1/fps s later; null: the wall clock
   frames: null,                // with fps: stop after this many frames
 });
 
-export const SEED_LIMIT = 2 ** 31;           // seeds are 0..2^31-1, as in the CLI
+export const SEED_LIMIT = CONSTANTS.SEED_LIMIT;   // seeds are 0..SEED_LIMIT-1, as in the CLI
 export const SPEED_MAX = 1.25;               // the slider's top (SPEC §9)
-export const MAX_SIZE = 8192;                // FrameState.validate's bound
-export { GAZE_LIMIT, TIME_LIMIT, Z_LIMIT };    // flight.js's; state.py holds the same
+export const MAX_SIZE = CONSTANTS.MAX_SIZE;       // pixels per side, as FrameState.validate
+export { GAZE_LIMIT, TIME_LIMIT, Z_LIMIT };    // flight.js's, from the manifest's constants
 export const SCALE_RANGE = [SCALE_MIN, SCALE_MAX];   // SPEC §8
 
 // The URL grammar, the same as bloom_passage/query.py's (the shared table
@@ -63,9 +65,7 @@ const FIELDS = {
   scale: number(SCALE_MIN, SCALE_MAX),
   paused: SWITCH_FIELD,
   pipeline: { choices: PIPELINES },
-  prefilter: SWITCH_FIELD,
-  taa: SWITCH_FIELD,
-  blur: SWITCH_FIELD,
+  ...Object.fromEntries(Object.keys(STAGES).map((stage) => [stage, SWITCH_FIELD])),
   fps: number(0, 1000, true),
   frames: integer(1),
 };

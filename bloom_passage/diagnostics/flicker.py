@@ -19,17 +19,18 @@ from ..cliutil import (add_pipeline_arguments, add_state_arguments, add_verbose_
 from ..images import save_png
 from ..progress import progress
 from ..renderer import Renderer, luminance
+from ..state import DEFAULT_SPEED
 from .common import overlay, upscale, write_json
 from .metrics import POP_THRESHOLD, FlickerAccumulator, FlickerResult, check_frames
 
-# The article measured flicker at its original flight speed; the page now flies at 0.50.
-ARTICLE_SPEED = 0.82
+# The article measured flicker at its flight speed, the page's default (state.DEFAULT_SPEED).
+ARTICLE_SPEED = DEFAULT_SPEED
 SWEEP_FPS = (60.0, 240.0, 960.0)
-SWEEP_SPEEDS = (0.0, 0.35, 0.55, 0.82)
+SWEEP_SPEEDS = (0.0, 0.35, 0.55, ARTICLE_SPEED)
 
 # The article's figures (765x595), printed beside ours.
 ARTICLE_DT = {60.0: (1.87, 2.90, 1.55, 4.73), 240.0: (0.62, 0.67, 1.09, 1.19), 960.0: (0.185, 0.177, 0.96, 0.22)}
-ARTICLE_SPEED_POP = {0.0: 0.03, 0.35: 0.94, 0.55: 3.49, 0.82: 4.28}
+ARTICLE_SPEED_POP = {0.0: 0.03, 0.35: 0.94, 0.55: 3.49, ARTICLE_SPEED: 4.28}
 
 
 @dataclass
@@ -188,7 +189,8 @@ def register(sub) -> None:
     p.add_argument("--threshold", type=positive_float, default=POP_THRESHOLD,
                    help=f"|d2| above which a pixel pops, 0-255 luminance (default {POP_THRESHOLD:g})")
     p.add_argument("--sweep", choices=("dt", "speed"),
-                   help="print the article's table: dt 1/60, 1/240, 1/960, or speed 0, 0.35, 0.55, 0.82")
+                   help="print the article's table: dt 1/60, 1/240, 1/960, or speed "
+                        + ", ".join(f"{s:g}" for s in SWEEP_SPEEDS))
     p.add_argument("--json", type=json_path, help="write the figures to this JSON file")
     p.add_argument("--heatmap", type=png_path, help="write a PNG (.png) of where pops happen")
     add_pipeline_arguments(p)

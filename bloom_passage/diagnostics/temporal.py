@@ -40,11 +40,12 @@ from ..pipeline import STILL_FRAMES, Pipeline, still_frames
 from ..progress import progress
 from ..renderer import Renderer, luminance
 from ..settings import value
+from ..state import DEFAULT_SPEED
 from .common import overlay, upscale, write_json
 from .metrics import POP_THRESHOLD, check_frames, compare_with_film, flicker_metrics
 from .sweep import fixed_march
 
-ARTICLE_SPEED = 0.82
+ARTICLE_SPEED = DEFAULT_SPEED     # the article's flight speed is the page's (manifest constants)
 SLOW_SPEED = 0.35            # the article's "slower camera" fallback
 DEFAULT_WARMUP = sequence.WARMUP_FRAMES      # frames of flight before the measured ones
 ARTICLE_POP_PCT = 4.22       # 765x595, speed 0.82, dt 1/60
