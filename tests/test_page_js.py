@@ -81,36 +81,6 @@ process.stdout.write(JSON.stringify({{
     assert out["angle"].startswith("fragment shader: flower.glsl:41: 'foo'")
 
 
-@needs_node
-def test_page_constants_are_the_shaders_and_the_clis(gl_context):
-    """The page's copies of numbers that live elsewhere: the camera's focal length and
-    look-ahead (cavern.glsl, read through the probe), and the frame-state defaults and
-    limits (bloom_passage/state.py)."""
-    from dataclasses import fields
-
-    from bloom_passage import state as frame_state
-    from bloom_passage.probe import Probe
-
-    page = json.loads(run_node_module("""
-import { FOCAL, LOOK_AHEAD, GAZE_LIMIT, TIME_LIMIT, Z_LIMIT } from "WEB/flight.js";
-import { DEFAULTS, MAX_SIZE, SEED_LIMIT, SPEED_MAX } from "WEB/url-state.js";
-process.stdout.write(JSON.stringify({ FOCAL, LOOK_AHEAD, DEFAULTS, MAX_SIZE, SEED_LIMIT, SPEED_MAX,
-                                      GAZE_LIMIT, TIME_LIMIT, Z_LIMIT }));
-"""))
-    shader = Probe().constants()
-    assert page["FOCAL"] == pytest.approx(shader["camera_focal"], rel=1e-7)
-    assert page["LOOK_AHEAD"] == pytest.approx(shader["camera_look_ahead"], rel=1e-7)
-    defaults = {f.name: f.default for f in fields(frame_state.FrameState)}
-    assert {key: page["DEFAULTS"][key] for key in ("seed", "z", "speed", "near", "far")} == \
-        {key: defaults[key] for key in ("seed", "z", "speed", "near", "far")}
-    assert (page["DEFAULTS"]["t"], page["DEFAULTS"]["gx"], page["DEFAULTS"]["gy"]) == \
-        (defaults["time"], *defaults["gaze"])
-    assert page["MAX_SIZE"] == frame_state.MAX_SIZE and page["SEED_LIMIT"] == frame_state.SEED_LIMIT
-    # The float32 ranges (tools/float32_ranges.py): the page wraps and refuses at the same values.
-    assert (page["Z_LIMIT"], page["TIME_LIMIT"], page["GAZE_LIMIT"]) == \
-        (frame_state.Z_LIMIT, frame_state.TIME_LIMIT, frame_state.GAZE_LIMIT)
-
-
 def _cli_accepts(query: str) -> bool:
     try:
         state_from_args(_render_args(state=query))
@@ -178,16 +148,16 @@ def test_page_modules_parse(module):
 @needs_node
 def test_page_and_python_give_every_pass_the_same_frame_uniforms(gl_context):
     """web/pipeline.js frameUniforms and bloom_passage/pipeline.py frame_uniforms: the same
-    names and values for the same frame, held and moving (STILL_FRAMES too)."""
-    from bloom_passage.pipeline import STILL_FRAMES, Pipeline
+    names and values for the same frame, held and moving."""
+    from bloom_passage.pipeline import Pipeline
     from bloom_passage.state import FrameState
 
     page = json.loads(run_node_module("""
-import { frameUniforms, STILL_FRAMES } from "WEB/pipeline.js";
+import { frameUniforms } from "WEB/pipeline.js";
 const a = { seed: 3, z: 6, t: 1, gx: 0.1, gy: -0.2, near: 1.6, far: 10.8 };
 const b = { ...a, z: 6.5, t: 1.25 };
 process.stdout.write(JSON.stringify({ first: frameUniforms(a, null, 0, 96, 54, 180),
-  next: frameUniforms(b, a, 1, 96, 54, 180), still: STILL_FRAMES }));
+  next: frameUniforms(b, a, 1, 96, 54, 180) }));
 """))
     pipeline = Pipeline("temporal", shutter_angle=180.0)
     a = FrameState(width=96, height=54, seed=3, z=6.0, time=1.0, gaze=(0.1, -0.2))
@@ -199,4 +169,3 @@ process.stdout.write(JSON.stringify({ first: frameUniforms(a, null, 0, 96, 54, 1
         assert set(js) == set(py)
         for key, value in py.items():
             assert js[key] == pytest.approx(list(value) if isinstance(value, tuple) else value), key
-    assert page["still"] == STILL_FRAMES

@@ -174,7 +174,7 @@ export function formatState(state) {
   if (state.scale !== null) params.set("scale", formatNumber(state.scale, 2));
   if (state.paused) params.set("paused", "1");
   if (state.pipeline !== DEFAULTS.pipeline) params.set("pipeline", state.pipeline);
-  for (const stage of ["prefilter", "taa", "blur"]) if (!state[stage]) params.set(stage, "0");
+  for (const stage of Object.keys(STAGES)) if (!state[stage]) params.set(stage, "0");
   if (state.fps !== null) params.set("fps", formatNumber(state.fps, 6));
   if (state.frames !== null) params.set("frames", String(state.frames));
   return params.toString();

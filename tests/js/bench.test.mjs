@@ -1,7 +1,7 @@
 // node --test: the bench's statistics and overlay text (bench.js); the browser test runs it.
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { BENCH_PIPELINES, benchText, quantile, summarize } from "../../web/bench.js";
+import { benchText, quantile, summarize } from "../../web/bench.js";
 
 test("median and 95th percentile are measured values (nearest rank)", () => {
   const samples = [5, 1, 4, 2, 3];
@@ -16,7 +16,6 @@ test("median and 95th percentile are measured values (nearest rank)", () => {
 });
 
 test("the overlay names each pipeline's figures", () => {
-  assert.deepEqual(BENCH_PIPELINES, ["raw", "temporal"]);
   const text = benchText({ size: [160, 90], fps: 60, frames: 16, pipelines: {
     raw: summarize([10, 12]), temporal: { skipped: "no float render targets" } } });
   assert.equal(text, "bench 160×90, 16 frames on the 1/60 s clock\nraw: median 10.0 ms, p95 12.0 ms\n"

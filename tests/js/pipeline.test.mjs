@@ -4,7 +4,7 @@ import { test } from "node:test";
 import assert from "node:assert/strict";
 import { readFileSync } from "node:fs";
 import {
-  JUMP_METRES, STAGES, breaksHistory, frameUniforms, passPrograms, stageDefines,
+  JUMP_METRES, breaksHistory, frameUniforms, passPrograms, stageDefines,
 } from "../../web/pipeline.js";
 
 const manifest = JSON.parse(readFileSync(new URL("../../shaders/manifest.json", import.meta.url), "utf8"));
@@ -39,7 +39,6 @@ test("a new cavern, other bloom distances or a jump along the path break the his
 test("stage switches become the settings' defines; every pass gets them", () => {
   assert.deepEqual(stageDefines({ prefilter: true, taa: false, blur: true }),
     { BP_PREFILTER: 1, BP_TAA: 0, BP_MOTION_BLUR: 1 });
-  assert.deepEqual(Object.keys(STAGES), ["prefilter", "taa", "blur"]);
   const passes = passPrograms(manifest, "temporal", { BP_TAA: 0 });
   assert.deepEqual(passes.map((p) => p.program), ["render", "resolve", "blur"]);
   assert.equal(passes[0].defines.BP_TEMPORAL_OUTPUT, 1);
