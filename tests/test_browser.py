@@ -361,7 +361,7 @@ def test_broken_shader_shows_the_overlay_and_keeps_running(browser, open_page, t
         good = common.read_text()
         broken_line = len(good.rstrip("\n").split("\n")) + 1
         common.write_text(good + "float bpBrokenOnPurpose() { return undefinedOnPurpose; }\n")
-        page.wait("bloomPassage.shaderError !== null", timeout=30_000)
+        page.wait("bloomPassage.shaderError !== null", timeout=FRAME_TIMEOUT_MS)
         overlay = page.page.text_content("#shader-error")
         assert page.page.is_visible("#shader-error")
         assert f"common.glsl:{broken_line}:" in overlay, overlay
@@ -382,7 +382,7 @@ def test_broken_shader_shows_the_overlay_and_keeps_running(browser, open_page, t
         assert kept["z"] == steered["z"] and 0 < kept["gx"] < steered["gx"]
 
         common.write_text(good)                       # fixing the file recompiles
-        page.wait("bloomPassage.shaderError === null && bloomPassage.compiles === 2", timeout=30_000)
+        page.wait("bloomPassage.shaderError === null && bloomPassage.compiles === 2", timeout=FRAME_TIMEOUT_MS)
         assert page.page.is_hidden("#shader-error")
         assert page.state() == kept                   # live reload kept the camera state
         assert page.errors == []
@@ -403,8 +403,10 @@ def test_page_edit_reloads_the_page_where_it_was(browser, open_page, tmp_path):
         page.page.evaluate("window.__beforeEdit = true")
         style = web / "style.css"
         style.write_text(style.read_text() + "\n/* edited by the test */\n")
+        # frames counts the view's own pipeline, drawn once its programs compile after the
+        # reload (raw is drawn in the meantime): as slow as a first frame, not a fixed 30 s
         page.wait("window.__beforeEdit === undefined && window.bloomPassage && bloomPassage.frames >= 1",
-                  timeout=30_000)
+                  timeout=FRAME_TIMEOUT_MS)
         after = page.state()
         for key in ("seed", "z", "gx", "near", "far", "speed"):
             assert after[key] == pytest.approx(before[key], abs=1e-6), key
