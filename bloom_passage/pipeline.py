@@ -63,8 +63,11 @@ class Pipeline:
         self._framebuffers: dict[tuple, object] = {}
         self.reset()
 
-    def reset(self) -> None:
-        self.frame_index = 0
+    def reset(self, frame_index: int = 0) -> None:
+        """Forget the history, as the page does on a jump; the next frame is frame
+        `frame_index` of the jitter sequence (a chunk of a longer flight, parallel.py, takes
+        the jitter the whole flight has there)."""
+        self.frame_index = frame_index
         self.previous: FrameState | None = None
 
     def _allocate(self, width: int, height: int) -> None:
@@ -84,7 +87,7 @@ class Pipeline:
                 tex.repeat_x = tex.repeat_y = False
             self._textures[name] = textures
         self._size = (width, height)
-        self.reset()
+        self.reset(self.frame_index if self.previous is None else 0)    # a reset(n) before the first frame holds
 
     def _texture(self, ref: str):
         name, _, which = ref.partition(":")
