@@ -344,6 +344,7 @@ def _relabelled(error: BaseException, label: str) -> BaseException:
 class RayStats:
     submitted: int = 0
     retried: int = 0
+    retried_tasks: list = field(default_factory=list)    # indices submitted again (a worker died)
     max_buffered: int = 0          # most results held at once, done or in flight, not yet handed on
     workers: list = field(default_factory=list)
 
@@ -473,6 +474,7 @@ class RayBackend:
                             raise WorkerError(f"{_label(tasks[index], index)}: its worker died {tries[index]} times "
                                               f"({type(exc).__name__})") from None
                         self.stats.retried += 1
+                        self.stats.retried_tasks.append(index)
                         pending.appendleft(index)
                         continue
                     if index >= next_out and index not in done:      # once, whatever was retried
@@ -587,6 +589,25 @@ def frames(runner, state: FrameState, count: int, fps: float, *, pipeline: str =
 
 
 # ---------------------------------------------------------------------------- measurement
+def seam_psnr(state: FrameState, start: int, fps: float, warmup: int, *, pipeline: str = sequence.DEFAULT_PIPELINE,
+              defines=None, serial: np.ndarray | None = None) -> float:
+    """Luminance PSNR (dB) of a temporal chunk's first frame (frame `start`, after `warmup`
+    frames of its own) against frame `start` of the serial flight (given, or rendered here):
+    how visible the seam between two chunks is. inf when they are equal."""
+    if serial is None:
+        serial = list(sequence.frames(state, start + 1, fps, pipeline=pipeline, defines=defines))[start]
+    chunk = temporal_chunk(TemporalChunk(state, start, 1, fps, min(warmup, start), pipeline, _items(defines)))[0]
+    return luminance_psnr(chunk, serial)
+
+
+def luminance_psnr(image: np.ndarray, reference: np.ndarray) -> float:
+    """Luminance PSNR (dB, 0-255) of an RGB frame against another; inf when equal."""
+    from .renderer import luminance
+
+    error = np.mean((luminance(image) - luminance(reference)) ** 2)
+    return float("inf") if error == 0 else float(10.0 * np.log10(255.0 ** 2 / error))
+
+
 def _echo(image: np.ndarray) -> np.ndarray:
     return image
 
@@ -605,7 +626,50 @@ def transfer_seconds(runner: RayBackend, width: int = 1280, height: int = 720, r
     return float(np.median(times))
 
 
-if __name__ == "__main__":  # pragma: no cover - python -m bloom_passage.parallel: the transfer figure
-    with RayBackend("auto", 1) as ray_runner:
-        for w, h in ((320, 180), (1280, 720), (1920, 1080)):
-            print(f"{w}x{h}: {1000 * transfer_seconds(ray_runner, w, h):.2f} ms per round trip", file=sys.stdout)
+def _measure(argv=None) -> int:
+    """python -m bloom_passage.parallel: docs/cluster.md's figures (the seam, the transfer of
+    a frame, a film on 1 and 2 actors against the serial run)."""
+    import argparse
+
+    parser = argparse.ArgumentParser(prog="python -m bloom_passage.parallel", description=_measure.__doc__)
+    parser.add_argument("--width", type=int, default=160)
+    parser.add_argument("--height", type=int, default=90)
+    parser.add_argument("--frames", type=int, default=8, help="film frames timed (default 8)")
+    parser.add_argument("--seam-start", type=int, default=48, help="the chunk's first frame (default 48)")
+    parser.add_argument("--skip", choices=("seam", "transfer", "film"), nargs="*", default=[])
+    args = parser.parse_args(argv)
+    state = FrameState(width=args.width, height=args.height)
+    fps = 60.0
+    if "seam" not in args.skip:
+        serial = list(sequence.frames(state, args.seam_start + 1, fps))[args.seam_start]
+        for warmup in (0, 4, 8, 16, 32):
+            print(f"seam: {args.width}x{args.height}, frame {args.seam_start}, warm-up {warmup:2d}: "
+                  f"luminance PSNR {seam_psnr(state, args.seam_start, fps, warmup, serial=serial):.2f} dB", flush=True)
+    if "film" in args.skip and "transfer" in args.skip:
+        return 0
+    began = time.perf_counter()
+    if "film" not in args.skip:
+        list(sequence.film_frames(state, args.frames, fps))
+        serial_s = time.perf_counter() - began
+        print(f"film {args.width}x{args.height}, {args.frames} frames: serial {serial_s:.1f} s "
+              f"({args.frames / serial_s:.3f} frames/s)", flush=True)
+    for workers in (1, 2):
+        with RayBackend("auto", workers) as runner:
+            if "transfer" not in args.skip and workers == 1:
+                for w, h in ((320, 180), (1280, 720), (1920, 1080)):
+                    print(f"transfer: {w}x{h} frame to a worker and back, median "
+                          f"{1000 * transfer_seconds(runner, w, h):.1f} ms", flush=True)
+            if "film" in args.skip:
+                continue
+            list(film_frames(runner, state, 1, fps))         # compile on every worker outside the clock
+            list(runner.map(film_frame, [FilmFrame(state, 0, fps)] * workers))
+            began = time.perf_counter()
+            list(film_frames(runner, state, args.frames, fps))
+            seconds = time.perf_counter() - began
+            print(f"film on {workers} Ray worker(s): {seconds:.1f} s ({args.frames / seconds:.3f} frames/s)",
+                  flush=True)
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(_measure())
