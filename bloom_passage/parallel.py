@@ -53,7 +53,7 @@ ACTOR_RESTARTS = 2       # Ray restarts a dead actor this often (max_restarts) b
 SEAM_WARMUP = 16         # frames a temporal chunk flies before its first frame (sequence.WARMUP_FRAMES)
 CHUNK_FRAMES = 48        # at most this many frames per temporal chunk (16 warm-up frames: 1/3 extra work)
 # Environment a worker takes from the driver: the shader folder and the cache location must be
-# the driver's, or its frames would not be (the shaders are checked anyway: shader_digest).
+# the driver's, or its frames would not be (the shaders are checked anyway: code_digest).
 FORWARDED_ENV = ("BLOOM_PASSAGE_SHADER_DIR", "BLOOM_PASSAGE_CACHE", "LP_NUM_THREADS")
 
 
@@ -96,15 +96,15 @@ def pipeline_for(name: str, defines=None, shutter_angle: float | None = None):
     return _pipeline(name, _items(defines), DEFAULT_SHUTTER_ANGLE if shutter_angle is None else float(shutter_angle))
 
 
-def shader_digest() -> str:
-    """sha256 of every file of the shader folder (names and bytes): workers whose shaders differ
-    from the driver's would render other frames."""
+def code_digest() -> str:
+    """sha256 of the shader folder's files and the package's Python files (names and bytes):
+    a worker whose digest differs from the driver's would render other frames."""
     from .resources import shader_dir
 
     digest = hashlib.sha256()
-    root = shader_dir()
-    for path in sorted(p for p in root.rglob("*") if p.is_file()):
-        digest.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes() + b"\0")
+    for root, pattern in ((shader_dir(), "*"), (Path(__file__).resolve().parent, "*.py")):
+        for path in sorted(p for p in root.rglob(pattern) if p.is_file() and "__pycache__" not in p.parts):
+            digest.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes() + b"\0")
     return digest.hexdigest()[:16]
 
 
@@ -312,7 +312,7 @@ class _Worker:
         from .gl import renderer_string
 
         return {"pid": os.getpid(), "host": socket.gethostname(), "device": self.device,
-                "gl": renderer_string(), "shaders": shader_digest()}
+                "gl": renderer_string(), "digest": code_digest()}
 
     def run(self, kernel: Callable, task):
         return kernel(task)
@@ -385,12 +385,16 @@ class RayBackend:
         import logging
 
         ray = self.ray
-        options = dict(logging_level=logging.WARNING, include_dashboard=False, log_to_driver=True)
+        # The runtime_env puts this copy of the package first on the workers' path: on this
+        # machine the workers import it even from a checkout; elsewhere the path is absent and
+        # the installed package is used (code_digest checks it is the same).
+        options = dict(logging_level=logging.WARNING, include_dashboard=False, log_to_driver=True,
+                       runtime_env=local_runtime_env())
         if address == "auto":
             try:
                 ray.init(address="auto", **options)
             except ConnectionError:
-                ray.init(runtime_env=local_runtime_env(), **options)
+                ray.init(**options)
         else:
             try:
                 ray.init(address=address, **options)
@@ -412,16 +416,17 @@ class RayBackend:
 
     def _check_workers(self) -> None:
         """Every worker up, with a GL context and the driver's shaders: else one error now."""
-        expected = shader_digest()
+        expected = code_digest()
         for rank, actor in enumerate(self.actors):
             try:
                 info = self.ray.get(actor.hello.remote())
             except self.ray.exceptions.RayError as exc:
                 cause = _cause(exc)
                 raise _relabelled(cause, f"worker {rank}") from None
-            if info["shaders"] != expected:
-                raise WorkerError(f"worker {rank} on {info['host']} has other shaders than this machine "
-                                  f"({info['shaders']} against {expected}): install the same bloom-passage there")
+            if info["digest"] != expected:
+                raise WorkerError(f"worker {rank} on {info['host']} has other shaders or code than this machine "
+                                  f"(digest {info['digest']} against {expected}): install the same bloom-passage "
+                                  "there")
             self.stats.workers.append(info)
 
     def describe(self) -> str:
@@ -647,29 +652,30 @@ def _measure(argv=None) -> int:
                   f"luminance PSNR {seam_psnr(state, args.seam_start, fps, warmup, serial=serial):.2f} dB", flush=True)
     if "film" in args.skip and "transfer" in args.skip:
         return 0
-    began = time.perf_counter()
+
+    def timed(runner, name: str) -> None:
+        # every worker compiles (and renders one frame) outside the clock
+        list(runner.map(film_frame, [FilmFrame(state, 0, fps)] * runner.workers))
+        began = time.perf_counter()
+        list(film_frames(runner, state, args.frames, fps))
+        seconds = time.perf_counter() - began
+        print(f"film {args.width}x{args.height}, {args.frames} frames, {name}: {seconds:.1f} s "
+              f"({args.frames / seconds:.3f} frames/s)", flush=True)
+
     if "film" not in args.skip:
-        list(sequence.film_frames(state, args.frames, fps))
-        serial_s = time.perf_counter() - began
-        print(f"film {args.width}x{args.height}, {args.frames} frames: serial {serial_s:.1f} s "
-              f"({args.frames / serial_s:.3f} frames/s)", flush=True)
+        timed(InProcess(), "in-process")
     for workers in (1, 2):
         with RayBackend("auto", workers) as runner:
             if "transfer" not in args.skip and workers == 1:
                 for w, h in ((320, 180), (1280, 720), (1920, 1080)):
                     print(f"transfer: {w}x{h} frame to a worker and back, median "
                           f"{1000 * transfer_seconds(runner, w, h):.1f} ms", flush=True)
-            if "film" in args.skip:
-                continue
-            list(film_frames(runner, state, 1, fps))         # compile on every worker outside the clock
-            list(runner.map(film_frame, [FilmFrame(state, 0, fps)] * workers))
-            began = time.perf_counter()
-            list(film_frames(runner, state, args.frames, fps))
-            seconds = time.perf_counter() - began
-            print(f"film on {workers} Ray worker(s): {seconds:.1f} s ({args.frames / seconds:.3f} frames/s)",
-                  flush=True)
+            if "film" not in args.skip:
+                timed(runner, f"{workers} Ray worker(s)")
     return 0
 
 
-if __name__ == "__main__":  # pragma: no cover
-    raise SystemExit(_measure())
+if __name__ == "__main__":  # pragma: no cover - run as the package's module, so kernels pickle by name
+    from bloom_passage.parallel import _measure as measure
+
+    raise SystemExit(measure())

@@ -94,18 +94,18 @@ def test_egl_lists_this_machines_devices(gl_context):
     assert all(d is None or isinstance(d, int) for d in devices)
 
 
-def test_shader_digest_follows_the_shader_folder(tmp_path, monkeypatch):
+def test_code_digest_follows_the_shader_folder(tmp_path, monkeypatch):
     import shutil
 
     from bloom_passage.resources import shader_dir
 
-    here = parallel.shader_digest()
+    here = parallel.code_digest()
     copy = tmp_path / "shaders"
     shutil.copytree(shader_dir(), copy)
     monkeypatch.setenv("BLOOM_PASSAGE_SHADER_DIR", str(copy))
-    assert parallel.shader_digest() == here
+    assert parallel.code_digest() == here
     (copy / "render.frag").write_text((copy / "render.frag").read_text() + "\n// one more line\n")
-    assert parallel.shader_digest() != here
+    assert parallel.code_digest() != here
 
 
 def test_without_ray_asking_for_it_names_the_extra(monkeypatch):

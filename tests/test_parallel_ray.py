@@ -129,7 +129,7 @@ def test_workers_with_other_shaders_are_refused_before_any_task(cluster, tmp_pat
     other = tmp_path / "shaders"
     shutil.copytree(shader_dir(), other)
     (other / "render.frag").write_text((other / "render.frag").read_text() + "\n// edited\n")
-    with pytest.raises(parallel.WorkerError, match="other shaders than this machine"):
+    with pytest.raises(parallel.WorkerError, match="other shaders or code than this machine"):
         parallel.RayBackend(workers=1, env={"BLOOM_PASSAGE_SHADER_DIR": str(other)})
 
 
