@@ -4,11 +4,11 @@
 // to the canvas. The camera is in the shader (u_camZ, u_gaze); this file owns the clock, the
 // controls, the URL state and the failure paths.
 
-import { assembleProgram } from "./shader-assembly.js";
+import { assembleProgram, programFiles } from "./shader-assembly.js";
 import { RenderScaleController, scaledSize } from "./render-scale.js";
 import { formatState, parseState, SEED_LIMIT } from "./url-state.js";
 import { Flight } from "./flight.js";
-import { GpuPipeline, STILL_FRAMES, breaksHistory, passPrograms, stageDefines, supported } from "./pipeline.js";
+import { GpuPipeline, STILL_FRAMES, breaksHistory, passPrograms, stageDefines, supported, upsampleFactor } from "./pipeline.js";
 import { attachRecorder } from "./recorder.js";
 
 const STAGE_KEYS = { t: "temporal", a: "taa", m: "blur", p: "prefilter" };
@@ -141,8 +141,7 @@ async function loadSources() {
   for (const name of ["raw", "temporal"]) for (const p of passPrograms(manifest, name)) programs.add(p.program);
   const names = new Set();
   for (const program of programs) {
-    const spec = manifest.programs[program];
-    if (!spec) throw new Error(`manifest.json has no program '${program}'`);
+    const spec = programFiles(manifest, program);     // groups ("@scene") expanded
     for (const file of [...spec.vertex, ...spec.fragment]) names.add(file);
   }
   const files = [...names];
@@ -203,7 +202,8 @@ function assemblePipeline(manifest, texts) {
   const name = pipelineName(manifest);
   const programs = passPrograms(manifest, name, stageDefines(view.stages))
     .map((p) => ({ pass: p.pass, assembled: assembleProgram(manifest, texts, p.program, p.defines) }));
-  return { name, manifest, programs };
+  const upsample = upsampleFactor(texts["settings.glsl"], stageDefines(view.stages));
+  return { name, manifest, programs, upsample };
 }
 
 function installPipeline(assembled) {
@@ -215,7 +215,7 @@ function installPipeline(assembled) {
     throw error;
   }
   if (gpu.pipeline) gpu.pipeline.dispose();
-  gpu.pipeline = new GpuPipeline(gl, assembled.manifest, assembled.name, built);
+  gpu.pipeline = new GpuPipeline(gl, assembled.manifest, assembled.name, built, assembled.upsample);
   page.pipeline = assembled.name;
   lastGood = assembled;
   page.compiles += 1;
