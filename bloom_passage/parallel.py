@@ -230,11 +230,22 @@ def _import_ray():
 
 
 def ray_available() -> bool:
+    """Whether Ray imports (slow: ray_installed() asks without importing it)."""
     try:
         _import_ray()
     except RayMissing:
         return False
     return True
+
+
+def ray_installed() -> bool:
+    """Whether a `ray` package is installed, without importing it (the option check)."""
+    import importlib.util
+
+    try:
+        return importlib.util.find_spec("ray") is not None
+    except (ImportError, ValueError):
+        return False
 
 
 def local_runtime_env() -> dict:
