@@ -9,10 +9,10 @@ import threading
 import traceback
 from pathlib import Path
 
-from . import sequence, server, video
-from .cliutil import (OneLineParser, add_pipeline_arguments, add_state_arguments, add_verbose_argument,
-                      output_folder, pipeline_from_args, png_path, positive_float, positive_int, progress,
-                      shutter_angle, state_from_args)
+from . import parallel, sequence, server, video
+from .cliutil import (OneLineParser, add_cluster_arguments, add_pipeline_arguments, add_state_arguments,
+                      add_verbose_argument, backend_from_args, output_folder, pipeline_from_args, png_path,
+                      positive_float, positive_int, progress, shutter_angle, state_from_args)
 from .diagnostics import botany, budget, flicker, steps, sweep, temporal
 from .diagnostics.common import save_png
 
@@ -36,17 +36,39 @@ def run_render(args) -> int:
     if args.out_dir is not None and args.out is not None:
         raise ValueError("--out names a single frame; a sequence's frames go to --out-dir")
     state.validate_sequence(count or 1, fps)
+    if args.ray is not None and not args.film and count is None:
+        raise ValueError("--ray renders a film (--film) or a sequence (--frames N); a single pipeline frame "
+                         "renders here")
     what = "film" if args.film else choice.pipeline
-    if args.film:
-        images = sequence.film_frames(state, count or 1, fps, instants=args.instants, supersample=args.supersample,
-                                      shutter_angle=args.shutter_angle, renderer=Renderer(defines=choice.defines))
-    elif count is None and choice.pipeline == "raw":
-        images = iter([Renderer(defines=choice.defines, progress=True).render(state)])
-    elif count is None:
-        images = iter([sequence.single_frame(state, fps, pipeline=choice.pipeline, defines=choice.defines,
-                                             warmup=args.warmup, still=choice.still, progress=True)])
-    else:
-        images = sequence.frames(state, count, fps, pipeline=choice.pipeline, defines=choice.defines)
+    with backend_from_args(args) as runner:
+        if args.ray is not None:             # the tasks' own progress counts finished frames
+            if args.film:
+                images = parallel.film_frames(runner, state, count or 1, fps, instants=args.instants,
+                                              supersample=args.supersample, shutter_angle=args.shutter_angle,
+                                              defines=choice.defines, desc="render")
+            else:
+                images = parallel.frames(runner, state, count, fps, pipeline=choice.pipeline,
+                                         defines=choice.defines, desc="render")
+            return _write_frames(args, state, images, count, fps, what, shown=True)
+        if args.film:
+            images = sequence.film_frames(state, count or 1, fps, instants=args.instants,
+                                          supersample=args.supersample, shutter_angle=args.shutter_angle,
+                                          renderer=Renderer(defines=choice.defines))
+        elif count is None and choice.pipeline == "raw":
+            images = iter([Renderer(defines=choice.defines, progress=True).render(state)])
+        elif count is None:
+            images = iter([sequence.single_frame(state, fps, pipeline=choice.pipeline, defines=choice.defines,
+                                                 warmup=args.warmup, still=choice.still, progress=True)])
+        else:
+            images = sequence.frames(state, count, fps, pipeline=choice.pipeline, defines=choice.defines)
+        return _write_frames(args, state, images, count, fps, what, shown=False)
+
+
+def _write_frames(args, state, images, count, fps: float, what: str, shown: bool) -> int:
+    """The frame (the last of a --state's frames=N) to --out, or a sequence to --out-dir;
+    shown: the images show their own progress (Ray's tasks)."""
+    if not shown and count:
+        images = progress(images, count, "render", unit="frame")
     if args.out_dir is None:
         # one frame: a --state with the page's frames=N shows the last of its N frames
         out = args.out
@@ -56,13 +78,13 @@ def run_render(args) -> int:
             except argparse.ArgumentTypeError as exc:
                 raise ValueError(f"--out {DEFAULT_OUT} (the default): {exc}") from None
         image = None
-        for image in (progress(images, count, "render", unit="frame") if count else images):
+        for image in images:
             pass
         path = save_png(image, out)
         print(f"wrote {path} ({state.width}x{state.height}, z={state.z:g}, seed={state.seed}, {what})")
         return 0
     out_dir = Path(args.out_dir)
-    for index, image in enumerate(progress(images, count, "render", unit="frame")):
+    for index, image in enumerate(images):
         save_png(image, out_dir / f"frame_{index:04d}.png")
     print(f"wrote {count} frames to {out_dir} ({state.width}x{state.height}, "
           f"dt=1/{fps:g} s, speed={state.speed:g} m/s, {what})")
@@ -95,6 +117,7 @@ def build_parser() -> OneLineParser:
                            f"box-filtered (default {sequence.FILM_SUPERSAMPLE})")
     film.add_argument("--shutter-angle", type=shutter_angle, default=sequence.FILM_SHUTTER_ANGLE,
                       help="open part of the frame interval, degrees, centred on the frame (default 360)")
+    add_cluster_arguments(render, "film or the --frames sequence")
     add_verbose_argument(render)
     render.set_defaults(func=run_render)
 
@@ -140,7 +163,7 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         if isinstance(exc, ShaderCompileError):
             sys.stderr.write(f"{name}: shader error: {exc}\n")
-        elif isinstance(exc, (GLUnavailable, ShaderFolderError)):
+        elif isinstance(exc, (GLUnavailable, ShaderFolderError, parallel.RayMissing, parallel.WorkerError)):
             sys.stderr.write(f"{name}: {exc}\n")
         elif isinstance(exc, OSError):
             sys.stderr.write(f"{name}: error: {exc.strerror or exc}"

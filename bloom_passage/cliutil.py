@@ -422,6 +422,41 @@ def pipeline_from_args(args) -> PipelineChoice:
     return choice
 
 
+# ---------------------------------------------------------------------------- cluster (parallel.py)
+_RAY_ADDRESS = re.compile(r"^(?:ray://)?(?:\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9](?:[A-Za-z0-9.-]*[A-Za-z0-9])?):(\d{1,5})$")
+
+
+def ray_address(text: str) -> str:
+    """--ray: `auto`, or a Ray cluster's HOST:PORT (ray://HOST:PORT for Ray Client); Ray must
+    be installed (the optional extra)."""
+    from .parallel import RAY_EXTRA, ray_installed
+
+    match = _RAY_ADDRESS.fullmatch(text)
+    if text != "auto" and not (match and 1 <= int(match.group(1)) <= 65535):
+        raise argparse.ArgumentTypeError(f"must be auto or a Ray cluster's HOST:PORT (port 1..65535; "
+                                         f"ray://HOST:PORT for Ray Client), got {text!r}")
+    if not ray_installed():
+        raise argparse.ArgumentTypeError(f"needs Ray, which is not installed: {RAY_EXTRA}")
+    return text
+
+
+def add_cluster_arguments(parser: argparse.ArgumentParser, work: str = "frames") -> None:
+    group = parser.add_argument_group("cluster: the work as Ray tasks (the optional extra, docs/cluster.md)")
+    group.add_argument("--ray", type=ray_address, metavar="auto|ADDRESS",
+                       help=f"render the {work} on Ray: auto joins the cluster this machine belongs to (or starts "
+                            "a local one for the run); ADDRESS is a cluster's HOST:PORT")
+    group.add_argument("--workers", type=positive_int, metavar="N",
+                       help="with --ray: how many workers (Ray actors, one EGL context each; default one per GPU "
+                            "of the cluster, else one per node)")
+
+
+def backend_from_args(args):
+    """The backend the options ask for (parallel.backend): in-process without --ray."""
+    from .parallel import backend
+
+    return backend(getattr(args, "ray", None), getattr(args, "workers", None))
+
+
 def add_verbose_argument(parser: argparse.ArgumentParser, help_text: str | None = None) -> None:
     parser.add_argument("--verbose", action="store_true",
                         help=help_text or "on an error, print the Python traceback too")

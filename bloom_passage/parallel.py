@@ -205,7 +205,9 @@ class InProcess:
     name = "in-process"
     workers = 1
 
-    def map(self, kernel: Callable, tasks: Iterable, *, desc: str | None = None, unit: str = "task") -> Iterator:
+    def map(self, kernel: Callable, tasks: Iterable, *, desc: str | None = None, unit: str = "task",
+            window: int | None = None) -> Iterator:
+        """kernel(task) for each task, in order, here (window: the Ray backend's; one here)."""
         tasks = list(tasks)
         items = (kernel(task) for task in tasks)
         yield from (items if desc is None else _progress(items, len(tasks), desc, unit))
@@ -445,11 +447,13 @@ class RayBackend:
         gl = sorted({w["gl"] for w in self.stats.workers})
         return f"{self.workers} Ray worker(s) on {', '.join(hosts)} ({'; '.join(gl)})"
 
-    def map(self, kernel: Callable, tasks: Iterable, *, desc: str | None = None, unit: str = "task") -> Iterator:
+    def map(self, kernel: Callable, tasks: Iterable, *, desc: str | None = None, unit: str = "task",
+            window: int | None = None) -> Iterator:
         """kernel(task) for each task, in task order, computed on the actors. At most
-        self.window results are submitted and not yet handed on (the reorder buffer's bound).
-        The progress (desc) counts tasks as they finish, in whatever order."""
+        `window` (default self.window) results are submitted and not yet handed on: the
+        reorder buffer's bound. The progress (desc) counts tasks as they finish, in any order."""
         ray = self.ray
+        window = max(1, window or self.window)
         tasks = list(tasks)
         pending = deque(range(len(tasks)))        # not yet submitted (or to submit again)
         tries = [0] * len(tasks)
@@ -461,7 +465,7 @@ class RayBackend:
         bar = _TaskProgress(len(tasks), desc, unit)
 
         def submit() -> None:
-            while pending and pending[0] < next_out + self.window:
+            while pending and pending[0] < next_out + window:
                 actor = min(self.actors, key=lambda a: load[id(a)])
                 if load[id(actor)] >= IN_FLIGHT:
                     return
@@ -601,7 +605,10 @@ def frames(runner, state: FrameState, count: int, fps: float, *, pipeline: str =
                           desc=desc, unit="frame")
     tasks = [TemporalChunk(state, a, n, fps, w, pipeline, _items(defines), shutter_angle)
              for a, n, w in plan_chunks(count, runner.workers, warmup, chunk_frames)]
-    return (image for chunk in runner.map(temporal_chunk, tasks, desc=desc, unit="chunk") for image in chunk)
+    # A chunk is up to chunk_frames frames: at most two per worker are held (one rendering, one
+    # waiting or buffered), so the driver holds at most 2 x workers x chunk_frames frames.
+    chunks = runner.map(temporal_chunk, tasks, desc=desc, unit="chunk", window=2 * runner.workers)
+    return (image for chunk in chunks for image in chunk)
 
 
 # ---------------------------------------------------------------------------- measurement

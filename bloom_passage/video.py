@@ -27,9 +27,9 @@ from pathlib import Path
 
 import numpy as np
 
-from . import sequence
-from .cliutil import (add_state_arguments, int_in, nonnegative_int, positive_float, shutter_angle,
-                      positive_int, progress, state_from_args)
+from . import parallel, sequence
+from .cliutil import (add_cluster_arguments, add_state_arguments, backend_from_args, int_in, nonnegative_int,
+                      positive_float, shutter_angle, positive_int, progress, state_from_args)
 from .state import MAX_SIZE, FrameState
 
 DEFAULT_SECONDS = 2.0
@@ -191,6 +191,15 @@ def source_frames(plan: Plan, renderer=None):
     return sequence.frames(plan.state, plan.count, plan.fps, pipeline=plan.pipeline, renderer=renderer)
 
 
+def task_frames(plan: Plan, runner, desc: str = "video"):
+    """The plan's frames as tasks on a parallel backend (parallel.py: the same frames as
+    source_frames for the film and raw; a temporal flight in chunks), in order, with a
+    progress over finished tasks."""
+    if plan.film is not None:
+        return parallel.film_frames(runner, plan.state, plan.count, plan.fps, desc=desc, **plan.film)
+    return parallel.frames(runner, plan.state, plan.count, plan.fps, pipeline=plan.pipeline, desc=desc)
+
+
 def _padded(image: np.ndarray, pad: tuple[int, int]) -> np.ndarray:
     if pad == (0, 0):
         return image
@@ -237,15 +246,16 @@ def _temporary_beside(out: Path) -> Path:
     return Path(name)
 
 
-def encode(plan: Plan, images, *, desc: str = "video") -> int:
+def encode(plan: Plan, images, *, desc: str | None = "video") -> int:
     """Stream `images` to ffmpeg into a temporary file beside plan.out, renamed to plan.out
     once ffmpeg has finished; returns the number of frames. The file is made only once the
     first frame exists (so a GL or shader failure touches nothing), and on any error or
-    interrupt ffmpeg is killed and the temporary file removed."""
+    interrupt ffmpeg is killed and the temporary file removed. desc=None: no progress here
+    (the images show their own)."""
     temporary = encoder = None
     written = 0
     try:
-        for image in progress(images, plan.count, desc, unit="frame", percent=True):
+        for image in (images if desc is None else progress(images, plan.count, desc, unit="frame", percent=True)):
             image = np.ascontiguousarray(_padded(image, plan.pad))
             if encoder is None:
                 temporary = _temporary_beside(plan.out)
@@ -291,7 +301,11 @@ def run(args) -> int:
         width, height = plan.size
         sys.stderr.write(f"note: {plan.state.width}x{plan.state.height} padded to {width}x{height} "
                          f"(yuv420p needs even sides; the last column/row is repeated)\n")
-    count = encode(plan, source_frames(plan, Renderer()))
+    with backend_from_args(args) as runner:
+        if args.ray is None:
+            count = encode(plan, source_frames(plan, Renderer()))
+        else:
+            count = encode(plan, task_frames(plan, runner), desc=None)
     width, height = plan.size
     size_kb = plan.out.stat().st_size / 1024
     quality = f", crf {plan.crf}" if plan.crf is not None else ("" if plan.loop else ", plays once")
@@ -335,4 +349,5 @@ def register(sub) -> None:
                      help=".mp4/.webm: pad an odd width or height by repeating the last column/row "
                           "(yuv420p needs even sides); without it an odd size is refused")
     enc.add_argument("--no-loop", action="store_true", help=".gif: play once (default: loop forever)")
+    add_cluster_arguments(p, "video's frames (a temporal flight in chunks, docs/cluster.md)")
     p.set_defaults(func=run)

@@ -130,3 +130,63 @@ def test_a_raising_task_names_its_frame():
     assert isinstance(error, ShaderCompileError) and str(error) == "film frame 4: render.frag:12: syntax error"
     odd = parallel._relabelled(KeyError("x"), "frame 2")         # KeyError quotes its message: not kept
     assert isinstance(odd, parallel.WorkerError) and str(odd).startswith("frame 2: KeyError")
+
+
+# ---------------------------------------------------------------------------- the commands, without Ray
+RAY_COMMANDS = {
+    "render": ["render", "--film", "--frames", "2", "--width", "32", "--height", "18", "--out-dir", "{d}/frames"],
+    "video": ["video", "--film", "--frames", "2", "--width", "32", "--height", "18", "--out", "{d}/v.mp4"],
+    "temporal": ["temporal", "--frames", "3", "--width", "32", "--height", "18", "--json", "{d}/t.json"],
+    "sweep": ["sweep", "--quick", "--width", "32", "--height", "18", "--out-dir", "{d}/sweep"],
+    "steps": ["steps", "--seed", "1", "2", "--json", "{d}/s.json"],
+}
+
+
+def _argv(name: str, folder) -> list[str]:
+    return [word.format(d=folder) for word in RAY_COMMANDS[name]]
+
+
+def _main(argv: list[str]) -> int:
+    """cli.main's exit status, argparse's refusals (SystemExit) included."""
+    from bloom_passage import cli
+
+    try:
+        return cli.main(argv)
+    except SystemExit as exc:
+        return exc.code
+
+
+def _one_line(text: str) -> str:
+    lines = text.strip().splitlines()
+    assert len(lines) == 1, text
+    return lines[0]
+
+
+@pytest.mark.parametrize("name", sorted(RAY_COMMANDS))
+def test_ray_without_ray_installed_is_one_line_naming_the_extra(name, tmp_path, monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "ray", None)
+    assert _main([*_argv(name, tmp_path), "--ray", "auto"]) == 2
+    line = _one_line(capsys.readouterr().err)
+    assert "--ray" in line and "pip install 'bloom-passage[ray]'" in line
+    assert list(tmp_path.iterdir()) == []                 # refused before any work
+
+
+@pytest.mark.parametrize("name", sorted(RAY_COMMANDS))
+def test_workers_without_ray_is_refused_before_any_work(name, tmp_path, capsys):
+    assert _main([*_argv(name, tmp_path), "--workers", "2"]) == 2
+    assert "--workers needs --ray" in _one_line(capsys.readouterr().err)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("address", ["", "nohost", "head:0", "head:70000", "http://head:6379", "a b:1"])
+def test_a_bad_ray_address_is_refused(address, tmp_path, capsys):
+    assert _main([*_argv("render", tmp_path), "--ray", address]) == 2
+    assert "--ray" in _one_line(capsys.readouterr().err)
+
+
+@pytest.mark.parametrize("address", ["auto", "head:6379", "10.0.0.5:6379", "ray://head:10001", "[::1]:6379"])
+def test_good_ray_addresses_parse(address, monkeypatch):
+    from bloom_passage.cliutil import ray_address
+
+    monkeypatch.setattr(parallel, "ray_installed", lambda: True)
+    assert ray_address(address) == address

@@ -151,3 +151,138 @@ def test_temporal_chunks_join_the_serial_flight_at_a_measured_seam(two_workers):
     assert all(np.array_equal(a, b) for a, b in zip(serial[:6], got[:6]))
     seam = parallel.luminance_psnr(got[6], serial[6])
     assert SEAM_WARMUP_4_DB < seam < float("inf"), f"seam {seam:.2f} dB"
+
+
+# ---------------------------------------------------------------------------- the commands on Ray
+# In this module Ray is initialised (the cluster fixture): `--ray auto` in cli.main uses it,
+# and leaves it running, as it would a cluster it joined.
+def _png_folder(folder) -> list[np.ndarray]:
+    from PIL import Image
+
+    return [np.asarray(Image.open(p).convert("RGB")) for p in sorted(folder.glob("frame_*.png"))]
+
+
+FILM_ARGS = ["--width", "32", "--height", "18", "--instants", "2", "--supersample", "2"]
+
+
+def test_render_film_and_video_on_ray_are_the_serial_frames(cluster, tmp_path):
+    from test_video import decode
+
+    from bloom_passage import cli
+
+    for name, extra in (("serial", []), ("ray", ["--ray", "auto", "--workers", "2"])):
+        assert cli.main(["render", "--film", "--frames", "6", *FILM_ARGS, "--out-dir", str(tmp_path / name),
+                         *extra]) == 0
+        assert cli.main(["video", "--film", "--frames", "6", *FILM_ARGS, "--out", str(tmp_path / f"{name}.mp4"),
+                         *extra]) == 0
+    serial, got = _png_folder(tmp_path / "serial"), _png_folder(tmp_path / "ray")
+    assert len(serial) == len(got) == 6
+    assert all(np.array_equal(a, b) for a, b in zip(serial, got))
+    # the video's frames are the PNGs' (encoded alike: the decoded frames are the serial video's)
+    video_serial, _ = decode(tmp_path / "serial.mp4")
+    video_ray, _ = decode(tmp_path / "ray.mp4")
+    assert len(video_ray) == 6
+    assert all(np.array_equal(a, b) for a, b in zip(video_serial, video_ray))
+
+
+def _json(path):
+    import json
+
+    return json.loads(path.read_text())
+
+
+def _without_ms(value):
+    if isinstance(value, dict):
+        return {k: _without_ms(v) for k, v in value.items() if k not in ("ms", "repeats")}
+    if isinstance(value, list):
+        return [_without_ms(v) for v in value]
+    return value
+
+
+def test_a_sweep_on_ray_has_the_serial_figures(cluster, tmp_path):
+    from bloom_passage import cli
+
+    common = ["sweep", "--quick", "--width", "32", "--height", "18", "--z", "6", "--repeats", "1"]
+    assert cli.main([*common, "--out-dir", str(tmp_path / "serial")]) == 0
+    assert cli.main([*common, "--out-dir", str(tmp_path / "ray"), "--ray", "auto", "--workers", "2"]) == 0
+    serial, got = _json(tmp_path / "serial" / "sweep.json"), _json(tmp_path / "ray" / "sweep.json")
+    assert len(got["rows"]) == 4
+    assert _without_ms(got) == _without_ms(serial)        # evaluations, PSNR, SSIM, exhausted, front
+    assert all(row["ms"] > 0 for row in got["rows"])       # timed on the workers
+
+
+def test_steps_over_seeds_on_ray_has_the_serial_figures(cluster, tmp_path):
+    from bloom_passage import cli
+
+    common = ["steps", "--seed", "1", "2", "--z", "6", "--samples", "400"]
+    assert cli.main([*common, "--json", str(tmp_path / "serial.json")]) == 0
+    assert cli.main([*common, "--json", str(tmp_path / "ray.json"), "--ray", "auto", "--workers", "2"]) == 0
+    serial, got = _json(tmp_path / "serial.json"), _json(tmp_path / "ray.json")
+    assert len(got["runs"]) == 2 and got == serial
+
+
+def test_temporal_film_and_its_check_on_ray_are_the_serial_ones(two_workers):
+    from bloom_passage.diagnostics import temporal
+
+    film = dict(instants=2, supersample=2, defines={"BP_PREFILTER": 0}, cache=False)
+    serial = temporal.film_stack(STATE, 3, FPS, **film)
+    got = temporal.film_stack(STATE, 3, FPS, runner=two_workers, **film)
+    assert got.shape == (3, 18, 32, 3) and np.array_equal(got, serial)
+    check = dict(instants=2, supersample=1, cache=False)          # the doubled frame: 4 instants x 2^2
+    assert temporal.film_convergence(STATE, FPS, 1, runner=two_workers, **check) == \
+        temporal.film_convergence(STATE, FPS, 1, **check)
+
+
+@pytest.mark.slow
+def test_temporal_film_on_ray_is_the_serial_film(cluster, tmp_path):
+    """The command end to end (50 s here: every method's sequence renders twice)."""
+    from bloom_passage import cli
+
+    common = ["temporal", "--frames", "3", *FILM_ARGS, "--warmup", "2", "--no-cache", "--no-film-check"]
+    assert cli.main([*common, "--json", str(tmp_path / "serial.json")]) == 0
+    assert cli.main([*common, "--json", str(tmp_path / "ray.json"), "--ray", "auto", "--workers", "2"]) == 0
+    assert _without_ms(_json(tmp_path / "ray.json")) == _without_ms(_json(tmp_path / "serial.json"))
+
+
+def test_render_on_ray_needs_a_film_or_frames(cluster, tmp_path, capsys):
+    from bloom_passage import cli
+
+    assert cli.main(["render", "--width", "32", "--height", "18", "--out", str(tmp_path / "f.png"),
+                     "--ray", "auto"]) == 2
+    assert "--ray" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_ctrl_c_during_a_ray_film_leaves_nothing_behind(cluster, tmp_path):
+    """SIGINT once the encoder has frames: exit 130 with one line, no file, and the workers
+    gone (the cluster's CPUs free again: each actor holds one)."""
+    import signal
+    import subprocess
+    import sys
+
+    out = tmp_path / "film.mp4"
+    env = {**os.environ, "PYTHONPATH": str(parallel.Path(parallel.__file__).resolve().parent.parent)}
+    process = subprocess.Popen([sys.executable, "-m", "bloom_passage", "video", "--film", "--frames", "2000",
+                                *FILM_ARGS, "--out", str(out), "--ray", "auto", "--workers", "2"],
+                               stderr=subprocess.PIPE, text=True, env=env,
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:
+        deadline = time.monotonic() + 120
+        while not any(".partial." in p.name for p in tmp_path.iterdir()):
+            assert process.poll() is None, process.communicate()[1]
+            assert time.monotonic() < deadline, "the encoder never started"
+            time.sleep(0.05)
+        time.sleep(0.5)
+        process.send_signal(signal.SIGINT)
+        _, stderr = process.communicate(timeout=60)
+    finally:
+        if process.poll() is None:
+            process.kill()
+    assert process.returncode == 130, stderr
+    assert stderr.strip().splitlines()[-1] == "bloom-passage video: interrupted"
+    assert "Traceback" not in stderr
+    assert list(tmp_path.iterdir()) == []
+    deadline = time.monotonic() + 30
+    while ray.available_resources().get("CPU", 0) < 2 and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert ray.available_resources().get("CPU", 0) == 2

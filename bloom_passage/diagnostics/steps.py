@@ -27,9 +27,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import settings
-from ..cliutil import (add_define_argument, add_verbose_argument, defines_from_args, int_in, json_path, progress,
-                       seed_int, setting_value, travel_coordinate, wind_clock)
+from .. import parallel, settings
+from ..cliutil import (add_cluster_arguments, add_define_argument, add_verbose_argument, backend_from_args,
+                       defines_from_args, int_in, json_path, progress, seed_int, setting_value, travel_coordinate,
+                       wind_clock)
 from .common import write_json
 from .metrics import breakdown, first_material_index, step_violations
 
@@ -279,15 +280,36 @@ def _line(r: StepReport) -> str:
             + f"; apart from that, the 7 mm minimum step lands in material at {r.min_step_pct:.2f}%")
 
 
-def run_many(factor: float, samples: int, seeds, zs, time: float, defines=None) -> dict:
+@dataclass(frozen=True)
+class StepsTask:
+    """One (seed, z) run of the step test, as a task (parallel.py)."""
+
+    factor: float
+    samples: int
+    seed: int
+    z: float
+    time: float
+    defines: tuple = ()
+
+    @property
+    def label(self) -> str:
+        return f"steps at seed {self.seed}, z {self.z:g}"
+
+
+def steps_task(task: StepsTask) -> StepReport:
+    return run_factor(task.factor, task.samples, task.seed, task.z, task.time, dict(task.defines))[0]
+
+
+def run_many(factor: float, samples: int, seeds, zs, time: float, defines=None, runner=None) -> dict:
     """The step test at one factor for every (seed, z): each run its own points; the counts
-    summed."""
+    summed. runner: a parallel backend (parallel.py) for the runs, one task each (default
+    here, one after another)."""
+    tasks = [StepsTask(factor, samples, seed, z, time, tuple(sorted(dict(defines or {}).items())))
+             for seed in seeds for z in zs]
     runs = []
-    for seed in seeds:
-        for z in zs:
-            report, _ = run_factor(factor, samples, seed, z, time, defines)
-            print("steps: " + _line(report) + f" (seed {seed}, z {z:g})", flush=True)
-            runs.append(report)
+    for task, report in zip(tasks, (runner or parallel.InProcess()).map(steps_task, tasks)):
+        print("steps: " + _line(report) + f" (seed {task.seed}, z {task.z:g})", flush=True)
+        runs.append(report)
     total = {"samples": sum(r.samples for r in runs), "violations": sum(r.violations for r in runs),
              "estimate_claims": sum(r.estimate_claims for r in runs),
              "min_step_violations": sum(r.min_step_violations for r in runs),
@@ -305,6 +327,11 @@ def run(args) -> int:
     if args.factor is None:
         args.factor = settings.value("BP_STEP_FACTOR")
     several = len(seeds) * len(zs) > 1
+    if args.ray is not None and (not several or args.sweep is not None):
+        raise ValueError("--ray runs the step test over several --seed or --z values, one task each; "
+                         "one run (or a --sweep of factors on one set of points) renders here")
+    if not several:
+        backend_from_args(args)             # refuses --workers without --ray
     if args.sweep is not None and several:
         raise ValueError("--sweep compares factors on one set of points: give one --seed and one --z")
     if args.sweep is not None:
@@ -327,7 +354,9 @@ def run(args) -> int:
         payload = {"sweep": "factor", "samples": args.samples, "seed": args.seed, "z": args.z,
                    "defines": defines, "rows": rows}
     elif several:
-        payload = run_many(args.factor, args.samples, seeds, zs, args.time, defines)
+        with backend_from_args(args) as runner:
+            payload = run_many(args.factor, args.samples, seeds, zs, args.time, defines,
+                               runner if args.ray is not None else None)
         t = payload["total"]
         mats = ", ".join(f"{k} {v}" for k, v in t["by_material"].items() if v)
         print(f"steps: {t['violations']} violations in {t['samples']} samples at factor {args.factor:g} "
@@ -361,5 +390,6 @@ def register(sub) -> None:
                    help=f"compare factors on the same points (default {' '.join(map(str, SWEEP_FACTORS))})")
     p.add_argument("--json", type=json_path, help="write the figures to this JSON file")
     add_define_argument(p)
+    add_cluster_arguments(p, "runs over several --seed or --z (one task each)")
     add_verbose_argument(p)
     p.set_defaults(func=run)

@@ -20,8 +20,8 @@ from pathlib import Path
 import numpy as np
 
 from .. import settings as build_settings
-from ..cliutil import (add_verbose_argument, nonnegative_int, output_folder, positive_int, progress, seed_int,
-                       stage_line, travel_coordinate)
+from ..cliutil import (add_cluster_arguments, add_verbose_argument, backend_from_args, nonnegative_int,
+                       output_folder, positive_int, progress, seed_int, stage_line, travel_coordinate)
 from .common import save_png, upscale, write_json
 from .metrics import exhausted_mask, pareto_front
 
@@ -147,11 +147,12 @@ def render_views(defines: dict, states, warm: bool = True) -> ViewSet:
                    float(np.mean(exhausted)))
 
 
-def time_renders(renderers, states, repeats: int) -> list[float]:
+def time_renders(renderers, states, repeats: int, show_progress: bool = True) -> list[float]:
     """Median ms per frame for each renderer, averaged over the views. Passes go round every
     setting in turn, so a busy spell on the machine lands on all of them alike."""
     times = [[[] for _ in states] for _ in renderers]
-    for _ in progress(range(repeats), repeats, "sweep timing", unit="pass", stages=True):
+    passes = range(repeats)
+    for _ in (progress(passes, repeats, "sweep timing", unit="pass", stages=True) if show_progress else passes):
         for r, renderer in enumerate(renderers):
             for v, state in enumerate(states):
                 start = time.perf_counter()
@@ -174,7 +175,53 @@ def image_error(images, references) -> tuple[float, float]:
     return psnr, ssim
 
 
-def run_sweep(states, rows: list[Setting], repeats: int = 5, check_reference: bool = False) -> SweepResult:
+@dataclass(frozen=True)
+class ViewsTask:
+    """One setting over the views as a task (parallel.py), timed by its own worker when
+    repeats > 0 (median of `repeats` renders per view)."""
+
+    label: str
+    defines: tuple
+    states: tuple
+    warm: bool = True
+    repeats: int = 0
+
+
+@dataclass
+class ViewFigures:
+    """What a ViewsTask returns: render_views' figures without the renderer, and its ms."""
+
+    images: list
+    evaluations: float
+    iterations: float
+    exhausted_pct: float
+    ms: float = float("nan")
+
+
+def views_task(task: ViewsTask) -> ViewFigures:
+    views = render_views(dict(task.defines), task.states, warm=task.warm)
+    ms = time_renders([views.renderer], task.states, task.repeats, show_progress=False)[0]
+    return ViewFigures(views.images, views.evaluations, views.iterations, views.exhausted_pct, ms)
+
+
+def _views_on(runner, states, rows: list[Setting], repeats: int, check_reference: bool):
+    """The reference, the check (if asked) and every setting as tasks on `runner`, in order."""
+    tasks = [ViewsTask("reference", tuple(sorted(fixed_march(REFERENCE_STEP).items())), tuple(states), False)]
+    if check_reference:
+        tasks.append(ViewsTask("reference check", tuple(sorted(fixed_march(REFERENCE_CHECK_STEP).items())),
+                               tuple(states), False))
+    tasks += [ViewsTask(s.label, tuple(sorted(s.defines.items())), tuple(states), True, repeats) for s in rows]
+    return iter(runner.map(views_task, tasks, desc="sweep", unit="setting"))
+
+
+def run_sweep(states, rows: list[Setting], repeats: int = 5, check_reference: bool = False,
+              runner=None) -> SweepResult:
+    """Every setting over the views against the reference. runner: a parallel backend
+    (parallel.py) renders each setting as a task, timed on its worker (the figures other than
+    ms are the serial run's); without it, the renders run here and the timing passes go
+    round every setting in turn."""
+    if runner is not None:
+        return _run_sweep_tasks(states, rows, repeats, check_reference, runner)
     stage_line(f"sweep: the reference (uniform {REFERENCE_STEP * 1000:g} mm march), {len(states)} views")
     reference = render_views(fixed_march(REFERENCE_STEP), states, warm=False)
     result = SweepResult(reference={"defines": fixed_march(REFERENCE_STEP), "evaluations": reference.evaluations},
@@ -193,15 +240,45 @@ def run_sweep(states, rows: list[Setting], repeats: int = 5, check_reference: bo
             result.images["default"] = views.images
         elif setting.label == VARIANT_LABELS["BP_CONE_THIN_GUARD"]:
             result.images["thin guard off"] = views.images
-        psnr, ssim = image_error(views.images, reference.images)
-        result.rows.append(SweepRow(
-            label=setting.label, family=setting.family, step_factor=setting.value("BP_STEP_FACTOR"),
-            max_steps=setting.value("BP_MAX_STEPS"), min_step=setting.value("BP_MIN_STEP"),
-            fixed_step=setting.value("BP_FIXED_STEP"), evaluations=views.evaluations,
-            iterations=views.iterations, psnr=psnr, ssim=ssim, exhausted_pct=views.exhausted_pct,
-            defines=dict(views.renderer.defines)))
+        result.rows.append(_row(setting, views, reference.images))
     for row, ms in zip(result.rows, time_renders(renderers, states, repeats)):
         row.ms = ms
+    return _with_front(result)
+
+
+def _row(setting: Setting, views, reference_images) -> SweepRow:
+    psnr, ssim = image_error(views.images, reference_images)
+    return SweepRow(
+        label=setting.label, family=setting.family, step_factor=setting.value("BP_STEP_FACTOR"),
+        max_steps=setting.value("BP_MAX_STEPS"), min_step=setting.value("BP_MIN_STEP"),
+        fixed_step=setting.value("BP_FIXED_STEP"), evaluations=views.evaluations,
+        iterations=views.iterations, psnr=psnr, ssim=ssim, exhausted_pct=views.exhausted_pct,
+        defines=build_settings.resolve(setting.defines))
+
+
+def _run_sweep_tasks(states, rows: list[Setting], repeats: int, check_reference: bool, runner) -> SweepResult:
+    figures = _views_on(runner, states, rows, repeats, check_reference)
+    reference = next(figures)
+    result = SweepResult(reference={"defines": fixed_march(REFERENCE_STEP), "evaluations": reference.evaluations},
+                         rows=[], images={"reference": reference.images})
+    if check_reference:
+        check = next(figures)
+        psnr, ssim = image_error(reference.images, check.images)
+        result.reference_check = {"defines": fixed_march(REFERENCE_CHECK_STEP), "evaluations": check.evaluations,
+                                  "psnr": psnr, "ssim": ssim}
+    for setting, views in zip(rows, figures):
+        if setting.family == "default":
+            result.images["default"] = views.images
+        elif setting.label == VARIANT_LABELS["BP_CONE_THIN_GUARD"]:
+            result.images["thin guard off"] = views.images
+        row = _row(setting, views, reference.images)
+        row.ms = views.ms
+        result.rows.append(row)
+    return _with_front(result)
+
+
+def _with_front(result: SweepResult) -> SweepResult:
+    """Marks the adaptive settings on the cost/error front."""
     adaptive = [i for i, r in enumerate(result.rows) if r.family != "fixed"]
     front = pareto_front(np.array([result.rows[i].evaluations for i in adaptive]),
                          np.array([-result.rows[i].psnr for i in adaptive]))
@@ -373,7 +450,9 @@ def run(args) -> int:
 
     states = [FrameState(width=args.width, height=args.height, z=z, seed=args.seed).validate() for z in args.z]
     out_dir = Path(args.out_dir)          # made only once the states are known to be good
-    result = run_sweep(states, settings(args.quick), repeats=args.repeats, check_reference=args.check_reference)
+    with backend_from_args(args) as runner:
+        result = run_sweep(states, settings(args.quick), repeats=args.repeats, check_reference=args.check_reference,
+                           runner=runner if args.ray is not None else None)
     images = result.images
     rows = result.rows
     print(f"sweep: {len(rows)} settings, {len(states)} views {args.width}x{args.height}, seed {args.seed}; "
@@ -420,5 +499,6 @@ def register(sub) -> None:
     p.add_argument("--quick", action="store_true", help="four settings only (a smoke run)")
     p.add_argument("--check-reference", action="store_true",
                    help="also render a reference with half the step and report its PSNR to the reference")
+    add_cluster_arguments(p, "settings (one task each, timed on its worker)")
     add_verbose_argument(p)
     p.set_defaults(func=run)

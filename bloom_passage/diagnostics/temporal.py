@@ -29,10 +29,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import sequence
+from .. import parallel, sequence
 from ..cache import cached, usable as cache_usable
-from ..cliutil import (add_define_argument, add_state_arguments, defines_from_args, nonnegative_int,
-                       positive_float, positive_int, progress, shutter_angle, state_from_args)
+from ..cliutil import (add_cluster_arguments, add_define_argument, add_state_arguments, backend_from_args,
+                       defines_from_args, nonnegative_int, positive_float, positive_int, progress, shutter_angle,
+                       state_from_args)
 from .common import overlay, save_png, upscale, write_json
 from .metrics import POP_THRESHOLD, compare_with_film, flicker_metrics
 
@@ -86,14 +87,19 @@ def _film_key(state, frames: int, fps: float, instants: int, supersample: int, s
 
 def film_stack(state, frames: int, fps: float, *, instants: int = sequence.FILM_INSTANTS,
                supersample: int = sequence.FILM_SUPERSAMPLE, shutter_angle: float = sequence.FILM_SHUTTER_ANGLE,
-               defines=None, cache: bool = True, desc: str = "film") -> np.ndarray:
+               defines=None, cache: bool = True, desc: str = "film", runner=None) -> np.ndarray:
     """(frames, H, W, 3) uint8 film of the flight from `state`, cached on disk by the shader
-    text and every input (bloom_passage.cache)."""
+    text and every input (bloom_passage.cache); runner: a parallel backend (parallel.py)
+    renders it as one task per frame, the same frames."""
     from ..renderer import Renderer
 
     defines = dict(defines or {})
 
     def render() -> np.ndarray:
+        if runner is not None:
+            return np.stack(list(parallel.film_frames(runner, state, frames, fps, instants=instants,
+                                                      supersample=supersample, shutter_angle=shutter_angle,
+                                                      defines=defines, desc=desc)))
         images = sequence.film_frames(state, frames, fps, instants=instants, supersample=supersample,
                                       shutter_angle=shutter_angle, renderer=Renderer(defines=defines))
         return np.stack(list(progress(images, frames, desc)))
@@ -195,7 +201,9 @@ def luminance_stack(stack: np.ndarray) -> np.ndarray:
 def run_methods(state, frames: int, fps: float, methods=METHODS, *, warmup: int = DEFAULT_WARMUP,
                 instants: int = sequence.FILM_INSTANTS, supersample: int = sequence.FILM_SUPERSAMPLE,
                 shutter_angle: float = sequence.FILM_SHUTTER_ANGLE, defines=None, cache: bool = True,
-                cost: bool = True, convergence: bool = False) -> TemporalResult:
+                cost: bool = True, convergence: bool = False, runner=None) -> TemporalResult:
+    """Every method against the film; runner: a parallel backend for the film (its frames
+    are tasks; the pipelines' own sequences stay here, timed)."""
     defines = dict(defines or {})
     films, rows, marches = {}, [], {}
     result = TemporalResult([], state.width, state.height, frames, fps, state.z, state.seed, warmup,
@@ -208,7 +216,7 @@ def run_methods(state, frames: int, fps: float, methods=METHODS, *, warmup: int 
             films[speed] = film_stack(replace(state, speed=speed), frames, fps, instants=instants,
                                       supersample=supersample, shutter_angle=shutter_angle,
                                       defines={**defines, "BP_PREFILTER": 0}, cache=cache,
-                                      desc=f"film at {speed:g} m/s")
+                                      desc=f"film at {speed:g} m/s", runner=runner)
         return films[speed]
 
     for method in methods:
@@ -244,7 +252,7 @@ def run_methods(state, frames: int, fps: float, methods=METHODS, *, warmup: int 
         result.film["convergence_frame"] = frame
         result.film["convergence_psnr"] = film_convergence(
             state, fps, frame, instants=instants, supersample=supersample, shutter_angle=shutter_angle,
-            defines=defines, cache=cache, film=film_for(state.speed)[frame])
+            defines=defines, cache=cache, film=film_for(state.speed)[frame], runner=runner)
     return result
 
 
@@ -291,7 +299,7 @@ def converged_reference(state, frames: int = STILL_FRAMES, step: float = 0.005, 
 def film_convergence(state, fps: float, frame: int, *, instants: int = sequence.FILM_INSTANTS,
                      supersample: int = sequence.FILM_SUPERSAMPLE,
                      shutter_angle: float = sequence.FILM_SHUTTER_ANGLE, defines=None,
-                     cache: bool = True, film: np.ndarray | None = None) -> float:
+                     cache: bool = True, film: np.ndarray | None = None, runner=None) -> float:
     """Luminance PSNR (dB) between frame `frame` of the film (given, or rendered) and the
     same frame with twice the instants and twice the samples per axis: how far the film is
     from its own limit."""
@@ -302,11 +310,19 @@ def film_convergence(state, fps: float, frame: int, *, instants: int = sequence.
     defines = {**dict(defines or {}), "BP_PREFILTER": 0}
     if film is None:
         film = film_stack(state, frame + 1, fps, instants=instants, supersample=supersample,
-                          shutter_angle=shutter_angle, defines=defines, cache=cache)[frame]
+                          shutter_angle=shutter_angle, defines=defines, cache=cache, runner=runner)[frame]
     key = _film_key(state, frame, fps, 2 * instants, 2 * supersample, shutter_angle, defines)
-    doubled = cached("film", f"{key}-doubled", lambda: sequence.film_frame(
-        Renderer(defines=defines), state, frame, fps, instants=2 * instants, supersample=2 * supersample,
-        shutter_angle=shutter_angle), shape=(state.height, state.width, 3), dtype=np.uint8, enabled=cache)
+
+    def render_doubled() -> np.ndarray:
+        if runner is not None:
+            task = parallel.FilmFrame(state, frame, fps, 2 * instants, 2 * supersample, shutter_angle,
+                                      tuple(sorted(defines.items())))
+            return next(iter(runner.map(parallel.film_frame, [task])))
+        return sequence.film_frame(Renderer(defines=defines), state, frame, fps, instants=2 * instants,
+                                   supersample=2 * supersample, shutter_angle=shutter_angle)
+
+    doubled = cached("film", f"{key}-doubled", render_doubled, shape=(state.height, state.width, 3),
+                     dtype=np.uint8, enabled=cache)
     lum = luminance_stack(np.stack([film, doubled]))
     return float(peak_signal_noise_ratio(lum[1], lum[0], data_range=255))
 
@@ -404,7 +420,10 @@ def print_table(result: TemporalResult) -> None:
 def run(args) -> int:
     state = state_from_args(args)
     defines = defines_from_args(args)
+    if args.still and args.ray is not None:
+        raise ValueError("--ray renders temporal's film; --still has no film (its reference renders here)")
     if args.still:
+        backend_from_args(args)             # refuses --workers without --ray
         still = run_still(state, args.still_frames, defines, cache=not args.no_cache and cache_usable())
         print(f"temporal --still: {state.width}x{state.height}, z {state.z:g}, seed {state.seed}: accumulated "
               f"PSNR to the converged reference after 1, 8, 16, {len(still.psnr)} frames: "
@@ -417,9 +436,11 @@ def run(args) -> int:
         return 0
     if args.frames < 3:
         raise ValueError(f"--frames: at least 3 (popPct needs a second difference), got {args.frames}")
-    result = run_methods(state, args.frames, args.fps, warmup=args.warmup, instants=args.instants,
-                         supersample=args.supersample, shutter_angle=args.shutter_angle, defines=defines,
-                         cache=not args.no_cache and cache_usable(), convergence=not args.no_film_check)
+    with backend_from_args(args) as runner:
+        result = run_methods(state, args.frames, args.fps, warmup=args.warmup, instants=args.instants,
+                             supersample=args.supersample, shutter_angle=args.shutter_angle, defines=defines,
+                             cache=not args.no_cache and cache_usable(), convergence=not args.no_film_check,
+                             runner=runner if args.ray is not None else None)
     print_table(result)
     if args.json:
         print(f"wrote {write_json(args.json, result)}")
@@ -461,4 +482,5 @@ def register(sub) -> None:
     p.add_argument("--chart", help="write a PNG: PSNR to the film against excess pops, a point per method")
     p.add_argument("--heatmap", help="write a PNG strip: film, raw and default, with their excess pops")
     add_define_argument(p)
+    add_cluster_arguments(p, "film (one task per frame; the pipelines' sequences render here, timed)")
     p.set_defaults(func=run)
