@@ -1,6 +1,7 @@
-"""What every subcommand shares: the one-line argument parser, every argument type (the
-validators live here and nowhere else), the output-path checks, the frame-state options,
-and progress output."""
+"""What every subcommand shares: the one-line argument parser; the argument types (the
+frame state's ranges are state.py's, asked through state.range_error); the output-path
+checks, made before any work; and the shared option groups, each declared once: the frame
+state, the pipeline and its stages, the film (sequence.film_settings builds it) and --define."""
 
 from __future__ import annotations
 
@@ -10,14 +11,15 @@ import os
 import re
 import sys
 import tempfile
-import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from .query import checked_query
-from .sequence import DEFAULT_PIPELINE, PIPELINES, WARMUP_FRAMES
-from .state import (DEFAULT_FAR, DEFAULT_NEAR, DEFAULT_SPEED, GAZE_LIMIT, SEED_LIMIT, TIME_LIMIT, Z_LIMIT,
-                    FrameState)
+from .sequence import (DEFAULT_PIPELINE, FILM_INSTANTS, FILM_SHUTTER_ANGLE, FILM_SUPERSAMPLE, INSTANTS_RANGE,
+                       PIPELINES, SUPERSAMPLE_RANGE, WARMUP_FRAMES, FilmSettings, film_settings)
+from .settings import settings
+from .state import (DEFAULT_FAR, DEFAULT_NEAR, DEFAULT_SPEED, GAZE_LIMIT, TIME_LIMIT, Z_LIMIT, FrameState,
+                    range_error)
 
 # Keys of the page's URL state (web/url-state.js writes the same ones).
 STATE_KEYS = {"seed": "seed", "z": "z", "t": "time", "speed": "speed", "near": "near",
@@ -77,24 +79,24 @@ def positive_float(text: str) -> float:
 def travel_coordinate(text: str) -> float:
     """Camera z, m, in the range float32 renders correctly (state.Z_LIMIT)."""
     value = finite_float(text)
-    if not -Z_LIMIT <= value <= Z_LIMIT:
-        raise argparse.ArgumentTypeError(f"must be in {-Z_LIMIT:g}..{Z_LIMIT:g} m (float32 precision), got {text}")
+    if (error := range_error("z", value, text)) is not None:
+        raise argparse.ArgumentTypeError(error)
     return value
 
 
 def wind_clock(text: str) -> float:
     """Wind clock, s, in 0..state.TIME_LIMIT."""
     value = finite_float(text)
-    if not 0 <= value <= TIME_LIMIT:
-        raise argparse.ArgumentTypeError(f"must be in 0..{TIME_LIMIT:g} s (float32 precision), got {text}")
+    if (error := range_error("time", value, text)) is not None:
+        raise argparse.ArgumentTypeError(error)
     return value
 
 
 def gaze_offset(text: str) -> float:
     """One component of the gaze, m; the pair's length is checked with the state."""
     value = finite_float(text)
-    if abs(value) > GAZE_LIMIT:
-        raise argparse.ArgumentTypeError(f"must be in {-GAZE_LIMIT:g}..{GAZE_LIMIT:g} m, got {text}")
+    if (error := range_error("gaze", value, text)) is not None:
+        raise argparse.ArgumentTypeError(error)
     return value
 
 
@@ -146,8 +148,8 @@ def seed_int(text: str) -> int:
         value = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"not an integer seed: {text!r}") from None
-    if not 0 <= value < SEED_LIMIT:
-        raise argparse.ArgumentTypeError(f"seed must be in 0..{SEED_LIMIT - 1}, got {text}")
+    if (error := range_error("seed", value, text)) is not None:
+        raise argparse.ArgumentTypeError(f"seed {error}")
     return value
 
 
@@ -164,8 +166,6 @@ def port_number(text: str) -> int:
 def setting_value(name: str):
     """An argument type for one setting of shaders/settings.glsl, with its range there."""
     def convert(text: str):
-        from .settings import settings
-
         raw = text.strip()
         value = int(raw) if re.fullmatch(r"[+-]?\d+", raw) else finite_float(raw)
         try:
@@ -186,7 +186,6 @@ def host_name(text: str) -> str:
 def define_pair(text: str) -> tuple[str, object]:
     """NAME=VALUE for --define, checked against shaders/settings.glsl; NAME alone switches
     a setting on (NAME=1)."""
-    from .settings import settings
 
     name, sep, raw = text.partition("=")
     name, raw = name.strip(), raw.strip()
@@ -274,6 +273,11 @@ def png_path(text: str) -> str:
     return _output_file(text, ".png", "the image")
 
 
+def output_file(text: str) -> str:
+    """An output file of any kind (the command checks the extension), writable before any work starts."""
+    return _output_file(text, None, "the file")
+
+
 def json_path(text: str) -> str:
     """A JSON output (any name), writable before any work starts."""
     return _output_file(text, None, "JSON")
@@ -303,12 +307,19 @@ def defines_from_args(args) -> dict:
 
 # ---------------------------------------------------------------------------- frame state
 def add_state_arguments(parser: argparse.ArgumentParser, *, width=320, height=180, z=6.0,
-                        speed=DEFAULT_SPEED, speed_note: str = "") -> None:
+                        speed=DEFAULT_SPEED, speed_note: str = "", views: bool = False) -> None:
+    """The frame state's options. views=True: --z takes one or more camera positions, the
+    one view convention of the commands that measure several (args.z is then a list)."""
     group = parser.add_argument_group("frame state (the page's URL holds the same fields)")
     group.add_argument("--width", type=positive_int, default=width, help=f"pixels (default {width})")
     group.add_argument("--height", type=positive_int, default=height, help=f"pixels (default {height})")
-    group.add_argument("--z", type=travel_coordinate, default=z,
-                       help=f"camera travel coordinate, m, {-Z_LIMIT:g}..{Z_LIMIT:g} (default {z})")
+    if views:
+        group.add_argument("--z", type=travel_coordinate, nargs="+", default=[z], metavar="Z",
+                           help=f"camera travel coordinate(s), m, {-Z_LIMIT:g}..{Z_LIMIT:g}; several: measure "
+                                f"at each (default {z})")
+    else:
+        group.add_argument("--z", type=travel_coordinate, default=z,
+                           help=f"camera travel coordinate, m, {-Z_LIMIT:g}..{Z_LIMIT:g} (default {z})")
     group.add_argument("--time", type=wind_clock, default=0.0, help=f"wind clock, s, 0..{TIME_LIMIT:g} (default 0)")
     group.add_argument("--seed", type=seed_int, default=1, help="cavern seed (default 1)")
     group.add_argument("--speed", type=nonnegative_float, default=speed,
@@ -331,6 +342,9 @@ def _parse_query(query: str) -> dict:
 
 def _apply_state_query(values: dict, query: str) -> None:
     parsed = _parse_query(query)
+    if "" in parsed:
+        raise ValueError(f"--state {query!r}: a field without a name; give key=value pairs joined by &, the keys "
+                         f"being {', '.join(sorted({*STATE_KEYS, *PIPELINE_KEYS, *PAGE_ONLY_KEYS}))}")
     unknown = sorted(set(parsed) - set(STATE_KEYS) - PIPELINE_KEYS - PAGE_ONLY_KEYS)
     if unknown:
         raise ValueError(f"unknown state field(s) in --state: {', '.join(unknown)}")
@@ -350,7 +364,8 @@ def _apply_state_query(values: dict, query: str) -> None:
 
 def state_from_args(args) -> FrameState:
     """The FrameState the options describe; raises ValueError with a one-line reason."""
-    values = {"width": args.width, "height": args.height, "z": args.z, "time": args.time,
+    values = {"width": args.width, "height": args.height, "z": args.z[0] if isinstance(args.z, list) else args.z,
+              "time": args.time,
               "seed": args.seed, "speed": args.speed, "near": args.near, "far": args.far,
               "gaze_x": args.gaze[0], "gaze_y": args.gaze[1]}
     if args.state:
@@ -363,21 +378,80 @@ def state_from_args(args) -> FrameState:
 
 
 # ---------------------------------------------------------------------------- pipeline
-def add_pipeline_arguments(parser: argparse.ArgumentParser) -> None:
+def add_pipeline_arguments(parser: argparse.ArgumentParser, *, warmup: bool = True) -> None:
+    """The pipeline and its stages (the page's H panel), --warmup (warmup=False: the command
+    starts its sequences with an empty history, as the page does) and --define. Every option
+    is unset (None) unless given, so a command can refuse one that does not apply
+    (refuse_with_film); pipeline_from_args gives the defaults."""
     group = parser.add_argument_group("pipeline (the page's H panel and URL hold the same)")
-    group.add_argument("--pipeline", choices=PIPELINES, default=DEFAULT_PIPELINE,
+    group.add_argument("--pipeline", choices=PIPELINES,
                        help=f"raw: one sample per pixel at the frame instant; temporal: with temporal accumulation "
                             f"and motion blur (default {DEFAULT_PIPELINE}, what the page shows)")
-    group.add_argument("--prefilter", action=argparse.BooleanOptionalAction, default=True,
+    group.add_argument("--prefilter", action=argparse.BooleanOptionalAction,
                        help="fade detail finer than a pixel to its mean (default on)")
-    group.add_argument("--taa", action=argparse.BooleanOptionalAction, default=True,
+    group.add_argument("--taa", action=argparse.BooleanOptionalAction,
                        help="temporal pipeline: temporal accumulation (default on)")
-    group.add_argument("--motion-blur", action=argparse.BooleanOptionalAction, default=True,
+    group.add_argument("--motion-blur", action=argparse.BooleanOptionalAction,
                        help="temporal pipeline: motion blur over the shutter (default on)")
-    group.add_argument("--warmup", type=nonnegative_int, default=WARMUP_FRAMES,
-                       help=f"temporal: frames of flight on the fixed clock before a single frame or a measured "
-                            f"sequence, so the history is what a flying page has (default {WARMUP_FRAMES})")
+    if warmup:
+        group.add_argument("--warmup", type=nonnegative_int,
+                           help=f"temporal: frames of flight on the fixed clock before a single frame or a measured "
+                                f"sequence, so the history is what a flying page has (default {WARMUP_FRAMES})")
     add_define_argument(parser)
+
+
+PIPELINE_OPTIONS = (("--pipeline", "pipeline"), ("--prefilter/--no-prefilter", "prefilter"),
+                    ("--taa/--no-taa", "taa"), ("--motion-blur/--no-motion-blur", "motion_blur"),
+                    ("--warmup", "warmup"))
+FILM_OPTIONS = (("--instants", "instants"), ("--supersample", "supersample"), ("--shutter-angle", "shutter_angle"))
+
+
+def warmup_from_args(args) -> int:
+    value = getattr(args, "warmup", None)
+    return WARMUP_FRAMES if value is None else value
+
+
+def add_film_arguments(parser: argparse.ArgumentParser, *, switch: bool = True, title: str | None = None) -> None:
+    """The film's options, for every command that renders the film (switch: with --film to
+    ask for it; temporal always renders it). Unset unless given: film_from_args gives the
+    defaults, and refuse_with_film refuses them without --film."""
+    group = parser.add_argument_group(title or "film: the offline reference (each frame integrates its interval, "
+                                               "supersampled; slow: instants x supersample^2 renders a frame)")
+    if switch:
+        group.add_argument("--film", action="store_true",
+                           help="render the film instead of a pipeline: the raw march (no prefilter) integrated "
+                                "over the shutter and supersampled")
+    group.add_argument("--instants", type=int_in(*INSTANTS_RANGE),
+                       help=f"stratified instants per frame interval, {INSTANTS_RANGE[0]}..{INSTANTS_RANGE[1]} "
+                            f"(default {FILM_INSTANTS})")
+    group.add_argument("--supersample", type=int_in(*SUPERSAMPLE_RANGE),
+                       help=f"S x S samples per pixel, {SUPERSAMPLE_RANGE[0]}..{SUPERSAMPLE_RANGE[1]}, moved within "
+                            f"their cells by each instant's own offset, box-filtered (default {FILM_SUPERSAMPLE})")
+    group.add_argument("--shutter-angle", type=shutter_angle,
+                       help=f"open part of the frame interval, degrees, (0, 360], centred on the frame "
+                            f"(default {FILM_SHUTTER_ANGLE:g})")
+
+
+def film_from_args(args, state: FrameState | None = None) -> FilmSettings:
+    """The film's settings (sequence.film_settings, the one builder) from the options and
+    --define; checked against the state's size when given."""
+    film = film_settings(args.instants, args.supersample, args.shutter_angle, defines_from_args(args))
+    return film.check_size(state) if state is not None else film
+
+
+def refuse_with_film(args) -> None:
+    """ValueError for options that do not apply: the pipeline's with --film (the film is the
+    raw march integrated, with no prefilter and no temporal stages), the film's without it."""
+    given = lambda name: getattr(args, name, None) is not None     # noqa: E731
+    if args.film:
+        for option, name in PIPELINE_OPTIONS:
+            if given(name):
+                raise ValueError(f"{option} and --film exclude each other: the film is the raw march without "
+                                 "the prefilter, integrated over the shutter (drop one of them)")
+    else:
+        for option, name in FILM_OPTIONS:
+            if given(name):
+                raise ValueError(f"{option} belongs to --film (the offline reference); add --film or drop it")
 
 
 @dataclass
@@ -393,8 +467,9 @@ class PipelineChoice:
 def pipeline_from_args(args) -> PipelineChoice:
     """The pipeline, its stages as defines, and the page's clock fields, from the options
     and a --state URL (whose fields win, as for the frame state)."""
-    stages = {"prefilter": args.prefilter, "taa": args.taa, "blur": args.motion_blur}
-    choice = PipelineChoice(args.pipeline, {}, stages=stages)
+    stages = {"prefilter": args.prefilter is not False, "taa": args.taa is not False,
+              "blur": args.motion_blur is not False}
+    choice = PipelineChoice(args.pipeline or DEFAULT_PIPELINE, {}, stages=stages)
     if getattr(args, "state", None):
         converters = {"pipeline": None, "fps": clock_fps, "frames": positive_int, "paused": url_flag,
                       "prefilter": url_flag, "taa": url_flag, "blur": url_flag}
@@ -460,64 +535,3 @@ def backend_from_args(args):
 def add_verbose_argument(parser: argparse.ArgumentParser, help_text: str | None = None) -> None:
     parser.add_argument("--verbose", action="store_true",
                         help=help_text or "on an error, print the Python traceback too")
-
-
-# Off a terminal, at most one progress line this often per loop (and one as it starts).
-STAGE_LINE_SECONDS = 10.0
-
-
-def progress(iterable, total: int, desc: str, unit: str = "it", stages: bool = False, label=None,
-             percent: bool = False):
-    """A progress bar on a terminal (stderr). Off a terminal (CI logs, a pipe) lines to
-    stderr instead, so a log shows where a long job is while stdout stays clean: with
-    stages=True one per item (label(item) names it); with percent=True one per 10% with the
-    rate and the time left; else one as the loop starts and then at most one every
-    STAGE_LINE_SECONDS, and a last one if any came after the first."""
-    if sys.stderr.isatty():
-        from tqdm import tqdm
-
-        return tqdm(iterable, total=total, desc=desc, unit=unit, leave=False)
-    if percent:
-        return _percent_lines(iterable, total, desc, unit)
-    return _progress_lines(iterable, total, desc, unit, 0.0 if stages else STAGE_LINE_SECONDS, label)
-
-
-def _progress_lines(iterable, total: int, desc: str, unit: str, interval: float, label):
-    start = last = time.monotonic()
-    lines = 0
-    for index, item in enumerate(iterable):
-        now = time.monotonic()
-        if index == 0 or now - last >= interval:
-            name = f": {label(item)}" if label is not None else ""
-            stage_line(f"{desc}: {index + 1}/{total} {unit} ({now - start:.0f} s){name}")
-            last, lines = now, lines + 1
-        yield item
-    if lines > 1 or (lines and interval == 0.0):
-        stage_line(f"{desc}: done, {total}/{total} {unit} in {time.monotonic() - start:.0f} s")
-
-
-def _percent_lines(iterable, total: int, desc: str, unit: str):
-    start = time.monotonic()
-    reported = 0                                   # tenths already reported
-    for done, item in enumerate(iterable, 1):
-        yield item
-        tenths = done * 10 // max(total, 1)
-        if tenths > reported:
-            reported = tenths
-            elapsed = time.monotonic() - start
-            rate = done / elapsed if elapsed > 0 else float("inf")
-            eta = (total - done) / rate if rate > 0 else 0.0
-            stage_line(f"{desc}: {done * 100 // total:3d}% ({done}/{total} {unit}s, "
-                       f"{rate:.2f} {unit}/s, ETA {_clock(eta)})")
-
-
-def _clock(seconds: float) -> str:
-    seconds = int(round(seconds))
-    return f"{seconds // 3600}:{seconds // 60 % 60:02d}:{seconds % 60:02d}"
-
-
-def stage_line(message: str) -> None:
-    """One line to stderr saying where a long job is, when no progress bar shows it."""
-    if not sys.stderr.isatty():
-        sys.stderr.write(message + "\n")
-        sys.stderr.flush()

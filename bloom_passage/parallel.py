@@ -44,6 +44,7 @@ from typing import Callable, Iterable, Iterator
 import numpy as np
 
 from . import sequence
+from .progress import progress
 from .state import FrameState
 
 RAY_EXTRA = "pip install 'bloom-passage[ray]'"
@@ -562,8 +563,6 @@ class _TaskProgress:
 
 
 def _progress(iterable, total: int, desc: str, unit: str):
-    from .cliutil import progress
-
     return progress(iterable, total, desc, unit=unit)
 
 
@@ -578,12 +577,14 @@ def backend(ray: str | None = None, workers: int | None = None):
 
 
 # ---------------------------------------------------------------------------- sequences
-def film_frames(runner, state: FrameState, count: int, fps: float, *, instants: int = sequence.FILM_INSTANTS,
-                supersample: int = sequence.FILM_SUPERSAMPLE, shutter_angle: float = sequence.FILM_SHUTTER_ANGLE,
-                defines=None, start: int = 0, desc: str | None = None) -> Iterator[np.ndarray]:
-    """sequence.film_frames on a backend: one task per frame, frames in order."""
-    state.validate_sequence(start + count + 1, fps)     # as sequence.film_frames, before any task
-    tasks = [FilmFrame(state, k, fps, instants, supersample, shutter_angle, _items(defines))
+def film_frames(runner, state: FrameState, count: int, fps: float, film: sequence.FilmSettings | None = None, *,
+                start: int = 0, desc: str | None = None) -> Iterator[np.ndarray]:
+    """sequence.film_frames on a backend: one task per frame, frames in order (checked as
+    sequence.film_frames checks them, before any task)."""
+    film = film or sequence.film_settings()
+    film.check_size(state)
+    state.validate_sequence(start + count + 1, fps)     # the last instant is within frame start+count
+    tasks = [FilmFrame(state, k, fps, film.instants, film.supersample, film.shutter_angle, _items(film.defines))
              for k in range(start, start + count)]
     return runner.map(film_frame, tasks, desc=desc, unit="frame")
 
@@ -673,7 +674,8 @@ def _measure(argv=None) -> int:
 
     def timed(runner, name: str) -> None:
         # every worker compiles (and renders one frame) outside the clock
-        list(runner.map(film_frame, [FilmFrame(state, 0, fps)] * runner.workers))
+        list(runner.map(film_frame, [FilmFrame(state, 0, fps, defines=_items(sequence.film_settings().defines))]
+                        * runner.workers))
         began = time.perf_counter()
         list(film_frames(runner, state, args.frames, fps))
         seconds = time.perf_counter() - began

@@ -18,8 +18,9 @@ FPS = 60.0
 
 
 def test_in_process_film_is_the_serial_film(gl_context):
-    serial = list(sequence.film_frames(STATE, 3, FPS, instants=2, supersample=2))
-    seam = list(parallel.film_frames(parallel.InProcess(), STATE, 3, FPS, instants=2, supersample=2))
+    film = sequence.film_settings(instants=2, supersample=2)
+    serial = list(sequence.film_frames(STATE, 3, FPS, film))
+    seam = list(parallel.film_frames(parallel.InProcess(), STATE, 3, FPS, film))
     assert len(seam) == 3
     assert all(np.array_equal(a, b) for a, b in zip(serial, seam))
     assert not np.array_equal(seam[0], seam[2])          # the frames do move: a mix-up would show

@@ -26,7 +26,7 @@ from bloom_passage.state import FrameState
 
 STATE = FrameState(width=32, height=18, z=6.0, seed=1)
 FPS = 60.0
-FILM = dict(instants=2, supersample=2)
+FILM = sequence.film_settings(instants=2, supersample=2)
 
 
 @pytest.fixture(scope="module")
@@ -46,8 +46,8 @@ def two_workers(cluster):
 
 
 def test_a_film_of_six_frames_is_bit_identical_to_the_serial_one(two_workers):
-    serial = list(sequence.film_frames(STATE, 6, FPS, **FILM))
-    got = list(parallel.film_frames(two_workers, STATE, 6, FPS, **FILM))
+    serial = list(sequence.film_frames(STATE, 6, FPS, FILM))
+    got = list(parallel.film_frames(two_workers, STATE, 6, FPS, FILM))
     assert len(got) == 6
     for k, (a, b) in enumerate(zip(serial, got)):
         assert np.array_equal(a, b), f"film frame {k} differs from the serial film's"
@@ -63,7 +63,8 @@ def _tagged(task):
 
 
 def _tasks(count: int):
-    return [parallel.FilmFrame(STATE, k, FPS, FILM["instants"], FILM["supersample"]) for k in range(count)]
+    return [parallel.FilmFrame(STATE, k, FPS, FILM.instants, FILM.supersample, FILM.shutter_angle,
+                               tuple(sorted(FILM.defines.items()))) for k in range(count)]
 
 
 @pytest.fixture
@@ -88,7 +89,7 @@ def test_results_come_in_order_through_a_bounded_buffer(two_workers, by_value):
 
 
 def test_a_killed_worker_loses_no_frame_and_duplicates_none(two_workers, by_value):
-    serial = list(sequence.film_frames(STATE, 6, FPS, **FILM))
+    serial = list(sequence.film_frames(STATE, 6, FPS, FILM))
     victim, victim_pid = two_workers.actors[1], two_workers.stats.workers[1]["pid"]
     results = two_workers.map(_tagged, _tasks(6))
     first = next(results)                                  # every worker now holds tasks (0.5 s each)
@@ -115,10 +116,10 @@ def test_shaders_that_fail_to_compile_on_the_workers_are_one_error(cluster, tmp_
     began = time.monotonic()
     with parallel.RayBackend(workers=2) as backend:
         with pytest.raises(ShaderCompileError) as caught:
-            list(parallel.film_frames(backend, STATE, 4, FPS, **FILM))
+            list(parallel.film_frames(backend, STATE, 4, FPS, FILM))
     assert time.monotonic() - began < 60                   # an error, not a hang
     with pytest.raises(ShaderCompileError) as serial:            # the same error, rendered here
-        next(sequence.film_frames(STATE, 1, FPS, **FILM))
+        next(sequence.film_frames(STATE, 1, FPS, FILM))
     assert "render.frag:" in str(serial.value)
     assert re.fullmatch(rf"film frame [0-3]: {re.escape(str(serial.value))}", str(caught.value))
 

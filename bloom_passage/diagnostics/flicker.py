@@ -14,10 +14,13 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .. import sequence
-from ..cliutil import (add_pipeline_arguments, add_state_arguments, add_verbose_argument, json_path, pipeline_from_args,
-                       png_path, positive_float, positive_int, progress, state_from_args)
-from .common import overlay, save_png, upscale, write_json
-from .metrics import POP_THRESHOLD, FlickerAccumulator, FlickerResult
+from ..cliutil import (add_pipeline_arguments, add_state_arguments, add_verbose_argument, json_path,
+                       pipeline_from_args, png_path, positive_float, positive_int, state_from_args, warmup_from_args)
+from ..images import save_png
+from ..progress import progress
+from ..renderer import Renderer, luminance
+from .common import overlay, upscale, write_json
+from .metrics import POP_THRESHOLD, FlickerAccumulator, FlickerResult, check_frames
 
 # The article measured flicker at its original flight speed; the page now flies at 0.50.
 ARTICLE_SPEED = 0.82
@@ -53,7 +56,6 @@ def measure(state, frames: int, fps: float, defines=None, threshold: float = POP
             warmup: int = 0) -> FlickerRun:
     """Render the sequence on its fixed clock (a temporal one after `warmup` frames of
     flight) and measure it."""
-    from ..renderer import luminance
 
     images = sequence.frames(state, frames, fps, pipeline=pipeline, defines=defines, renderer=renderer,
                              warmup=warmup)
@@ -68,7 +70,7 @@ def measure(state, frames: int, fps: float, defines=None, threshold: float = POP
 
 
 def _payload(result, state, frames, fps, threshold, defines) -> dict:
-    return {"popPct": result.pop_pct, "d1": result.d1, "d2": result.d2, "ratio": result.ratio,
+    return {"pop_pct": result.pop_pct, "d1": result.d1, "d2": result.d2, "ratio": result.ratio,
             "frames": frames, "width": state.width, "height": state.height, "speed": state.speed,
             "dt": 1.0 / fps, "fps": fps, "z": state.z, "time": state.time, "seed": state.seed,
             "threshold": threshold, "defines": dict(defines)}
@@ -83,7 +85,6 @@ def sweep_dt(state, frames_at_60: int, defines=None, threshold: float = POP_THRE
              warmup: int = 0) -> list[DtRow]:
     """The article's dt table. Every run covers the same stretch of flight (the duration of
     frames_at_60 frames at 1/60 s), so only the sampling rate changes, not the scene."""
-    from ..renderer import Renderer
 
     renderer = Renderer(defines=dict(defines or {})) if pipeline == "raw" else None
     rows = []
@@ -97,7 +98,6 @@ def sweep_dt(state, frames_at_60: int, defines=None, threshold: float = POP_THRE
 
 def sweep_speed(state, frames: int, fps: float, defines=None, threshold: float = POP_THRESHOLD,
                 pipeline: str = "raw", warmup: int = 0) -> list[SpeedRow]:
-    from ..renderer import Renderer
 
     renderer = Renderer(defines=dict(defines or {})) if pipeline == "raw" else None
     rows = []
@@ -116,9 +116,8 @@ def run(args) -> int:
     state = state_from_args(args)
     choice = pipeline_from_args(args)
     defines, pipeline = choice.defines, choice.pipeline
-    warmup = args.warmup if pipeline != "raw" else 0
-    if args.frames < 3:
-        raise ValueError(f"flicker needs at least 3 frames (a second difference), got {args.frames}")
+    warmup = warmup_from_args(args) if pipeline != "raw" else 0
+    check_frames(args.frames)
     if args.sweep and args.heatmap:
         raise ValueError("--heatmap belongs to a single sequence, not to --sweep")
     # Every sequence the command will render stays in range to its last frame, checked first.

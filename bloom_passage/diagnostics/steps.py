@@ -29,8 +29,9 @@ import numpy as np
 
 from .. import parallel, settings
 from ..cliutil import (add_cluster_arguments, add_define_argument, add_verbose_argument, backend_from_args,
-                       defines_from_args, int_in, json_path, progress, seed_int, setting_value, travel_coordinate,
-                       wind_clock)
+                       defines_from_args, int_in, json_path, seed_int, setting_value, travel_coordinate, wind_clock)
+from ..probe import owners, Probe, terms
+from ..progress import progress
 from .common import write_json
 from .metrics import breakdown, first_material_index, step_violations
 
@@ -197,7 +198,6 @@ def measure(probe, s: StepSamples, chunk: int = 16384, desc: str = "steps") -> S
     so it is reported apart. (A claim above BP_MAX_STEP only makes the step shorter.)
     tunnel_pct: claim violations whose end point is empty again: the claim crossed material.
     """
-    from ..probe import owners, terms
 
     owner_names, term_names = owners(), terms()
     at = probe.scene(s.points)
@@ -254,7 +254,6 @@ def run_factor(factor: float, samples: int, seed: int, z: float, time: float, de
                points: StepSamples | None = None) -> tuple[StepReport, StepSamples]:
     """The step test at one factor; pass the points of an earlier run to compare factors
     on the same points and directions."""
-    from ..probe import Probe
 
     defines = dict(defines or {})
     defines["BP_STEP_FACTOR"] = float(factor)
@@ -280,6 +279,32 @@ def _line(r: StepReport) -> str:
             + f"; apart from that, the 7 mm minimum step lands in material at {r.min_step_pct:.2f}%")
 
 
+@dataclass
+class StepTotals:
+    """The counts of several step tests summed (run_many)."""
+
+    samples: int
+    violations: int
+    estimate_claims: int
+    min_step_violations: int
+    by_material: dict[str, int]
+    worst_ratio: float | None
+
+
+@dataclass
+class StepRuns:
+    """The step test at one factor for every (seed, z), each run with its own points."""
+
+    factor: float
+    seeds: list[int]
+    z: list[float]
+    time: float
+    samples_per_run: int
+    defines: dict
+    total: StepTotals
+    runs: list[StepReport]
+
+
 @dataclass(frozen=True)
 class StepsTask:
     """One (seed, z) run of the step test, as a task (parallel.py)."""
@@ -300,9 +325,9 @@ def steps_task(task: StepsTask) -> StepReport:
     return run_factor(task.factor, task.samples, task.seed, task.z, task.time, dict(task.defines))[0]
 
 
-def run_many(factor: float, samples: int, seeds, zs, time: float, defines=None, runner=None) -> dict:
+def run_many(factor: float, samples: int, seeds, zs, time: float, defines=None, runner=None) -> StepRuns:
     """The step test at one factor for every (seed, z): each run its own points; the counts
-    summed. runner: a parallel backend (parallel.py) for the runs, one task each (default
+    summed. runner: a parallel backend (parallel.py) for the runs, a task each (default:
     here, one after another)."""
     tasks = [StepsTask(factor, samples, seed, z, time, tuple(sorted(dict(defines or {}).items())))
              for seed in seeds for z in zs]
@@ -310,13 +335,12 @@ def run_many(factor: float, samples: int, seeds, zs, time: float, defines=None, 
     for task, report in zip(tasks, (runner or parallel.InProcess()).map(steps_task, tasks)):
         print("steps: " + _line(report) + f" (seed {task.seed}, z {task.z:g})", flush=True)
         runs.append(report)
-    total = {"samples": sum(r.samples for r in runs), "violations": sum(r.violations for r in runs),
-             "estimate_claims": sum(r.estimate_claims for r in runs),
-             "min_step_violations": sum(r.min_step_violations for r in runs),
-             "by_material": {k: sum(r.by_material[k] for r in runs) for k in runs[0].by_material},
-             "worst_ratio": min((r.worst_ratio for r in runs if r.worst_ratio is not None), default=None)}
-    return {"factor": factor, "seeds": list(seeds), "z": list(zs), "time": time, "samples_per_run": samples,
-            "defines": dict(defines or {}), "total": total, "runs": runs}
+    total = StepTotals(samples=sum(r.samples for r in runs), violations=sum(r.violations for r in runs),
+                       estimate_claims=sum(r.estimate_claims for r in runs),
+                       min_step_violations=sum(r.min_step_violations for r in runs),
+                       by_material={k: sum(r.by_material[k] for r in runs) for k in runs[0].by_material},
+                       worst_ratio=min((r.worst_ratio for r in runs if r.worst_ratio is not None), default=None))
+    return StepRuns(factor, list(seeds), list(zs), time, samples, dict(defines or {}), total, runs)
 
 
 def run(args) -> int:
@@ -328,7 +352,7 @@ def run(args) -> int:
         args.factor = settings.value("BP_STEP_FACTOR")
     several = len(seeds) * len(zs) > 1
     if args.ray is not None and (not several or args.sweep is not None):
-        raise ValueError("--ray runs the step test over several --seed or --z values, one task each; "
+        raise ValueError("--ray runs the step test over several --seed or --z values, a task each; "
                          "one run (or a --sweep of factors on one set of points) renders here")
     if not several:
         backend_from_args(args)             # refuses --workers without --ray
@@ -357,11 +381,11 @@ def run(args) -> int:
         with backend_from_args(args) as runner:
             payload = run_many(args.factor, args.samples, seeds, zs, args.time, defines,
                                runner if args.ray is not None else None)
-        t = payload["total"]
-        mats = ", ".join(f"{k} {v}" for k, v in t["by_material"].items() if v)
-        print(f"steps: {t['violations']} violations in {t['samples']} samples at factor {args.factor:g} "
-              f"({len(payload['runs'])} runs: seeds {' '.join(map(str, seeds))}, z {' '.join(f'{z:g}' for z in zs)})"
-              + (f"; material hit: {mats}" if mats else "") + f"; {t['estimate_claims']} claims set by estimates")
+        t = payload.total
+        mats = ", ".join(f"{k} {v}" for k, v in t.by_material.items() if v)
+        print(f"steps: {t.violations} violations in {t.samples} samples at factor {args.factor:g} "
+              f"({len(payload.runs)} runs: seeds {' '.join(map(str, seeds))}, z {' '.join(f'{z:g}' for z in zs)})"
+              + (f"; material hit: {mats}" if mats else "") + f"; {t.estimate_claims} claims set by estimates")
     else:
         payload, _ = run_factor(args.factor, args.samples, seeds[0], zs[0], args.time, defines)
         print("steps: " + _line(payload) + f" (seed {seeds[0]}, z {zs[0]:g}; article 0.29% at 0.60)")
@@ -390,6 +414,6 @@ def register(sub) -> None:
                    help=f"compare factors on the same points (default {' '.join(map(str, SWEEP_FACTORS))})")
     p.add_argument("--json", type=json_path, help="write the figures to this JSON file")
     add_define_argument(p)
-    add_cluster_arguments(p, "runs over several --seed or --z (one task each)")
+    add_cluster_arguments(p, "runs over several --seed or --z (a task each)")
     add_verbose_argument(p)
     p.set_defaults(func=run)
