@@ -34,10 +34,9 @@ import functools
 import hashlib
 import math
 import os
-import sys
 import time
 from collections import deque
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Iterable, Iterator
 
@@ -410,6 +409,7 @@ class RayBackend:
             except ConnectionError:
                 ray.init(**options)
         else:
+            _probe(address)
             try:
                 ray.init(address=address, **options)
             except (ConnectionError, ValueError, RuntimeError) as exc:
@@ -536,6 +536,22 @@ class RayBackend:
     def __exit__(self, *exc):
         self.close()
         return False
+
+
+PROBE_SECONDS = 5.0      # how long a cluster's address may take to answer before --ray gives up
+
+
+def _probe(address: str) -> None:
+    """WorkerError at once when nothing answers at a cluster's HOST:PORT (Ray itself retries
+    an unreachable address for minutes)."""
+    import socket
+
+    host, _, port = address.removeprefix("ray://").rpartition(":")
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=PROBE_SECONDS).close()
+    except (OSError, ValueError) as exc:
+        raise WorkerError(f"--ray {address}: no Ray cluster answers there ({getattr(exc, 'strerror', None) or exc})") \
+            from None
 
 
 class _TaskProgress:

@@ -191,3 +191,21 @@ def test_good_ray_addresses_parse(address, monkeypatch):
 
     monkeypatch.setattr(parallel, "ray_installed", lambda: True)
     assert ray_address(address) == address
+
+
+def test_an_address_where_nothing_answers_is_one_line_at_once(tmp_path, capsys):
+    """Ray retries an unreachable cluster for minutes (measured: still retrying after 120 s);
+    the address is probed first (PROBE_SECONDS)."""
+    import socket
+    import time
+
+    pytest.importorskip("ray")
+    with socket.socket() as sock:                       # a port that was free a moment ago
+        sock.bind(("127.0.0.1", 0))
+        port = sock.getsockname()[1]
+    began = time.monotonic()
+    assert _main([*_argv("render", tmp_path), "--ray", f"127.0.0.1:{port}"]) == 1
+    assert time.monotonic() - began < 30
+    line = _one_line(capsys.readouterr().err)
+    assert f"--ray 127.0.0.1:{port}: no Ray cluster answers there" in line
+    assert list(tmp_path.iterdir()) == []
