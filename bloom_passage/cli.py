@@ -10,11 +10,12 @@ import threading
 import traceback
 from pathlib import Path
 
-from . import sequence, server, video
+from . import parallel, sequence, server, video
 from .assembly import ShaderCompileError
-from .cliutil import (OneLineParser, add_film_arguments, add_pipeline_arguments, add_state_arguments,
-                      add_verbose_argument, film_from_args, output_folder, pipeline_from_args, png_path, positive_float,
-                      positive_int, refuse_with_film, state_from_args, warmup_from_args)
+from .cliutil import (OneLineParser, add_cluster_arguments, add_film_arguments, add_pipeline_arguments,
+                      add_state_arguments, add_verbose_argument, backend_from_args, film_from_args, output_folder,
+                      pipeline_from_args, png_path, positive_float, positive_int, refuse_with_film, state_from_args,
+                      warmup_from_args)
 from .diagnostics import botany, budget, flicker, steps, sweep, temporal
 from .gl import GLUnavailable
 from .images import save_png
@@ -44,27 +45,46 @@ def run_render(args) -> int:
         raise ValueError("--frames needs --out-dir DIR")
     if args.out_dir is not None and args.out is not None:
         raise ValueError("--out names a single frame; a sequence's frames go to --out-dir")
+    if args.ray is not None and not args.film and count is None:
+        raise ValueError("--ray renders a film (--film) or a sequence (--frames N); a single pipeline frame "
+                         "renders here")
     what = "film" if args.film else choice.pipeline
-    # Each source checks its whole sequence (warm-up included) before its first render.
-    if args.film:
-        images = sequence.film_frames(state, count or 1, fps, film_from_args(args, state))
-    elif count is None and choice.pipeline == "raw":
-        images = iter([Renderer(defines=choice.defines, progress=True).render(state.validate())])
-    elif count is None:
-        images = iter([sequence.single_frame(state, fps, pipeline=choice.pipeline, defines=choice.defines,
-                                             warmup=warmup_from_args(args), still=choice.still, progress=True)])
-    else:
-        images = sequence.frames(state, count, fps, pipeline=choice.pipeline, defines=choice.defines)
+    with backend_from_args(args) as runner:
+        # Each source checks its whole sequence (warm-up included) before its first render.
+        if args.ray is not None:             # the tasks show their own progress, over finished tasks
+            if args.film:
+                images = parallel.film_frames(runner, state, count or 1, fps, film_from_args(args, state),
+                                              desc="render")
+            else:
+                images = parallel.frames(runner, state, count, fps, pipeline=choice.pipeline,
+                                         defines=choice.defines, desc="render")
+            return _write_frames(args, state, images, count, fps, what)
+        if args.film:
+            images = sequence.film_frames(state, count or 1, fps, film_from_args(args, state))
+        elif count is None and choice.pipeline == "raw":
+            images = iter([Renderer(defines=choice.defines, progress=True).render(state.validate())])
+        elif count is None:
+            images = iter([sequence.single_frame(state, fps, pipeline=choice.pipeline, defines=choice.defines,
+                                                 warmup=warmup_from_args(args), still=choice.still, progress=True)])
+        else:
+            images = sequence.frames(state, count, fps, pipeline=choice.pipeline, defines=choice.defines)
+        if count:
+            images = progress(images, count, "render", unit="frame")
+        return _write_frames(args, state, images, count, fps, what)
+
+
+def _write_frames(args, state, images, count, fps: float, what: str) -> int:
+    """The frame (the last of a --state's frames=N) to --out, or a sequence to --out-dir."""
     if args.out_dir is None:
         # one frame: a --state with the page's frames=N shows the last of its N frames
         image = None
-        for image in (progress(images, count, "render", unit="frame") if count else images):
+        for image in images:
             pass
         path = save_png(image, args.out)
         print(f"wrote {path} ({state.width}x{state.height}, z={state.z:g}, seed={state.seed}, {what})")
         return 0
     out_dir = Path(args.out_dir)
-    for index, image in enumerate(progress(images, count, "render", unit="frame")):
+    for index, image in enumerate(images):
         save_png(image, out_dir / f"frame_{index:04d}.png")
     print(f"wrote {count} frames to {out_dir} ({state.width}x{state.height}, "
           f"dt=1/{fps:g} s, speed={state.speed:g} m/s, {what})")
@@ -90,6 +110,7 @@ def build_parser() -> OneLineParser:
                         help="sequence clock: time = frame/fps, z advances speed/fps (default 60)")
     render.add_argument("--out-dir", type=output_folder, help="folder for a sequence's frame_NNNN.png files")
     add_film_arguments(render)
+    add_cluster_arguments(render, "film or the --frames sequence")
     add_verbose_argument(render)
     render.set_defaults(func=run_render)
 
@@ -139,7 +160,7 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         if isinstance(exc, ShaderCompileError):
             sys.stderr.write(f"{name}: shader error: {exc}\n")
-        elif isinstance(exc, (GLUnavailable, ShaderFolderError)):
+        elif isinstance(exc, (GLUnavailable, ShaderFolderError, parallel.RayMissing, parallel.WorkerError)):
             sys.stderr.write(f"{name}: {exc}\n")
         elif isinstance(exc, OSError):
             sys.stderr.write(f"{name}: error: {exc.strerror or exc}"

@@ -27,9 +27,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import settings
-from ..cliutil import (add_define_argument, add_verbose_argument, defines_from_args, int_in, json_path, seed_int,
-                       setting_value, travel_coordinate, wind_clock)
+from .. import parallel, settings
+from ..cliutil import (add_cluster_arguments, add_define_argument, add_verbose_argument, backend_from_args,
+                       defines_from_args, int_in, json_path, seed_int, setting_value, travel_coordinate, wind_clock)
 from ..probe import owners, Probe, terms
 from ..progress import progress
 from .common import write_json
@@ -305,15 +305,36 @@ class StepRuns:
     runs: list[StepReport]
 
 
-def run_many(factor: float, samples: int, seeds, zs, time: float, defines=None) -> StepRuns:
+@dataclass(frozen=True)
+class StepsTask:
+    """One (seed, z) run of the step test, as a task (parallel.py)."""
+
+    factor: float
+    samples: int
+    seed: int
+    z: float
+    time: float
+    defines: tuple = ()
+
+    @property
+    def label(self) -> str:
+        return f"steps at seed {self.seed}, z {self.z:g}"
+
+
+def steps_task(task: StepsTask) -> StepReport:
+    return run_factor(task.factor, task.samples, task.seed, task.z, task.time, dict(task.defines))[0]
+
+
+def run_many(factor: float, samples: int, seeds, zs, time: float, defines=None, runner=None) -> StepRuns:
     """The step test at one factor for every (seed, z): each run its own points; the counts
-    summed."""
+    summed. runner: a parallel backend (parallel.py) for the runs, a task each (default:
+    here, one after another)."""
+    tasks = [StepsTask(factor, samples, seed, z, time, tuple(sorted(dict(defines or {}).items())))
+             for seed in seeds for z in zs]
     runs = []
-    for seed in seeds:
-        for z in zs:
-            report, _ = run_factor(factor, samples, seed, z, time, defines)
-            print("steps: " + _line(report) + f" (seed {seed}, z {z:g})", flush=True)
-            runs.append(report)
+    for task, report in zip(tasks, (runner or parallel.InProcess()).map(steps_task, tasks)):
+        print("steps: " + _line(report) + f" (seed {task.seed}, z {task.z:g})", flush=True)
+        runs.append(report)
     total = StepTotals(samples=sum(r.samples for r in runs), violations=sum(r.violations for r in runs),
                        estimate_claims=sum(r.estimate_claims for r in runs),
                        min_step_violations=sum(r.min_step_violations for r in runs),
@@ -330,6 +351,11 @@ def run(args) -> int:
     if args.factor is None:
         args.factor = settings.value("BP_STEP_FACTOR")
     several = len(seeds) * len(zs) > 1
+    if args.ray is not None and (not several or args.sweep is not None):
+        raise ValueError("--ray runs the step test over several --seed or --z values, a task each; "
+                         "one run (or a --sweep of factors on one set of points) renders here")
+    if not several:
+        backend_from_args(args)             # refuses --workers without --ray
     if args.sweep is not None and several:
         raise ValueError("--sweep compares factors on one set of points: give one --seed and one --z")
     if args.sweep is not None:
@@ -352,7 +378,9 @@ def run(args) -> int:
         payload = {"sweep": "factor", "samples": args.samples, "seed": args.seed, "z": args.z,
                    "defines": defines, "rows": rows}
     elif several:
-        payload = run_many(args.factor, args.samples, seeds, zs, args.time, defines)
+        with backend_from_args(args) as runner:
+            payload = run_many(args.factor, args.samples, seeds, zs, args.time, defines,
+                               runner if args.ray is not None else None)
         t = payload.total
         mats = ", ".join(f"{k} {v}" for k, v in t.by_material.items() if v)
         print(f"steps: {t.violations} violations in {t.samples} samples at factor {args.factor:g} "
@@ -386,5 +414,6 @@ def register(sub) -> None:
                    help=f"compare factors on the same points (default {' '.join(map(str, SWEEP_FACTORS))})")
     p.add_argument("--json", type=json_path, help="write the figures to this JSON file")
     add_define_argument(p)
+    add_cluster_arguments(p, "runs over several --seed or --z (a task each)")
     add_verbose_argument(p)
     p.set_defaults(func=run)

@@ -29,12 +29,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import sequence
+from .. import parallel, sequence
 from ..assembly import assemble_program
 from ..cache import cached, usable as cache_usable
-from ..cliutil import (add_define_argument, add_film_arguments, add_state_arguments, add_verbose_argument,
-                       defines_from_args, film_from_args, json_path, nonnegative_int, png_path, positive_float,
-                       positive_int, state_from_args, warmup_from_args)
+from ..cliutil import (add_cluster_arguments, add_define_argument, add_film_arguments, add_state_arguments,
+                       add_verbose_argument, backend_from_args, defines_from_args, film_from_args, json_path,
+                       nonnegative_int, png_path, positive_float, positive_int, state_from_args, warmup_from_args)
 from ..images import save_png
 from ..pipeline import STILL_FRAMES, Pipeline, still_frames
 from ..progress import progress
@@ -102,14 +102,17 @@ def _film_key(state, frames: int, fps: float, instants: int, supersample: int, s
 
 def film_stack(state, frames: int, fps: float, *, instants: int = sequence.FILM_INSTANTS,
                supersample: int = sequence.FILM_SUPERSAMPLE, shutter_angle: float = sequence.FILM_SHUTTER_ANGLE,
-               defines=None, cache: bool = True, desc: str = "film") -> np.ndarray:
+               defines=None, cache: bool = True, desc: str = "film", runner=None) -> np.ndarray:
     """(frames, H, W, 3) uint8 film of the flight from `state` (sequence.film_frames, with the
     film's settings: the prefilter off), cached on disk by the shader text and every input
-    (bloom_passage.cache)."""
+    (bloom_passage.cache); runner: a parallel backend (parallel.py) renders it, a task per
+    frame, the same frames."""
     film = sequence.film_settings(instants, supersample, shutter_angle, defines)
     defines = dict(film.defines)
 
     def render() -> np.ndarray:
+        if runner is not None:
+            return np.stack(list(parallel.film_frames(runner, state, frames, fps, film, desc=desc)))
         return np.stack(list(progress(sequence.film_frames(state, frames, fps, film), frames, desc, unit="frame")))
 
     key = _film_key(state, frames, fps, instants, supersample, shutter_angle, defines)
@@ -219,7 +222,9 @@ def luminance_stack(stack: np.ndarray) -> np.ndarray:
 def run_methods(state, frames: int, fps: float, methods=METHODS, *, warmup: int = DEFAULT_WARMUP,
                 instants: int = sequence.FILM_INSTANTS, supersample: int = sequence.FILM_SUPERSAMPLE,
                 shutter_angle: float = sequence.FILM_SHUTTER_ANGLE, defines=None, cache: bool = True,
-                cost: bool = True, convergence: bool = False) -> TemporalResult:
+                cost: bool = True, convergence: bool = False, runner=None) -> TemporalResult:
+    """Every method against the film; runner: a parallel backend for the film and its
+    convergence frame (tasks; the pipelines' own sequences render here, timed)."""
     defines = dict(defines or {})
     films, rows, marches = {}, [], {}
     settings = sequence.film_settings(instants, supersample, shutter_angle, defines)
@@ -231,7 +236,7 @@ def run_methods(state, frames: int, fps: float, methods=METHODS, *, warmup: int 
             films[speed] = film_stack(replace(state, speed=speed), frames, fps, instants=instants,
                                       supersample=supersample, shutter_angle=shutter_angle,
                                       defines={**defines, "BP_PREFILTER": 0}, cache=cache,
-                                      desc=f"film at {speed:g} m/s")
+                                      desc=f"film at {speed:g} m/s", runner=runner)
         return films[speed]
 
     for method in methods:
@@ -267,7 +272,7 @@ def run_methods(state, frames: int, fps: float, methods=METHODS, *, warmup: int 
         frame = frames // 2
         result.convergence = FilmConvergence(frame, 2 * instants, 2 * supersample, film_convergence(
             state, fps, frame, instants=instants, supersample=supersample, shutter_angle=shutter_angle,
-            defines=defines, cache=cache, film=film_for(state.speed)[frame]))
+            defines=defines, cache=cache, film=film_for(state.speed)[frame], runner=runner))
     return result
 
 
@@ -312,7 +317,7 @@ def converged_reference(state, frames: int = STILL_FRAMES, step: float = 0.005, 
 def film_convergence(state, fps: float, frame: int, *, instants: int = sequence.FILM_INSTANTS,
                      supersample: int = sequence.FILM_SUPERSAMPLE,
                      shutter_angle: float = sequence.FILM_SHUTTER_ANGLE, defines=None,
-                     cache: bool = True, film: np.ndarray | None = None) -> float:
+                     cache: bool = True, film: np.ndarray | None = None, runner=None) -> float:
     """Luminance PSNR (dB) between frame `frame` of the film (given, or rendered) and the
     same frame with twice the instants and twice the samples per axis: how far the film is
     from its own limit."""
@@ -321,11 +326,19 @@ def film_convergence(state, fps: float, frame: int, *, instants: int = sequence.
     defines = {**dict(defines or {}), "BP_PREFILTER": 0}
     if film is None:
         film = film_stack(state, frame + 1, fps, instants=instants, supersample=supersample,
-                          shutter_angle=shutter_angle, defines=defines, cache=cache)[frame]
+                          shutter_angle=shutter_angle, defines=defines, cache=cache, runner=runner)[frame]
     key = _film_key(state, frame, fps, 2 * instants, 2 * supersample, shutter_angle, defines)
-    doubled = cached("film", f"{key}-doubled", lambda: sequence.film_frame(
-        Renderer(defines=defines), state, frame, fps, instants=2 * instants, supersample=2 * supersample,
-        shutter_angle=shutter_angle), shape=(state.height, state.width, 3), dtype=np.uint8, enabled=cache)
+
+    def render_doubled() -> np.ndarray:
+        if runner is not None:
+            task = parallel.FilmFrame(state, frame, fps, 2 * instants, 2 * supersample, shutter_angle,
+                                      tuple(sorted(defines.items())))
+            return next(iter(runner.map(parallel.film_frame, [task])))
+        return sequence.film_frame(Renderer(defines=defines), state, frame, fps, instants=2 * instants,
+                                   supersample=2 * supersample, shutter_angle=shutter_angle)
+
+    doubled = cached("film", f"{key}-doubled", render_doubled, shape=(state.height, state.width, 3),
+                     dtype=np.uint8, enabled=cache)
     lum = luminance_stack(np.stack([film, doubled]))
     return float(peak_signal_noise_ratio(lum[1], lum[0], data_range=255))
 
@@ -433,7 +446,10 @@ def print_table(result: TemporalResult) -> None:
 def run(args) -> int:
     state = state_from_args(args)
     defines = defines_from_args(args)
+    if args.still and args.ray is not None:
+        raise ValueError("--ray renders temporal's film; --still has no film (its reference renders here)")
     if args.still:
+        backend_from_args(args)             # refuses --workers without --ray
         still = run_still(state, args.still_frames, defines, cache=not args.no_cache and cache_usable())
         print(f"temporal --still: {state.width}x{state.height}, z {state.z:g}, seed {state.seed}: accumulated "
               f"PSNR to the converged reference after 1, 8, 16, {len(still.psnr)} frames: "
@@ -447,9 +463,11 @@ def run(args) -> int:
     film = film_from_args(args, state)
     check_frames(args.frames)
     state.validate_sequence(args.frames + 1, args.fps, warmup=warmup_from_args(args))
-    result = run_methods(state, args.frames, args.fps, warmup=warmup_from_args(args), instants=film.instants,
-                         supersample=film.supersample, shutter_angle=film.shutter_angle, defines=defines,
-                         cache=not args.no_cache and cache_usable(), convergence=not args.no_film_check)
+    with backend_from_args(args) as runner:
+        result = run_methods(state, args.frames, args.fps, warmup=warmup_from_args(args), instants=film.instants,
+                             supersample=film.supersample, shutter_angle=film.shutter_angle, defines=defines,
+                             cache=not args.no_cache and cache_usable(), convergence=not args.no_film_check,
+                             runner=runner if args.ray is not None else None)
     print_table(result)
     if args.json:
         print(f"wrote {write_json(args.json, result)}")
@@ -489,5 +507,6 @@ def register(sub) -> None:
     outputs.add_argument("--heatmap", type=png_path,
                          help="write a PNG strip: film, raw and default, with their excess pops")
     add_define_argument(p)
+    add_cluster_arguments(p, "film (a task per frame; the pipelines' sequences render here, timed)")
     add_verbose_argument(p)
     p.set_defaults(func=run)

@@ -1,0 +1,289 @@
+"""The Ray backend on a local cluster (ray.init(num_cpus=2), started once for this module and
+shut down after it): a film bit-identical to the serial one, results in order through a
+bounded buffer, a killed worker losing and duplicating nothing, a shader that fails to
+compile on the workers as one error naming the frame, and the temporal seam measured.
+
+Without Ray installed this module is skipped (tests/test_parallel.py covers that case);
+in CI (CI=true, where .ci/run installs the extra) a missing Ray is a failure instead."""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import time
+
+import numpy as np
+import pytest
+
+if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
+    import ray
+else:
+    ray = pytest.importorskip("ray")
+
+from bloom_passage import parallel, sequence
+from bloom_passage.state import FrameState
+
+STATE = FrameState(width=32, height=18, z=6.0, seed=1)
+FPS = 60.0
+FILM = sequence.film_settings(instants=2, supersample=2)
+
+
+@pytest.fixture(scope="module")
+def cluster(gl_context):
+    """A local two-CPU Ray cluster whose workers import this copy of bloom_passage."""
+    ray.init(num_cpus=2, include_dashboard=False, logging_level="WARNING",
+             runtime_env=parallel.local_runtime_env())
+    yield ray
+    ray.shutdown()
+
+
+@pytest.fixture
+def two_workers(cluster):
+    with parallel.RayBackend(workers=2) as backend:
+        yield backend
+    assert backend.actors == []
+
+
+def test_a_film_of_six_frames_is_bit_identical_to_the_serial_one(two_workers):
+    serial = list(sequence.film_frames(STATE, 6, FPS, FILM))
+    got = list(parallel.film_frames(two_workers, STATE, 6, FPS, FILM))
+    assert len(got) == 6
+    for k, (a, b) in enumerate(zip(serial, got)):
+        assert np.array_equal(a, b), f"film frame {k} differs from the serial film's"
+    # both workers rendered, each with its own GL context in its own process
+    assert len({w["pid"] for w in two_workers.stats.workers}) == 2
+    assert two_workers.stats.submitted == 6 and two_workers.stats.retried == 0
+
+
+def _tagged(task):
+    """A film frame, slowed so a test can act while it renders, with the pid that rendered it."""
+    time.sleep(0.5)
+    return task.k, os.getpid(), parallel.film_frame(task)
+
+
+def _tasks(count: int):
+    return [parallel.FilmFrame(STATE, k, FPS, FILM.instants, FILM.supersample, FILM.shutter_angle,
+                               tuple(sorted(FILM.defines.items()))) for k in range(count)]
+
+
+@pytest.fixture
+def by_value():
+    """This module's kernels travel to the workers by value (the workers cannot import tests/)."""
+    import sys
+
+    from ray import cloudpickle
+
+    module = sys.modules[__name__]
+    cloudpickle.register_pickle_by_value(module)
+    yield
+    cloudpickle.unregister_pickle_by_value(module)
+
+
+def test_results_come_in_order_through_a_bounded_buffer(two_workers, by_value):
+    two_workers.window = 3                                 # at most 3 submitted and not handed on
+    out = list(two_workers.map(_tagged, _tasks(8)))
+    assert [k for k, _, _ in out] == list(range(8))
+    assert two_workers.stats.max_buffered <= 3
+    assert two_workers.stats.max_buffered >= 2             # the bound is what held it, not idleness
+
+
+def test_a_killed_worker_loses_no_frame_and_duplicates_none(two_workers, by_value):
+    serial = list(sequence.film_frames(STATE, 6, FPS, FILM))
+    victim, victim_pid = two_workers.actors[1], two_workers.stats.workers[1]["pid"]
+    results = two_workers.map(_tagged, _tasks(6))
+    first = next(results)                                  # every worker now holds tasks (0.5 s each)
+    ray.kill(victim, no_restart=False)                     # Ray restarts it; its tasks must run again
+    rest = list(results)
+    out = [first, *rest]
+    assert [k for k, _, _ in out] == list(range(6))        # each frame once, in order
+    assert two_workers.stats.retried >= 1                  # the victim's tasks were submitted again
+    rendered_by = {k: pid for k, pid, _ in out}
+    assert all(rendered_by[k] != victim_pid for k in two_workers.stats.retried_tasks)   # ... by a live process
+    for (k, _, image), expected in zip(out, serial):
+        assert np.array_equal(image, expected), f"film frame {k} differs after the kill"
+
+
+def test_shaders_that_fail_to_compile_on_the_workers_are_one_error(cluster, tmp_path, monkeypatch):
+    from bloom_passage.assembly import ShaderCompileError
+    from bloom_passage.resources import shader_dir
+
+    broken = tmp_path / "shaders"
+    shutil.copytree(shader_dir(), broken)
+    frag = broken / "render.frag"
+    frag.write_text(frag.read_text() + "\nthis is not GLSL;\n")
+    monkeypatch.setenv("BLOOM_PASSAGE_SHADER_DIR", str(broken))     # forwarded to the workers
+    began = time.monotonic()
+    with parallel.RayBackend(workers=2) as backend:
+        with pytest.raises(ShaderCompileError) as caught:
+            list(parallel.film_frames(backend, STATE, 4, FPS, FILM))
+    assert time.monotonic() - began < 60                   # an error, not a hang
+    with pytest.raises(ShaderCompileError) as serial:            # the same error, rendered here
+        next(sequence.film_frames(STATE, 1, FPS, FILM))
+    assert "render.frag:" in str(serial.value)
+    assert re.fullmatch(rf"film frame [0-3]: {re.escape(str(serial.value))}", str(caught.value))
+
+
+def test_workers_with_other_shaders_are_refused_before_any_task(cluster, tmp_path):
+    from bloom_passage.resources import shader_dir
+
+    other = tmp_path / "shaders"
+    shutil.copytree(shader_dir(), other)
+    (other / "render.frag").write_text((other / "render.frag").read_text() + "\n// edited\n")
+    with pytest.raises(parallel.WorkerError, match="other shaders or code than this machine"):
+        parallel.RayBackend(workers=1, env={"BLOOM_PASSAGE_SHADER_DIR": str(other)})
+
+
+# The seam at 32x18, 12 frames in two chunks (frame 6), luminance PSNR of the chunk's first
+# frame against the serial one: 17.12 dB with no warm-up, 29.85 dB after 4 frames, inf after
+# 6 (= the start: the serial history). Re-measure:
+#   python -c "from bloom_passage import parallel; from bloom_passage.state import FrameState as S;
+#   print([parallel.seam_psnr(S(width=32, height=18), 6, 60.0, w) for w in (0, 4, 6)])"
+SEAM_WARMUP_4_DB = 25.0      # between 17.12 (a chunk with no warm-up) and 29.85 (measured)
+
+
+def test_temporal_chunks_join_the_serial_flight_at_a_measured_seam(two_workers):
+    """Chunk 0 is the serial run's frames exactly; the second chunk's first frame, after 4
+    frames of warm-up on the same clock and jitter, is close to the serial frame but not
+    equal (its history is shorter)."""
+    serial = list(sequence.frames(STATE, 12, FPS, pipeline="temporal"))
+    got = list(parallel.frames(two_workers, STATE, 12, FPS, pipeline="temporal", warmup=4))
+    assert len(got) == 12
+    assert all(np.array_equal(a, b) for a, b in zip(serial[:6], got[:6]))
+    seam = parallel.luminance_psnr(got[6], serial[6])
+    assert SEAM_WARMUP_4_DB < seam < float("inf"), f"seam {seam:.2f} dB"
+
+
+# ---------------------------------------------------------------------------- the commands on Ray
+# In this module Ray is initialised (the cluster fixture): `--ray auto` in cli.main uses it,
+# and leaves it running, as it would a cluster it joined.
+def _png_folder(folder) -> list[np.ndarray]:
+    from PIL import Image
+
+    return [np.asarray(Image.open(p).convert("RGB")) for p in sorted(folder.glob("frame_*.png"))]
+
+
+FILM_ARGS = ["--width", "32", "--height", "18", "--instants", "2", "--supersample", "2"]
+
+
+def test_render_film_and_video_on_ray_are_the_serial_frames(cluster, tmp_path):
+    from test_video import decode
+
+    from bloom_passage import cli
+
+    for name, extra in (("serial", []), ("ray", ["--ray", "auto", "--workers", "2"])):
+        assert cli.main(["render", "--film", "--frames", "6", *FILM_ARGS, "--out-dir", str(tmp_path / name),
+                         *extra]) == 0
+        assert cli.main(["video", "--film", "--frames", "6", *FILM_ARGS, "--out", str(tmp_path / f"{name}.mp4"),
+                         *extra]) == 0
+    serial, got = _png_folder(tmp_path / "serial"), _png_folder(tmp_path / "ray")
+    assert len(serial) == len(got) == 6
+    assert all(np.array_equal(a, b) for a, b in zip(serial, got))
+    # the video's frames are the PNGs' (encoded alike: the decoded frames are the serial video's)
+    video_serial, _ = decode(tmp_path / "serial.mp4")
+    video_ray, _ = decode(tmp_path / "ray.mp4")
+    assert len(video_ray) == 6
+    assert all(np.array_equal(a, b) for a, b in zip(video_serial, video_ray))
+
+
+def _json(path):
+    import json
+
+    return json.loads(path.read_text())
+
+
+def _without_ms(value):
+    if isinstance(value, dict):
+        return {k: _without_ms(v) for k, v in value.items() if k not in ("ms", "repeats")}
+    if isinstance(value, list):
+        return [_without_ms(v) for v in value]
+    return value
+
+
+def test_a_sweep_on_ray_has_the_serial_figures(cluster, tmp_path):
+    from bloom_passage import cli
+
+    common = ["sweep", "--quick", "--width", "32", "--height", "18", "--z", "6", "--repeats", "1"]
+    assert cli.main([*common, "--out-dir", str(tmp_path / "serial")]) == 0
+    assert cli.main([*common, "--out-dir", str(tmp_path / "ray"), "--ray", "auto", "--workers", "2"]) == 0
+    serial, got = _json(tmp_path / "serial" / "sweep.json"), _json(tmp_path / "ray" / "sweep.json")
+    assert len(got["rows"]) == 4
+    assert _without_ms(got) == _without_ms(serial)        # evaluations, PSNR, SSIM, exhausted, front
+    assert all(row["ms"] > 0 for row in got["rows"])       # timed on the workers
+
+
+def test_steps_over_seeds_on_ray_has_the_serial_figures(cluster, tmp_path):
+    from bloom_passage import cli
+
+    common = ["steps", "--seed", "1", "2", "--z", "6", "--samples", "400"]
+    assert cli.main([*common, "--json", str(tmp_path / "serial.json")]) == 0
+    assert cli.main([*common, "--json", str(tmp_path / "ray.json"), "--ray", "auto", "--workers", "2"]) == 0
+    serial, got = _json(tmp_path / "serial.json"), _json(tmp_path / "ray.json")
+    assert len(got["runs"]) == 2 and got == serial
+
+
+def test_temporal_film_and_its_check_on_ray_are_the_serial_ones(two_workers):
+    from bloom_passage.diagnostics import temporal
+
+    film = dict(instants=2, supersample=2, defines={"BP_PREFILTER": 0}, cache=False)
+    serial = temporal.film_stack(STATE, 3, FPS, **film)
+    got = temporal.film_stack(STATE, 3, FPS, runner=two_workers, **film)
+    assert got.shape == (3, 18, 32, 3) and np.array_equal(got, serial)
+    check = dict(instants=2, supersample=1, cache=False)          # the doubled frame: 4 instants x 2^2
+    assert temporal.film_convergence(STATE, FPS, 1, runner=two_workers, **check) == \
+        temporal.film_convergence(STATE, FPS, 1, **check)
+
+
+@pytest.mark.slow
+def test_temporal_film_on_ray_is_the_serial_film(cluster, tmp_path):
+    """The command end to end (50 s here: every method's sequence renders twice)."""
+    from bloom_passage import cli
+
+    common = ["temporal", "--frames", "3", *FILM_ARGS, "--warmup", "2", "--no-cache", "--no-film-check"]
+    assert cli.main([*common, "--json", str(tmp_path / "serial.json")]) == 0
+    assert cli.main([*common, "--json", str(tmp_path / "ray.json"), "--ray", "auto", "--workers", "2"]) == 0
+    assert _without_ms(_json(tmp_path / "ray.json")) == _without_ms(_json(tmp_path / "serial.json"))
+
+
+def test_render_on_ray_needs_a_film_or_frames(cluster, tmp_path, capsys):
+    from bloom_passage import cli
+
+    assert cli.main(["render", "--width", "32", "--height", "18", "--out", str(tmp_path / "f.png"),
+                     "--ray", "auto"]) == 2
+    assert "--ray" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_ctrl_c_during_a_ray_film_leaves_nothing_behind(cluster, tmp_path):
+    """SIGINT once the encoder has frames: exit 130 with one line, no file, and the workers
+    gone (the cluster's CPUs free again: each actor holds one)."""
+    import signal
+    import subprocess
+    import sys
+
+    out = tmp_path / "film.mp4"
+    env = {**os.environ, "PYTHONPATH": str(parallel.Path(parallel.__file__).resolve().parent.parent)}
+    process = subprocess.Popen([sys.executable, "-m", "bloom_passage", "video", "--film", "--frames", "2000",
+                                *FILM_ARGS, "--out", str(out), "--ray", "auto", "--workers", "2"],
+                               stderr=subprocess.PIPE, text=True, env=env,
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:
+        deadline = time.monotonic() + 120
+        while not any(".partial." in p.name for p in tmp_path.iterdir()):
+            assert process.poll() is None, process.communicate()[1]
+            assert time.monotonic() < deadline, "the encoder never started"
+            time.sleep(0.05)
+        time.sleep(0.5)
+        process.send_signal(signal.SIGINT)
+        _, stderr = process.communicate(timeout=60)
+    finally:
+        if process.poll() is None:
+            process.kill()
+    assert process.returncode == 130, stderr
+    assert stderr.strip().splitlines()[-1] == "bloom-passage video: interrupted"
+    assert "Traceback" not in stderr
+    assert list(tmp_path.iterdir()) == []
+    deadline = time.monotonic() + 30
+    while ray.available_resources().get("CPU", 0) < 2 and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert ray.available_resources().get("CPU", 0) == 2
