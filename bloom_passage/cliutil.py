@@ -343,9 +343,6 @@ def _parse_query(query: str) -> dict:
 
 def _apply_state_query(values: dict, query: str) -> None:
     parsed = _parse_query(query)
-    if "" in parsed:
-        raise ValueError(f"--state {query!r}: a field without a name; give key=value pairs joined by &, the keys "
-                         f"being {', '.join(sorted({*STATE_KEYS, *PIPELINE_KEYS, *PAGE_ONLY_KEYS}))}")
     unknown = sorted(set(parsed) - set(STATE_KEYS) - PIPELINE_KEYS - PAGE_ONLY_KEYS)
     if unknown:
         raise ValueError(f"unknown state field(s) in --state: {', '.join(unknown)}")

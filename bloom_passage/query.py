@@ -119,6 +119,10 @@ def parse_query(query: str) -> Query:
     values, problems = {}, []
     for key, text in texts.items():
         field = FIELDS.get(key)
+        if key == "":
+            problems.append((key, f"a field without a name; give key=value pairs joined by &, the keys being "
+                                  f"{', '.join(FIELDS)}"))
+            continue
         if field is None:
             problems.append((key, f"unknown state field {key!r} (known: {', '.join(FIELDS)})"))
             continue

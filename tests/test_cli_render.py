@@ -133,7 +133,7 @@ def test_temporal_frames_are_the_pipelines_and_a_single_frame_is_warmed(tmp_path
     (["--warmup", "100000000"], "--warmup must be in 0..300146 from z 6"),
     (["--film", "--supersample", "5000"], "argument --supersample: must be in 1..4"),
     (["--film", "--supersample", "4", "--width", "4096", "--height", "8"], "--supersample must be in 1..2 at 4096x8"),
-    (["--state", "="], "--state '=': a field without a name"),
+    (["--state", "="], "--state: a field without a name"),
 ])
 def test_bad_values_exit_2_with_one_line(tmp_path, args, needle):
     result = _run("render", *args, cwd=tmp_path)           # the default output would go here

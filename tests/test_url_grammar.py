@@ -71,7 +71,8 @@ def test_the_cli_refuses_what_the_grammar_refuses(case):
     message = str(info.value)
     assert message.startswith("--state") and "\n" not in message, message
     assert any(f"--state field {key}: must be " in message or f"--state: unknown state field {key!r}" in message
-               or (key in "wh" and "--state fields w and h: go together" in message) for key in case["keys"]), message
+               or (key in "wh" and "--state fields w and h: go together" in message)
+               or (key == "" and "--state: a field without a name" in message) for key in case["keys"]), message
 
 
 def test_the_table_covers_every_field_on_both_sides():
