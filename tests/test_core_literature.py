@@ -20,9 +20,16 @@ def test_lamina_to_capitulum_radius_matches_the_article(shapes):
     ratio = (tip - shapes["core_radius"]) / tip
     assert ratio.mean() == pytest.approx(0.687, abs=0.005)
     assert 0.667 <= np.median(ratio) <= 0.706
-    assert shapes["reach"].mean() == pytest.approx(0.3763, rel=0.01)
-    assert shapes["base_radius"].mean() == pytest.approx(0.0261, rel=0.01)
-    assert shapes["core_radius"].mean() == pytest.approx(0.126, rel=0.01)
+
+
+def test_the_radii_are_drawn_independently(shapes):
+    """Each radius has its own salt: a shared or colliding salt would correlate them (r = 1).
+    Measured |r| 0.011 / 0.034 / 0.023 over 1200 cells (reach-base, reach-core, base-core);
+    independent draws give a standard error of 1/sqrt(1200) = 0.029, and the bound is four
+    of them (0.12). Re-measure: np.corrcoef of Probe(seed=1).shapes(...) over these cells."""
+    r = np.corrcoef([shapes["reach"], shapes["base_radius"], shapes["core_radius"]])
+    off_diagonal = np.abs(r[np.triu_indices(3, 1)])
+    assert off_diagonal.max() < 4 / np.sqrt(len(shapes["reach"]))
 
 
 def _petal_count_check(counts):

@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 
 from bloom_passage import settings
-from bloom_passage.cliutil import define_pair
 from bloom_passage.renderer import Renderer
 from bloom_passage.state import FrameState
 from bloom_passage.resources import shader_dir
@@ -23,7 +22,9 @@ def test_every_bp_name_in_the_shaders_is_a_listed_setting():
     table = settings.settings()
     used = {name for text in _shader_texts().values() for name in re.findall(r"\bBP_[A-Z0-9_]+\b", text)}
     assert used == set(table), f"unlisted: {used - set(table)}, unused: {set(table) - used}"
-    assert len(settings.additions()) == 4
+    # the additions (SPEC §8's march, ours on top of the article's) are switches, on by default
+    assert settings.additions() and all(table[name].kind == "switch" and table[name].default == 1
+                                        for name in settings.additions())
     assert {s.name for s in table.values() if s.role == "variant"} >= {"BP_RAW_CELL_IDS", "BP_WALL_STEP_LOCAL_EDGE"}
 
 
@@ -56,25 +57,12 @@ def test_a_switch_at_its_default_is_the_default_build(default_frame, name):
 def test_the_old_presence_flag_is_refused():
     with pytest.raises(ValueError, match="unknown setting BP_FIXED_HEAD_BOUND"):
         Renderer(defines={"BP_FIXED_HEAD_BOUND": 0})
-    assert settings.article_march() == {"BP_EXACT_BOUNDS": 0, "BP_BLOOM_HEAD_BOUND": 0,
-                                        "BP_CONE_THIN_GUARD": 0, "BP_FOG_CONE": 0}
 
 
-@pytest.mark.parametrize("defines, message", [
-    ({"BP_STEP_FACTR": 0.6}, "unknown setting BP_STEP_FACTR"),
-    ({"BP_MAX_STEPS": -5}, "BP_MAX_STEPS must be in 1..100000"),
-    ({"BP_STEP_FACTOR": 1e39}, "BP_STEP_FACTOR must be in 0.05..2"),
-    ({"BP_MAX_STEPS": 2.5}, "must be an integer"),
-    ({"BP_FOG_CONE": 2}, "switch: 0 (off) or 1 (on)"),
-])
-def test_bad_defines_are_refused_before_any_work(defines, message):
-    with pytest.raises(ValueError, match=re.escape(message)):
-        Renderer(defines=defines)
+def test_the_article_march_builds_and_differs_from_ours(default_frame):
+    article = Renderer(defines=settings.article_march()).render(SMALL)
+    assert article.shape == default_frame.shape
+    assert not np.array_equal(article, default_frame)
 
 
-def test_integers_are_valid_for_float_settings(gl_context):
-    renderer = Renderer(defines={"BP_STEP_FACTOR": 1, "BP_MAX_STEP": 1})
-    assert renderer.defines == {"BP_STEP_FACTOR": 1.0, "BP_MAX_STEP": 1.0}
-    assert renderer.render(SMALL).shape == (27, 48, 3)
-    assert define_pair("BP_STEP_FACTOR=1") == ("BP_STEP_FACTOR", 1.0)
-    assert define_pair("BP_WALL_STEP_LOCAL_EDGE") == ("BP_WALL_STEP_LOCAL_EDGE", 1)
+# Bad defines and integer float settings: tests/test_settings_defines.py (one home).

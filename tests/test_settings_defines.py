@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from bloom_passage.assembly import assemble_program
+from bloom_passage.cliutil import define_pair
 from bloom_passage.probe import Probe
 from bloom_passage.renderer import Renderer
 from bloom_passage.state import FrameState
@@ -53,6 +54,8 @@ def test_integers_for_float_settings_compile_and_render(gl_context):
     image = Renderer(defines=defines).render(FrameState(width=32, height=18))
     assert image.std() > 5
     assert Probe(defines={"BP_STEP_FACTOR": 1}).scene([[0.5, 1.2, 7.0]])["claimed"].shape == (1,)
+    assert define_pair("BP_STEP_FACTOR=1") == ("BP_STEP_FACTOR", 1.0)
+    assert define_pair("BP_WALL_STEP_LOCAL_EDGE") == ("BP_WALL_STEP_LOCAL_EDGE", 1)
 
 
 @pytest.mark.parametrize("args,code,needle", [

@@ -9,14 +9,16 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from bloom_passage.manifest import pipeline_spec
 from bloom_passage.pipeline import Pipeline
 from bloom_passage.renderer import Renderer
 from bloom_passage.state import FrameState
 
 W, H = 24, 12
 STATE = FrameState(width=W, height=H, z=6.0)
-RESOLVE = 1                      # the temporal pipeline's passes: march, resolve, blur
-BLUR = 2
+_PASSES = [step["name"] for step in pipeline_spec("temporal")["passes"]]   # the manifest's order
+RESOLVE = _PASSES.index("resolve")
+BLUR = _PASSES.index("blur")
 
 
 def _pipeline(defines=None, held=True) -> Pipeline:

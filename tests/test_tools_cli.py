@@ -39,4 +39,8 @@ def test_benchmark_times_the_pipelines_against_raw(gl_context):
     rows = [line for line in lines if "ms per frame (median)" in line]
     assert [line.split(":")[0] for line in rows] == ["raw, no prefilter (the article's drawing)", "raw",
                                                      "temporal (default)"]
-    assert rows[1].endswith("1.00x raw")
+    # each ratio is that row's median over raw's (ms printed rounded, so within rounding)
+    ms = [float(line.split(": ")[1].split(" ms")[0]) for line in rows]
+    ratios = [float(line.rsplit(", ", 1)[1].split("x raw")[0]) for line in rows]
+    for row_ms, ratio in zip(ms, ratios):
+        assert abs(ratio * ms[1] - row_ms) <= 0.5 + 0.5 * ratio + 0.005 * ms[1], (ms, ratios)

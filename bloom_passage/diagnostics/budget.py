@@ -27,9 +27,6 @@ from .metrics import dark_bright_split, exhausted_mask
 
 DEFAULT_T_HIGH = 0.5
 DARK_BRIGHT_SHARE = 0.25
-ARTICLE = {"exhausted_before_fix": 17.21, "exhausted_after_fix": 0.00,
-           "dark": {"transmittance": 0.010, "material_samples": 26.2},
-           "bright": {"transmittance": 0.011, "material_samples": 24.5}}
 
 
 @dataclass

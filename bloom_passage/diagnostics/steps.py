@@ -42,8 +42,6 @@ DEFAULT_SAMPLES = 20000
 MAX_SAMPLES = 1_000_000
 SWEEP_FACTORS = (0.45, 0.60, 0.75, 0.85)
 STRATA = ("head", "stem", "wall", "air")
-ARTICLE = {"before wall fix": (8.06, 0.016), "after wall fix": (0.29, None),
-           "local wallEdge": (0.47, None)}
 
 
 @dataclass

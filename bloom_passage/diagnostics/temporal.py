@@ -71,12 +71,6 @@ METHODS = (
     Method("default, jitter in flight", "temporal", {"BP_TAA_JITTER_IN_FLIGHT": 1}),
     Method(f"raw at {SLOW_SPEED} m/s", "raw", {"BP_PREFILTER": 0}, SLOW_SPEED),
 )
-# The temporal accumulation with one of its parts broken: what each part's check must catch.
-BROKEN = (
-    Method("TAA without reprojection", "temporal", {"BP_TAA_NO_REPROJECTION": 1}),
-    Method("TAA without clipping", "temporal", {"BP_TAA_NO_CLIP": 1}),
-    Method("TAA without rejection", "temporal", {"BP_TAA_NO_REJECT": 1}),
-)
 
 
 def _film_key(state, frames: int, fps: float, instants: int, supersample: int, shutter_angle: float,
