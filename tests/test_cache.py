@@ -280,6 +280,6 @@ def test_the_temporal_command_checks_the_location_before_any_work(tmp_path, monk
         seen["cache"] = kwargs["cache"]
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(temporal, "run_methods", run_methods)
+    monkeypatch.setattr(temporal.command, "run_methods", run_methods)     # where the command looks it up
     assert main(["temporal", "--width", "16", "--height", "9", "--frames", "3"]) == 130
     assert "running without the cache" in seen["err"] and seen["cache"] is False

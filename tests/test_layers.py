@@ -13,11 +13,19 @@ PACKAGE = Path(__file__).resolve().parent.parent / "bloom_passage"
 CORE = {"state", "settings", "resources", "contract", "assembly", "gl", "programs", "renderer", "pipeline",
         "probe", "sequence", "progress", "images", "manifest", "cache", "query"}
 COMMANDS = {"cli", "video", "server", "__main__", "chromium"}     # the CLI's top: what no layer below imports
-ARGUMENTS = {"cliutil"}       # the shared option types; the diagnostics' register() still use them
+ARGUMENTS = {"cliutil"}       # the shared option groups (a package); the diagnostics' register() use them
 
 
 def _module_name(path: Path) -> str:
-    return ".".join(path.relative_to(PACKAGE).with_suffix("").parts)
+    """Dotted name under the package; a sub-package's __init__.py is the sub-package itself."""
+    parts = path.relative_to(PACKAGE).with_suffix("").parts
+    if parts[-1] == "__init__" and len(parts) > 1:
+        parts = parts[:-1]
+    return ".".join(parts)
+
+
+def _is_module(parts) -> bool:
+    return (PACKAGE / Path(*parts[:-1], parts[-1] + ".py")).is_file() or (PACKAGE / Path(*parts, "__init__.py")).is_file()
 
 
 def _imports() -> dict[str, set[str]]:
@@ -25,7 +33,7 @@ def _imports() -> dict[str, set[str]]:
     found = {}
     for path in PACKAGE.rglob("*.py"):
         name = _module_name(path)
-        package = name.split(".")[:-1] if not path.name == "__init__.py" else name.split(".")[:-1]
+        package = name.split(".") if path.name == "__init__.py" and name != "__init__" else name.split(".")[:-1]
         targets = set()
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.ImportFrom) and node.level:
@@ -33,7 +41,7 @@ def _imports() -> dict[str, set[str]]:
                 stem = [*base, *(node.module.split(".") if node.module else [])]
                 for alias in node.names:        # `from . import steps` names a module
                     candidate = ".".join([*stem, alias.name])
-                    targets.add(candidate if (PACKAGE / Path(*stem, alias.name + ".py")).is_file() else ".".join(stem))
+                    targets.add(candidate if _is_module([*stem, alias.name]) else ".".join(stem))
             elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("bloom_passage"):
                 targets.add(node.module.removeprefix("bloom_passage").lstrip("."))
             elif isinstance(node, ast.Import):
@@ -48,7 +56,7 @@ def _layer(name: str) -> str:
         return "diagnostics"
     if name in CORE:
         return "core"
-    if name in ARGUMENTS:
+    if name.split(".")[0] in ARGUMENTS:
         return "arguments"
     assert name in COMMANDS or name == "__init__", f"bloom_passage/{name}.py is in no layer of this test"
     return "commands"

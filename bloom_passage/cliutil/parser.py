@@ -1,0 +1,32 @@
+"""The parser every subcommand uses: argparse that reports a bad value in one line and exits
+2, reading negative numbers as values; and --verbose, the one switch every command has."""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+
+
+# A command-line word that is a number, negative ones included: argparse's own pattern
+# (-1, -.5) takes `-1e5`, `-inf` and `-nan` for options ("expected one argument"), so they
+# never reached the value checks.
+_NUMBER_WORD = re.compile(r"^-(?:(?:\d+\.?\d*|\.\d+)(?:e[+-]?\d+)?|inf(?:inity)?|nan)$", re.IGNORECASE)
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """argparse that reports a bad value as one line and exits 2, and reads every negative
+    number (-1e5, -inf, -nan) as a value for the option before it."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NUMBER_WORD
+
+    def error(self, message):  # noqa: D401 - argparse API
+        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        raise SystemExit(2)
+
+
+def add_verbose_argument(parser: argparse.ArgumentParser, help_text: str | None = None) -> None:
+    parser.add_argument("--verbose", action="store_true",
+                        help=help_text or "on an error, print the Python traceback too")
