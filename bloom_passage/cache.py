@@ -1,7 +1,7 @@
 """Cached arrays on disk: the one home of BLOOM_PASSAGE_CACHE (default ~/.cache/bloom-passage).
 
 cached(kind, key, make, shape=, dtype=) returns the array stored under KIND/KEY.bpa, or
-make()'s array, stored there for the next run. The callers (diagnostics/temporal.py) and
+make()'s array, stored there for the next run. The callers (diagnostics/temporal/) and
 what their keys cover:
 - film/KEY: a film (sequence.film_frames), KEY hashing the assembled render program's whole
   text (so any shader edit, even a comment, renders a new film), the frame state, frames,

@@ -162,7 +162,7 @@ class Renderer:
     when the renderer is made); framebuffers cached per size. A frame wider or taller than
     tile_side is drawn tile by tile, bit-identical to one draw (the viewport stays the whole
     frame and a scissor box picks the tile, so gl_FragCoord is unchanged); progress=True
-    shows a bar over the tiles (cliutil.progress: on a terminal; a line now and then off one)."""
+    shows a bar over the tiles (progress.progress: on a terminal; a line now and then off one)."""
 
     defines: Mapping[str, object] = field(default_factory=dict)
     tile_side: int = field(default_factory=default_tile_side)

@@ -36,7 +36,7 @@ def range_error(name: str, value: float, shown: str | None = None) -> str | None
     """Why `value` is outside field `name`'s range ("z", "time", "gaze" for one component,
     "seed"), as "must be in LO..HI ..., got SHOWN" (shown: the value as the user wrote it);
     None when it is inside. The one home of these ranges: FrameState.validate and the CLI's
-    option types (bloom_passage/cliutil.py) both ask it."""
+    option types (bloom_passage/cliutil/option_types.py) both ask it."""
     shown = f"{value:g}" if shown is None else shown
     if name == "z" and not -Z_LIMIT <= value <= Z_LIMIT:
         return f"must be in {-Z_LIMIT:g}..{Z_LIMIT:g} m (float32 precision), got {shown}"

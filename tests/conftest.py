@@ -67,3 +67,11 @@ def pytest_sessionstart(session):
         missing.append("/usr/bin/chromium")
     if missing:
         pytest.exit(f"CI=true but {', '.join(missing)} missing: .ci/run must install them", returncode=3)
+
+
+def pytest_collection_modifyitems(config, items):
+    """Every browser test is also slow (Chromium starts, compiles and draws: seconds to minutes
+    a test on 2 cores), so the fast tier `-m "not slow"` leaves them out (docs/testing.md)."""
+    for item in items:
+        if item.get_closest_marker("browser") and not item.get_closest_marker("slow"):
+            item.add_marker(pytest.mark.slow)

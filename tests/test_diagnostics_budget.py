@@ -8,25 +8,28 @@ from bloom_passage.state import FrameState
 
 @pytest.mark.parametrize("z", [6.0, 20.0])
 def test_no_ray_is_exhausted_at_defaults(gl_context, z):
-    # bloom-passage budget --width 160 --height 90 --z 0 6 12 20 30
-    # measured 0 of 72000 pixels exhausted (0 of 14400 at each z; article 0.00% after the fix)
-    # (shaders at e40b31a)
+    # bloom-passage budget --width 160 --height 90 --z 6 20
+    # measured 2026-12-17 (main 3453e62): 0 of 14400 pixels exhausted at each z (article 0.00%
+    # after the fix); mean iterations 37.9 (z 6) and 38.9 (z 20) of the 128 allowed. Rule: no
+    # exhausted pixel at all; the mean below 64, half the cap and 1.6x the larger measure, so a
+    # march that creeps toward the cap fails while the scene's own drift (36.9-39.9 over five
+    # shader revisions) passes.
     frame = budget.measure(FrameState(width=160, height=90, z=z))
     assert frame.figures.exhausted_pixels == 0
     assert not frame.exhausted.any()
-    assert frame.figures.mean_iterations < 64              # measured 36.9-39.9 of the 128 allowed
+    assert frame.figures.mean_iterations < 64
 
 
 @pytest.mark.slow
 def test_exhausted_is_000_pct_at_320x180(gl_context):
     # bloom-passage budget --width 320 --height 180 --z 0 6 15 31 52 77
-    # measured 0 pixels of 345600 above T 0.5 at e40b31a; 1 (0.0003%; at z 15, T 0.565) with
-    # the bud shapes of 866c04f; none above 0.9 at either. "0.00%" in the article's two
-    # decimals is what this asserts (0.37% before march.glsl widened the cone with the fog;
-    # 640x360 at z 6: 103 of 230400, 0.0447%, a sliver of rays grazing a stem).
+    # measured 2026-12-17 (main 3453e62): 0 pixels of 345600 exhausted above T 0.5, none above
+    # 0.9 (earlier shaders: 0 to 1 pixel, 0.0003%). Rule: the article's own figure, "0.00%" in
+    # its two decimals (below 0.005%, 17 pixels), and no ray capped while nearly transparent;
+    # it failed at 0.37% before march.glsl widened the cone with the fog.
     r = budget.measure_views(FrameState(width=320, height=180), (0, 6, 15, 31, 52, 77))
     assert r.pixels == 6 * 320 * 180
-    assert f"{r.exhausted_pct:.2f}" == "0.00"          # below 0.005%: 17 pixels of 345600
+    assert f"{r.exhausted_pct:.2f}" == "0.00"
     assert r.exhausted_t09_pixels == 0                  # no ray capped while nearly transparent
     assert r.exhausted_pixels == sum(v.exhausted_pixels for v in r.views)
 

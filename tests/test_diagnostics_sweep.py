@@ -48,9 +48,11 @@ def test_adaptive_default_beats_a_uniform_march_of_similar_cost(quick_sweep):
 
 
 def test_reference_has_converged(gl_context):
-    # Halving the reference's 5 mm step changes it by little: measured 59.2 dB for this view
-    # and 57.8 dB at 192x108 (three views, sweep --check-reference; shaders at e40b31a),
-    # against 12-36 dB for every setting in the sweep.
+    # Halving the reference's 5 mm step changes it by little: measured 2026-12-17 (main
+    # 3453e62) 57.49 dB, SSIM 0.9999 for this view (this test's own renders; the sweep's
+    # --check-reference gives the same figure over its views), against 12-36 dB for every
+    # setting in the sweep. Rule: 45 dB, 12 dB under the measure and 9 dB over the best
+    # setting, so the reference stays nearer its refinement than any setting is to it.
     from bloom_passage.diagnostics import sweep
     from bloom_passage.state import FrameState
 
@@ -74,10 +76,11 @@ def default_against_reference(gl_context):
 
 
 def test_default_march_accuracy_does_not_regress(default_against_reference):
-    # bloom-passage sweep --out-dir docs/diagnostics --width 192 --height 108 (default row):
-    # measured 33.06 dB, SSIM 0.951 for this view (shaders at e40b31a), since the pixel-cone
-    # floor may no longer step past a petal sheet (BP_CONE_THIN_GUARD); 21.7 dB, SSIM 0.83
-    # before it.
+    # Measured 2026-12-17 (main 3453e62) with this module's own renders (the fixture above;
+    # bloom-passage sweep --width 192 --height 108, default row, gives it over its views):
+    # 33.27 dB, SSIM 0.955 for this view; 21.50 dB, SSIM 0.841 with BP_CONE_THIN_GUARD=0, the
+    # pixel-cone floor stepping past petal sheets. Rule: about 3 dB and 0.035 SSIM under the
+    # measure, and far above the guard-off figure, so only a real loss of accuracy fails.
     psnr, ssim = default_against_reference
     assert psnr > 30.0
     assert ssim > 0.92
@@ -85,7 +88,9 @@ def test_default_march_accuracy_does_not_regress(default_against_reference):
 
 def test_cone_floor_without_thin_guard_shreds_petals(gl_context, default_against_reference):
     """The failure the sweep found: at 192x108 the cone floor (2 cm at 2 m) jumps 1 cm
-    sheets. Measured 21.43 dB, SSIM 0.823 with BP_CONE_THIN_GUARD=0 on this view (e40b31a)."""
+    sheets. Measured 21.50 dB, SSIM 0.841 with BP_CONE_THIN_GUARD=0 on this view, against
+    33.27 dB guarded (2026-12-17, main 3453e62; re-measure with the fixture's renders). Rule:
+    under 25 dB (3.5 dB over the measure) and at least 5 dB under the guarded march."""
     from bloom_passage.diagnostics import sweep
     from bloom_passage.state import FrameState
 
