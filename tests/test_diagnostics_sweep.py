@@ -35,14 +35,15 @@ def test_outputs_are_written(quick_sweep):
 def test_adaptive_default_beats_a_uniform_march_of_similar_cost(quick_sweep):
     rows = {r["label"]: r for r in json.loads((quick_sweep / "sweep.json").read_text())["rows"]}
     default, fixed = rows["default"], rows["fixed 0.16 m"]
-    # measured (shaders at e40b31a): default 49.6 evaluations/pixel, 26.05 dB, SSIM 0.878
-    # (15.96 dB, 0.63 before the thin-sheet guard); fixed 0.16 m: 35.1 evaluations,
-    # 12.45 dB, SSIM 0.50
+    # measured 2026-12-17 (main 3453e62, the command in this module's header): default 48.4
+    # evaluations/pixel, 25.92 dB, SSIM 0.878 (15.96 dB, 0.63 before the thin-sheet guard);
+    # fixed 0.16 m: 35.1 evaluations, 12.75 dB, SSIM 0.520. Rule: the default must win by a
+    # margin (1 dB, 0.05 SSIM) an order of magnitude under the measured gap (13.2 dB, 0.36).
     assert default["psnr"] > fixed["psnr"] + 1.0
     assert default["ssim"] > fixed["ssim"] + 0.05
     assert 0.0 < default["ssim"] < 1.0
-    # A lower cap never costs more; measured exhausted 1.49% at cap 48 (48.7 evaluations),
-    # 0% at the default.
+    # A lower cap never costs more; measured exhausted 0.81% at cap 48 (47.6 evaluations),
+    # 0% at the default (same command).
     assert rows["cap 48"]["evaluations"] <= default["evaluations"]
     assert rows["cap 48"]["exhausted_pct"] >= default["exhausted_pct"]
 
