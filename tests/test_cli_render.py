@@ -25,6 +25,7 @@ def _run(*args, cwd=None):
                           text=True, cwd=cwd, timeout=300)
 
 
+@pytest.mark.slow          # 14.9 s (--durations, 2 cores under load; docs/testing.md)
 def test_render_writes_the_frame_it_was_asked_for(tmp_path, gl_context):
     out = tmp_path / "f.png"
     assert cli.main(["render", "--width", "64", "--height", "36", "--z", "6", "--out", str(out)]) == 0
@@ -33,6 +34,7 @@ def test_render_writes_the_frame_it_was_asked_for(tmp_path, gl_context):
     assert image.std() > 10
 
 
+@pytest.mark.slow          # 24.4 s (--durations, 2 cores under load; docs/testing.md)
 def test_state_query_matches_the_same_options(tmp_path, gl_context):
     a, b = tmp_path / "a.png", tmp_path / "b.png"
     cli.main(["render", "--width", "48", "--height", "27", "--z", "12.5", "--seed", "7", "--time", "1.5",
@@ -55,6 +57,7 @@ def test_sequence_runs_on_a_fixed_clock(tmp_path, gl_context):
     assert np.array_equal(np.array(Image.open(frames[2])), np.array(Image.open(still)))
 
 
+@pytest.mark.slow          # 8.9 s (--durations, 2 cores under load; docs/testing.md)
 def test_temporal_frames_are_the_pipelines_and_a_single_frame_is_warmed(tmp_path, gl_context):
     """render --frames with the temporal pipeline (the default) is frame k of the pipeline
     started at the state; a single temporal frame is the last of --warmup frames of flight
@@ -194,6 +197,7 @@ def test_version_comes_from_the_package_metadata(capsys):
     assert capsys.readouterr().out.strip() == f"bloom-passage {importlib.metadata.version('bloom-passage')}"
 
 
+@pytest.mark.slow          # 138.8 s (--durations, 2 cores under load; docs/testing.md)
 def test_the_film_is_the_same_whichever_command_renders_it(tmp_path, gl_context, monkeypatch):
     """`render --film`, `video --film` and `temporal` build the film through one function
     (sequence.film_settings): the same inputs give the same frame 0, bit for bit, with the
