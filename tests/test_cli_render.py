@@ -13,6 +13,8 @@ import termios
 import time
 
 import numpy as np
+import re
+
 import pytest
 from PIL import Image
 
@@ -25,6 +27,7 @@ def _run(*args, cwd=None):
                           text=True, cwd=cwd, timeout=300)
 
 
+@pytest.mark.slow          # 14.9 s (--durations, 2 cores under load; docs/testing.md)
 def test_render_writes_the_frame_it_was_asked_for(tmp_path, gl_context):
     out = tmp_path / "f.png"
     assert cli.main(["render", "--width", "64", "--height", "36", "--z", "6", "--out", str(out)]) == 0
@@ -33,6 +36,7 @@ def test_render_writes_the_frame_it_was_asked_for(tmp_path, gl_context):
     assert image.std() > 10
 
 
+@pytest.mark.slow          # 24.4 s (--durations, 2 cores under load; docs/testing.md)
 def test_state_query_matches_the_same_options(tmp_path, gl_context):
     a, b = tmp_path / "a.png", tmp_path / "b.png"
     cli.main(["render", "--width", "48", "--height", "27", "--z", "12.5", "--seed", "7", "--time", "1.5",
@@ -55,6 +59,7 @@ def test_sequence_runs_on_a_fixed_clock(tmp_path, gl_context):
     assert np.array_equal(np.array(Image.open(frames[2])), np.array(Image.open(still)))
 
 
+@pytest.mark.slow          # 8.9 s (--durations, 2 cores under load; docs/testing.md)
 def test_temporal_frames_are_the_pipelines_and_a_single_frame_is_warmed(tmp_path, gl_context):
     """render --frames with the temporal pipeline (the default) is frame k of the pipeline
     started at the state; a single temporal frame is the last of --warmup frames of flight
@@ -165,7 +170,8 @@ def test_one_progress_line_covers_the_warm_up_and_the_frame(tmp_path, gl_context
                      "--out", str(tmp_path / "f.png")]) == 0
     lines = capsys.readouterr().err.strip().splitlines()      # stderr is not a terminal here
     assert len(lines) == 2, lines
-    assert lines[0] == "render 64x36 (3 warm-up frames, then 1): 1/4 frame (0 s)"
+    # the seconds are the machine's (0 s alone, 2 s on a loaded one): not asserted
+    assert re.fullmatch(r"render 64x36 \(3 warm-up frames, then 1\): 1/4 frame \(\d+ s\)", lines[0]), lines
     assert lines[1].startswith("render 64x36 (3 warm-up frames, then 1): done, 4/4 frame in ")
 
 
@@ -194,6 +200,7 @@ def test_version_comes_from_the_package_metadata(capsys):
     assert capsys.readouterr().out.strip() == f"bloom-passage {importlib.metadata.version('bloom-passage')}"
 
 
+@pytest.mark.slow          # 138.8 s (--durations, 2 cores under load; docs/testing.md)
 def test_the_film_is_the_same_whichever_command_renders_it(tmp_path, gl_context, monkeypatch):
     """`render --film`, `video --film` and `temporal` build the film through one function
     (sequence.film_settings): the same inputs give the same frame 0, bit for bit, with the
@@ -290,8 +297,10 @@ def test_ctrl_c_stops_a_large_render_within_seconds(tmp_path, parent):
     without tiles, where the frame takes minutes. The same must hold when the parent shell
     started the job with SIGINT ignored (item 13: a job started with & inherits that)."""
     out = tmp_path / "big.png"
-    process = subprocess.Popen([sys.executable, "-m", "bloom_passage", "render", "--width", "2048", "--height",
-                                "2048", "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+    # the raw pipeline's tiles report as they start; the temporal pipeline's Ctrl-C, between
+    # and within its passes and warm-up frames, is tests/test_ctrl_c.py's
+    process = subprocess.Popen([sys.executable, "-m", "bloom_passage", "render", "--pipeline", "raw", "--width", "2048",
+                                "--height", "2048", "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                text=True, preexec_fn=_ignore_sigint if parent == "sigint-ignored" else None)
     try:
         line = process.stderr.readline()            # printed as the first tile starts (compiled by then)

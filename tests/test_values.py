@@ -21,11 +21,16 @@ ROOT = Path(__file__).resolve().parent.parent
 MANIFEST = json.loads((ROOT / "shaders" / "manifest.json").read_text())
 CONSTANTS = {k: v["value"] for k, v in MANIFEST["constants"].items() if k != "comment"}
 
+# diagnostics/temporal.py and cliutil.py are packages now: each of their modules is checked.
+TEMPORAL = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "bloom_passage/diagnostics/temporal").glob("*.py"))
+CLIUTIL = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "bloom_passage/cliutil").glob("*.py"))
+assert TEMPORAL and CLIUTIL
+
 # Each constant and the files that wrote it as a literal before it had one home.
 FORMER_COPIES = {
     "DEFAULT_SPEED": ["bloom_passage/state.py", "web/flight.js", "web/url-state.js",
-                      "bloom_passage/diagnostics/flicker.py", "bloom_passage/diagnostics/temporal.py"],
-    "STILL_FRAMES": ["bloom_passage/pipeline.py", "web/pipeline.js", "bloom_passage/diagnostics/temporal.py"],
+                      "bloom_passage/diagnostics/flicker.py", *TEMPORAL],
+    "STILL_FRAMES": ["bloom_passage/pipeline.py", "web/pipeline.js", *TEMPORAL],
     "DEFAULT_NEAR": ["bloom_passage/state.py", "web/url-state.js"],
     "DEFAULT_FAR": ["bloom_passage/state.py", "web/url-state.js"],
     "CAMERA_FOCAL": ["web/flight.js", "shaders/cavern.glsl"],
@@ -34,7 +39,7 @@ FORMER_COPIES = {
        for name in ("Z_LIMIT", "TIME_LIMIT", "GAZE_LIMIT", "SEED_LIMIT", "MAX_SIZE")},
 }
 # Files that held the pipeline list or the stage -> switch table.
-NAME_COPIES = ["bloom_passage/sequence.py", "bloom_passage/cliutil.py", "bloom_passage/query.py",
+NAME_COPIES = ["bloom_passage/sequence.py", *CLIUTIL, "bloom_passage/query.py",
                "web/url-state.js", "web/pipeline.js", "web/shader-loader.js", "web/bench.js", "web/main.js",
                "web/controls.js", "web/page-state.js"]
 
