@@ -229,13 +229,13 @@ def test_the_film_is_the_same_whichever_command_renders_it(tmp_path, gl_context,
         pass
 
     measured = []
-    film_stack = temporal.film_stack
+    film_stack = temporal.methods.film_stack        # where run_methods looks it up
 
     def first_film(*args, **kwargs):
         measured.append(film_stack(*args, **kwargs))
         raise Enough
 
-    monkeypatch.setattr(temporal, "film_stack", first_film)
+    monkeypatch.setattr(temporal.methods, "film_stack", first_film)
     with pytest.raises(Enough):
         temporal.run(cli.build_parser().parse_args(["temporal", *size, *film, "--frames", "3",
                                                     "--no-cache"]))

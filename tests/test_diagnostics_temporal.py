@@ -219,7 +219,7 @@ def test_temporal_checks_every_output_and_option_before_the_work(tmp_path, monke
     if "locked" in " ".join(args) and os.access(tmp_path / "locked", os.W_OK):
         pytest.skip("this user can write in a read-only folder (root)")
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr(temporal, "run_methods", lambda *_, **__: pytest.fail("the work started"))
+    monkeypatch.setattr(temporal.command, "run_methods", lambda *_, **__: pytest.fail("the work started"))  # where run looks it up
     try:
         code = main(["temporal", *args])
     except SystemExit as exc:                        # argparse's own errors
