@@ -16,7 +16,7 @@ from .cliutil import (OneLineParser, add_cluster_arguments, add_film_arguments, 
                       add_state_arguments, add_verbose_argument, backend_from_args, film_from_args, output_folder,
                       pipeline_from_args, png_path, positive_float, positive_int, refuse_with_film, state_from_args,
                       warmup_from_args)
-from .diagnostics import botany, budget, flicker, steps, sweep, temporal
+from .commands import botany, budget, flicker, steps, sweep, temporal
 from .gl import GLUnavailable
 from .images import save_png
 from .progress import progress

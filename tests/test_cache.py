@@ -16,6 +16,7 @@ import pytest
 
 from bloom_passage import cache, sequence
 from bloom_passage.cli import main
+from bloom_passage.commands import temporal as temporal_command
 from bloom_passage.diagnostics import temporal
 from bloom_passage.state import FrameState
 
@@ -280,6 +281,6 @@ def test_the_temporal_command_checks_the_location_before_any_work(tmp_path, monk
         seen["cache"] = kwargs["cache"]
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(temporal.command, "run_methods", run_methods)     # where the command looks it up
+    monkeypatch.setattr(temporal_command, "run_methods", run_methods)     # where the command looks it up
     assert main(["temporal", "--width", "16", "--height", "9", "--frames", "3"]) == 130
     assert "running without the cache" in seen["err"] and seen["cache"] is False

@@ -206,6 +206,7 @@ def test_the_film_is_the_same_whichever_command_renders_it(tmp_path, gl_context,
     (sequence.film_settings): the same inputs give the same frame 0, bit for bit, with the
     prefilter off in all three."""
     from bloom_passage import video
+    from bloom_passage.commands import temporal as temporal_command
     from bloom_passage.diagnostics import temporal
 
     size = ["--width", "64", "--height", "36", "--z", "9", "--seed", "3", "--speed", "0.82"]
@@ -237,7 +238,7 @@ def test_the_film_is_the_same_whichever_command_renders_it(tmp_path, gl_context,
 
     monkeypatch.setattr(temporal.methods, "film_stack", first_film)
     with pytest.raises(Enough):
-        temporal.run(cli.build_parser().parse_args(["temporal", *size, *film, "--frames", "3",
+        temporal_command.run(cli.build_parser().parse_args(["temporal", *size, *film, "--frames", "3",
                                                     "--no-cache"]))
     assert rendered.std() > 5                                   # a frame, not a blank
     assert np.array_equal(encoded[0], rendered)

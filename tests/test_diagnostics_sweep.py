@@ -106,7 +106,8 @@ def test_cone_floor_without_thin_guard_shreds_petals(gl_context, default_against
 def test_the_chart_draws_every_family(tmp_path):
     """The full sweep once crashed in plot() after minutes of rendering (a variant row was read
     as a dict); --quick has no variants, so draw one row of each family here, without GL."""
-    from bloom_passage.diagnostics.sweep import FAMILY_STYLE, SweepResult, SweepRow, plot
+    from bloom_passage.diagnostics.sweep import SweepResult, SweepRow
+    from bloom_passage.diagnostics.sweep_chart import FAMILY_STYLE, plot
 
     rows = [SweepRow(label=f"{family} row", family=family, step_factor=0.6, max_steps=128, min_step=0.007,
                      fixed_step=0.0, evaluations=40.0 + 7 * i, iterations=30.0 + 5 * i, psnr=20.0 + i,

@@ -24,6 +24,7 @@ from PIL import Image
 
 from bloom_passage import sequence, settings
 from bloom_passage.cli import main
+from bloom_passage.commands import temporal as temporal_command
 from bloom_passage.diagnostics import temporal
 from bloom_passage.diagnostics.metrics import compare_with_film, flicker_metrics
 from bloom_passage.renderer import Renderer
@@ -219,7 +220,7 @@ def test_temporal_checks_every_output_and_option_before_the_work(tmp_path, monke
     if "locked" in " ".join(args) and os.access(tmp_path / "locked", os.W_OK):
         pytest.skip("this user can write in a read-only folder (root)")
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr(temporal.command, "run_methods", lambda *_, **__: pytest.fail("the work started"))  # where run looks it up
+    monkeypatch.setattr(temporal_command, "run_methods", lambda *_, **__: pytest.fail("the work started"))  # where run looks it up
     try:
         code = main(["temporal", *args])
     except SystemExit as exc:                        # argparse's own errors

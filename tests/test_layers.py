@@ -1,6 +1,8 @@
-"""The package's layers point one way (issue 18): the core (frame state, settings, manifest,
-assembly, GL, renderer, pipeline, probe, sequence, progress and image output) imports
-nothing above it; the diagnostics import no command module; and no import statement,
+"""The package's layers point one way (issue 18), core -> diagnostics -> CLI: the core (frame
+state, settings, manifest, assembly, GL, renderer, pipeline, probe, sequence, progress and
+image output) imports nothing above it; the diagnostics (measurements and their typed
+results) import nothing of the CLI, neither its option groups (cliutil) nor a command
+(commands/, cli, ...); the option groups import no command; and no import statement,
 inside a function or not, closes a cycle. Read from the source, so a function-local
 import counts as much as a top-level one."""
 
@@ -12,8 +14,9 @@ from pathlib import Path
 PACKAGE = Path(__file__).resolve().parent.parent / "bloom_passage"
 CORE = {"state", "settings", "resources", "contract", "assembly", "gl", "programs", "renderer", "pipeline",
         "probe", "sequence", "progress", "images", "manifest", "cache", "query", "parallel"}
-COMMANDS = {"cli", "video", "server", "__main__", "chromium"}     # the CLI's top: what no layer below imports
-ARGUMENTS = {"cliutil"}       # the shared option groups (a package); the diagnostics' register() use them
+COMMANDS = {"cli", "video", "server", "__main__", "chromium", "commands"}   # the CLI's top (commands/: a
+#                                                      diagnostic's subcommand a module): what no layer below imports
+ARGUMENTS = {"cliutil"}       # the CLI's shared option groups (a package), used by the commands only
 
 
 def _module_name(path: Path) -> str:
@@ -58,7 +61,7 @@ def _layer(name: str) -> str:
         return "core"
     if name.split(".")[0] in ARGUMENTS:
         return "arguments"
-    assert name in COMMANDS or name == "__init__", f"bloom_passage/{name}.py is in no layer of this test"
+    assert name.split(".")[0] in COMMANDS or name == "__init__", f"bloom_passage/{name}.py is in no layer of this test"
     return "commands"
 
 
@@ -68,8 +71,14 @@ def test_the_core_imports_nothing_above_it():
     assert upward == []
 
 
-def test_the_diagnostics_import_no_command_module():
+def test_the_diagnostics_import_nothing_of_the_cli():
     upward = sorted(f"{m} -> {t}" for m, ts in _imports().items() if _layer(m) == "diagnostics"
+                    for t in ts if _layer(t) not in ("core", "diagnostics"))
+    assert upward == []
+
+
+def test_the_option_groups_import_no_command():
+    upward = sorted(f"{m} -> {t}" for m, ts in _imports().items() if _layer(m) == "arguments"
                     for t in ts if _layer(t) == "commands")
     assert upward == []
 

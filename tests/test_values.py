@@ -21,15 +21,17 @@ ROOT = Path(__file__).resolve().parent.parent
 MANIFEST = json.loads((ROOT / "shaders" / "manifest.json").read_text())
 CONSTANTS = {k: v["value"] for k, v in MANIFEST["constants"].items() if k != "comment"}
 
-# diagnostics/temporal.py and cliutil.py are packages now: each of their modules is checked.
+# diagnostics/temporal.py and cliutil.py are packages now: each of their modules is checked, and
+# the temporal and flicker commands moved to commands/.
 TEMPORAL = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "bloom_passage/diagnostics/temporal").glob("*.py"))
+TEMPORAL.append("bloom_passage/commands/temporal.py")
 CLIUTIL = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "bloom_passage/cliutil").glob("*.py"))
 assert TEMPORAL and CLIUTIL
 
 # Each constant and the files that wrote it as a literal before it had one home.
 FORMER_COPIES = {
     "DEFAULT_SPEED": ["bloom_passage/state.py", "web/flight.js", "web/url-state.js",
-                      "bloom_passage/diagnostics/flicker.py", *TEMPORAL],
+                      "bloom_passage/diagnostics/flicker.py", "bloom_passage/commands/flicker.py", *TEMPORAL],
     "STILL_FRAMES": ["bloom_passage/pipeline.py", "web/pipeline.js", *TEMPORAL],
     "DEFAULT_NEAR": ["bloom_passage/state.py", "web/url-state.js"],
     "DEFAULT_FAR": ["bloom_passage/state.py", "web/url-state.js"],

@@ -18,16 +18,13 @@ flowers in a 2.28 m cavern), and says so.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 import numpy as np
 
 from .. import settings
-from ..cliutil import (add_define_argument, add_verbose_argument, defines_from_args, int_in, json_path, seed_int,
-                       travel_coordinate)
 from ..probe import Probe
 from . import steps
-from .common import write_json
 
 FIBONACCI = (1, 2, 3, 5, 8, 13, 21, 34, 55, 89, 144, 233)
 # Literature (the article's table and its sources)
@@ -204,45 +201,3 @@ def measure(seed: int = 1, z: float = 6.0, step_samples: int = DEFAULT_STEP_SAMP
     probe = Probe(seed=seed, z=z, defines=defines)
     return [lamina_row(probe), petal_count_row(probe), scale_row(probe), expansion_row(probe),
             floret_row(probe), aces_row(probe), step_row(seed, z, step_samples, defines)]
-
-
-def format_table(rows: list[Row]) -> str:
-    header = ("item", "literature", "ours", "verdict")
-    cells = [header] + [(r.item, r.literature, r.ours, r.verdict) for r in rows]
-    widths = [max(len(c[i]) for c in cells) for i in range(4)]
-    lines = [" | ".join(c[i].ljust(widths[i]) for i in range(4)).rstrip() for c in cells]
-    lines.insert(1, "-+-".join("-" * w for w in widths))
-    return "\n".join(lines)
-
-
-def run(args) -> int:
-    defines = defines_from_args(args)
-    rows = measure(args.seed, args.z, args.step_samples, defines)
-    matched = sum(r.matches for r in rows)
-    others = "; ".join(f"{r.item}: {r.verdict}" for r in rows if not r.matches)
-    print(f"botany: {matched} of {len(rows)} rows Match" + (f" ({others})" if others else "")
-          + f", seed {args.seed}, z {args.z:g}" + (f", defines {defines}" if defines else ""))
-    print(format_table(rows))
-    for r in rows:
-        if r.note:
-            print(f"  {r.item}: {r.note}")
-    if args.json:
-        payload = {"seed": args.seed, "z": args.z, "step_samples": args.step_samples, "defines": defines,
-                   "matched": matched, "rows": [asdict(r) for r in rows]}
-        print(f"wrote {write_json(args.json, payload)}")
-    return 0
-
-
-def register(sub) -> None:
-    p = sub.add_parser("botany", help="the article's literature table, each row measured through the probe",
-                       description=__doc__)
-    p.add_argument("--seed", type=seed_int, default=1, help="cavern seed (default 1)")
-    p.add_argument("--z", type=travel_coordinate, default=6.0,
-                   help="camera z for the step row, which sets every flower's bloom (default 6)")
-    p.add_argument("--step-samples", type=int_in(4, MAX_STEP_SAMPLES, "one per stratum at least; memory"),
-                   default=DEFAULT_STEP_SAMPLES,
-                   help=f"samples of the step row, 4..{MAX_STEP_SAMPLES} (default {DEFAULT_STEP_SAMPLES})")
-    p.add_argument("--json", type=json_path, help="write the table to this JSON file")
-    add_define_argument(p)
-    add_verbose_argument(p)
-    p.set_defaults(func=run)

@@ -23,18 +23,18 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from ...cache import usable as cache_usable
-from ...cliutil import (add_cluster_arguments, backend_from_args, add_define_argument, add_film_arguments, add_state_arguments, add_verbose_argument,
-                        defines_from_args, film_from_args, json_path, nonnegative_int, png_path, positive_float,
-                        positive_int, state_from_args, warmup_from_args)
-from ...images import save_png
-from ...pipeline import STILL_FRAMES
-from ..common import upscale, write_json
-from ..metrics import check_frames
-from .methods import (ARTICLE_POP_PCT, ARTICLE_SPEED, ARTICLE_STILL_POP_PCT, DEFAULT_WARMUP, SLOW_SPEED,
-                      TemporalResult, run_methods)
-from .pictures import chart, strip
-from .still import run_still
+from ..cache import usable as cache_usable
+from ..cliutil import (add_cluster_arguments, add_define_argument, add_film_arguments, add_state_arguments,
+                       add_verbose_argument, backend_from_args, defines_from_args, film_from_args, json_path,
+                       nonnegative_int, png_path, positive_float, positive_int, state_from_args, warmup_from_args)
+from ..diagnostics.common import upscale
+from ..diagnostics.metrics import check_frames
+from ..diagnostics.temporal import (ARTICLE_POP_PCT, ARTICLE_SPEED, ARTICLE_STILL_POP_PCT, DEFAULT_WARMUP, SLOW_SPEED,
+                                    TemporalResult, chart, run_methods, run_still, strip)
+from ..images import save_png
+from ..pipeline import STILL_FRAMES
+from .common import wrote_json
+
 
 def _fmt(value, spec: str, empty: str = "-") -> str:
     return empty if value is None or (isinstance(value, float) and math.isnan(value)) else format(value, spec)
@@ -71,8 +71,7 @@ def run(args) -> int:
               + f" dB (one raw frame: {still.single_frame_psnr:.2f} dB; the flight's adaptive march over the same "
               f"jitter, no history: {still.march_ceiling_psnr:.2f} dB); held camera, wind blowing: popPct "
               f"{still.pop_pct:.3f}% (article {ARTICLE_STILL_POP_PCT}%)")
-        if args.json:
-            print(f"wrote {write_json(args.json, still)}")
+        wrote_json(args.json, still)
         return 0
     film = film_from_args(args, state)
     check_frames(args.frames)
@@ -83,8 +82,7 @@ def run(args) -> int:
                              cache=not args.no_cache and cache_usable(), convergence=not args.no_film_check,
                              runner=runner if args.ray is not None else None)
     print_table(result)
-    if args.json:
-        print(f"wrote {write_json(args.json, result)}")
+    wrote_json(args.json, result)
     if args.chart:
         path = chart(Path(args.chart), result, f"Each pipeline against the film: {result.frames} frames "
                      f"{result.width}x{result.height}, speed {state.speed:g}, dt 1/{args.fps:g}, z {state.z:g}")
