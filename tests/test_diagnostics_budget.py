@@ -49,9 +49,30 @@ def test_dark_and_bright_pixels(gl_context):
     # 26.2 vs 24.5; ours with BP_CONE_THIN_GUARD=0: 0.010 vs 0.010, 13.2 vs 12.1). Bright
     # pixels are opaque white petals: their rays end at the T cut-off.
     r = budget.measure(FrameState(width=160, height=90, z=6.0)).figures
-    dark, bright = r.dark_bright["dark"], r.dark_bright["bright"]
-    assert dark["luminance"] < bright["luminance"]
-    assert bright["transmittance"] < 0.03
-    assert bright["material_samples"] > 3
+    dark, bright = r.dark_bright.dark, r.dark_bright.bright
+    assert dark.luminance < bright.luminance
+    assert bright.transmittance < 0.03
+    assert bright.material_samples > 3
     assert abs(sum(r.end_pct.values()) - 100.0) < 1e-6
     assert r.mean_evaluations == pytest.approx(r.mean_iterations + r.mean_material_samples, rel=1e-6)
+
+
+def test_dark_bright_is_typed_and_written_as_before(gl_context, tmp_path):
+    """BudgetFigures.dark_bright is a DarkBright of two QuarterFigures (it was a dict), written
+    to JSON as the dict was: {"dark": {...}, "bright": {...}} with the same keys in the same
+    order; several views counted together have none, written {} as before."""
+    import json
+
+    from bloom_passage.diagnostics.common import write_json
+
+    r = budget.measure(FrameState(width=32, height=18, z=6.0)).figures
+    assert isinstance(r.dark_bright, budget.DarkBright) and isinstance(r.dark_bright.dark, budget.QuarterFigures)
+    data = json.loads(write_json(tmp_path / "b.json", r).read_text())["dark_bright"]
+    assert list(data) == ["dark", "bright"]
+    for name, quarter in (("dark", r.dark_bright.dark), ("bright", r.dark_bright.bright)):
+        assert list(data[name]) == ["pixels", "luminance", "transmittance", "material_samples", "iterations"]
+        assert data[name]["pixels"] == quarter.pixels == 32 * 18 // 4
+        assert data[name]["transmittance"] == quarter.transmittance
+    views = budget.measure_views(FrameState(width=32, height=18), (0.0, 6.0))
+    assert views.dark_bright is None
+    assert json.loads(write_json(tmp_path / "v.json", views).read_text())["dark_bright"] == {}

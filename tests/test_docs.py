@@ -195,10 +195,10 @@ def test_budget_rows_are_what_their_commands_print(gl_context):
 
     big = budget.measure(FrameState(width=640, height=360, z=6.0)).figures
     assert _row("exhausted, 640×360, z 6").startswith(f"{big.exhausted_pct:.4f}% ({big.exhausted_pixels} px")
-    dark, bright = big.dark_bright["dark"], big.dark_bright["bright"]
+    dark, bright = big.dark_bright.dark, big.dark_bright.bright
     assert _row("dark vs bright quarter, 640×360, z 6: T, material samples") == (
-        f"{dark['transmittance']:.3f} vs {bright['transmittance']:.3f}, "
-        f"{dark['material_samples']:.1f} vs {bright['material_samples']:.1f}")
+        f"{dark.transmittance:.3f} vs {bright.transmittance:.3f}, "
+        f"{dark.material_samples:.1f} vs {bright.material_samples:.1f}")
     means = [budget.measure(FrameState(width=w, height=h, z=6.0)).figures.mean_iterations
              for w, h in ((160, 90), (320, 180))] + [big.mean_iterations]
     assert _row("mean iterations, 160×90 / 320×180 / 640×360") == " / ".join(f"{m:.1f}" for m in means)

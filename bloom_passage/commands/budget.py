@@ -43,12 +43,12 @@ def run(args) -> int:
         return 0
     frame = measure(state, defines, args.t_high)
     result = frame.figures
-    d, b = result.dark_bright["dark"], result.dark_bright["bright"]
+    d, b = result.dark_bright.dark, result.dark_bright.bright
     print(f"budget: {exhausted_text(result)} (step cap with T > {args.t_high:g}; article 0.00%, "
           f"17.21% before the fix), step cap reached {result.step_cap_pct:.2f}%, "
           f"mean iterations {result.mean_iterations:.1f}, evaluations/pixel {result.mean_evaluations:.1f}; "
-          f"dark vs bright quarter: T {d['transmittance']:.3f} vs {b['transmittance']:.3f}, "
-          f"material samples {d['material_samples']:.1f} vs {b['material_samples']:.1f} "
+          f"dark vs bright quarter: T {d.transmittance:.3f} vs {b.transmittance:.3f}, "
+          f"material samples {d.material_samples:.1f} vs {b.material_samples:.1f} "
           f"({state.width}x{state.height}, z {state.z:g}, seed {state.seed})")
     if args.map:
         max_steps = settings.value("BP_MAX_STEPS", defines)

@@ -24,6 +24,32 @@ DARK_BRIGHT_SHARE = 0.25
 
 
 @dataclass
+class QuarterFigures:
+    """Means over one quarter of a frame's pixels, ranked by luminance (metrics.dark_bright_split)."""
+
+    pixels: int
+    luminance: float
+    transmittance: float
+    material_samples: float
+    iterations: float
+
+
+@dataclass
+class DarkBright:
+    """The article's comparison: the darkest quarter of the pixels against the brightest."""
+
+    dark: QuarterFigures
+    bright: QuarterFigures
+
+    @classmethod
+    def of(cls, rgb: np.ndarray, dbg) -> "DarkBright":
+        split = dark_bright_split(luminance(rgb), {"transmittance": dbg.transmittance,
+                                                   "material_samples": dbg.material_samples,
+                                                   "iterations": dbg.iterations}, DARK_BRIGHT_SHARE)
+        return cls(QuarterFigures(**split["dark"]), QuarterFigures(**split["bright"]))
+
+
+@dataclass
 class BudgetFigures:
     """The budget of one frame, or of several views counted together (views holds each)."""
 
@@ -45,7 +71,7 @@ class BudgetFigures:
     max_iterations: int = 0
     mean_material_samples: float = 0.0
     mean_transmittance: float = 0.0
-    dark_bright: dict = field(default_factory=dict)
+    dark_bright: DarkBright | None = None      # one frame's; None for several views counted together
     views: list["BudgetFigures"] = field(default_factory=list)
 
     @property
@@ -54,6 +80,8 @@ class BudgetFigures:
 
     def to_json(self) -> dict:
         out = {name: getattr(self, name) for name in self.__dataclass_fields__ if name != "views"}
+        if self.dark_bright is None:
+            out["dark_bright"] = {}           # several views: written as an empty object, as always
         out["exhausted_pct"] = self.exhausted_pct
         if self.views:
             out["views"] = [v.to_json() for v in self.views]
@@ -74,9 +102,6 @@ def measure(state, defines=None, t_high: float = DEFAULT_T_HIGH, renderer=None) 
     renderer = renderer or Renderer(defines=dict(defines or {}))
     rgb, dbg = renderer.render_debug(state)
     exhausted = exhausted_mask(dbg.end_reason, dbg.transmittance, END.STEP_CAP, t_high)
-    split = dark_bright_split(luminance(rgb), {"transmittance": dbg.transmittance,
-                                               "material_samples": dbg.material_samples,
-                                               "iterations": dbg.iterations}, DARK_BRIGHT_SHARE)
     ends = {end.name.lower(): 100.0 * float((dbg.end_reason == end).mean()) for end in END}
     capped = dbg.end_reason == END.STEP_CAP
     figures = BudgetFigures(
@@ -87,7 +112,7 @@ def measure(state, defines=None, t_high: float = DEFAULT_T_HIGH, renderer=None) 
         mean_iterations=float(dbg.iterations.mean()), max_iterations=int(dbg.iterations.max()),
         mean_material_samples=float(dbg.material_samples.mean()),
         mean_evaluations=float(dbg.evaluations.mean()),
-        mean_transmittance=float(dbg.transmittance.mean()), dark_bright=split, t_high=t_high,
+        mean_transmittance=float(dbg.transmittance.mean()), dark_bright=DarkBright.of(rgb, dbg), t_high=t_high,
         width=state.width, height=state.height, z=state.z, time=state.time, seed=state.seed,
         defines=dict(renderer.defines))
     return BudgetFrame(figures, rgb, exhausted, dbg)
