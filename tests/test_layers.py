@@ -14,8 +14,8 @@ from pathlib import Path
 PACKAGE = Path(__file__).resolve().parent.parent / "bloom_passage"
 CORE = {"state", "settings", "resources", "contract", "assembly", "gl", "programs", "renderer", "pipeline",
         "probe", "sequence", "progress", "images", "manifest", "cache", "query", "parallel"}
-COMMANDS = {"cli", "video", "server", "__main__", "chromium", "commands"}   # the CLI's top (commands/: a
-#                                                      diagnostic's subcommand a module): what no layer below imports
+# The CLI's top, what no layer below imports (commands/: a diagnostic's subcommand a module).
+COMMANDS = {"cli", "video", "server", "__main__", "chromium", "commands"}
 ARGUMENTS = {"cliutil"}       # the CLI's shared option groups (a package), used by the commands only
 
 
