@@ -54,11 +54,11 @@ def _imports() -> dict[str, set[str]]:
 def _layer(name: str) -> str:
     if name.split(".")[0] == "diagnostics":
         return "diagnostics"
-    if name in CORE:
+    if name.split(".")[0] in CORE:
         return "core"
     if name.split(".")[0] in ARGUMENTS:
         return "arguments"
-    assert name in COMMANDS or name == "__init__", f"bloom_passage/{name}.py is in no layer of this test"
+    assert name.split(".")[0] in COMMANDS or name == "__init__", f"bloom_passage/{name}.py is in no layer of this test"
     return "commands"
 
 

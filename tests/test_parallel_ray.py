@@ -64,7 +64,7 @@ def _tagged(task):
 
 def _tasks(count: int):
     return [parallel.FilmFrame(STATE, k, FPS, FILM.instants, FILM.supersample, FILM.shutter_angle,
-                               tuple(sorted(FILM.defines.items()))) for k in range(count)]
+                               parallel.define_items(FILM.defines)) for k in range(count)]
 
 
 @pytest.fixture
@@ -262,7 +262,7 @@ def test_ctrl_c_during_a_ray_film_leaves_nothing_behind(cluster, tmp_path):
     import sys
 
     out = tmp_path / "film.mp4"
-    env = {**os.environ, "PYTHONPATH": str(parallel.Path(parallel.__file__).resolve().parent.parent)}
+    env = {**os.environ, **parallel.local_runtime_env()["env_vars"]}
     process = subprocess.Popen([sys.executable, "-m", "bloom_passage", "video", "--film", "--frames", "2000",
                                 *FILM_ARGS, "--out", str(out), "--ray", "auto", "--workers", "2"],
                                stderr=subprocess.PIPE, text=True, env=env,
