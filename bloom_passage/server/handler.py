@@ -1,0 +1,181 @@
+"""The HTTP handler: BloomRequestHandler answers GET and HEAD with a file of a known type
+(each with an explicit Content-Type, nothing cached, so an edit is seen on reload), a
+one-line plain-text error, or the live-reload stream. The request line and headers must
+all be in within the server's header timeout however a client trickles them (_DeadlineReader);
+a target over MAX_TARGET_LENGTH gets 414; a Host DNS rebinding could forge gets 403; a
+--verbose log line quotes at most LOG_LINE_LENGTH characters of a request.
+
+Uses request_checks (the Host check, the target to a file) and live_reload (the stream);
+its server (listener.BloomServer) gives the folders, the timeouts and the watcher."""
+
+from __future__ import annotations
+
+import io
+import socket
+import sys
+import time
+from http import HTTPStatus
+from http.server import BaseHTTPRequestHandler
+
+from .live_reload import EVENTS_PATH, LIVE_RELOAD_HEADER, MAX_EVENT_STREAMS, write_events
+from .request_checks import RefusedPath, host_is_allowed, resolve_request
+
+CONTENT_TYPES = {
+    ".html": "text/html; charset=utf-8",
+    ".js": "text/javascript; charset=utf-8",
+    ".mjs": "text/javascript; charset=utf-8",
+    ".css": "text/css; charset=utf-8",
+    ".json": "application/json; charset=utf-8",
+    ".glsl": "text/plain; charset=utf-8",
+    ".vert": "text/plain; charset=utf-8",
+    ".frag": "text/plain; charset=utf-8",
+    ".png": "image/png",
+    ".svg": "image/svg+xml",
+}
+NO_CACHE = "no-store, no-cache, must-revalidate, max-age=0"
+MAX_TARGET_LENGTH = 8192     # bytes of request target; longer is 414 (browsers send far less)
+LOG_LINE_LENGTH = 200        # a --verbose log line quotes at most this much of a request
+
+
+class _DeadlineReader(io.RawIOBase):
+    """A socket's reads, each waiting at most the idle timeout and, while a deadline is set,
+    no later than it: a client trickling a header line now and then cannot hold a slot."""
+
+    def __init__(self, sock: socket.socket, idle_timeout: float):
+        self._sock = sock
+        self._idle = idle_timeout
+        self.deadline: float | None = None      # time.monotonic() by which the reads must end
+
+    def readable(self) -> bool:
+        return True
+
+    def readinto(self, buffer) -> int:
+        timeout = self._idle
+        if self.deadline is not None:
+            timeout = min(timeout, self.deadline - time.monotonic())
+            if timeout <= 0:
+                raise TimeoutError("the request's headers took too long")
+        self._sock.settimeout(timeout)
+        return self._sock.recv_into(buffer)
+
+
+class BloomRequestHandler(BaseHTTPRequestHandler):
+    server_version = "BloomPassage"
+    sys_version = ""
+    protocol_version = "HTTP/1.1"
+
+    def setup(self):
+        self.timeout = self.server.idle_timeout     # StreamRequestHandler sets it on the socket
+        super().setup()
+        self._reader = _DeadlineReader(self.connection, self.server.idle_timeout)
+        self.rfile = io.BufferedReader(self._reader)
+
+    def handle_one_request(self):
+        # The request line and headers have HEADER_TIMEOUT_SECONDS in all; the body-less
+        # methods served here read nothing after them.
+        self._reader.deadline = time.monotonic() + self.server.header_timeout
+        try:
+            super().handle_one_request()
+        finally:
+            self._reader.deadline = None
+
+    def parse_request(self) -> bool:
+        if not super().parse_request():
+            return False
+        self._reader.deadline = None
+        self.connection.settimeout(self.server.idle_timeout)   # the answer's writes: the idle timeout again
+        if len(self.path) > MAX_TARGET_LENGTH:
+            self.close_connection = True        # one log line (send_error would add a second)
+            self._send_text(HTTPStatus.REQUEST_URI_TOO_LONG, f"the request target is over "
+                            f"{MAX_TARGET_LENGTH} bytes", self.command == "HEAD")
+            return False
+        return True
+
+    def log_message(self, format, *args):  # noqa: A002 - http.server API
+        if self.server.verbose:
+            text = (format % args).replace("\n", " ")
+            if len(text) > LOG_LINE_LENGTH:
+                text = text[:LOG_LINE_LENGTH] + f"... ({len(text)} characters)"
+            sys.stderr.write(f"{self.address_string()} {text}\n")
+
+    def _send_headers(self, status: HTTPStatus, content_type: str, length: int | None) -> None:
+        self.send_response(status)
+        self.send_header("Content-Type", content_type)
+        if length is not None:
+            self.send_header("Content-Length", str(length))
+        self.send_header("Cache-Control", NO_CACHE)
+        self.send_header("Pragma", "no-cache")
+        self.send_header("Expires", "0")
+        self.send_header("X-Content-Type-Options", "nosniff")
+        if self.server.watcher is not None:
+            self.send_header(LIVE_RELOAD_HEADER, EVENTS_PATH)   # the page opens the stream only then
+        self.end_headers()
+
+    def _send_text(self, status: HTTPStatus, text: str, head: bool) -> None:
+        body = f"{status.value} {status.phrase}: {text}\n".encode()
+        self._send_headers(status, "text/plain; charset=utf-8", len(body))
+        if not head:
+            self.wfile.write(body)
+
+    def _serve(self, head: bool) -> None:
+        host = self.headers.get("Host")
+        if not host_is_allowed(host, self.server.host_names):
+            # DNS rebinding: a page on evil.example whose name now points here.
+            self._send_text(HTTPStatus.FORBIDDEN, f"this server answers only to loopback names and IP "
+                                                  f"addresses, not Host {host!r}", head)
+            return
+        if self.path.split("?", 1)[0] == EVENTS_PATH:
+            self._stream_events(head)
+            return
+        try:
+            target = resolve_request(self.path, self.server.web_root, self.server.shader_root)
+        except (RefusedPath, UnicodeDecodeError):
+            self._send_text(HTTPStatus.BAD_REQUEST, "this path is not served", head)
+            return
+        if target is None:
+            self._send_text(HTTPStatus.NOT_FOUND, "no such file", head)
+            return
+        content_type = CONTENT_TYPES.get(target.suffix.lower())
+        if content_type is None:
+            self._send_text(HTTPStatus.NOT_FOUND, "this file type is not served", head)
+            return
+        try:
+            body = target.read_bytes()
+        except OSError:
+            self._send_text(HTTPStatus.NOT_FOUND, "no such file", head)
+            return
+        self._send_headers(HTTPStatus.OK, content_type, len(body))
+        if not head:
+            self.wfile.write(body)
+
+    def _stream_events(self, head: bool) -> None:
+        watcher = self.server.watcher
+        if watcher is None:
+            self._send_text(HTTPStatus.NOT_FOUND, "live reload is off", head)
+            return
+        if head:
+            self._send_event_headers()
+            return
+        if not self.server.event_streams.acquire(blocking=False):
+            self._send_text(HTTPStatus.SERVICE_UNAVAILABLE,
+                            f"more than {MAX_EVENT_STREAMS} pages hold live-reload streams", head)
+            return
+        try:
+            self._send_event_headers()
+            write_events(self.wfile, watcher)
+        finally:
+            self.server.event_streams.release()
+
+    def _send_event_headers(self) -> None:
+        self.send_response(HTTPStatus.OK)
+        self.send_header("Content-Type", "text/event-stream; charset=utf-8")
+        self.send_header("Cache-Control", NO_CACHE)
+        self.send_header("Connection", "close")
+        self.end_headers()
+        self.close_connection = True
+
+    def do_GET(self):  # noqa: N802 - http.server API
+        self._serve(head=False)
+
+    def do_HEAD(self):  # noqa: N802 - http.server API
+        self._serve(head=True)
