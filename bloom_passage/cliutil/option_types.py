@@ -22,105 +22,69 @@ def finite_float(text: str) -> float:
     return value
 
 
-def nonnegative_float(text: str) -> float:
-    value = finite_float(text)
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
-    return value
+def _number(name: str, parse, refusal, doc: str | None = None):
+    """An argument type of one shape: parse the word (which refuses it in its own line), then
+    refusal(value, text) is None for a value in range, else the one line refusing it."""
+    def convert(text: str):
+        value = parse(text)
+        if (error := refusal(value, text)) is not None:
+            raise argparse.ArgumentTypeError(error)
+        return value
+
+    convert.__name__ = convert.__qualname__ = name
+    convert.__doc__ = doc
+    return convert
 
 
-def positive_float(text: str) -> float:
-    value = finite_float(text)
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
-    return value
+def _integer(what: str):
+    """A parse for _number: int(text), else "not <what>: 'text'"."""
+    def parse(text: str) -> int:
+        try:
+            return int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not {what}: {text!r}") from None
+
+    return parse
 
 
-def travel_coordinate(text: str) -> float:
-    """Camera z, m, in the range float32 renders correctly (state.Z_LIMIT)."""
-    value = finite_float(text)
-    if (error := range_error("z", value, text)) is not None:
-        raise argparse.ArgumentTypeError(error)
-    return value
+def _within(accepts, rule: str):
+    """A refusal for _number: none where accepts(value), else "<rule>, got <text>"."""
+    return lambda value, text: None if accepts(value) else f"{rule}, got {text}"
 
 
-def wind_clock(text: str) -> float:
-    """Wind clock, s, in 0..state.TIME_LIMIT."""
-    value = finite_float(text)
-    if (error := range_error("time", value, text)) is not None:
-        raise argparse.ArgumentTypeError(error)
-    return value
+def _state_range(field: str, prefix: str = ""):
+    """A refusal for _number: the frame state's range of that field (state.range_error)."""
+    def refusal(value, text: str) -> str | None:
+        error = range_error(field, value, text)
+        return None if error is None else prefix + error
+
+    return refusal
 
 
-def gaze_offset(text: str) -> float:
-    """One component of the gaze, m; the pair's length is checked with the state."""
-    value = finite_float(text)
-    if (error := range_error("gaze", value, text)) is not None:
-        raise argparse.ArgumentTypeError(error)
-    return value
-
-
-def unit_interval(text: str) -> float:
-    """A number in [0, 1)."""
-    value = finite_float(text)
-    if not 0.0 <= value < 1.0:
-        raise argparse.ArgumentTypeError(f"must be in [0, 1), got {text}")
-    return value
-
-
-def positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text}")
-    return value
-
-
-def nonnegative_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
-    return value
+nonnegative_float = _number("nonnegative_float", finite_float, _within(lambda v: v >= 0, "must be >= 0"))
+positive_float = _number("positive_float", finite_float, _within(lambda v: v > 0, "must be > 0"))
+travel_coordinate = _number("travel_coordinate", finite_float, _state_range("z"),
+                            "Camera z, m, in the range float32 renders correctly (state.Z_LIMIT).")
+wind_clock = _number("wind_clock", finite_float, _state_range("time"), "Wind clock, s, in 0..state.TIME_LIMIT.")
+gaze_offset = _number("gaze_offset", finite_float, _state_range("gaze"),
+                      "One component of the gaze, m; the pair's length is checked with the state.")
+unit_interval = _number("unit_interval", finite_float, _within(lambda v: 0.0 <= v < 1.0, "must be in [0, 1)"),
+                        "A number in [0, 1).")
+positive_int = _number("positive_int", _integer("an integer"), _within(lambda v: v > 0, "must be a positive integer"))
+nonnegative_int = _number("nonnegative_int", _integer("an integer"), _within(lambda v: v >= 0, "must be >= 0"))
+seed_int = _number("seed_int", _integer("an integer seed"), _state_range("seed", prefix="seed "))
+port_number = _number("port_number", _integer("a port number"),
+                      _within(lambda v: 0 <= v <= 65535, "port must be in 0..65535 (0 picks a free one)"))
+shutter_angle = _number("shutter_angle", finite_float,
+                        _within(lambda v: 0.0 < v <= 360.0, "must be in (0, 360] degrees"),
+                        "Degrees of the frame interval the shutter is open, in (0, 360].")
+clock_fps = _number("clock_fps", positive_float, _within(lambda v: v <= 1000, "must be in (0, 1000]"))
 
 
 def int_in(low: int, high: int, reason: str = ""):
     """An argument type for an integer in low..high (reason: why the bounds, for the message)."""
-    def convert(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-        if not low <= value <= high:
-            raise argparse.ArgumentTypeError(f"must be in {low}..{high}{f' ({reason})' if reason else ''}, got {text}")
-        return value
-
-    convert.__name__ = "integer"
-    return convert
-
-
-def seed_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer seed: {text!r}") from None
-    if (error := range_error("seed", value, text)) is not None:
-        raise argparse.ArgumentTypeError(f"seed {error}")
-    return value
-
-
-def port_number(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a port number: {text!r}") from None
-    if not 0 <= value <= 65535:
-        raise argparse.ArgumentTypeError(f"port must be in 0..65535 (0 picks a free one), got {text}")
-    return value
+    return _number("integer", _integer("an integer"),
+                   _within(lambda v: low <= v <= high, f"must be in {low}..{high}{f' ({reason})' if reason else ''}"))
 
 
 def setting_value(name: str):
@@ -175,18 +139,3 @@ def url_flag(text: str) -> bool:
     if text in ("0", "false"):
         return False
     raise argparse.ArgumentTypeError(f"must be 0 or 1, got {text!r}")
-
-
-def shutter_angle(text: str) -> float:
-    """Degrees of the frame interval the shutter is open, in (0, 360]."""
-    value = finite_float(text)
-    if not 0.0 < value <= 360.0:
-        raise argparse.ArgumentTypeError(f"must be in (0, 360] degrees, got {text}")
-    return value
-
-
-def clock_fps(text: str) -> float:
-    value = positive_float(text)
-    if value > 1000:
-        raise argparse.ArgumentTypeError(f"must be in (0, 1000], got {text}")
-    return value
