@@ -17,7 +17,7 @@ import time
 import pytest
 
 from test_browser import CHROMIUM, FRAME_TIMEOUT_MS, SMALL, browser, open_page, server  # noqa: F401 (fixtures)
-from test_video import decode
+from video_frames import decode
 
 pytestmark = [pytest.mark.browser,
               pytest.mark.skipif(not __import__("pathlib").Path(CHROMIUM).exists(), reason=f"{CHROMIUM} not installed")]

@@ -24,6 +24,8 @@ else:
 from bloom_passage import parallel, sequence
 from bloom_passage.state import FrameState
 
+from video_frames import decode, png_frames
+
 STATE = FrameState(width=32, height=18, z=6.0, seed=1)
 FPS = 60.0
 FILM = sequence.film_settings(instants=2, supersample=2)
@@ -157,18 +159,10 @@ def test_temporal_chunks_join_the_serial_flight_at_a_measured_seam(two_workers):
 # ---------------------------------------------------------------------------- the commands on Ray
 # In this module Ray is initialised (the cluster fixture): `--ray auto` in cli.main uses it,
 # and leaves it running, as it would a cluster it joined.
-def _png_folder(folder) -> list[np.ndarray]:
-    from PIL import Image
-
-    return [np.asarray(Image.open(p).convert("RGB")) for p in sorted(folder.glob("frame_*.png"))]
-
-
 FILM_ARGS = ["--width", "32", "--height", "18", "--instants", "2", "--supersample", "2"]
 
 
 def test_render_film_and_video_on_ray_are_the_serial_frames(cluster, tmp_path):
-    from test_video import decode
-
     from bloom_passage import cli
 
     for name, extra in (("serial", []), ("ray", ["--ray", "auto", "--workers", "2"])):
@@ -176,7 +170,7 @@ def test_render_film_and_video_on_ray_are_the_serial_frames(cluster, tmp_path):
                          *extra]) == 0
         assert cli.main(["video", "--film", "--frames", "6", *FILM_ARGS, "--out", str(tmp_path / f"{name}.mp4"),
                          *extra]) == 0
-    serial, got = _png_folder(tmp_path / "serial"), _png_folder(tmp_path / "ray")
+    serial, got = png_frames(tmp_path / "serial"), png_frames(tmp_path / "ray")
     assert len(serial) == len(got) == 6
     assert all(np.array_equal(a, b) for a, b in zip(serial, got))
     # the video's frames are the PNGs' (encoded alike: the decoded frames are the serial video's)

@@ -25,6 +25,8 @@ from PIL import Image
 from bloom_passage import cli, sequence
 from bloom_passage.state import FrameState
 
+from video_frames import decode, png_frames
+
 SIZE = ["--width", "96", "--height", "54"]
 # The raw pipeline: it changes enough between frames for the clock check below (the
 # temporal one, the default, is smoother from frame to frame by design).
@@ -41,27 +43,9 @@ BOUNDS = {".mp4": (0.91, 0.88, 0.02), ".webm": (0.93, 0.91, 0.02), ".gif": (0.95
 def _png_sequence(folder: Path, fps: float) -> list[np.ndarray]:
     assert cli.main(["render", *SIZE, *RAW, "--frames", str(FRAMES), "--fps", f"{fps:g}", "--out-dir",
                      str(folder)]) == 0
-    return [np.asarray(Image.open(folder / f"frame_{k:04d}.png").convert("RGB")) for k in range(FRAMES)]
-
-
-def decode(path: Path) -> tuple[list[np.ndarray], dict]:
-    """Every frame stored in a video file, and its stream description. Videos are decoded
-    with each stored frame passed through once (no resampling to a frame rate), so the count
-    is the file's own."""
-    if path.suffix == ".gif":
-        image = Image.open(path)
-        frames = []
-        for k in range(image.n_frames):
-            image.seek(k)
-            frames.append(np.asarray(image.convert("RGB")))
-        return frames, dict(image.info)
-    import imageio_ffmpeg
-
-    reader = imageio_ffmpeg.read_frames(str(path), output_params=["-fps_mode", "passthrough"])
-    meta = next(reader)
-    width, height = meta["size"]
-    frames = [np.frombuffer(raw, np.uint8).reshape(height, width, 3) for raw in reader]
-    return frames, meta
+    pngs = png_frames(folder)
+    assert len(pngs) == FRAMES
+    return pngs
 
 
 def agreement(decoded: list[np.ndarray], pngs: list[np.ndarray]) -> tuple[float, float, float]:
