@@ -1,4 +1,4 @@
-"""parallel.py without Ray: the in-process backend is today's frames, bit for bit; the
+"""bloom_passage/parallel/ without Ray: the in-process backend is today's frames, bit for bit; the
 chunk plan and the device choice are plain arithmetic; a temporal chunk warmed from frame 0
 is the serial flight; and asking for Ray where it is not installed is one line naming the
 extra. (The Ray backend: tests/test_parallel_ray.py.)"""
