@@ -57,7 +57,7 @@ def _imports() -> dict[str, set[str]]:
 def _layer(name: str) -> str:
     if name.split(".")[0] == "diagnostics":
         return "diagnostics"
-    if name in CORE:
+    if name.split(".")[0] in CORE:
         return "core"
     if name.split(".")[0] in ARGUMENTS:
         return "arguments"
