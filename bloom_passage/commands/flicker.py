@@ -87,7 +87,7 @@ def register(sub) -> None:
     p = sub.add_parser("flicker", help="temporal popping (popPct, d1, d2) of a fixed-clock sequence",
                        description=flicker.__doc__)
     add_state_arguments(p, width=160, height=90, speed=ARTICLE_SPEED,
-                        speed_note=", the speed of the article's measurements; the page flies at 0.50")
+                        speed_note=", the speed of the article's measurements and the page's")
     p.add_argument("--frames", type=positive_int, default=24,
                    help="frames in the sequence (default 24); with --sweep dt, frames at 1/60 s, "
                         "and the finer clocks cover the same flight time")
