@@ -167,6 +167,12 @@ class Probe:
         pixels = np.asarray(pixels, np.float32).reshape(-1, 2)
         return self.query("ign", pixels[:, 0], pixels[:, 1])["value"]
 
+    def halton(self, indices) -> np.ndarray:
+        """(N, 2) float32 points of the Halton (2, 3) sequence at whole indices below 2^12
+        (radicalInverse reads 12 digits), from temporal.glsl's halton23: the TAA jitter's
+        sequence and the film's offsets (sequence.film_offsets)."""
+        return self.query("halton", np.asarray(indices, np.float32).ravel())["point"]
+
     def constants(self) -> dict[str, float | int]:
         """The scene's constants as the GLSL holds them (placement, camera, fog)."""
         return {name: values[0].item() for name, values in self.query("constants").items()}

@@ -25,6 +25,7 @@ from typing import Iterator, Mapping
 import numpy as np
 
 from .pipeline import STILL_FRAMES, Pipeline, still_frames
+from .probe import Probe
 from .renderer import Renderer
 from .manifest import pipeline_names
 from .progress import progress as progress_bar
@@ -83,22 +84,14 @@ def frame_times(k: int, fps: float, instants: int, shutter_angle: float) -> np.n
     return k + open_fraction * ((np.arange(instants) + 0.5) / instants - 0.5)
 
 
-def _radical_inverse(index: int, base: int) -> float:
-    result, scale = 0.0, 1.0 / base
-    while index > 0:
-        index, digit = divmod(index, base)
-        result += digit * scale
-        scale /= base
-    return result
-
-
 def film_offsets(instants: int) -> np.ndarray:
     """(instants, 2) sample offsets of a film's instants within their supersample cells, in
     cells (x right, y up): instant j takes the Hammersley point (j + 1/2) / N, Phi_2(j),
     Phi_3(j) of time and place, so time and each axis are stratified together (for N a power
     of two, time and x form a (0, 2)-net), shifted so the offsets' mean is the cell's centre
-    (one instant: the centre itself)."""
-    points = np.array([(_radical_inverse(j, 2), _radical_inverse(j, 3)) for j in range(instants)])
+    (one instant: the centre itself). The points are the GLSL's own (temporal.glsl halton23,
+    the TAA jitter's sequence, float32), evaluated through the probe: a GL context is needed."""
+    points = Probe().halton(np.arange(instants)).astype(np.float64)
     return points - points.mean(axis=0)
 
 

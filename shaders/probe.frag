@@ -143,6 +143,8 @@ void main() {
         put(PROBE_DISC_SPACING, ds.spacing);
     } else if (u_mode == PROBE_MODE_IGN) {
         put(PROBE_IGN_VALUE, interleavedGradientNoise(q.xy));
+    } else if (u_mode == PROBE_MODE_HALTON) {
+        put2(PROBE_HALTON_POINT, halton23(int(q.x)));
     } else if (u_mode == PROBE_MODE_CONSTANTS) {
         put(PROBE_CONSTANTS_CELL_LZ, CELL_LZ);
         put(PROBE_CONSTANTS_SECTORS, float(SECTORS));

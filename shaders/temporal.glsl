@@ -1,6 +1,7 @@
 // temporal.glsl: what the temporal passes share: the sub-pixel jitter sequence, the colour
-// space the history is clipped in, and the target layouts.
-// provides: JITTER_PERIOD UPSAMPLE upsamplePhase marchedPixel haltonJitter marchStartJitter rgbToYCoCg yCoCgToRgb isFinite finiteOr
+// space the history is clipped in, and the target layouts; and the Halton points the film's
+// instants take their sub-pixel offsets from (halton23, read through the probe).
+// provides: JITTER_PERIOD UPSAMPLE upsamplePhase marchedPixel radicalInverse halton23 haltonJitter marchStartJitter rgbToYCoCg yCoCgToRgb isFinite finiteOr
 // uses: common.glsl (interleavedGradientNoise)
 //
 // The march's motion target (BP_TEMPORAL_OUTPUT): xy the pixel's screen motion over the last
@@ -50,10 +51,17 @@ float radicalInverse(int index, int base) {
     return result;
 }
 
+// Point `index` of the Halton (2, 3) sequence, in [0, 1)^2: the TAA jitter's, and the film's
+// (instant j of a film takes point j, centred over its instants: bloom_passage/sequence.py
+// film_offsets reads it through the probe's "halton" mode, so the film has no copy of it).
+vec2 halton23(int index) {
+    return vec2(radicalInverse(index, 2), radicalInverse(index, 3));
+}
+
 // Sub-pixel offset of frame `frame` after a history reset, in pixels: Halton (2, 3), centred.
 vec2 haltonJitter(int frame) {
     int index = frame - (frame / JITTER_PERIOD) * JITTER_PERIOD + 1;
-    return vec2(radicalInverse(index, 2), radicalInverse(index, 3)) - 0.5;
+    return halton23(index) - 0.5;
 }
 
 // Where along its first step a ray starts, in [0, 1): the pixel's interleaved gradient noise,

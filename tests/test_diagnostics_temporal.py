@@ -26,6 +26,7 @@ from bloom_passage import sequence, settings
 from bloom_passage.cli import main
 from bloom_passage.diagnostics import temporal
 from bloom_passage.diagnostics.metrics import compare_with_film, flicker_metrics
+from bloom_passage.probe import Probe
 from bloom_passage.renderer import Renderer
 from bloom_passage.state import DEFAULT_SPEED, FrameState
 
@@ -70,7 +71,7 @@ def test_film_is_nearer_its_own_limit_than_any_pipeline_is_to_it(result):
 
 
 @pytest.mark.parametrize("instants", [1, 2, 8, 16])
-def test_film_offsets_stratify_time_and_place(instants):
+def test_film_offsets_stratify_time_and_place(gl_context, instants):
     """Each instant samples its own place in the cells: offsets inside the cell, centred on
     average, and for N a power of two one instant in each of N columns of x (time and x a
     (0, 2)-net) and N different y."""
@@ -81,6 +82,34 @@ def test_film_offsets_stratify_time_and_place(instants):
     columns = np.floor((offsets[:, 0] - offsets[:, 0].min()) * instants + 1e-9).astype(int)
     assert sorted(columns) == list(range(instants))
     assert len(set(np.round(offsets[:, 1], 9))) == instants
+
+
+def test_film_offsets_are_the_glsl_halton_points_centred(gl_context):
+    """The film's offsets are the GLSL's one Halton (2, 3) sequence (temporal.glsl halton23,
+    the TAA jitter's), float32 as the shader computes it, centred: Python holds no second
+    radical inverse (its float64 one gave other offsets in the last bits: Phi_3 is no float32)."""
+    points = Probe().halton(np.arange(8))
+    assert points.dtype == np.float32
+    assert np.array_equal(points[:, 0], [0, 1 / 2, 1 / 4, 3 / 4, 1 / 8, 5 / 8, 3 / 8, 7 / 8])
+    assert np.allclose(points[:, 1], [0, 1 / 3, 2 / 3, 1 / 9, 4 / 9, 7 / 9, 2 / 9, 5 / 9], rtol=0, atol=1e-7)
+    exact = points.astype(np.float64)
+    assert np.array_equal(sequence.film_offsets(8), exact - exact.mean(axis=0))
+
+
+def test_the_film_cache_key_names_the_offsets(gl_context, monkeypatch):
+    """A film cached under other offsets is not read back: one point of the GLSL's sequence
+    one float32 step off (what a change of its arithmetic does) gives another key."""
+    from bloom_passage.diagnostics.temporal import methods
+
+    args = (FrameState(width=32, height=18, z=6.0), 4, 30.0, 8, 2, 360.0, {"BP_PREFILTER": 0})
+    key = methods._film_key(*args)
+    assert methods._film_key(*args) == key
+    offsets = sequence.film_offsets(8)
+    for j, axis in ((3, 1), (5, 1), (1, 0)):
+        nudged = offsets.copy()
+        nudged[j, axis] = np.nextafter(np.float32(offsets[j, axis]), np.float32(1.0))
+        monkeypatch.setattr(sequence, "film_offsets", lambda instants, nudged=nudged: nudged)
+        assert methods._film_key(*args) != key, (j, axis)
 
 
 def test_a_subpixel_offset_moves_the_rays(gl_context):

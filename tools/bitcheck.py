@@ -10,7 +10,7 @@ What it renders: the raw frame (and the debug target) at z 6, 17.3 and 31 with s
 frame's display and its motion target); held frames (camera and clock held, eight frames);
 a film frame (its instants use subpixel offsets); and probe outputs of every mode (scene
 points around the camera, releases, nearest, bloom, cells, camera, width, ring, shape,
-aces, disc, ign, constants). Exit 0 when all are identical, 1 otherwise (naming each).
+aces, disc, ign, halton, constants). Exit 0 when all are identical, 1 otherwise (naming each).
 """
 
 from __future__ import annotations
@@ -81,6 +81,7 @@ def capture(width: int, height: int) -> dict[str, np.ndarray]:
             "disc": probe.disc(rng.uniform(-0.12, 0.12, (3000, 2)), 0.12, 0.0),
             "disc_fp": probe.disc(rng.uniform(-0.12, 0.12, (3000, 2)), 0.12, 0.004),
             "ign": {"value": probe.ign(rng.uniform(0, 500, (300, 2)))},
+            "halton": {"point": probe.halton(np.arange(4096))},
             "constants": {k: np.asarray(v) for k, v in probe.constants().items()},
         }
         for mode, fields in queries.items():
