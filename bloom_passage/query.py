@@ -26,14 +26,15 @@ import re
 from dataclasses import dataclass
 from urllib.parse import parse_qsl
 
-from .manifest import stage_defines
+from .manifest import constants, stage_defines
 from .sequence import PIPELINES
 from .state import GAZE_LIMIT, MAX_SIZE, SEED_LIMIT, TIME_LIMIT, Z_LIMIT
 
 NUMBER = re.compile(r"[+-]?[0-9]+(?:\.[0-9]+)?(?:[eE][+-]?[0-9]+)?")     # ASCII [0-9], not \d
 INTEGER = re.compile(r"[+-]?[0-9]+")
 SWITCH = {"1": True, "true": True, "": True, "0": False, "false": False}
-SCALE_RANGE = (0.34, 1.0)       # the page's render scale (web/render-scale.js SCALE_MIN, SCALE_MAX)
+# The page's render scale (the manifest's constants, which web/render-scale.js reads too).
+SCALE_RANGE = (constants()["RENDER_SCALE_MIN"], constants()["RENDER_SCALE_MAX"])
 MAX_FPS = 1000.0
 
 

@@ -1,8 +1,9 @@
 """One home per shared value (issue 18): the numbers GLSL, Python and JavaScript share live in
 the manifest's "constants", the pipeline and stage names in its "pipelines" and "stages".
 The modules that once held a copy are read for it here, literal by literal (comments and
-strings left out), so a copy written back fails; and the manifest's schema refuses a
-malformed block before anything reads it."""
+strings left out), so a copy written back fails; every number of the shaders' code that the
+Python and JavaScript write is reviewed (COINCIDENCES: a copy has no place there, so a new
+one fails); and the manifest's schema refuses a malformed block before anything reads it."""
 
 from __future__ import annotations
 
@@ -37,6 +38,63 @@ FORMER_COPIES = {
     "CAMERA_LOOK_AHEAD": ["web/flight.js", "shaders/cavern.glsl"],
     **{name: ["bloom_passage/state.py", "web/flight.js", "web/url-state.js"]
        for name in ("Z_LIMIT", "TIME_LIMIT", "GAZE_LIMIT", "SEED_LIMIT", "MAX_SIZE")},
+    "RENDER_SCALE_MIN": ["bloom_passage/query.py", "web/render-scale.js"],
+}
+FORMER_COPIES["DEFAULT_SPEED"].append("tools/float32_ranges.py")     # its camera step per 1/960 s
+
+# The shaders' numbers (the GLSL is the model's one home) and the Python and JavaScript
+# that must not copy them: every number of two or more significant digits in a shader's
+# code (0.12, 0.0355, 2.28; not 0.5 or 1e-5, nor whole numbers), wherever it is written in
+# the code of these folders, is a number reviewed here (issue 18): a copy of the shader's
+# quantity gets one home (the manifest's constants, or settings.glsl through settings.py);
+# a coincidence is listed with its reason and its count in each file. A new occurrence, a
+# copy written back or another number, fails until it is given a home or a reason here.
+SHADER_READERS = ("bloom_passage", "web", "tools")
+COINCIDENCES = {
+    0.12: ("a stem's sampling radius (steps.py); bitcheck's scatter around heads and the disc radius it "
+           "queries: probe inputs, not ANCHOR_INSET, PETAL_WIDTH_SPREAD or a colour",
+           {"bloom_passage/diagnostics/steps.py": 1, "tools/bitcheck.py": 7}),
+    0.16: ("a fixed step length of the sweep's grid (0.32 .. 0.02 m), not Z_JITTER_MAX or Newton's clamp",
+           {"bloom_passage/diagnostics/sweep.py": 2}),
+    0.25: ("shares and seconds: the dark/bright split's share, botany's spectral family share, the "
+           "server's poll interval; not the YCoCg weights",
+           {"bloom_passage/diagnostics/botany.py": 1, "bloom_passage/diagnostics/budget.py": 1,
+            "bloom_passage/diagnostics/metrics.py": 1, "bloom_passage/server.py": 1}),
+    0.35: ("the article's slower flight speeds, m/s (flicker.py's sweep and its table; methods.py's "
+           "SLOW_SPEED) and a heatmap's alpha; not BP_OPTICAL_STEP or PETAL_DROOP_SPREAD",
+           {"bloom_passage/diagnostics/common.py": 1, "bloom_passage/diagnostics/flicker.py": 2,
+            "bloom_passage/diagnostics/temporal/methods.py": 1}),
+    0.45: ("a step factor of the sweeps' grids and a heatmap's grey",
+           {"bloom_passage/diagnostics/common.py": 1, "bloom_passage/diagnostics/steps.py": 1,
+            "bloom_passage/diagnostics/sweep.py": 1}),
+    0.55: ("the article's flight speeds, m/s (flicker.py's sweep and its table), not a lobe of Henyey-Greenstein "
+           "or a wave of the path", {"bloom_passage/diagnostics/flicker.py": 2}),
+    0.65: ("a heatmap's alpha", {"bloom_passage/diagnostics/common.py": 1}),
+    0.75: ("a step factor of the sweeps' grids, not FILTER_FADE_START",
+           {"bloom_passage/diagnostics/steps.py": 1, "bloom_passage/diagnostics/sweep.py": 1}),
+    0.85: ("a step factor of the sweeps' grids and a plot's alpha",
+           {"bloom_passage/diagnostics/steps.py": 1, "bloom_passage/diagnostics/sweep.py": 6}),
+    0.95: ("botany's bloom range and bench.js's 95th percentile",
+           {"bloom_passage/diagnostics/botany.py": 1, "web/bench.js": 1}),
+    1.05: ("bitcheck's width-scale input", {"tools/bitcheck.py": 1}),
+    1.2: ("bitcheck's scatter around the camera, m", {"tools/bitcheck.py": 1}),
+    1.25: ("the speed slider's top, m/s, and bitcheck's wind time, s",
+           {"web/url-state.js": 1, "tools/bitcheck.py": 1}),
+    1.3: ("a plot's x-limit factor", {"bloom_passage/diagnostics/sweep.py": 1}),
+    1.5: ("the wall stratum's sampling band, m from the path (1.5 .. 2.9), not FILTER_FADE_END",
+          {"bloom_passage/diagnostics/steps.py": 1}),
+    2.5: ("the literature's distal/basal expansion (Liang & Mahadevan), which botany checks the shader's "
+          "against, and a gaze of float32_ranges' grid, m",
+          {"bloom_passage/diagnostics/botany.py": 1, "tools/float32_ranges.py": 1}),
+    2.9: ("the article's popPct at 1/60 s (flicker.py) and the wall stratum's sampling band (steps.py)",
+          {"bloom_passage/diagnostics/flicker.py": 1, "bloom_passage/diagnostics/steps.py": 1}),
+    # The literature's side of a check on the shader: botany compares acesToneMap with
+    # Narkowicz's published curve, so it keeps the published coefficients (0.03 is one digit).
+    **{value: ("Narkowicz's published ACES fit, the reference botany checks acesToneMap against",
+               {"bloom_passage/diagnostics/botany.py": 1}) for value in (2.51, 2.43, 0.59, 0.14)},
+    # The article's measured popPct (flicker.py ARTICLE_DT), a literature table.
+    **{value: ("the article's measured popPct (flicker.py ARTICLE_DT)", {"bloom_passage/diagnostics/flicker.py": 1})
+       for value in (0.22, 0.62, 0.67, 0.96)},
 }
 # Files that held the pipeline list or the stage -> switch table.
 NAME_COPIES = ["bloom_passage/sequence.py", *CLIUTIL, "bloom_passage/query.py",
@@ -67,6 +125,47 @@ def code_numbers(text: str, suffix: str) -> list[float]:
     return values
 
 
+def significant_digits(value: float) -> int:
+    """How many significant digits `value` is written with (0.12: 2, 0.05: 1, 0.0355: 3)."""
+    return len(f"{value:.15g}".split("e")[0].replace(".", "").replace("-", "").strip("0"))
+
+
+def shader_numbers(folder: Path) -> set[float]:
+    """The numbers of two or more significant digits, not whole, in the shaders' code."""
+    return {v for path in sorted(folder.iterdir()) if path.suffix in (".glsl", ".frag", ".vert")
+            for v in code_numbers(path.read_text(), path.suffix) if v != int(v) and significant_digits(v) >= 2}
+
+
+def shader_number_uses(root: Path, folders=SHADER_READERS) -> dict[float, dict[str, int]]:
+    """value -> {path: how often its code writes it} for each shader number (shader_numbers)
+    that the Python and JavaScript of `folders` under `root` write."""
+    numbers = shader_numbers(root / "shaders")
+    uses: dict[float, dict[str, int]] = {}
+    for folder in folders:
+        for path in sorted((root / folder).rglob("*")):
+            if path.suffix in (".py", ".js"):
+                for value in code_numbers(path.read_text(), path.suffix):
+                    if value in numbers:
+                        counts = uses.setdefault(value, {})
+                        name = path.relative_to(root).as_posix()
+                        counts[name] = counts.get(name, 0) + 1
+    return uses
+
+
+def unreviewed(uses: dict, reviewed: dict) -> list[str]:
+    """Each use of a shader number that `reviewed` (value -> (reason, {path: count})) does not
+    list, and each listed use that is gone (the list is kept exact)."""
+    problems = []
+    for value in sorted(set(uses) | set(reviewed)):
+        found, listed = uses.get(value, {}), reviewed.get(value, ("", {}))[1]
+        for path in sorted(set(found) | set(listed)):
+            if found.get(path, 0) != listed.get(path, 0):
+                problems.append(f"{path} writes {value!r} {found.get(path, 0)} time(s), reviewed "
+                                f"{listed.get(path, 0)}: a copy of a shader's number gets one home (the "
+                                f"manifest's constants, settings.glsl); a coincidence goes in COINCIDENCES")
+    return problems
+
+
 def name_lists(text: str, names: list[str]) -> list[str]:
     """Quoted lists or tables of two or more of `names` written in a row (a copied list)."""
     quoted = "|".join(re.escape(n) for n in names)
@@ -87,6 +186,35 @@ def test_no_former_copy_writes_the_constant(name):
         source = ROOT / path
         assert value not in code_numbers(source.read_text(), source.suffix), \
             f"{path} writes {name} = {value} as a literal: read it from shaders/manifest.json constants"
+
+
+def test_python_and_javascript_write_no_shader_number_unreviewed():
+    assert unreviewed(shader_number_uses(ROOT), COINCIDENCES) == []
+
+
+def test_every_coincidence_has_its_reason():
+    assert all(reason and uses for reason, uses in COINCIDENCES.values())
+
+
+def test_a_shader_number_written_again_is_found(tmp_path):
+    """The scan finds a shader's number copied into Python or JavaScript, in code only, and
+    counts a second copy in a file that holds the number already as a coincidence."""
+    (tmp_path / "shaders").mkdir()
+    (tmp_path / "shaders" / "petal_sheet.glsl").write_text(
+        "const float NEIGHBOUR_GATE_WIDTH = 0.36;  // 0.77\nfloat w = mix(0.023, 0.0355, open) * 0.5;\n")
+    (tmp_path / "web").mkdir()
+    (tmp_path / "web" / "a.js").write_text("export const GATE = 0.36;  // 0.0355\nconst s = '0.023';\n")
+    (tmp_path / "tools").mkdir()
+    (tmp_path / "tools" / "b.py").write_text("WIDTH = 0.0355  # 0.36\nHALF = 0.5\n")
+    (tmp_path / "bloom_passage").mkdir()
+    (tmp_path / "bloom_passage" / "c.py").write_text("X = 0.77\nGATE = 0.36\n")
+    uses = shader_number_uses(tmp_path)
+    assert uses == {0.36: {"web/a.js": 1, "bloom_passage/c.py": 1}, 0.0355: {"tools/b.py": 1}}
+    assert unreviewed(uses, {}) and unreviewed(uses, {0.36: ("r", {"web/a.js": 1, "bloom_passage/c.py": 1}),
+                                                      0.0355: ("r", {"tools/b.py": 1})}) == []
+    twice = unreviewed({0.36: {"web/a.js": 2}}, {0.36: ("r", {"web/a.js": 1})})
+    assert len(twice) == 1 and "web/a.js writes 0.36 2 time(s), reviewed 1" in twice[0]
+    assert [significant_digits(v) for v in (0.12, 0.05, 0.0355, 1e-5, 2.28, 0.5)] == [2, 1, 3, 1, 3, 1]
 
 
 def test_no_module_copies_the_pipeline_or_stage_names():
@@ -123,6 +251,10 @@ def test_python_and_the_page_read_the_manifest():
     assert list(sequence.PIPELINES) == [k for k in MANIFEST["pipelines"] if k != "comment"]
     assert STAGE_DEFINES == {k: v for k, v in MANIFEST["stages"].items() if k != "comment"}
     assert "constants.js" in (ROOT / "web" / "flight.js").read_text()
+    from bloom_passage import query
+
+    assert query.SCALE_RANGE == (CONSTANTS["RENDER_SCALE_MIN"], CONSTANTS["RENDER_SCALE_MAX"])
+    assert "constants.js" in (ROOT / "web" / "render-scale.js").read_text()
 
 
 @pytest.mark.parametrize("constants, problem", [

@@ -34,7 +34,7 @@ def capture(width: int, height: int) -> dict[str, np.ndarray]:
     from bloom_passage.probe import Probe
     from bloom_passage.renderer import Renderer
     from bloom_passage.sequence import film_frame, on_clock
-    from bloom_passage.state import FrameState
+    from bloom_passage.state import DEFAULT_FAR, DEFAULT_NEAR, FrameState
 
     out: dict[str, np.ndarray] = {}
     base = FrameState(width=width, height=height)
@@ -71,7 +71,7 @@ def capture(width: int, height: int) -> dict[str, np.ndarray]:
             "scene": probe.scene(np.concatenate([points, heads])),
             "release": probe.releases(np.linspace(0, 1, 101)),
             "nearest": probe.nearest(rng.uniform(-0.1, 0.5, (2000, 2)), rng.uniform(0, 1, 2000), ring=2),
-            "bloom": probe.bloom(np.linspace(0, 14, 200), 0.05, 1.6, 10.8),
+            "bloom": probe.bloom(np.linspace(0, 14, 200), 0.05, DEFAULT_NEAR, DEFAULT_FAR),
             "cell": cells,
             "camera": cams,
             "width": probe.query("width", np.linspace(0, 1, 200), 0.7, 1.05),

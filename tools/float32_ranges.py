@@ -25,7 +25,7 @@ import numpy as np
 
 from bloom_passage.diagnostics.metrics import FlickerAccumulator
 from bloom_passage.renderer import Renderer, luminance
-from bloom_passage.state import FrameState
+from bloom_passage.state import DEFAULT_SPEED, FrameState
 
 Z_VALUES = (6.0, 1024.0, 2048.0, 4096.0, 6000.0, 8192.0, 16384.0, 65536.0, 262144.0)
 Z_OFFSETS = (0.0, 3.7, 11.3)
@@ -34,7 +34,7 @@ GAZE_VALUES = (0.0, 2.5, 100.0, 1e5, 1e12, 1e19, 1e20)
 PAGE_Z_VALUES = (6.0, 4096.0, 16384.0, 65536.0, 262144.0)
 PAGE_SPEED, PAGE_FPS = 0.5, 60.0
 FRAMES = 9
-Z_STEP = 0.82 / 960          # m per frame
+Z_STEP = DEFAULT_SPEED / 960     # m per frame, at the page's speed
 TIME_STEP = 1.0 / 960        # s per frame
 
 

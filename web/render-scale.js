@@ -7,8 +7,11 @@
 // ticks above RAISE_FPS and goes one STEP at a time, never above the ceiling. Without the
 // ratchet a GPU whose fps straddles the thresholds pulsed between two scales every few ticks.
 
-export const SCALE_MIN = 0.34;
-export const SCALE_MAX = 1.0;
+import { CONSTANTS } from "./constants.js";
+
+// The scale's range: the manifest's constants, which bloom_passage/query.py reads for `scale=`.
+export const SCALE_MIN = CONSTANTS.RENDER_SCALE_MIN;
+export const SCALE_MAX = CONSTANTS.RENDER_SCALE_MAX;
 export const DROP_FPS = 24;
 export const RAISE_FPS = 52;
 export const RAISE_TICKS = 3;
