@@ -200,6 +200,8 @@ def test_films_written_at_once_by_threads_are_whole(fresh_cache, monkeypatch):
 
     monkeypatch.setattr(sequence, "film_frames", film_frames)
     monkeypatch.setattr("bloom_passage.renderer.Renderer", lambda **kwargs: None)
+    # The key names the offsets, which the probe evaluates; GL is the main thread's alone.
+    monkeypatch.setattr(sequence, "film_offsets", lambda instants: np.zeros((instants, 2)))
     errors = []
 
     def run():
