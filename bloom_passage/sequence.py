@@ -92,7 +92,7 @@ def film_offsets(instants: int) -> np.ndarray:
     (one instant: the centre itself). The points are the GLSL's own (temporal.glsl halton23,
     the TAA jitter's sequence, float32), evaluated through the probe: a GL context is needed."""
     points = Probe().halton(np.arange(instants)).astype(np.float64)
-    return points - points.mean(axis=0)
+    return points - points.mean(axis=0) if instants else points       # none: (0, 2), no mean to take
 
 
 def frames(state: FrameState, count: int, fps: float, *, pipeline: str = DEFAULT_PIPELINE,

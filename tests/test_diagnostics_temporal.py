@@ -94,6 +94,7 @@ def test_film_offsets_are_the_glsl_halton_points_centred(gl_context):
     assert np.allclose(points[:, 1], [0, 1 / 3, 2 / 3, 1 / 9, 4 / 9, 7 / 9, 2 / 9, 5 / 9], rtol=0, atol=1e-7)
     exact = points.astype(np.float64)
     assert np.array_equal(sequence.film_offsets(8), exact - exact.mean(axis=0))
+    assert sequence.film_offsets(0).shape == (0, 2)       # the still reference's key names none
 
 
 def test_the_film_cache_key_names_the_offsets(gl_context, monkeypatch):
