@@ -10,7 +10,7 @@ What it renders: the raw frame (and the debug target) at z 6, 17.3 and 31 with s
 frame's display and its motion target); held frames (camera and clock held, eight frames);
 a film frame (its instants use subpixel offsets); and probe outputs of every mode (scene
 points around the camera, releases, nearest, bloom, cells, camera, width, ring, shape,
-aces, disc, ign, constants). Exit 0 when all are identical, 1 otherwise (naming each).
+aces, disc, ign, halton, constants). Exit 0 when all are identical, 1 otherwise (naming each).
 """
 
 from __future__ import annotations
@@ -34,7 +34,7 @@ def capture(width: int, height: int) -> dict[str, np.ndarray]:
     from bloom_passage.probe import Probe
     from bloom_passage.renderer import Renderer
     from bloom_passage.sequence import film_frame, on_clock
-    from bloom_passage.state import FrameState
+    from bloom_passage.state import DEFAULT_FAR, DEFAULT_NEAR, FrameState
 
     out: dict[str, np.ndarray] = {}
     base = FrameState(width=width, height=height)
@@ -71,7 +71,7 @@ def capture(width: int, height: int) -> dict[str, np.ndarray]:
             "scene": probe.scene(np.concatenate([points, heads])),
             "release": probe.releases(np.linspace(0, 1, 101)),
             "nearest": probe.nearest(rng.uniform(-0.1, 0.5, (2000, 2)), rng.uniform(0, 1, 2000), ring=2),
-            "bloom": probe.bloom(np.linspace(0, 14, 200), 0.05, 1.6, 10.8),
+            "bloom": probe.bloom(np.linspace(0, 14, 200), 0.05, DEFAULT_NEAR, DEFAULT_FAR),
             "cell": cells,
             "camera": cams,
             "width": probe.query("width", np.linspace(0, 1, 200), 0.7, 1.05),
@@ -81,6 +81,7 @@ def capture(width: int, height: int) -> dict[str, np.ndarray]:
             "disc": probe.disc(rng.uniform(-0.12, 0.12, (3000, 2)), 0.12, 0.0),
             "disc_fp": probe.disc(rng.uniform(-0.12, 0.12, (3000, 2)), 0.12, 0.004),
             "ign": {"value": probe.ign(rng.uniform(0, 500, (300, 2)))},
+            "halton": {"point": probe.halton(np.arange(4096))},
             "constants": {k: np.asarray(v) for k, v in probe.constants().items()},
         }
         for mode, fields in queries.items():
