@@ -1,6 +1,7 @@
 // march.glsl: the step rule (SPEC §8). The scene reports a Proximity; only this file turns
 // it into a distance, with the step factor, and into a step, with the pixel cone.
-// provides: macroDistance thinDistance macroOwner pixelWidth pixelConeWidth marchStep
+// provides: macroDistance thinDistance macroOwner pixelWidth pixelConeWidth opticalStep marchStep
+//           rayEndTransmittance
 // uses: settings.glsl (BP_* march settings), cavern.glsl (CAMERA_FOCAL),
 //       materials.glsl (fogTransmittance, fogInverse), proximity.glsl (Proximity, the protocol
 //       this file reads; assembled right before it)
@@ -40,6 +41,16 @@ float pixelConeWidth(float s, float imageHeight) {
     return width;
 }
 
+// Optical depth allowed per step inside material. With BP_COARSE_INTERIOR it is
+// BP_INTERIOR_OPTICAL_STEP, not the article's 0.35: Beer-Lambert is exact over a step of
+// constant extinction, and past the rock's 5 cm ramp (and through a petal, already at the
+// 7 mm floor) the extinction is that; so the article's 13 material samples a ray spends in
+// the rock, half of every frame's field evaluations, come down to about 5 with the same
+// picture (docs/march.md has the figures against the film).
+float opticalStep() {
+    return BP_COARSE_INTERIOR != 0 ? BP_INTERIOR_OPTICAL_STEP : BP_OPTICAL_STEP;
+}
+
 // SPEC §8 adaptive step. imageHeight <= 0 leaves out the pixel cone (a point, not a pixel).
 // The cone floor rests on "a pixel cannot resolve detail narrower than itself", which holds
 // across the ray, not along it: a 1 cm petal sheet absorbs ~70% of the light however thin it
@@ -59,7 +70,12 @@ float marchStep(Proximity x, float sigma, float s, float imageHeight) {
     }
     float ds = clamp(max(BP_STEP_FACTOR * macroDistance(x), cone), BP_MIN_STEP, BP_MAX_STEP);
     if (sigma > BP_SIGMA_MATERIAL) {
-        ds = clamp(BP_OPTICAL_STEP / sigma, BP_MIN_STEP, ds);
+        ds = clamp(opticalStep() / sigma, BP_MIN_STEP, ds);
     }
     return ds;
+}
+
+// Transmittance below which nothing behind a sample is visible: the ray ends there.
+float rayEndTransmittance() {
+    return BP_COARSE_INTERIOR != 0 ? BP_INTERIOR_T_MIN : BP_T_MIN;
 }

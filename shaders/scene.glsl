@@ -1,7 +1,7 @@
 // scene.glsl: the whole volume at a point. The flowers of one ring (this sector and, in the
 // boundary strip, its neighbour), the wall, their extinction, and the proximity record the
 // march steps by (SPEC §1, §7, §8).
-// provides: SceneSample evaluateScene sceneExtinction
+// provides: SceneSample evaluateScene
 // uses: cavern.glsl (evaluateWall, cavernCenter), placement.glsl (cells, ringRotation),
 //       flower.glsl (makeFlower), flower_sample.glsl (evaluateFlower unionFlowers),
 //       materials.glsl (extinctions), proximity.glsl (Proximity), OWNER_* (manifest contract)
@@ -66,8 +66,4 @@ SceneSample evaluateScene(vec3 p, float detailShell, float footprint) {
     sc.shares = extinctions(sc.comp, sc.rock);
     sc.sigma = totalExtinction(sc.shares);
     return sc;
-}
-
-float sceneExtinction(vec3 p, float detailShell, float footprint) {
-    return evaluateScene(p, detailShell, footprint).sigma;
 }

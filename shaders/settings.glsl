@@ -7,8 +7,8 @@
 // #define line), so Python accepts exactly these names and ranges, and writes a float
 // setting as a float. Kinds:
 //   float LO..HI, int LO..HI   a value in that range
-//   addition   one of the march's four additions to the article's (README "The march"):
-//              on by default; all four at 0 give the article's march
+//   addition   one of the march's five additions to the article's (docs/march.md):
+//              on by default; all five at 0 give the article's march
 //   variant    brings back a failure the article met, so a test can show its check catches
 //              it (SPEC §11); off by default
 //   switch     any other on/off setting
@@ -31,19 +31,25 @@
 #define BP_MAX_STEPS 128          // int 1..100000: hard cap on iterations per ray
 #endif
 #ifndef BP_T_MIN
-#define BP_T_MIN 0.012            // float 0..0.5: early exit once transmittance is below this
+#define BP_T_MIN 0.012            // float 0..0.5: early exit once transmittance is below this (the article's; BP_COARSE_INTERIOR's below)
 #endif
 #ifndef BP_MAX_DIST
 #define BP_MAX_DIST 20.0          // float 0.5..1000: ray length, m (fog exp(-0.008 d^2) is 0.96 at 20 m)
 #endif
 #ifndef BP_OPTICAL_STEP
-#define BP_OPTICAL_STEP 0.35      // float 0.01..10: optical depth allowed per step inside material
+#define BP_OPTICAL_STEP 0.35      // float 0.01..10: optical depth allowed per step inside material (the article's; BP_COARSE_INTERIOR's below)
 #endif
 #ifndef BP_SIGMA_MATERIAL
 #define BP_SIGMA_MATERIAL 0.025   // float 0.0001..100: extinction above which a sample is material
 #endif
 #ifndef BP_FIXED_STEP
 #define BP_FIXED_STEP 0.0         // float 0..2: > 0 marches uniformly with that step, m (the sweep's reference)
+#endif
+#ifndef BP_INTERIOR_OPTICAL_STEP
+#define BP_INTERIOR_OPTICAL_STEP 1.0  // float 0.01..10: with BP_COARSE_INTERIOR, the optical depth allowed per step inside material
+#endif
+#ifndef BP_INTERIOR_T_MIN
+#define BP_INTERIOR_T_MIN 0.05    // float 0..0.5: with BP_COARSE_INTERIOR, the transmittance below which a ray ends
 #endif
 #ifndef BP_FOG_CONE_MAX
 #define BP_FOG_CONE_MAX 8.0       // float 1..64: most the fog may widen the pixel cone (BP_FOG_CONE)
@@ -61,6 +67,9 @@
 #endif
 #ifndef BP_FOG_CONE
 #define BP_FOG_CONE 1             // addition: widen the pixel cone by 1/fog (detail the fog hides needs no samples)
+#endif
+#ifndef BP_COARSE_INTERIOR
+#define BP_COARSE_INTERIOR 1      // addition: inside material, steps of BP_INTERIOR_OPTICAL_STEP and an end at BP_INTERIOR_T_MIN (detail behind a surface needs few samples; docs/march.md)
 #endif
 
 // ---------------------------------------------------------------- "Motion that holds still"

@@ -43,7 +43,8 @@ REFERENCE_CHECK_STEP = 0.0025
 # The label of each of the march's additions switched off alone (settings.glsl's "addition"s).
 ESTIMATES_LABEL = "estimated head steps"
 VARIANT_LABELS = {"BP_EXACT_BOUNDS": "exact bounds off", "BP_FOG_CONE": "fog cone off",
-                  "BP_BLOOM_HEAD_BOUND": "fixed head bound", "BP_CONE_THIN_GUARD": "thin guard off"}
+                  "BP_BLOOM_HEAD_BOUND": "fixed head bound", "BP_CONE_THIN_GUARD": "thin guard off",
+                  "BP_COARSE_INTERIOR": "article's interior steps"}
 
 
 @dataclass
@@ -119,8 +120,8 @@ def settings(quick: bool = False) -> list[Setting]:
             Setting("factor 0.85 min 0.014", "combined", {"BP_STEP_FACTOR": 0.85, "BP_MIN_STEP": 0.014}),
             Setting("factor 0.3 min 0.002", "combined", {"BP_STEP_FACTOR": 0.3, "BP_MIN_STEP": 0.002,
                                                          "BP_MAX_STEPS": 512})]
-    # The march's four additions to the article's (README "The march"), off one at a time,
-    # then all four off: the article's march.
+    # The march's additions to the article's (docs/march.md), off one at a time, then all
+    # off: the article's march.
     out += [Setting(VARIANT_LABELS[name], "variant", {name: 0}) for name in build_settings.additions()]
     # The step terms before the petal, core and calyx bounds: the article's estimates, at 0.60.
     out += [Setting(ESTIMATES_LABEL, "estimates", {"BP_ESTIMATED_HEAD_STEPS": 1})]

@@ -19,11 +19,11 @@ FAMILY_STYLE = {  # family: (colour, legend name)
     "combined": ("tab:purple", "combinations"),
     "variant": ("tab:brown", "one addition switched off"),
     "estimates": ("tab:olive", "petal, core, calyx estimates (before the bounds)"),
-    "article": ("tab:pink", "article's march (all four off)"),
+    "article": ("tab:pink", "article's march (every addition off)"),
     "fixed": ("tab:red", "uniform fixed step"),
 }
 VARIANT_MARKERS = {"BP_EXACT_BOUNDS": "v", "BP_FOG_CONE": "^", "BP_BLOOM_HEAD_BOUND": "D",
-                   "BP_CONE_THIN_GUARD": "X"}
+                   "BP_CONE_THIN_GUARD": "X", "BP_COARSE_INTERIOR": "s"}
 
 
 def _short_label(row: SweepRow) -> str:
@@ -105,7 +105,7 @@ def plot(path: Path, result: SweepResult, title: str) -> Path:
             ax.plot([r.evaluations for r in front], [getattr(r, key) for r in front], "--", color="grey",
                     lw=1, label="adaptive front", zorder=1)
         ax.plot([default.evaluations], [getattr(default, key)], "*", color="gold", mec="black", mew=1.0, ms=20,
-                label="default (bounds in full, 128, 7 mm, all four additions on)", zorder=5)
+                label="default (bounds in full, 128, 7 mm, every addition on)", zorder=5)
         labelled = [r for r in rows if r.family != "default" and (not zoom or r.family != "fixed")]
         if zoom:
             labelled = [r for r in labelled if r.family != "fixed"]
