@@ -290,6 +290,7 @@ def _ignore_sigint():
 
 
 @pytest.mark.parametrize("parent", ["default", "sigint-ignored"])
+@pytest.mark.slow          # 3.5 s for 2 cases (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_ctrl_c_stops_a_large_render_within_seconds(tmp_path, parent):
     """Issue 9 item 7: in one draw call, Ctrl-C at 4 s into a 2048x2048 frame acted after 68 s.
     Tiled, it acts after the tile being drawn: measured 0.3-1.5 s from SIGINT to exit here (2
@@ -323,6 +324,7 @@ def test_ctrl_c_stops_a_large_render_within_seconds(tmp_path, parent):
     assert list(tmp_path.iterdir()) == []                 # no partial PNG
 
 
+@pytest.mark.slow          # 2.4 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_a_large_render_shows_a_progress_bar_on_a_terminal(tmp_path):
     out = tmp_path / "f.png"
     master, slave = pty.openpty()
@@ -347,6 +349,7 @@ def test_a_large_render_shows_a_progress_bar_on_a_terminal(tmp_path):
     assert out.exists()
 
 
+@pytest.mark.slow          # 2.7 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_off_a_terminal_a_large_render_prints_a_progress_line(tmp_path):
     result = _run("render", "--pipeline", "raw", "--width", "300", "--height", "140", "--out", str(tmp_path / "f.png"))
     assert result.returncode == 0, result.stderr

@@ -61,6 +61,7 @@ def test_density_continuous_across_sector_planes(gl_context):
     assert worst < JUMP_TOLERANCE
 
 
+@pytest.mark.slow          # 1.9 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_sector_plane_check_catches_clipped_corollas(gl_context):
     worst, _ = _sector_plane_check({"BP_NO_SECTOR_NEIGHBOUR": 1})
     assert worst > 0.3
@@ -138,6 +139,7 @@ PARITIES = pytest.mark.parametrize("parity", [1, 0], ids=["odd-count", "even-cou
 
 
 @PARITIES
+@pytest.mark.slow          # 4.9 s for 2 cases (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_density_continuous_across_petal_sector_lines(gl_context, parity):
     worst, material = _petal_line_check({}, parity)
     assert material > 1000
@@ -145,6 +147,7 @@ def test_density_continuous_across_petal_sector_lines(gl_context, parity):
 
 
 @PARITIES
+@pytest.mark.slow          # 5.1 s for 2 cases (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_petal_line_check_catches_clipped_petals(gl_context, parity):
     worst, _ = _petal_line_check({"BP_NO_PETAL_NEIGHBOUR": 1}, parity)
     assert worst > 0.3
@@ -240,6 +243,7 @@ def _density_just_outside_head_bounds(seeds=(1, 4, 9), cam_zs=np.linspace(-4.0, 
 OUTSIDE_BOUND_DENSITY = 1e-3
 
 
+@pytest.mark.slow          # 2.5 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_head_bound_holds_the_whole_head_at_every_bloom(gl_context):
     worst, points = _density_just_outside_head_bounds()
     assert points > 300_000

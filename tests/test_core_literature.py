@@ -55,6 +55,7 @@ def test_petal_count_check_catches_even_only_counts(gl_context):
 
 
 # ------------------------------------------------------------------ Vogel (1979) floret disc
+@pytest.mark.slow          # 3.1 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_nearest_floret_is_one_of_nine_lattice_candidates(gl_context):
     """discPattern finds the nearest floret from nine candidates of the local parastichy
     lattice; brute force over Vogel's florets (n x 137.508 deg, radius c sqrt(n)) agrees.

@@ -110,12 +110,14 @@ def _wrong_branch_errors(probe_obj, rng, rings=range(4), openings=np.linspace(0.
 WRONG_BRANCH_TOLERANCE = 1e-3
 
 
+@pytest.mark.slow          # 8.8 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_nearest_point_never_takes_the_wrong_branch(probe):
     worst, visible = _wrong_branch_errors(probe, np.random.default_rng(7))
     assert visible > 2000
     assert worst < WRONG_BRANCH_TOLERANCE
 
 
+@pytest.mark.slow          # 11.3 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_single_start_newton_is_caught_by_the_same_check(gl_context):
     # The article's failure mode: a start guessed from height alone lands on the wrong branch.
     naive = Probe(seed=3, cam_z=0.0, defines={"BP_NEAREST_SINGLE_START": 1})

@@ -58,6 +58,7 @@ def test_render_is_deterministic_and_time_moves_only_the_wind(renderer):
 
 
 @pytest.mark.parametrize("z", [15.0, 77.0])
+@pytest.mark.slow          # 5.0 s for 2 cases (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_no_ray_dies_at_the_step_cap_with_light_left(renderer, artifact_dir, z):
     """SPEC §11 'rays dying after the budget': at defaults no ray ends by the cap with T
     near 1 (> 0.9: it would show the background). Measured at 320x180, seed 1, z = 0, 6,

@@ -141,6 +141,7 @@ def test_steps_refuses_a_40_digit_factor_in_its_message():
     assert "1000000000000000000000000000000000000000" not in result.stderr
 
 
+@pytest.mark.slow          # 3.7 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_sweep_off_a_terminal_prints_a_line_per_stage(tmp_path, gl_context):
     """Issue 9 item 8: piped, sweep ran 3 min 18 s with no output. Off a terminal each stage
     is a line on stderr (tqdm's bars on a terminal), and stdout keeps only the results."""

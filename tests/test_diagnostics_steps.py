@@ -66,6 +66,7 @@ def test_distance_claim_holds_at_every_factor(factor_rows):
     assert rows[1.5].mean_claimed == pytest.approx(rows[0.60].mean_claimed, rel=1e-6)
 
 
+@pytest.mark.slow          # 3.6 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_estimates_break_beyond_the_measured_factor(factor_rows, estimate_rows):
     """The same points with the article's petal, core and calyx estimates (the failure
     variant): measured 0 at 0.60 (6247 claims set by estimates), 8 at 1.0 (petal 7, calyx 1;
@@ -93,6 +94,7 @@ def test_minimum_step_landing_in_material_is_reported_apart(factor_rows):
     assert r.min_step_violations + r.violations <= SAMPLES
 
 
+@pytest.mark.slow          # 3.9 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_article_march_breaks_at_the_wall_where_ours_does_not(factor_rows, article_rows):
     rows, _ = factor_rows
     # Article's march, same points: measured 0 at 0.60 and 0.85, 13 at 1.0 (wall 5), 555 at
@@ -109,6 +111,7 @@ def test_article_march_breaks_at_the_wall_where_ours_does_not(factor_rows, artic
 
 @pytest.mark.xfail(strict=True, reason="the article's '0.85 breaks' does not reproduce in this scene: "
                                        "0 of 20000 at both 0.60 and 0.85 on the article's march")
+@pytest.mark.slow          # the `article_rows` march (docs/testing.md)
 def test_article_march_breaks_at_085(article_rows):
     # The article: 0.85 breaks, 0.60 is clean. On its march here (BP_EXACT_BOUNDS=0 etc.)
     # measured 0 violations of 20000 at 0.60 and 0 at 0.85 (seed 1, z 6). The wall gap's
@@ -188,6 +191,7 @@ def claims_against_nearest_material(defines, seed=1, z=6.0, per_head=150_000):
     return int(over.sum()), len(claims), float((claims - distance).max()), float(np.median(claims[near] / distance[near]))
 
 
+@pytest.mark.slow          # 6.1 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_claims_hold_against_the_nearest_material(gl_context):
     """Measured (seed 1, z 6; 192000 empty points around 24 heads): no claim reaches the
     nearest material point, the largest stays 0.12 mm short of it; within 5 cm of material
@@ -198,6 +202,7 @@ def test_claims_hold_against_the_nearest_material(gl_context):
     assert tightness > 0.3
 
 
+@pytest.mark.slow          # 5.5 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_nearest_material_check_catches_the_estimates(gl_context):
     """The article's estimates stepped in full (factor 1.0, where a bound would be exact):
     measured 4384 of 192000 claims (2.3%) reach past material, by up to 2.8 cm."""

@@ -53,17 +53,20 @@ def result(request, gl_context, tmp_path_factory):
         mp.undo()
 
 
+@pytest.mark.slow          # 102.7 s for 2 cases, the module's `result` films (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_default_pipeline_is_nearer_the_film_than_raw(result):
     raw, default = result.row("raw"), result.row("default")
     assert default.psnr_mean > raw.psnr_mean + PSNR_GAIN_DB, (default.psnr_mean, raw.psnr_mean)
     assert default.ssim_mean > raw.ssim_mean
 
 
+@pytest.mark.slow          # the `result` films above (docs/testing.md)
 def test_default_pipeline_has_fewer_excess_pops_than_raw(result):
     raw, default = result.row("raw"), result.row("default")
     assert default.excess_pct < EXCESS_RATIO * raw.excess_pct, (default.excess_pct, raw.excess_pct)
 
 
+@pytest.mark.slow          # the `result` films above (docs/testing.md)
 def test_film_is_nearer_its_own_limit_than_any_pipeline_is_to_it(result):
     """The reference is not the bottleneck: doubling its instants and samples changes it
     less than the best pipeline differs from it."""
@@ -97,6 +100,7 @@ def test_a_subpixel_offset_moves_the_rays(gl_context):
     assert np.array_equal(renderer.render(state, subpixel=(0.0, 0.0)), centred.astype(np.uint8))
 
 
+@pytest.mark.slow          # 43.7 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_film_offsets_bring_the_film_nearer_a_finer_film_than_a_grid(gl_context):
     """The same instants and samples, each instant on its own offsets, against a film of twice
     the instants and samples: fewer excess pops than the grid every instant repeats (which
@@ -124,6 +128,7 @@ def test_the_film_is_its_own_zero():
     assert shifted.excess_pct > 10.0 and shifted.psnr_mean < 15.0
 
 
+@pytest.mark.slow          # 34.7 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_still_accumulation_converges_past_one_frame(gl_context, tmp_path, monkeypatch):
     """Held camera and clock at 48x27: the history after 32 frames is nearer the converged
     reference than one frame is, and nearer than after 1 frame (measured: see README)."""
@@ -140,6 +145,7 @@ STILL_GAIN_DB = 3.0
 
 @pytest.mark.parametrize("held_step", [settings.value("BP_TAA_HELD_STEP"), 1.0],
                          ids=["refined-while-held", "flight-march-variant"])
+@pytest.mark.slow          # 67.8 s for 2 cases (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_still_accumulation_passes_the_flight_marchs_ceiling(gl_context, tmp_path, monkeypatch, held_step):
     """Held, the march takes half steps (BP_TAA_HELD_STEP), so 32 frames pass what any
     accumulation of the flight's march could reach (its mean over the same jitter): measured
@@ -156,6 +162,7 @@ HELD_MARGIN_DB = 2.0
 
 
 @pytest.mark.parametrize("view", [FrameState(z=6.0, seed=1), FrameState(z=31.0, seed=4, time=2.5)], ids=["z6", "z31"])
+@pytest.mark.slow          # 28.2 s for 2 cases (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_a_held_camera_in_the_wind_pops_less_than_with_a_flights_history(gl_context, view):
     """Camera held, clock running (the wind blows): where nothing moves on screen the new frame
     weighs BP_TAA_ALPHA_SLOW, not the flight's BP_TAA_ALPHA. At 96x54, 24 frames: popPct 0.037%

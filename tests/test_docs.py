@@ -173,6 +173,7 @@ def _row(label: str) -> str:
     return hits[0]
 
 
+@pytest.mark.slow          # 22.3 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_flicker_rows_are_what_their_commands_print(gl_context):
     """bloom-passage flicker --pipeline raw --no-prefilter (160x90, speed 0.82, dt 1/60, 24
     frames, z 6: the article's drawing), and the same with the default pipeline
@@ -187,6 +188,7 @@ def test_flicker_rows_are_what_their_commands_print(gl_context):
         assert _row(label) == f"{run.result.pop_pct:.2f}%, d2/d1 {run.result.ratio:.2f}", label
 
 
+@pytest.mark.slow          # 5.1 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_budget_rows_are_what_their_commands_print(gl_context):
     """bloom-passage budget --width 640 --height 360 --z 6 (and the same at 160x90, 320x180
     for the mean iterations; docs/diagnostics.md)."""

@@ -82,6 +82,7 @@ def by_value():
     cloudpickle.unregister_pickle_by_value(module)
 
 
+@pytest.mark.slow          # 5.2 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_results_come_in_order_through_a_bounded_buffer(two_workers, by_value):
     two_workers.window = 3                                 # at most 3 submitted and not handed on
     out = list(two_workers.map(_tagged, _tasks(8)))
@@ -90,6 +91,7 @@ def test_results_come_in_order_through_a_bounded_buffer(two_workers, by_value):
     assert two_workers.stats.max_buffered >= 2             # the bound is what held it, not idleness
 
 
+@pytest.mark.slow          # 6.1 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_a_killed_worker_loses_no_frame_and_duplicates_none(two_workers, by_value):
     serial = list(sequence.film_frames(STATE, 6, FPS, FILM))
     victim, victim_pid = two_workers.actors[1], two_workers.stats.workers[1]["pid"]
@@ -106,6 +108,7 @@ def test_a_killed_worker_loses_no_frame_and_duplicates_none(two_workers, by_valu
         assert np.array_equal(image, expected), f"film frame {k} differs after the kill"
 
 
+@pytest.mark.slow          # 2.0 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_shaders_that_fail_to_compile_on_the_workers_are_one_error(cluster, tmp_path, monkeypatch):
     from bloom_passage.assembly import ShaderCompileError
     from bloom_passage.resources import shader_dir
@@ -144,6 +147,7 @@ def test_workers_with_other_shaders_are_refused_before_any_task(cluster, tmp_pat
 SEAM_WARMUP_4_DB = 25.0      # between 17.12 (a chunk with no warm-up) and 29.85 (measured)
 
 
+@pytest.mark.slow          # 2.4 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_temporal_chunks_join_the_serial_flight_at_a_measured_seam(two_workers):
     """Chunk 0 is the serial run's frames exactly; the second chunk's first frame, after 4
     frames of warm-up on the same clock and jitter, is close to the serial frame but not
@@ -162,6 +166,7 @@ def test_temporal_chunks_join_the_serial_flight_at_a_measured_seam(two_workers):
 FILM_ARGS = ["--width", "32", "--height", "18", "--instants", "2", "--supersample", "2"]
 
 
+@pytest.mark.slow          # 7.2 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_render_film_and_video_on_ray_are_the_serial_frames(cluster, tmp_path):
     from bloom_passage import cli
 
@@ -194,6 +199,7 @@ def _without_ms(value):
     return value
 
 
+@pytest.mark.slow          # 7.0 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_a_sweep_on_ray_has_the_serial_figures(cluster, tmp_path):
     from bloom_passage import cli
 
@@ -206,6 +212,7 @@ def test_a_sweep_on_ray_has_the_serial_figures(cluster, tmp_path):
     assert all(row["ms"] > 0 for row in got["rows"])       # timed on the workers
 
 
+@pytest.mark.slow          # 2.1 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_steps_over_seeds_on_ray_has_the_serial_figures(cluster, tmp_path):
     from bloom_passage import cli
 
@@ -216,6 +223,7 @@ def test_steps_over_seeds_on_ray_has_the_serial_figures(cluster, tmp_path):
     assert len(got["runs"]) == 2 and got == serial
 
 
+@pytest.mark.slow          # 3.0 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_temporal_film_and_its_check_on_ray_are_the_serial_ones(two_workers):
     from bloom_passage.diagnostics import temporal
 
@@ -248,6 +256,7 @@ def test_render_on_ray_needs_a_film_or_frames(cluster, tmp_path, capsys):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.slow          # 4.7 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_ctrl_c_during_a_ray_film_leaves_nothing_behind(cluster, tmp_path):
     """SIGINT once the encoder has frames: exit 130 with one line, no file, and the workers
     gone (the cluster's CPUs free again: each actor holds one)."""

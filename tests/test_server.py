@@ -440,6 +440,7 @@ def _threads_of(prefix: str) -> int:
     return sum(1 for t in threading.enumerate() if t.name.startswith(prefix))
 
 
+@pytest.mark.slow          # 4.0 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_idle_connections_time_out_and_threads_are_capped():
     """3000 silent sockets once cost 3003 threads and were never closed. Here 60 idle sockets
     against a server capped at 8 connections with a 0.5 s idle timeout."""
@@ -631,6 +632,7 @@ def test_an_unopenable_name_prints_at_most_one_short_line(verbose):
         assert lines == [], stderr[:2000]
 
 
+@pytest.mark.slow          # 1.5 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_slow_headers_do_not_hold_every_slot():
     """140 connections sending one header line every 4 s once held all 128 slots for ever: the
     idle timeout counted each read. Here 6 slow senders (a line every 0.2 s, well inside the

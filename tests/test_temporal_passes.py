@@ -206,6 +206,7 @@ def test_motion_vectors_follow_the_wind(gl_context, broken):
     assert checked >= 10                                 # 15 heads in view move 0.1-1.2 px
 
 
+@pytest.mark.slow          # 3.5 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_the_flight_march_steps_by_a_narrower_cone_nearer_the_converged_march(gl_context):
     """BP_TAA_STEP_CONE: in flight the temporal pipeline's march (the debug march with that
     BP_STEP_CONE marches alike) is nearer the sweep's converged 5 mm march than the raw

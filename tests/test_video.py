@@ -113,6 +113,7 @@ def test_mp4_is_h264_with_the_frames_of_render_frames(tmp_path, pngs_60, artifac
     assert [p.name for p in tmp_path.iterdir()] == ["flight.mp4"]       # no temporary left
 
 
+@pytest.mark.slow          # 1.5 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_webm_is_vp9_with_the_same_frames(tmp_path, pngs_60, artifact_dir):
     out = tmp_path / "flight.webm"
     assert cli.main(["video", *SIZE, *RAW, "--frames", str(FRAMES), "--out", str(out)]) == 0
@@ -123,6 +124,7 @@ def test_webm_is_vp9_with_the_same_frames(tmp_path, pngs_60, artifact_dir):
     _check_against_pngs(out, decoded, pngs_60, artifact_dir)
 
 
+@pytest.mark.slow          # 2.6 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_gif_loops_at_25_fps_with_the_same_frames(tmp_path, pngs_25, artifact_dir):
     out = tmp_path / "flight.gif"
     assert cli.main(["video", *SIZE, *RAW, "--frames", str(FRAMES), "--out", str(out)]) == 0
