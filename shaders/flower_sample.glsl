@@ -1,7 +1,7 @@
 // flower_sample.glsl: SPEC §4-§5 one flower at a point: stem, core, calyx and the two
 // nearest petals' densities with their proximity terms (true bounds where they hold), and
 // the commutative union of two flowers.
-// provides: FlowerSample evaluateFlower unionFlowers
+// provides: FlowerSample evaluateFlower unionFlowers floretTone
 // uses: flower.glsl, placement.glsl, head.glsl, petal_shape.glsl, petal_sheet.glsl,
 //       florets.glsl (discPattern), bounds.glsl, shapes.glsl, proximity.glsl,
 //       materials.glsl (Components), settings.glsl (the failure variants, BP_BLOOM_HEAD_BOUND),
@@ -49,9 +49,10 @@ FlowerSample evaluateFlower(Flower fl, vec3 p, float detailShell, float footprin
     fs.comp.core = smoothstep(CORE_EDGE, -CORE_EDGE, dCore);
     vec3 coreMaterial = scaledRadii(coreSize, CORE_EDGE);
     float coreBound = max(ellipsoidOutsideBound(coreP, coreMaterial), cylinderBound(coreP, coreMaterial));
-    if (fs.comp.core > 0.0) {          // the florets' tone matters only where the core is
-        fs.comp.coreTone = discPattern(coreP.xz, coreSize.x, footprint).tone;
-    }
+    // The florets' tone matters only where the core is, and only to a sample's albedo: the
+    // march reads it there (floretTone), not in every evaluation (12% of a frame on llvmpipe).
+    fs.comp.discPoint = coreP.xz;
+    fs.comp.discRadius = coreSize.x;
 
     // Calyx: five sepals, a thin cup under the head.
     vec3 calyxP = qh + vec3(0.0, CALYX_DROP, 0.0);
@@ -155,7 +156,10 @@ FlowerSample unionFlowers(FlowerSample a, FlowerSample b) {
     o.comp.petalId = aPetal ? a.comp.petalId : b.comp.petalId;
     o.comp.stem = max(a.comp.stem, b.comp.stem);
     o.comp.core = max(a.comp.core, b.comp.core);
-    o.comp.coreTone = a.comp.core >= b.comp.core ? a.comp.coreTone : b.comp.coreTone;
+    bool aCore = a.comp.core >= b.comp.core;
+    o.comp.coreTone = aCore ? a.comp.coreTone : b.comp.coreTone;
+    o.comp.discPoint = aCore ? a.comp.discPoint : b.comp.discPoint;
+    o.comp.discRadius = aCore ? a.comp.discRadius : b.comp.discRadius;
     o.comp.calyx = max(a.comp.calyx, b.comp.calyx);
     float massA = a.comp.petal + a.comp.stem + a.comp.core + a.comp.calyx;
     float massB = b.comp.petal + b.comp.stem + b.comp.core + b.comp.calyx;
@@ -164,4 +168,10 @@ FlowerSample unionFlowers(FlowerSample a, FlowerSample b) {
     o.comp.open = aOwns ? a.comp.open : b.comp.open;
     o.prox = unionProximity(a.prox, b.prox);
     return o;
+}
+
+// The floret tone of a sample's components (SPEC §5), for its albedo: the disc pattern of the
+// densest core at its point; footprint: the pixel's width there (0: point-sampled).
+float floretTone(Components c, float footprint) {
+    return c.core > 0.0 ? discPattern(c.discPoint, c.discRadius, footprint).tone : c.coreTone;
 }

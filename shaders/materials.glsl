@@ -16,14 +16,16 @@ struct Components {
     float stem;     // rho_s
     float core;     // rho_c
     float calyx;    // rho_k
-    float coreTone; // floret texture
+    float coreTone; // floret texture (floretTone: read only where a sample is shaded)
+    vec2 discPoint; // where on its floret disc the densest core's point is, m
+    float discRadius;
     float flowerId;
     float petalId;
     float open;
 };
 
 Components noComponents() {
-    return Components(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0, -1.0, 0.0);
+    return Components(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, vec2(0.0), 0.0, -1.0, -1.0, 0.0);
 }
 
 

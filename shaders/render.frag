@@ -122,6 +122,7 @@ void main() {
         }
         float ds = stepScale * marchStep(sc.prox, sc.sigma, t, stepHeight);
         if (sc.sigma > 1e-4) {
+            sc.comp.coreTone = floretTone(sc.comp, footprint);
             float stepT = exp(-sc.sigma * ds);      // Beer-Lambert over the interval
             float alpha = 1.0 - stepT;
             float fog = fogTransmittance(t);
