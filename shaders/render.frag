@@ -69,7 +69,12 @@ void main() {
     // of the pixel's, as a 2x2 supersample's rays do): the history averages the sampling's
     // error over frames, so the march's own error is what shows next. Either way the cap
     // grows with the steps' count.
-    float stepCone = BP_TEMPORAL_OUTPUT != 0 && BP_TAA != 0 && u_held == 0 ? BP_TAA_STEP_CONE : BP_STEP_CONE;
+    // The flight's cone also moves from frame to frame (BP_TAA_CONE_JITTER, one value for the
+    // whole frame: a per-pixel one would cost each SIMD group its narrowest lane's steps), so
+    // the samples along a ray move and the history averages the march's error as it averages
+    // the pixel's: an amortised march, at the cost of its mean cone.
+    bool flight = BP_TEMPORAL_OUTPUT != 0 && BP_TAA != 0 && u_held == 0;
+    float stepCone = flight ? BP_TAA_STEP_CONE * coneJitter(u_frameIndex) : BP_STEP_CONE;
     float stepHeight = u_resolution.y / stepCone;
     int stepCap = int(ceil(float(BP_MAX_STEPS) / (stepScale * stepCone)));
     // A material sample's sun probe (lighting.glsl: a field evaluation SUN_PROBE toward the

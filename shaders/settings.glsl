@@ -92,7 +92,10 @@
 #define BP_TAA_UNSAMPLED_WEIGHT 0.5 // float 0..1: with upsampling, the new frame's weight where it did not sample the pixel (its interpolation), as a share of a sampled pixel's
 #endif
 #ifndef BP_TAA_STEP_CONE
-#define BP_TAA_STEP_CONE 0.5      // float 0.1..1: BP_STEP_CONE of the temporal pipeline's march in flight
+#define BP_TAA_STEP_CONE 0.6      // float 0.1..1: BP_STEP_CONE of the temporal pipeline's march in flight (its mean, with BP_TAA_CONE_JITTER)
+#endif
+#ifndef BP_TAA_CONE_JITTER
+#define BP_TAA_CONE_JITTER 0.0    // float 0..0.9: in flight the cone is BP_TAA_STEP_CONE x (1 +- this), a new value each frame, so the march's samples move and the history averages their error (measured: cheaper for the picture at 160x90, more pops at 96x54; docs/motion.md)
 #endif
 #ifndef BP_TAA_FLOWER_MOTION
 #define BP_TAA_FLOWER_MOTION 1    // switch: motion vectors follow the flowers' bloom and sway, not the camera alone

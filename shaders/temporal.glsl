@@ -1,7 +1,7 @@
 // temporal.glsl: what the temporal passes share: the sub-pixel jitter sequence, the colour
 // space the history is clipped in, and the target layouts; and the Halton points the film's
 // instants take their sub-pixel offsets from (halton23, read through the probe).
-// provides: JITTER_PERIOD UPSAMPLE upsamplePhase marchedPixel radicalInverse halton23 haltonJitter marchStartJitter rgbToYCoCg yCoCgToRgb isFinite finiteOr
+// provides: JITTER_PERIOD UPSAMPLE upsamplePhase marchedPixel radicalInverse halton23 haltonJitter marchStartJitter coneJitter rgbToYCoCg yCoCgToRgb isFinite finiteOr
 // uses: common.glsl (interleavedGradientNoise)
 //
 // The march's motion target (BP_TEMPORAL_OUTPUT): xy the pixel's screen motion over the last
@@ -69,6 +69,12 @@ vec2 haltonJitter(int frame) {
 // over frames as well as across pixels.
 float marchStartJitter(vec2 pixel, int frame) {
     return fract(interleavedGradientNoise(pixel) + 0.61803398875 * float(frame));
+}
+
+// The flight march's cone factor at frame `frame`: 1 +- BP_TAA_CONE_JITTER, stratified over
+// frames by the golden ratio (its mean is 1).
+float coneJitter(int frame) {
+    return 1.0 + BP_TAA_CONE_JITTER * (2.0 * fract(0.61803398875 * float(frame)) - 1.0);
 }
 
 vec3 rgbToYCoCg(vec3 c) {
