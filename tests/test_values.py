@@ -61,7 +61,7 @@ COINCIDENCES = {
     0.25: ("shares and seconds: the dark/bright split's share, botany's spectral family share, the "
            "server's poll interval; not the YCoCg weights",
            {"bloom_passage/diagnostics/botany.py": 1, "bloom_passage/diagnostics/budget.py": 1,
-            "bloom_passage/diagnostics/metrics.py": 1, "bloom_passage/server.py": 1}),
+            "bloom_passage/diagnostics/metrics.py": 1, "bloom_passage/server/live_reload.py": 1}),
     0.35: ("the article's slower flight speeds, m/s (flicker.py's sweep and its table; methods.py's "
            "SLOW_SPEED) and a heatmap's alpha; not BP_OPTICAL_STEP or PETAL_DROOP_SPREAD",
            {"bloom_passage/diagnostics/common.py": 1, "bloom_passage/diagnostics/flicker.py": 2,
@@ -75,14 +75,15 @@ COINCIDENCES = {
     0.75: ("a step factor of the sweeps' grids, not FILTER_FADE_START",
            {"bloom_passage/diagnostics/steps.py": 1, "bloom_passage/diagnostics/sweep.py": 1}),
     0.85: ("a step factor of the sweeps' grids and a plot's alpha",
-           {"bloom_passage/diagnostics/steps.py": 1, "bloom_passage/diagnostics/sweep.py": 6}),
+           {"bloom_passage/diagnostics/steps.py": 1, "bloom_passage/diagnostics/sweep.py": 4,
+            "bloom_passage/diagnostics/sweep_chart.py": 2}),
     0.95: ("botany's bloom range and bench.js's 95th percentile",
            {"bloom_passage/diagnostics/botany.py": 1, "web/bench.js": 1}),
     1.05: ("bitcheck's width-scale input", {"tools/bitcheck.py": 1}),
     1.2: ("bitcheck's scatter around the camera, m", {"tools/bitcheck.py": 1}),
     1.25: ("the speed slider's top, m/s, and bitcheck's wind time, s",
            {"web/url-state.js": 1, "tools/bitcheck.py": 1}),
-    1.3: ("a plot's x-limit factor", {"bloom_passage/diagnostics/sweep.py": 1}),
+    1.3: ("a plot's x-limit factor", {"bloom_passage/diagnostics/sweep_chart.py": 1}),
     1.5: ("the wall stratum's sampling band, m from the path (1.5 .. 2.9), not FILTER_FADE_END",
           {"bloom_passage/diagnostics/steps.py": 1}),
     2.5: ("the literature's distal/basal expansion (Liang & Mahadevan), which botany checks the shader's "
