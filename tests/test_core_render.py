@@ -44,12 +44,12 @@ def test_frame_with_near_open_flower(renderer, artifact_dir):
     assert image.shape == (108, 192, 3) and image.dtype == np.uint8
     assert np.all(np.isfinite(debug.transmittance)) and np.all(np.isfinite(debug.iterations))
     lum = luminance(image)
-    assert lum.std() > 20, "blank or flat frame"            # measured 57.6 at this state
+    assert lum.std() > 20, "blank or flat frame"            # measured 61.8 at this state (main 7608744)
     white = _white_petal_pixels(image).mean()
-    assert white > 0.03, f"white petal pixels {white:.3%}"  # measured 12.4%
+    assert white > 0.03, f"white petal pixels {white:.3%}"  # measured 18.3%
     r, g, b = (image[..., i].astype(int) for i in range(3))
-    assert ((g > r + 15) & (g > b + 15)).mean() > 0.01      # stems, buds, moss: measured 4.9%
-    assert (lum < 60).mean() > 0.03                         # the dark passage ahead: 11.8%
+    assert ((g > r + 15) & (g > b + 15)).mean() > 0.01      # stems, buds, moss: measured 5.2%
+    assert (lum < 60).mean() > 0.03                         # the dark passage ahead: 11.2%
 
 
 def test_render_is_deterministic_and_time_moves_only_the_wind(renderer):

@@ -12,7 +12,7 @@ z 6 (Mesa llvmpipe):
     bloom-passage steps --sweep 0.6 1.0 1.2 1.5
     bloom-passage steps --sweep 0.6 1.0 1.2 1.5 --define BP_ESTIMATED_HEAD_STEPS
     bloom-passage steps --sweep 0.6 0.85 1.0 1.2 1.5 $ARTICLE
-($ARTICLE: the four defines of ARTICLE_MARCH, README). The 3x10^6-sample run is README's.
+($ARTICLE: the defines of ARTICLE_MARCH, docs/diagnostics.md). The 3x10^6-sample run is README's.
 """
 
 import numpy as np
@@ -22,9 +22,10 @@ from bloom_passage import settings
 from bloom_passage.diagnostics import steps
 
 SAMPLES = 20000
-# The article's march; of its four additions off only the exact bounds and the head bound
-# change the probe (the fog cone and the thin-sheet guard act on the pixel cone, which the
-# step test leaves out).
+# The article's march (every addition off, settings.article_march()); of the additions only
+# the exact bounds and the head bound change the probe (the fog cone and the thin-sheet guard
+# act on the pixel cone, which the step test leaves out; the coarse interior on steps inside
+# material, where the test samples no point: it samples empty ones).
 ARTICLE_MARCH = settings.article_march()
 ESTIMATES = {"BP_ESTIMATED_HEAD_STEPS": 1}
 ARTICLE_AFTER_FIX_PCT = 0.29
