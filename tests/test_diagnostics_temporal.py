@@ -4,11 +4,13 @@ views (z 6, seed 1 and z 31, seed 4; README has a third at 320x180), and the com
 The figures of the targets (320x180, 24 frames) belong to the diagnostic and README; here
 96x54, 8 frames, a film of 4 instants x 2x2 samples (each instant on its own offsets). Re-measure with
 `bloom-passage temporal --width 96 --height 54 --frames 8 --instants 4 --supersample 2 --z 6`
-(and `--z 31 --seed 4`): default against raw, PSNR to the film +6.56 dB (z 6) and +6.99 dB
-(z 31), excess pops 0.213x and 0.132x raw's; the film's middle frame against twice its
-instants and samples 37.71 and 37.35 dB, the default 29.53 and 30.95 dB to the film. With
-the raw march's pixel-wide step cone the default measured +4.04 and +4.26 dB (0.220x and
-0.154x), so PSNR_GAIN_DB fails on it; the grid film of earlier commits (every instant on
+(and `--z 31 --seed 4`), on main 7608744 (issue 17's coarse interior and 0.6 flight cone):
+default against raw, PSNR to the film +6.36 dB (z 6) and +6.78 dB (z 31), excess pops
+0.208x and 0.125x raw's (4.63% against 22.24%, 2.12% against 17.02%); the film's middle frame
+against twice its instants and samples 38.12 and 38.07 dB, the default 29.37 and 30.68 dB to
+the film (before issue 17: +6.56 and +6.99 dB, 0.213x and 0.132x, 37.71 and 37.35 dB, 29.53
+and 30.95 dB). With the raw march's pixel-wide step cone the default measured +4.10 and
++4.31 dB (0.215x and 0.150x; +4.04 and +4.26 before), so PSNR_GAIN_DB fails on it; the grid film of earlier commits (every instant on
 the cells' centres) was 33.6 and 33.8 dB from its doubled self, under the default's PSNR +
 FILM_MARGIN_DB, so that fails on it. (At this size a frame moves a
 fraction of a pixel, so the broken TAA variants and the camera-only motion differ little here; tests/test_temporal_passes.py
@@ -35,9 +37,9 @@ SIZE = dict(width=96, height=54)
 FRAMES = 8
 FILM = dict(instants=4, supersample=2)
 VIEWS = {"z6": (6.0, 1), "z31": (31.0, 4)}
-PSNR_GAIN_DB = 5.0          # measured +6.56..6.99 (pixel-wide steps +4.04..4.26)
-EXCESS_RATIO = 0.30         # measured 0.132..0.213 (the target: 1/3)
-FILM_MARGIN_DB = 5.5        # measured 6.4..8.2 above the default's PSNR to it (the grid film 4.8..5.7 then)
+PSNR_GAIN_DB = 5.0          # measured +6.36..6.78 (pixel-wide steps +4.10..4.31)
+EXCESS_RATIO = 0.30         # measured 0.125..0.208 (the target: 1/3)
+FILM_MARGIN_DB = 5.5        # measured 7.4..8.8 above the default's PSNR to it (6.4..8.2 before issue 17; the grid film 4.8..5.7 then)
 FILM_OFFSET_POP_RATIO = 0.6   # measured 0.46 (2.34% against 5.06%; PSNR 33.63 against 30.84 dB)
 
 
@@ -179,8 +181,9 @@ STILL_GAIN_DB = 3.0
 def test_still_accumulation_passes_the_flight_marchs_ceiling(gl_context, tmp_path, monkeypatch, held_step):
     """Held, the march takes half steps (BP_TAA_HELD_STEP), so 32 frames pass what any
     accumulation of the flight's march could reach (its mean over the same jitter): measured
-    at 48x27, z 6: 28.73 dB against 23.61 (+5.1); with the flight's march while held (1.0)
-    23.53, below it."""
+    at 48x27, z 6: 28.75 dB against 24.12 (+4.6; main 7608744, 28.73 against 23.61, +5.1,
+    before issue 17's coarse interior); with the flight's march while held (1.0) 24.03, below
+    it (23.53 before)."""
     monkeypatch.setenv("BLOOM_PASSAGE_CACHE", str(tmp_path))
     still = temporal.run_still(FrameState(width=48, height=27, z=6.0), 32, {"BP_TAA_HELD_STEP": held_step},
                                flicker_frames=3)
@@ -195,9 +198,11 @@ HELD_MARGIN_DB = 2.0
 @pytest.mark.slow          # 28.2 s for 2 cases (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_a_held_camera_in_the_wind_pops_less_than_with_a_flights_history(gl_context, view):
     """Camera held, clock running (the wind blows): where nothing moves on screen the new frame
-    weighs BP_TAA_ALPHA_SLOW, not the flight's BP_TAA_ALPHA. At 96x54, 24 frames: popPct 0.037%
-    against 0.199% with BP_TAA_ALPHA at z 6, 0.0009% against 0.013% at z 31 (0.19x, 0.07x; with
-    the resolve's earlier weight where pixels stand and its tighter clip, 0.34x and 0.66x)."""
+    weighs BP_TAA_ALPHA_SLOW, not the flight's BP_TAA_ALPHA. At 96x54, 24 frames: popPct 0.044%
+    against 0.222% with BP_TAA_ALPHA at z 6, 0.0026% against 0.034% at z 31 (0.20x, 0.08x;
+    main 7608744; 0.037% against 0.199% and 0.0009% against 0.013%, 0.19x and 0.07x, before
+    issue 17's coarse interior; with the resolve's earlier weight where pixels stand and its
+    tighter clip, 0.34x and 0.66x)."""
     state = replace(view, width=96, height=54, speed=0.0)
     pops = {}
     for label, defines in (("default", {}), ("flight weight", {"BP_TAA_ALPHA_SLOW": settings.value("BP_TAA_ALPHA")})):
@@ -206,7 +211,7 @@ def test_a_held_camera_in_the_wind_pops_less_than_with_a_flights_history(gl_cont
     assert pops["default"] < WIND_POP_RATIO * pops["flight weight"], pops
 
 
-WIND_POP_RATIO = 0.5        # measured 0.07..0.19
+WIND_POP_RATIO = 0.5        # measured 0.08..0.20 (0.07..0.19 before issue 17)
 
 
 def test_temporal_command(tmp_path, gl_context, capsys, monkeypatch):

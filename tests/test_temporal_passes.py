@@ -210,8 +210,9 @@ def test_motion_vectors_follow_the_wind(gl_context, broken):
 def test_the_flight_march_steps_by_a_narrower_cone_nearer_the_converged_march(gl_context):
     """BP_TAA_STEP_CONE: in flight the temporal pipeline's march (the debug march with that
     BP_STEP_CONE marches alike) is nearer the sweep's converged 5 mm march than the raw
-    march's pixel-wide cone. At 64x36 measured +5.8 dB (z 6) and +4.8 dB (z 31) at 0.5, for
-    6-7% more field evaluations."""
+    march's pixel-wide cone. At 64x36 measured +4.1 dB (z 6) and +3.2 dB (z 31) at 0.6, for
+    7-10% more field evaluations (main 7608744; at 0.5 +6.4 and +5.3 dB, and +5.8 and +4.8
+    before issue 17's coarse interior)."""
     from bloom_passage import settings
     from bloom_passage.diagnostics.sweep import fixed_march
     from bloom_passage.renderer import luminance
