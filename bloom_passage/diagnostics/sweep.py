@@ -29,9 +29,11 @@ from .metrics import exhausted_mask, pareto_front
 
 
 def fixed_march(length: float) -> dict:
-    """A uniform march of `length` steps whose cap lets it reach BP_MAX_DIST."""
+    """A uniform march of `length` steps whose cap lets it reach BP_MAX_DIST, ending rays at the
+    article's T < 0.012 (the coarse interior off): a reference converges to the integral, not
+    to the default's earlier end (T < 0.05; 51-55 dB apart at 64x36)."""
     cap = int(math.ceil(build_settings.value("BP_MAX_DIST") / length)) + 2
-    return {"BP_FIXED_STEP": float(length), "BP_MAX_STEPS": cap}
+    return {"BP_FIXED_STEP": float(length), "BP_MAX_STEPS": cap, "BP_COARSE_INTERIOR": 0}
 
 
 # Converged reference: a uniform 5 mm march (half the petal sheet's FWHM). Not the adaptive
