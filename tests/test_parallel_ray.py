@@ -24,7 +24,7 @@ else:
 from bloom_passage import parallel, sequence
 from bloom_passage.state import FrameState
 
-from video_frames import decode, png_frames
+from video_frames import decode, interrupt_video, png_frames
 
 STATE = FrameState(width=32, height=18, z=6.0, seed=1)
 FPS = 60.0
@@ -260,29 +260,11 @@ def test_render_on_ray_needs_a_film_or_frames(cluster, tmp_path, capsys):
 def test_ctrl_c_during_a_ray_film_leaves_nothing_behind(cluster, tmp_path):
     """SIGINT once the encoder has frames: exit 130 with one line, no file, and the workers
     gone (the cluster's CPUs free again: each actor holds one)."""
-    import signal
-    import subprocess
-    import sys
-
     out = tmp_path / "film.mp4"
     env = {**os.environ, **parallel.local_runtime_env()["env_vars"]}
-    process = subprocess.Popen([sys.executable, "-m", "bloom_passage", "video", "--film", "--frames", "2000",
-                                *FILM_ARGS, "--out", str(out), "--ray", "auto", "--workers", "2"],
-                               stderr=subprocess.PIPE, text=True, env=env,
-                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    try:
-        deadline = time.monotonic() + 120
-        while not any(".partial." in p.name for p in tmp_path.iterdir()):
-            assert process.poll() is None, process.communicate()[1]
-            assert time.monotonic() < deadline, "the encoder never started"
-            time.sleep(0.05)
-        time.sleep(0.5)
-        process.send_signal(signal.SIGINT)
-        _, stderr = process.communicate(timeout=60)
-    finally:
-        if process.poll() is None:
-            process.kill()
-    assert process.returncode == 130, stderr
+    returncode, stderr = interrupt_video(["--film", "--frames", "2000", *FILM_ARGS, "--out", str(out),
+                                          "--ray", "auto", "--workers", "2"], tmp_path, settle=0.5, env=env)
+    assert returncode == 130, stderr
     assert stderr.strip().splitlines()[-1] == "bloom-passage video: interrupted"
     assert "Traceback" not in stderr
     assert list(tmp_path.iterdir()) == []

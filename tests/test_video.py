@@ -12,10 +12,8 @@ next that an off-by-one clock falls below the mean bound, and the gap test catch
 from __future__ import annotations
 
 import re
-import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +23,7 @@ from PIL import Image
 from bloom_passage import cli, sequence
 from bloom_passage.state import FrameState
 
-from video_frames import decode, png_frames
+from video_frames import decode, interrupt_video, png_frames
 
 SIZE = ["--width", "96", "--height", "54"]
 # The raw pipeline: it changes enough between frames for the clock check below (the
@@ -332,23 +330,10 @@ def test_a_failure_midway_leaves_the_old_file_and_no_temporary(tmp_path, monkeyp
 
 def test_ctrl_c_stops_cleanly_and_leaves_nothing(tmp_path, gl_context):
     out = tmp_path / "long.mp4"
-    # The child must get SIGINT's default handling even when this runs in a background job.
-    process = subprocess.Popen([sys.executable, "-m", "bloom_passage", "video", "--width", "32", "--height", "18",
-                                "--frames", "100000", "--out", str(out)], stderr=subprocess.PIPE, text=True,
-                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    try:
-        deadline = time.monotonic() + 120
-        while not any(".partial." in p.name for p in tmp_path.iterdir()):
-            assert process.poll() is None, process.communicate()[1]
-            assert time.monotonic() < deadline, "the encoder never started"
-            time.sleep(0.05)
-        time.sleep(0.3)                               # a few frames into the encoder
-        process.send_signal(signal.SIGINT)
-        _, stderr = process.communicate(timeout=60)
-    finally:
-        if process.poll() is None:
-            process.kill()
-    assert process.returncode == 130, stderr
+    # a few frames into the encoder
+    returncode, stderr = interrupt_video(["--width", "32", "--height", "18", "--frames", "100000", "--out", str(out)],
+                                         tmp_path, settle=0.3)
+    assert returncode == 130, stderr
     assert stderr.strip().splitlines()[-1] == "bloom-passage video: interrupted"
     assert "Traceback" not in stderr
     assert list(tmp_path.iterdir()) == []

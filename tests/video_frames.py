@@ -1,9 +1,14 @@
 """What the video tests read back, in one home: decode (every frame a video file stores, and
-its stream description) and png_frames (the frames a `render --frames` folder holds). Used
-by tests/test_video.py, tests/test_parallel_ray.py and tests/test_browser_record.py."""
+its stream description), png_frames (the frames a `render --frames` folder holds) and
+interrupt_video (a `video` run stopped by Ctrl-C once its encoder has started). Used by
+tests/test_video.py, tests/test_parallel_ray.py and tests/test_browser_record.py."""
 
 from __future__ import annotations
 
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -34,3 +39,24 @@ def png_frames(folder: Path) -> list[np.ndarray]:
     """The RGB frames of a `render --frames` folder (frame_0000.png, frame_0001.png, ...), in
     frame order."""
     return [np.asarray(Image.open(p).convert("RGB")) for p in sorted(Path(folder).glob("frame_*.png"))]
+
+
+def interrupt_video(args: list[str], folder: Path, settle: float, env=None) -> tuple[int, str]:
+    """Run `bloom-passage video ARGS` writing into `folder`, send it SIGINT `settle` seconds
+    after its encoder's partial file appears, and return its exit code and stderr. The child
+    gets SIGINT's default handling even when the tests run in a background job."""
+    process = subprocess.Popen([sys.executable, "-m", "bloom_passage", "video", *args], stderr=subprocess.PIPE,
+                               text=True, env=env, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:
+        deadline = time.monotonic() + 120
+        while not any(".partial." in p.name for p in folder.iterdir()):
+            assert process.poll() is None, process.communicate()[1]
+            assert time.monotonic() < deadline, "the encoder never started"
+            time.sleep(0.05)
+        time.sleep(settle)
+        process.send_signal(signal.SIGINT)
+        _, stderr = process.communicate(timeout=60)
+    finally:
+        if process.poll() is None:
+            process.kill()
+    return process.returncode, stderr
