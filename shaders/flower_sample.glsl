@@ -157,7 +157,7 @@ FlowerSample unionFlowers(FlowerSample a, FlowerSample b) {
     o.comp.stem = max(a.comp.stem, b.comp.stem);
     o.comp.core = max(a.comp.core, b.comp.core);
     bool aCore = a.comp.core >= b.comp.core;
-    o.comp.coreTone = aCore ? a.comp.coreTone : b.comp.coreTone;
+    o.comp.coreTone = 0.0;             // floretTone, where a sample is shaded
     o.comp.discPoint = aCore ? a.comp.discPoint : b.comp.discPoint;
     o.comp.discRadius = aCore ? a.comp.discRadius : b.comp.discRadius;
     o.comp.calyx = max(a.comp.calyx, b.comp.calyx);
@@ -173,5 +173,5 @@ FlowerSample unionFlowers(FlowerSample a, FlowerSample b) {
 // The floret tone of a sample's components (SPEC §5), for its albedo: the disc pattern of the
 // densest core at its point; footprint: the pixel's width there (0: point-sampled).
 float floretTone(Components c, float footprint) {
-    return c.core > 0.0 ? discPattern(c.discPoint, c.discRadius, footprint).tone : c.coreTone;
+    return c.core > 0.0 ? discPattern(c.discPoint, c.discRadius, footprint).tone : 0.0;
 }

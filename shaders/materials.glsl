@@ -16,7 +16,7 @@ struct Components {
     float stem;     // rho_s
     float core;     // rho_c
     float calyx;    // rho_k
-    float coreTone; // floret texture (floretTone: read only where a sample is shaded)
+    float coreTone; // floret texture (floretTone sets it where a sample is shaded; 0 before)
     vec2 discPoint; // where on its floret disc the densest core's point is, m
     float discRadius;
     float flowerId;

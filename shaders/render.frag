@@ -115,6 +115,42 @@ void main() {
             vec3 source = mix(FOG_COLOR, lit, pendingFog);
             radiance += pendingWeight * source * pendingAlpha;
             probing = false;
+        } else {
+            float ds = stepScale * marchStep(sc.prox, sc.sigma, t, stepHeight);
+            if (sc.sigma > 1e-4) {
+                sc.comp.coreTone = floretTone(sc.comp, footprint);
+                float stepT = exp(-sc.sigma * ds);  // Beer-Lambert over the interval
+                float alpha = 1.0 - stepT;
+                float fog = fogTransmittance(t);
+                if (sc.sigma > BP_SIGMA_MATERIAL) {
+                    // lit by the sun too: its light waits for the probe, the next iteration
+                    materialSamples += 1.0;
+                    probing = true;
+                    probePoint = sunProbePoint(p);
+                    probeShell = detailShell;
+                    probeFootprint = footprint;
+                    pendingAlbedo = materialAlbedo(sc.comp, sc.rock, sc.moss, sc.vein, pendingTranslucency);
+                    pendingSigma = sc.sigma;
+                    pendingDistance = t;
+                    pendingFog = fog;
+                    pendingWeight = transmittance;
+                    pendingAlpha = alpha;
+                } else {
+                    // below the material threshold, ambient light alone (lighting.glsl)
+                    vec3 source = mix(FOG_COLOR, ambientTerm(sc), fog);
+                    radiance += transmittance * source * alpha;
+                }
+                if (firstDepth < 0.0 && transmittance * stepT < 1.0 - DEPTH_OPACITY) {
+                    firstDepth = t;
+                    hitFlower = sc.comp.flowerId;
+                    hitPetal = sc.comp.petalId;
+                    hitTerm = dominantTerm(sc.shares);
+                }
+                transmittance *= stepT;
+            }
+            t += ds;
+        }
+        if (!probing) {                            // a pending sample's light comes first
             if (transmittance < endTransmittance) {    // nothing behind is visible
                 endReason = float(END_T_CUTOFF);
                 break;
@@ -123,48 +159,6 @@ void main() {
                 endReason = float(END_DISTANCE);
                 break;
             }
-            continue;
-        }
-        float ds = stepScale * marchStep(sc.prox, sc.sigma, t, stepHeight);
-        if (sc.sigma > 1e-4) {
-            sc.comp.coreTone = floretTone(sc.comp, footprint);
-            float stepT = exp(-sc.sigma * ds);      // Beer-Lambert over the interval
-            float alpha = 1.0 - stepT;
-            float fog = fogTransmittance(t);
-            if (sc.sigma > BP_SIGMA_MATERIAL) {
-                // lit by the sun too: its light waits for the probe, the next iteration
-                materialSamples += 1.0;
-                probing = true;
-                probePoint = sunProbePoint(p);
-                probeShell = detailShell;
-                probeFootprint = footprint;
-                pendingAlbedo = materialAlbedo(sc.comp, sc.rock, sc.moss, sc.vein, pendingTranslucency);
-                pendingSigma = sc.sigma;
-                pendingDistance = t;
-                pendingFog = fog;
-                pendingWeight = transmittance;
-                pendingAlpha = alpha;
-            } else {
-                // below the material threshold, ambient light alone (lighting.glsl)
-                vec3 source = mix(FOG_COLOR, ambientTerm(sc), fog);
-                radiance += transmittance * source * alpha;
-            }
-            if (firstDepth < 0.0 && transmittance * stepT < 1.0 - DEPTH_OPACITY) {
-                firstDepth = t;
-                hitFlower = sc.comp.flowerId;
-                hitPetal = sc.comp.petalId;
-                hitTerm = dominantTerm(sc.shares);
-            }
-            transmittance *= stepT;
-            if (!probing && transmittance < endTransmittance) {
-                endReason = float(END_T_CUTOFF);
-                break;
-            }
-        }
-        t += ds;
-        if (!probing && t > BP_MAX_DIST) {
-            endReason = float(END_DISTANCE);
-            break;
         }
     }
     radiance += transmittance * FOG_COLOR;
