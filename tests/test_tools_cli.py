@@ -1,5 +1,6 @@
 """tools/ scripts refuse bad arguments with one line and exit 2 (issue 9 item 11)."""
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -44,3 +45,33 @@ def test_benchmark_times_the_pipelines_against_raw(gl_context):
     ratios = [float(line.rsplit(", ", 1)[1].split("x raw")[0]) for line in rows]
     for row_ms, ratio in zip(ms, ratios):
         assert abs(ratio * ms[1] - row_ms) <= 0.5 + 0.5 * ratio + 0.005 * ms[1], (ms, ratios)
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["--baseline", "no-such-commit"], "--baseline: 'no-such-commit' is not a commit of"),
+    (["--baseline", "HEAD", "--frames", "2"], "argument --frames: pops need at least 3 frames, got 2"),
+    (["--baseline", "HEAD", "--width", "9000"], "image size must be 1..8192"),
+    (["--baseline", "HEAD", "--define", "BP_NOPE=1"], "unknown setting 'BP_NOPE'"),
+    (["--width", "96"], "the following arguments are required: --baseline"),
+])
+def test_film_baseline_refuses_bad_arguments_in_one_line(args, needle):
+    """tools/film_baseline.py: the picture against an earlier commit's film; bad input is one
+    line and exit 2 before any tree is built or frame drawn."""
+    result = subprocess.run([sys.executable, str(TOOLS / "film_baseline.py"), *args], capture_output=True,
+                            text=True, timeout=120)
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0], result.stderr
+    assert result.stdout == ""
+
+
+def test_film_baseline_against_this_commit_changes_nothing(gl_context, tmp_path):
+    """Against HEAD built beside it, this tree's default is the baseline's own: the same PSNR
+    and excess pops, so the change is 0 (the baseline side ran, in its own tree)."""
+    env = {**os.environ, "BLOOM_PASSAGE_CACHE": str(tmp_path)}
+    result = subprocess.run([sys.executable, str(TOOLS / "film_baseline.py"), "--baseline", "HEAD", "--width", "16",
+                             "--height", "9", "--frames", "3", "--z", "6"], capture_output=True, text=True,
+                            timeout=600, env=env)
+    assert result.returncode == 0, result.stderr
+    row = [line for line in result.stdout.splitlines() if line.startswith("| 6 |")]
+    assert len(row) == 1 and row[0].endswith("| +0.00 dB, +0.00 points |"), result.stdout
