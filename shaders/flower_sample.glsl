@@ -1,7 +1,10 @@
 // flower_sample.glsl: SPEC §4-§5 one flower at a point: stem, core, calyx and the two
 // nearest petals' densities with their proximity terms (true bounds where they hold), and
-// the commutative union of two flowers.
-// provides: FlowerSample evaluateFlower unionFlowers floretTone
+// the commutative union of two flowers. A sample is made in two parts (flowerReach, then
+// headOutside or headDetail), so a scene can tell whether a flower's head needs its detailed
+// model before it pays for one (scene.glsl's second pass).
+// provides: FlowerSample noFlowerSample flowerReach headOutside headDetail evaluateFlower
+//           unionFlowers floretTone
 // uses: flower.glsl, placement.glsl, head.glsl, petal_shape.glsl, petal_sheet.glsl,
 //       florets.glsl (discPattern), bounds.glsl, shapes.glsl, proximity.glsl,
 //       materials.glsl (Components), settings.glsl (the failure variants, BP_BLOOM_HEAD_BOUND),
@@ -12,12 +15,13 @@ struct FlowerSample {
     Proximity prox;
 };
 
-// detailShell: the detailed model is evaluated within this distance outside a head bound as
-// well as inside it. The renderer passes the pixel-cone width, so a ray passing close to a
-// bound reads the petals' own distance, not the bound's, and is not held back by the
-// thin-sheet guard of the march while it grazes an empty bound. Densities do not change:
-// the bound holds the whole head. footprint: the pixel's width at p, for the prefilter.
-FlowerSample evaluateFlower(Flower fl, vec3 p, float detailShell, float footprint) {
+// No flower: nothing in it, and nothing near.
+FlowerSample noFlowerSample() {
+    return FlowerSample(noComponents(), noProximity());
+}
+
+// The part every point pays: fl's stem, and dHead, the distance past its head bound.
+FlowerSample flowerReach(Flower fl, vec3 p, out float dHead) {
     FlowerSample fs;
     fs.comp = noComponents();
     fs.comp.flowerId = float(cellKey(fl.ring, fl.sector));
@@ -29,14 +33,21 @@ FlowerSample evaluateFlower(Flower fl, vec3 p, float detailShell, float footprin
     float stemDist = dStem - STEM_EDGE;
     addBound(fs.prox, stemDist, stemDist, OWNER_STEM);
 
-    float dHead = length(p - fl.center) - (BP_BLOOM_HEAD_BOUND != 0 ? headBound(fl) : HEAD_RADIUS);
-    if (dHead > detailShell) {
-        // Outside the head bound: d_macro = min(D_stem, max(D_head, 0)).
-        addBound(fs.prox, dHead, dHead, OWNER_HEAD);
-        fs.prox.thinBound = dHead;
-        fs.prox.thinArticle = dHead;
-        return fs;
-    }
+    dHead = length(p - fl.center) - (BP_BLOOM_HEAD_BOUND != 0 ? headBound(fl) : HEAD_RADIUS);
+    return fs;
+}
+
+// Outside the head bound: d_macro = min(D_stem, max(D_head, 0)).
+void headOutside(inout FlowerSample fs, float dHead) {
+    addBound(fs.prox, dHead, dHead, OWNER_HEAD);
+    fs.prox.thinBound = dHead;
+    fs.prox.thinArticle = dHead;
+}
+
+// Within the head bound (or its detail shell): the head's detailed model, added to what
+// flowerReach made of fl at p.
+void headDetail(inout FlowerSample fs, Flower fl, vec3 p, float footprint) {
+    float stemDist = fs.prox.bound;   // flowerReach's only bound so far: the stem's
 
     vec3 qh = headLocal(fl, p);
     float radialDist = length(qh.xz);
@@ -109,7 +120,7 @@ FlowerSample evaluateFlower(Flower fl, vec3 p, float detailShell, float footprin
         addEstimate(fs.prox, dPetal, OWNER_PETAL);
         fs.prox.thinEstimate = min(dCalyx, dPetal);
         fs.prox.thinArticle = fs.prox.thinEstimate;
-        return fs;
+        return;
     }
     // Every petal: the own and the neighbour each bounded in its frame; the far neighbour and
     // the others by their wedges (a petal is evaluated within 1 - NEIGHBOUR_GATE_START petal
@@ -141,6 +152,22 @@ FlowerSample evaluateFlower(Flower fl, vec3 p, float detailShell, float footprin
     addBound(fs.prox, petalsBound, dPetal, OWNER_PETAL);
     fs.prox.thinBound = min(calyxBound, petalsBound);
     fs.prox.thinArticle = min(dCalyx, dPetal);
+}
+
+// Flower fl at p. detailShell: the detailed model is evaluated within this distance outside
+// a head bound as well as inside it. The renderer passes the pixel-cone width, so a ray
+// passing close to a bound reads the petals' own distance, not the bound's, and is not held
+// back by the thin-sheet guard of the march while it grazes an empty bound. Densities do not
+// change: the bound holds the whole head. footprint: the pixel's width at p, for the
+// prefilter.
+FlowerSample evaluateFlower(Flower fl, vec3 p, float detailShell, float footprint) {
+    float dHead;
+    FlowerSample fs = flowerReach(fl, p, dHead);
+    if (dHead > detailShell) {
+        headOutside(fs, dHead);
+    } else {
+        headDetail(fs, fl, p, footprint);
+    }
     return fs;
 }
 

@@ -65,6 +65,9 @@ void main() {
         put(PROBE_SCENE_TERM, float(dominantTerm(sc.shares)));
         put(PROBE_SCENE_ESTIMATE, sc.prox.estimate);
         put(PROBE_SCENE_BOUND, sc.prox.bound);
+        // whether the point needed the scene's second pass (a detailed head in both sectors)
+        bool second = evaluateScenePass(q.xyz, u_detailShell, u_footprint, false, noFlowerSample()).incomplete;
+        put(PROBE_SCENE_SECOND_PASS, second ? 1.0 : 0.0);
     } else if (u_mode == PROBE_MODE_RELEASE) {
         Releases rel = bloomReleases(q.x);
         put(PROBE_RELEASE_TIP, rel.tip);

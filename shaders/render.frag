@@ -82,8 +82,13 @@ void main() {
     // hardware (llvmpipe's 8 lanes, a GPU's warp) a branch costs every lane whenever one lane
     // takes it, so a probe inside the iteration cost each neighbour a second evaluation too.
     // The same evaluations in the same order: frames are unchanged, at 0.85x the time.
+    // The scene's second pass (scene.glsl: a point within two flowers' head bounds) is an
+    // iteration of its own the same way: it evaluates the last point again, and that point's
+    // march step or probe waits for it.
     bool probing = false;             // this iteration evaluates the pending sample's probe
-    vec3 probePoint = vec3(0.0);
+    bool completing = false;          // this iteration is the second pass at the last point
+    FlowerSample carried = noFlowerSample();   // ... and the first pass's own flower
+    vec3 probePoint = vec3(0.0);      // the point a probe or a second pass evaluates
     float probeShell = 0.0;
     float probeFootprint = 0.0;
     vec3 pendingAlbedo = vec3(0.0);   // the pending material sample: what its light needs
@@ -95,11 +100,12 @@ void main() {
     float pendingAlpha = 0.0;
     int marched = 0;
     float endTransmittance = rayEndTransmittance();
-    for (int i = 0; i < 2 * stepCap; ++i) {        // bounded: each march step adds at most one probe
+    // bounded: each march step adds at most one probe, and each of the two a second pass
+    for (int i = 0; i < 4 * stepCap; ++i) {
         vec3 p = probePoint;
         float detailShell = probeShell;
         float footprint = probeFootprint;
-        if (!probing) {
+        if (!probing && !completing) {
             if (marched >= stepCap) {
                 break;
             }
@@ -109,8 +115,14 @@ void main() {
             detailShell = pixelConeWidth(t, u_resolution.y);
             footprint = BP_PREFILTER != 0 ? pixelWidth(t, u_resolution.y) : 0.0;
         }
-        SceneSample sc = evaluateScene(p, detailShell, footprint);
-        if (probing) {
+        SceneSample sc = evaluateScenePass(p, detailShell, footprint, completing, carried);
+        completing = sc.incomplete;
+        carried = sc.own;
+        if (completing) {                          // the same point again, next iteration
+            probePoint = p;
+            probeShell = detailShell;
+            probeFootprint = footprint;
+        } else if (probing) {
             vec3 lit = pendingAlbedo * sunLight(pendingSigma, sc.sigma, rd, pendingDistance, pendingTranslucency);
             vec3 source = mix(FOG_COLOR, lit, pendingFog);
             radiance += pendingWeight * source * pendingAlpha;
@@ -150,7 +162,7 @@ void main() {
             }
             t += ds;
         }
-        if (!probing) {                            // a pending sample's light comes first
+        if (!probing && !completing) {             // a pending sample's light comes first
             if (transmittance < endTransmittance) {    // nothing behind is visible
                 endReason = float(END_T_CUTOFF);
                 break;

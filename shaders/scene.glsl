@@ -1,9 +1,11 @@
 // scene.glsl: the whole volume at a point. The flowers of one ring (this sector and, in the
 // boundary strip, its neighbour), the wall, their extinction, and the proximity record the
-// march steps by (SPEC §1, §7, §8).
-// provides: SceneSample evaluateScene
+// march steps by (SPEC §1, §7, §8). Where a point needs the detailed models of both flowers
+// (it lies within both head bounds), the neighbour's comes in a second pass.
+// provides: SceneSample evaluateScenePass evaluateScene
 // uses: cavern.glsl (evaluateWall, cavernCenter), placement.glsl (cells, ringRotation),
-//       flower.glsl (makeFlower), flower_sample.glsl (evaluateFlower unionFlowers),
+//       flower.glsl (makeFlower), flower_sample.glsl (noFlowerSample flowerReach headOutside
+//       evaluateFlower unionFlowers),
 //       materials.glsl (extinctions), proximity.glsl (Proximity), OWNER_* (manifest contract)
 
 struct SceneSample {
@@ -16,11 +18,25 @@ struct SceneSample {
     Extinctions shares;
     Proximity prox;    // SPEC §8: what the march steps by
     float wallBound;   // the wall's own term, for the probe
+    bool incomplete;   // the first pass left the neighbour's head out: the second pass brings it
+    FlowerSample own;  // the first pass's flower of the own sector, for the second
 };
 
-// detailShell: see evaluateFlower (0: the head bounds alone decide where heads are detailed).
-// footprint: the pixel's width at p, for the prefilter (0: every pattern point-sampled).
-SceneSample evaluateScene(vec3 p, float detailShell, float footprint) {
+// One pass of the scene at p. detailShell: see evaluateFlower (0: the head bounds alone decide
+// where heads are detailed). footprint: the pixel's width at p, for the prefilter (0: every
+// pattern point-sampled).
+//
+// Why two passes (BP_NEIGHBOUR_SECOND_PASS): on SIMD hardware a branch costs every lane of a
+// group whenever one lane takes it, and llvmpipe (Mesa 22) runs both sides of every `if`
+// under a mask, so the neighbour's detailed head beside the own one cost every evaluation a
+// second detailed model, 20% of a frame, where 0.2% of evaluations need it (docs/march.md).
+// So the first pass details the own flower alone and only bounds the neighbour: where the
+// point is within the neighbour's head bound too, it is `incomplete`, and the caller evaluates
+// the same point again with `completing` and the first pass's own flower (`carried`): that
+// pass details the neighbour, in the same code, and makes the same union. Without the
+// setting, or with completing false for a point that needs no second pass, the result is the
+// one pass's, as before.
+SceneSample evaluateScenePass(vec3 p, float detailShell, float footprint, bool completing, FlowerSample carried) {
     SceneSample sc;
     WallSample w = evaluateWall(p, footprint);
     sc.rock = w.rock;
@@ -38,10 +54,25 @@ SceneSample evaluateScene(vec3 p, float detailShell, float footprint) {
     float thetaLocal = theta - phi - sectorF * SECTOR_ANGLE;
     float dBoundary = length(radial) * sin(0.5 * SECTOR_ANGLE - abs(thetaLocal));
 
-    FlowerSample fs = evaluateFlower(makeFlower(ring, int(sectorF)), p, detailShell, footprint);
-    if (BP_NO_SECTOR_NEIGHBOUR == 0 && dBoundary < BOUNDARY_STRIP) {
-        int side = thetaLocal >= 0.0 ? 1 : -1;
-        fs = unionFlowers(fs, evaluateFlower(makeFlower(ring, int(sectorF) + side), p, detailShell, footprint));
+    bool strip = BP_NO_SECTOR_NEIGHBOUR == 0 && dBoundary < BOUNDARY_STRIP;
+    int side = thetaLocal >= 0.0 ? 1 : -1;
+    // the first pass's flower is the own sector's, the second pass's the neighbour's
+    FlowerSample fs = evaluateFlower(makeFlower(ring, int(sectorF) + (completing ? side : 0)), p, detailShell, footprint);
+    sc.own = fs;
+    sc.incomplete = false;
+    if (completing) {
+        fs = unionFlowers(carried, fs);
+    } else if (strip) {
+        Flower neighbour = makeFlower(ring, int(sectorF) + side);
+        if (BP_NEIGHBOUR_SECOND_PASS != 0) {
+            float dHead;
+            FlowerSample other = flowerReach(neighbour, p, dHead);
+            sc.incomplete = dHead <= detailShell;     // its detailed head: the second pass
+            headOutside(other, dHead);
+            fs = unionFlowers(fs, other);
+        } else {
+            fs = unionFlowers(fs, evaluateFlower(neighbour, p, detailShell, footprint));
+        }
     } else {
         // Unevaluated neighbour: its head bound reaches at most HEAD_RADIUS past the plane.
         float neighbourBound = dBoundary - HEAD_RADIUS;
@@ -65,5 +96,14 @@ SceneSample evaluateScene(vec3 p, float detailShell, float footprint) {
     sc.wallBound = w.hasBound ? w.bound : w.gap;
     sc.shares = extinctions(sc.comp, sc.rock);
     sc.sigma = totalExtinction(sc.shares);
+    return sc;
+}
+
+// The whole scene at p: the first pass, and the second where the first needs one.
+SceneSample evaluateScene(vec3 p, float detailShell, float footprint) {
+    SceneSample sc = evaluateScenePass(p, detailShell, footprint, false, noFlowerSample());
+    if (sc.incomplete) {
+        sc = evaluateScenePass(p, detailShell, footprint, true, sc.own);
+    }
     return sc;
 }

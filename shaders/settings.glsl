@@ -54,6 +54,9 @@
 #ifndef BP_FOG_CONE_MAX
 #define BP_FOG_CONE_MAX 8.0       // float 1..64: most the fog may widen the pixel cone (BP_FOG_CONE)
 #endif
+#ifndef BP_NEIGHBOUR_SECOND_PASS
+#define BP_NEIGHBOUR_SECOND_PASS 1 // switch: the neighbour sector's detailed head, where a point needs it, in a second pass of the march (the same frames; 0: beside the own head in every evaluation, which llvmpipe pays in full; docs/march.md)
+#endif
 
 // ---------------------------------------------------------------- the march's additions
 #ifndef BP_EXACT_BOUNDS

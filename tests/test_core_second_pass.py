@@ -1,0 +1,50 @@
+"""The scene's second pass (scene.glsl, BP_NEIGHBOUR_SECOND_PASS): where a point lies within
+the detailed heads of both its sector's flower and the neighbour's, the first pass details
+the own head alone and the march evaluates the point again for the neighbour's. The result
+must be the one-pass scene's, bit for bit: in the probe, which runs both passes, and in
+rendered frames, where the second pass is an iteration of the march of its own."""
+
+import numpy as np
+import pytest
+
+from bloom_passage.pipeline import Pipeline
+from bloom_passage.probe import Probe
+from bloom_passage.renderer import Renderer
+from bloom_passage.sequence import on_clock
+from bloom_passage.state import FrameState
+
+from test_core_continuity import _sector_plane_points
+
+ONE_PASS = {"BP_NEIGHBOUR_SECOND_PASS": 0}
+
+
+@pytest.mark.parametrize("seed", [4, 9])
+def test_second_pass_points_give_the_one_pass_scene(gl_context, seed):
+    two, one = Probe(seed=seed, cam_z=0.0), Probe(seed=seed, cam_z=0.0, defines=ONE_PASS)
+    side_a, side_b = _sector_plane_points(two, list(range(0, 6)))
+    points = np.concatenate([side_a, side_b])
+    a, b = two.scene(points), one.scene(points)
+    second = a["second_pass"] > 0
+    # Measured on the sector planes of rings 0-5: 1736 (seed 4) and 1765 (seed 9) of 554400
+    # points need the second pass, 19 and 26 of them in petal material.
+    assert second.sum() > 500
+    assert (second & (a["petal"] > 0.05)).sum() > 5
+    assert not (b["second_pass"] > 0).any()          # one pass: never left incomplete
+    differing = [key for key in a if key != "second_pass" and not np.array_equal(a[key], b[key])]
+    assert differing == []
+
+
+def test_frames_with_the_second_pass_are_the_one_pass_frames(gl_context):
+    """Raw and debug frames, and the temporal pipeline in flight: identical to the one-pass
+    build's (bit for bit) on a view where points need the second pass."""
+    state = FrameState(width=96, height=54, z=6.0, seed=4, time=1.25).validate()
+    two, one = Renderer(), Renderer(defines=ONE_PASS)
+    assert np.array_equal(two.render(state), one.render(state))
+    (image_a, debug_a), (image_b, debug_b) = two.render_debug(state), one.render_debug(state)
+    assert np.array_equal(image_a, image_b)
+    for name in ("iterations", "transmittance", "end_reason", "material_samples"):
+        assert np.array_equal(getattr(debug_a, name), getattr(debug_b, name)), name
+    flight_a, flight_b = Pipeline("temporal", {}), Pipeline("temporal", ONE_PASS)
+    for k in range(3):
+        frame = on_clock(state, k, 60.0)
+        assert np.array_equal(flight_a.render(frame), flight_b.render(frame)), k
