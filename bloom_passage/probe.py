@@ -111,7 +111,7 @@ class Probe:
         sepals), which bounds the cone floor; term: the material with the largest share
         of sigma_t (an index into terms()); owner: the term that set d_macro (owners());
         second_pass: 1 where the point lies within the detailed heads of both its sectors'
-        flowers, so the scene's first pass left the neighbour's to a second (scene.glsl)."""
+        flowers, which the march evaluates in two passes (scene.glsl; the probe in one)."""
         p = np.asarray(points, np.float32).reshape(-1, 3)
         return self.query("scene", p[:, 0], p[:, 1], p[:, 2])
 

@@ -41,7 +41,9 @@ void main() {
         slots[i] = 0.0;
     }
     if (u_mode == PROBE_MODE_SCENE) {
-        SceneSample sc = evaluateScene(q.xyz, u_detailShell, u_footprint);
+        // One pass with both heads: the march's two passes give the same (scene.glsl;
+        // tests/test_core_second_pass.py checks its frames against this one pass).
+        SceneSample sc = evaluateScenePass(q.xyz, u_detailShell, u_footprint, false, noFlowerSample(), true);
         put(PROBE_SCENE_D_MACRO, macroDistance(sc.prox));
         put(PROBE_SCENE_SIGMA, sc.sigma);
         put(PROBE_SCENE_PETAL, sc.comp.petal);
@@ -65,9 +67,7 @@ void main() {
         put(PROBE_SCENE_TERM, float(dominantTerm(sc.shares)));
         put(PROBE_SCENE_ESTIMATE, sc.prox.estimate);
         put(PROBE_SCENE_BOUND, sc.prox.bound);
-        // whether the point needed the scene's second pass (a detailed head in both sectors)
-        bool second = evaluateScenePass(q.xyz, u_detailShell, u_footprint, false, noFlowerSample()).incomplete;
-        put(PROBE_SCENE_SECOND_PASS, second ? 1.0 : 0.0);
+        put(PROBE_SCENE_SECOND_PASS, sc.needsNeighbour ? 1.0 : 0.0);
     } else if (u_mode == PROBE_MODE_RELEASE) {
         Releases rel = bloomReleases(q.x);
         put(PROBE_RELEASE_TIP, rel.tip);

@@ -115,7 +115,7 @@ void main() {
             detailShell = pixelConeWidth(t, u_resolution.y);
             footprint = BP_PREFILTER != 0 ? pixelWidth(t, u_resolution.y) : 0.0;
         }
-        SceneSample sc = evaluateScenePass(p, detailShell, footprint, completing, carried);
+        SceneSample sc = evaluateScenePass(p, detailShell, footprint, completing, carried, BP_NEIGHBOUR_SECOND_PASS == 0);
         completing = sc.incomplete;
         carried = sc.own;
         if (completing) {                          // the same point again, next iteration

@@ -2,9 +2,9 @@
 // boundary strip, its neighbour), the wall, their extinction, and the proximity record the
 // march steps by (SPEC §1, §7, §8). Where a point needs the detailed models of both flowers
 // (it lies within both head bounds), the neighbour's comes in a second pass.
-// provides: SceneSample evaluateScenePass evaluateScene
+// provides: SceneSample evaluateScenePass
 // uses: cavern.glsl (evaluateWall, cavernCenter), placement.glsl (cells, ringRotation),
-//       flower.glsl (makeFlower), flower_sample.glsl (noFlowerSample flowerReach headOutside
+//       flower.glsl (makeFlower), flower_sample.glsl (flowerReach headOutside headDetail
 //       evaluateFlower unionFlowers),
 //       materials.glsl (extinctions), proximity.glsl (Proximity), OWNER_* (manifest contract)
 
@@ -18,7 +18,8 @@ struct SceneSample {
     Extinctions shares;
     Proximity prox;    // SPEC §8: what the march steps by
     float wallBound;   // the wall's own term, for the probe
-    bool incomplete;   // the first pass left the neighbour's head out: the second pass brings it
+    bool needsNeighbour; // p lies within the neighbour's head bound: its detailed model counts
+    bool incomplete;   // ... and this pass left it out: the second pass brings it
     FlowerSample own;  // the first pass's flower of the own sector, for the second
 };
 
@@ -33,10 +34,10 @@ struct SceneSample {
 // So the first pass details the own flower alone and only bounds the neighbour: where the
 // point is within the neighbour's head bound too, it is `incomplete`, and the caller evaluates
 // the same point again with `completing` and the first pass's own flower (`carried`): that
-// pass details the neighbour, in the same code, and makes the same union. Without the
-// setting, or with completing false for a point that needs no second pass, the result is the
-// one pass's, as before.
-SceneSample evaluateScenePass(vec3 p, float detailShell, float footprint, bool completing, FlowerSample carried) {
+// pass details the neighbour, in the same code, and makes the same union. With
+// `bothHeads` (the probe; the march without the setting) one pass details both, as before.
+SceneSample evaluateScenePass(vec3 p, float detailShell, float footprint, bool completing, FlowerSample carried,
+                              bool bothHeads) {
     SceneSample sc;
     WallSample w = evaluateWall(p, footprint);
     sc.rock = w.rock;
@@ -59,20 +60,22 @@ SceneSample evaluateScenePass(vec3 p, float detailShell, float footprint, bool c
     // the first pass's flower is the own sector's, the second pass's the neighbour's
     FlowerSample fs = evaluateFlower(makeFlower(ring, int(sectorF) + (completing ? side : 0)), p, detailShell, footprint);
     sc.own = fs;
+    sc.needsNeighbour = false;
     sc.incomplete = false;
     if (completing) {
         fs = unionFlowers(carried, fs);
     } else if (strip) {
         Flower neighbour = makeFlower(ring, int(sectorF) + side);
-        if (BP_NEIGHBOUR_SECOND_PASS != 0) {
-            float dHead;
-            FlowerSample other = flowerReach(neighbour, p, dHead);
-            sc.incomplete = dHead <= detailShell;     // its detailed head: the second pass
-            headOutside(other, dHead);
-            fs = unionFlowers(fs, other);
+        float dHead;
+        FlowerSample other = flowerReach(neighbour, p, dHead);   // evaluateFlower, in parts
+        sc.needsNeighbour = dHead <= detailShell;
+        if (sc.needsNeighbour && bothHeads) {
+            headDetail(other, neighbour, p, footprint);
         } else {
-            fs = unionFlowers(fs, evaluateFlower(neighbour, p, detailShell, footprint));
+            headOutside(other, dHead);
         }
+        sc.incomplete = sc.needsNeighbour && !bothHeads;      // its detailed head: the second pass
+        fs = unionFlowers(fs, other);
     } else {
         // Unevaluated neighbour: its head bound reaches at most HEAD_RADIUS past the plane.
         float neighbourBound = dBoundary - HEAD_RADIUS;
@@ -96,14 +99,5 @@ SceneSample evaluateScenePass(vec3 p, float detailShell, float footprint, bool c
     sc.wallBound = w.hasBound ? w.bound : w.gap;
     sc.shares = extinctions(sc.comp, sc.rock);
     sc.sigma = totalExtinction(sc.shares);
-    return sc;
-}
-
-// The whole scene at p: the first pass, and the second where the first needs one.
-SceneSample evaluateScene(vec3 p, float detailShell, float footprint) {
-    SceneSample sc = evaluateScenePass(p, detailShell, footprint, false, noFlowerSample());
-    if (sc.incomplete) {
-        sc = evaluateScenePass(p, detailShell, footprint, true, sc.own);
-    }
     return sc;
 }

@@ -1,8 +1,8 @@
 """The scene's second pass (scene.glsl, BP_NEIGHBOUR_SECOND_PASS): where a point lies within
-the detailed heads of both its sector's flower and the neighbour's, the first pass details
-the own head alone and the march evaluates the point again for the neighbour's. The result
-must be the one-pass scene's, bit for bit: in the probe, which runs both passes, and in
-rendered frames, where the second pass is an iteration of the march of its own."""
+the detailed heads of both its sector's flower and the neighbour's, the march's first pass
+details the own head alone and the march evaluates the point again, in an iteration of its
+own, for the neighbour's. Its frames must be the one-pass build's, bit for bit. (The probe
+evaluates both heads in one pass, as that build does.)"""
 
 import numpy as np
 import pytest
@@ -19,24 +19,22 @@ ONE_PASS = {"BP_NEIGHBOUR_SECOND_PASS": 0}
 
 
 @pytest.mark.parametrize("seed", [4, 9])
-def test_second_pass_points_give_the_one_pass_scene(gl_context, seed):
-    two, one = Probe(seed=seed, cam_z=0.0), Probe(seed=seed, cam_z=0.0, defines=ONE_PASS)
-    side_a, side_b = _sector_plane_points(two, list(range(0, 6)))
-    points = np.concatenate([side_a, side_b])
-    a, b = two.scene(points), one.scene(points)
-    second = a["second_pass"] > 0
+def test_points_on_the_sector_planes_need_the_second_pass(gl_context, seed):
+    """The case is real: some points lie within both heads, some of them in petal material."""
+    probe = Probe(seed=seed, cam_z=0.0)
+    side_a, side_b = _sector_plane_points(probe, list(range(0, 6)))
+    fields = probe.scene(np.concatenate([side_a, side_b]))
+    second = fields["second_pass"] > 0
     # Measured on the sector planes of rings 0-5: 1736 (seed 4) and 1765 (seed 9) of 554400
     # points need the second pass, 19 and 26 of them in petal material.
     assert second.sum() > 500
-    assert (second & (a["petal"] > 0.05)).sum() > 5
-    assert not (b["second_pass"] > 0).any()          # one pass: never left incomplete
-    differing = [key for key in a if key != "second_pass" and not np.array_equal(a[key], b[key])]
-    assert differing == []
+    assert (second & (fields["petal"] > 0.05)).sum() > 5
 
 
 def test_frames_with_the_second_pass_are_the_one_pass_frames(gl_context):
     """Raw and debug frames, and the temporal pipeline in flight: identical to the one-pass
-    build's (bit for bit) on a view where points need the second pass."""
+    build's (bit for bit). Breaking the second pass (render.frag never completing) makes
+    them differ on this view."""
     state = FrameState(width=96, height=54, z=6.0, seed=4, time=1.25).validate()
     two, one = Renderer(), Renderer(defines=ONE_PASS)
     assert np.array_equal(two.render(state), one.render(state))
