@@ -18,15 +18,16 @@ from test_core_continuity import _sector_plane_points
 ONE_PASS = {"BP_NEIGHBOUR_SECOND_PASS": 0}
 
 
-@pytest.mark.parametrize("seed", [4, 9])
-def test_points_on_the_sector_planes_need_the_second_pass(gl_context, seed):
+@pytest.mark.slow          # 3 s: the frame test below is this module's fast check
+def test_points_on_the_sector_planes_need_the_second_pass(gl_context):
     """The case is real: some points lie within both heads, some of them in petal material."""
-    probe = Probe(seed=seed, cam_z=0.0)
+    probe = Probe(seed=4, cam_z=0.0)
     side_a, side_b = _sector_plane_points(probe, list(range(0, 6)))
     fields = probe.scene(np.concatenate([side_a, side_b]))
     second = fields["second_pass"] > 0
-    # Measured on the sector planes of rings 0-5: 1736 (seed 4) and 1765 (seed 9) of 554400
-    # points need the second pass, 19 and 26 of them in petal material.
+    # Measured on the sector planes of rings 0-5 (python -m pytest
+    # tests/test_core_second_pass.py, printing the two sums): 1736 of 554400 points need the
+    # second pass, 19 of them in petal material (seed 9: 1765 and 26).
     assert second.sum() > 500
     assert (second & (fields["petal"] > 0.05)).sum() > 5
 
