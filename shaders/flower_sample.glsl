@@ -3,8 +3,8 @@
 // the commutative union of two flowers. A sample is made in two parts (flowerReach, then
 // headOutside or headDetail), so a scene can tell whether a flower's head needs its detailed
 // model before it pays for one (scene.glsl's second pass).
-// provides: FlowerSample noFlowerSample flowerReach headOutside headDetail evaluateFlower
-//           unionFlowers floretTone
+// provides: FlowerSample noFlowerSample flowerReach headOutside headDetail finishFlower
+//           evaluateFlower unionFlowers floretTone
 // uses: flower.glsl, placement.glsl, head.glsl, petal_shape.glsl, petal_sheet.glsl,
 //       florets.glsl (discPattern), bounds.glsl, shapes.glsl, proximity.glsl,
 //       materials.glsl (Components), settings.glsl (the failure variants, BP_BLOOM_HEAD_BOUND),
@@ -154,6 +154,15 @@ void headDetail(inout FlowerSample fs, Flower fl, vec3 p, float footprint) {
     fs.prox.thinArticle = min(dCalyx, dPetal);
 }
 
+// What flowerReach made of fl at p, finished: its detailed head, or only its head bound dHead.
+void finishFlower(inout FlowerSample fs, Flower fl, vec3 p, float footprint, float dHead, bool detailed) {
+    if (detailed) {
+        headDetail(fs, fl, p, footprint);
+    } else {
+        headOutside(fs, dHead);
+    }
+}
+
 // Flower fl at p. detailShell: the detailed model is evaluated within this distance outside
 // a head bound as well as inside it. The renderer passes the pixel-cone width, so a ray
 // passing close to a bound reads the petals' own distance, not the bound's, and is not held
@@ -163,11 +172,7 @@ void headDetail(inout FlowerSample fs, Flower fl, vec3 p, float footprint) {
 FlowerSample evaluateFlower(Flower fl, vec3 p, float detailShell, float footprint) {
     float dHead;
     FlowerSample fs = flowerReach(fl, p, dHead);
-    if (dHead > detailShell) {
-        headOutside(fs, dHead);
-    } else {
-        headDetail(fs, fl, p, footprint);
-    }
+    finishFlower(fs, fl, p, footprint, dHead, dHead <= detailShell);
     return fs;
 }
 

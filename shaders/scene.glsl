@@ -4,8 +4,8 @@
 // (it lies within both head bounds), the neighbour's comes in a second pass.
 // provides: SceneSample evaluateScenePass
 // uses: cavern.glsl (evaluateWall, cavernCenter), placement.glsl (cells, ringRotation),
-//       flower.glsl (makeFlower), flower_sample.glsl (flowerReach headOutside headDetail
-//       evaluateFlower unionFlowers),
+//       flower.glsl (makeFlower), flower_sample.glsl (flowerReach finishFlower evaluateFlower
+//       unionFlowers),
 //       materials.glsl (extinctions), proximity.glsl (Proximity), OWNER_* (manifest contract)
 
 struct SceneSample {
@@ -69,11 +69,7 @@ SceneSample evaluateScenePass(vec3 p, float detailShell, float footprint, bool c
         float dHead;
         FlowerSample other = flowerReach(neighbour, p, dHead);   // evaluateFlower, in parts
         sc.needsNeighbour = dHead <= detailShell;
-        if (sc.needsNeighbour && bothHeads) {
-            headDetail(other, neighbour, p, footprint);
-        } else {
-            headOutside(other, dHead);
-        }
+        finishFlower(other, neighbour, p, footprint, dHead, sc.needsNeighbour && bothHeads);
         sc.incomplete = sc.needsNeighbour && !bothHeads;      // its detailed head: the second pass
         fs = unionFlowers(fs, other);
     } else {

@@ -10,6 +10,16 @@ import pytest
 TOOLS = Path(__file__).resolve().parent.parent / "tools"
 
 
+def _assert_refused(tool, args, needle):
+    """The tool refuses args before any work: exit 2, one line on stderr naming needle, no stdout."""
+    result = subprocess.run([sys.executable, str(TOOLS / tool), *args], capture_output=True,
+                            text=True, timeout=120)
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0], result.stderr
+    assert result.stdout == ""
+
+
 @pytest.mark.parametrize("args,needle", [
     (["--width", "-1"], "argument --width: must be a positive integer, got -1"),
     (["--repeats", "0"], "argument --repeats: must be a positive integer, got 0"),
@@ -24,12 +34,7 @@ TOOLS = Path(__file__).resolve().parent.parent / "tools"
     (["--compare-define", "BP_ESTIMATED_HEAD_STEPS=2"], "BP_ESTIMATED_HEAD_STEPS is a switch"),
 ])
 def test_benchmark_refuses_bad_arguments_in_one_line(args, needle):
-    result = subprocess.run([sys.executable, str(TOOLS / "benchmark.py"), *args], capture_output=True,
-                            text=True, timeout=120)
-    assert result.returncode == 2
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and needle in lines[0], result.stderr
-    assert result.stdout == ""
+    _assert_refused("benchmark.py", args, needle)
 
 
 def test_benchmark_times_the_pipelines_against_raw(gl_context):
@@ -57,12 +62,7 @@ def test_benchmark_times_the_pipelines_against_raw(gl_context):
 def test_film_baseline_refuses_bad_arguments_in_one_line(args, needle):
     """tools/film_baseline.py: the picture against an earlier commit's film; bad input is one
     line and exit 2 before any tree is built or frame drawn."""
-    result = subprocess.run([sys.executable, str(TOOLS / "film_baseline.py"), *args], capture_output=True,
-                            text=True, timeout=120)
-    assert result.returncode == 2
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and needle in lines[0], result.stderr
-    assert result.stdout == ""
+    _assert_refused("film_baseline.py", args, needle)
 
 
 def test_film_baseline_against_this_commit_changes_nothing(gl_context, tmp_path):
