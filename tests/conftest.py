@@ -1,3 +1,4 @@
+import importlib.util
 import os
 import shutil
 from pathlib import Path
@@ -56,22 +57,37 @@ def pytest_report_header(config):
         return f"GL: unavailable ({exc})"
 
 
-def pytest_sessionstart(session):
-    """In CI nothing may be skipped for a missing tool: .ci/run installs them all."""
-    if os.environ.get("CI", "").lower() not in ("1", "true", "yes"):
-        return
-    import shutil
+RAY_EXTRA_ENV = "BLOOM_PASSAGE_TESTS_NEED_RAY"
 
-    missing = [tool for tool in ("node", "glslangValidator") if shutil.which(tool) is None]
-    if not Path("/usr/bin/chromium").exists():
-        missing.append("/usr/bin/chromium")
+
+def ray_installed() -> bool:
+    return importlib.util.find_spec("ray") is not None
+
+
+def pytest_sessionstart(session):
+    """In CI nothing may be skipped for a missing system tool: .ci/run installs them all.
+    Ray is an optional extra: README's install leaves it out and its tests skip; .ci/run's
+    Ray step installs it and sets BLOOM_PASSAGE_TESTS_NEED_RAY=1, where a missing Ray stops
+    the run instead."""
+    missing = []
+    if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
+        missing = [tool for tool in ("node", "glslangValidator") if shutil.which(tool) is None]
+        if not Path("/usr/bin/chromium").exists():
+            missing.append("/usr/bin/chromium")
+    if os.environ.get(RAY_EXTRA_ENV) == "1" and not ray_installed():
+        missing.append("ray (pip install -e '.[ray]')")
     if missing:
-        pytest.exit(f"CI=true but {', '.join(missing)} missing: .ci/run must install them", returncode=3)
+        pytest.exit(f"{', '.join(missing)} missing: .ci/run must install them", returncode=3)
 
 
 def pytest_collection_modifyitems(config, items):
     """Every browser test is also slow (Chromium starts, compiles and draws: seconds to minutes
-    a test on 2 cores), so the fast tier `-m "not slow"` leaves them out (docs/testing.md)."""
+    a test on 2 cores), so the fast tier `-m "not slow"` leaves them out (docs/testing.md).
+    A `ray` test skips, naming the extra, where Ray is not installed (README's install)."""
+    no_ray = None if ray_installed() else pytest.mark.skip(
+        reason="needs Ray, the optional extra: pip install -e '.[ray]' (docs/testing.md)")
     for item in items:
         if item.get_closest_marker("browser") and not item.get_closest_marker("slow"):
             item.add_marker(pytest.mark.slow)
+        if no_ray is not None and item.get_closest_marker("ray"):
+            item.add_marker(no_ray)

@@ -58,7 +58,12 @@ def test_the_documents_have_the_commands_they_document():
         assert any(c.startswith(f"bloom-passage {task} ") or c == f"bloom-passage {task}" for c in readme), task
 
 
-@pytest.mark.parametrize("command", _all_commands())
+def _documented_commands() -> list:
+    """Each documented command; one with --ray needs the Ray extra to parse (marked `ray`)."""
+    return [pytest.param(c, marks=pytest.mark.ray) if "--ray" in shlex.split(c) else c for c in _all_commands()]
+
+
+@pytest.mark.parametrize("command", _documented_commands())
 def test_every_documented_command_parses(command, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)                           # output paths are checked where they would go
     argv = shlex.split(command.replace("$ARTICLE", ARTICLE))[1:]
@@ -89,8 +94,19 @@ def test_readme_holds_the_two_commands():
         assert command in lines, command
     assert not any(line.startswith("pip install") and line != SETUP for line in lines
                    if "pip install" in line), "a second install would replace the first"
-    ci = (ROOT / ".ci" / "run").read_text()
-    assert re.search(rf"^{re.escape(TESTS)}$", ci, re.M), ".ci/run must run README's test command"
+
+
+def test_ci_runs_readmes_two_commands_first():
+    """.ci/run runs README's set-up command and then its test command, each as README writes
+    it, before any step of its own (the Ray extra, ruff, the render gate), so that CI sees
+    what a newcomer who follows README sees."""
+    ci = (ROOT / ".ci" / "run").read_text().splitlines()
+    assert SETUP in ci, ".ci/run must run README's set-up command, exactly"
+    assert TESTS in ci, ".ci/run must run README's test command, exactly"
+    setup, tests = ci.index(SETUP), ci.index(TESTS)
+    assert setup < tests
+    earlier = [line for line in ci[:tests] if "pip install" in line]
+    assert earlier == [SETUP], f"installs before README's test command: {earlier}"
 
 
 # "SPEC §n", "SPEC §3-§5", "SPEC §1–§5, §8", "SPEC §8, §10": every number after SPEC counts.

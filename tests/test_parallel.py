@@ -193,13 +193,13 @@ def test_good_ray_addresses_parse(address, monkeypatch):
     assert ray_address(address) == address
 
 
+@pytest.mark.ray
 def test_an_address_where_nothing_answers_is_one_line_at_once(tmp_path, capsys):
     """Ray retries an unreachable cluster for minutes (measured: still retrying after 120 s);
     the address is probed first (PROBE_SECONDS)."""
     import socket
     import time
 
-    pytest.importorskip("ray")
     with socket.socket() as sock:                       # a port that was free a moment ago
         sock.bind(("127.0.0.1", 0))
         port = sock.getsockname()[1]

@@ -3,8 +3,10 @@ shut down after it): a film bit-identical to the serial one, results in order th
 bounded buffer, a killed worker losing and duplicating nothing, a shader that fails to
 compile on the workers as one error naming the frame, and the temporal seam measured.
 
-Without Ray installed this module is skipped (tests/test_parallel.py covers that case);
-in CI (CI=true, where .ci/run installs the extra) a missing Ray is a failure instead."""
+Every test here is marked `ray`: without Ray installed (README's install) the module is
+skipped (tests/test_parallel.py covers that case); .ci/run's Ray step installs the extra and
+runs `python -m pytest -q -m ray` with BLOOM_PASSAGE_TESTS_NEED_RAY=1, where a missing Ray
+stops the run instead (tests/conftest.py)."""
 
 from __future__ import annotations
 
@@ -16,10 +18,8 @@ import time
 import numpy as np
 import pytest
 
-if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
-    import ray
-else:
-    ray = pytest.importorskip("ray")
+ray = pytest.importorskip("ray", reason="needs Ray, the optional extra: pip install -e '.[ray]'")
+pytestmark = pytest.mark.ray
 
 from bloom_passage import parallel, sequence
 from bloom_passage.state import FrameState
