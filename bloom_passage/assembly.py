@@ -2,15 +2,16 @@
 
 The page (web/shader-assembly.js) builds exactly the same text: `#version`, the precision
 lines, one `#define` per setting given, the program's contract defines, the manifest's shader
-constants (`#define CONST_NAME value`), then each file of the program in manifest order (an "@NAME" entry stands for the manifest group NAME's files).
+constants (`#define CONST_NAME value`), then each file of the program in manifest order (an
+"@NAME" entry stands for the manifest group NAME's files).
 """
 
 from __future__ import annotations
 
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping
 
 from .contract import contract_defines
 from .manifest import constant_defines, load_manifest, manifest_path, program_files
@@ -40,7 +41,7 @@ def format_define(value) -> str:
 @dataclass
 class AssembledSource:
     text: str
-    line_map: list[tuple[str, int]]   # assembled line (1-based) -> (file, line in file)
+    line_map: list[tuple[str, int]]  # assembled line (1-based) -> (file, line in file)
 
     def locate(self, line: int) -> tuple[str, int]:
         if 1 <= line <= len(self.line_map):
@@ -79,8 +80,9 @@ class AssembledSource:
         return text
 
 
-def build_header(manifest: Mapping, defines: Mapping[str, object] | None = None,
-                 program: str | None = None) -> list[str]:
+def build_header(
+    manifest: Mapping, defines: Mapping[str, object] | None = None, program: str | None = None
+) -> list[str]:
     lines = [f"#version {manifest['version']}"]
     lines += [f"precision {p};" for p in manifest["precision"]]
     for name, value in (defines or {}).items():
@@ -93,16 +95,20 @@ def build_header(manifest: Mapping, defines: Mapping[str, object] | None = None,
     return lines
 
 
-def assemble(files: list[str], defines: Mapping[str, object] | None = None,
-             directory: Path | None = None, manifest: Mapping | None = None,
-             program: str | None = None) -> AssembledSource:
+def assemble(
+    files: list[str],
+    defines: Mapping[str, object] | None = None,
+    directory: Path | None = None,
+    manifest: Mapping | None = None,
+    program: str | None = None,
+) -> AssembledSource:
     directory = directory or shader_dir()
     manifest = manifest or load_manifest(directory)
     header = build_header(manifest, defines, program)
     text_lines = list(header)
     line_map = [("<header>", i + 1) for i in range(len(header))]
     for name in files:
-        source = read_folder_text(directory, name)     # plain names, regular UTF-8 files, capped
+        source = read_folder_text(directory, name)  # plain names, regular UTF-8 files, capped
         file_lines = source.split("\n")
         if file_lines and file_lines[-1] == "":
             file_lines.pop()
@@ -111,8 +117,9 @@ def assemble(files: list[str], defines: Mapping[str, object] | None = None,
     return AssembledSource("\n".join(text_lines) + "\n", line_map)
 
 
-def assemble_program(program: str, defines: Mapping[str, object] | None = None,
-                     directory: Path | None = None) -> tuple[AssembledSource, AssembledSource]:
+def assemble_program(
+    program: str, defines: Mapping[str, object] | None = None, directory: Path | None = None
+) -> tuple[AssembledSource, AssembledSource]:
     """Vertex and fragment text of a manifest program; defines are checked against
     settings.glsl first (an unknown name or a value out of range is a ValueError)."""
     directory = directory or shader_dir()

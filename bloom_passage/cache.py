@@ -33,18 +33,18 @@ import math
 import os
 import sys
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
 ENV = "BLOOM_PASSAGE_CACHE"
 MAGIC = b"bloom-passage cached array 1\n"
 SUFFIX = ".bpa"
-MAX_HEADER = 4096                 # bytes of the JSON line; a longer one is not an entry
+MAX_HEADER = 4096  # bytes of the JSON line; a longer one is not an entry
 DTYPES = ("uint8", "float32", "float64")
 
-_verdicts: dict[str, bool] = {}    # location -> usable, decided (and warned about) once per process
+_verdicts: dict[str, bool] = {}  # location -> usable, decided (and warned about) once per process
 
 
 def location() -> Path:
@@ -94,8 +94,12 @@ def entry_path(kind: str, key: str) -> Path:
 
 
 def _header(key: str, array: np.ndarray) -> bytes:
-    fields = {"key": key, "shape": list(array.shape), "dtype": array.dtype.name,
-              "sha256": hashlib.sha256(array.data).hexdigest()}
+    fields = {
+        "key": key,
+        "shape": list(array.shape),
+        "dtype": array.dtype.name,
+        "sha256": hashlib.sha256(array.data).hexdigest(),
+    }
     return MAGIC + json.dumps(fields, sort_keys=True).encode() + b"\n"
 
 
@@ -106,26 +110,30 @@ def read(path: Path, key: str, shape: tuple | None = None, dtype=None) -> tuple[
     except OSError as exc:
         return None, f"unreadable ({exc.strerror or exc})"
     if not data.startswith(MAGIC):
-        return None, "not an entry (empty, truncated or another format)" if len(data) < len(MAGIC) \
-            else "not an entry (another format)"
+        return None, "not an entry (empty, truncated or another format)" if len(data) < len(
+            MAGIC
+        ) else "not an entry (another format)"
     end = data.find(b"\n", len(MAGIC), len(MAGIC) + MAX_HEADER)
     if end < 0:
         return None, "its header is cut short"
     try:
-        fields = json.loads(data[len(MAGIC):end])
+        fields = json.loads(data[len(MAGIC) : end])
         stored_key, stored_shape, name, digest = fields["key"], fields["shape"], fields["dtype"], fields["sha256"]
     except (ValueError, TypeError, KeyError, RecursionError):
         return None, "its header is damaged"
     if stored_key != key:
         return None, f"holds the entry {str(stored_key)[:40]!r}, not this one"
-    if name not in DTYPES or not isinstance(stored_shape, list) \
-            or not all(isinstance(n, int) and not isinstance(n, bool) and n >= 0 for n in stored_shape):
+    if (
+        name not in DTYPES
+        or not isinstance(stored_shape, list)
+        or not all(isinstance(n, int) and not isinstance(n, bool) and n >= 0 for n in stored_shape)
+    ):
         return None, "its header is damaged"
     if shape is not None and tuple(stored_shape) != tuple(shape):
         return None, f"holds shape {tuple(stored_shape)}, expected {tuple(shape)}"
     if dtype is not None and np.dtype(name) != np.dtype(dtype):
         return None, f"holds {name}, expected {np.dtype(dtype).name}"
-    payload = memoryview(data)[end + 1:]
+    payload = memoryview(data)[end + 1 :]
     expected = math.prod(stored_shape) * np.dtype(name).itemsize
     if len(payload) != expected:
         return None, f"holds {len(payload)} bytes of data, its header says {expected} (truncated?)"
@@ -163,8 +171,9 @@ def write(path: Path, key: str, array: np.ndarray) -> None:
         raise
 
 
-def cached(kind: str, key: str, make: Callable[[], np.ndarray], *, shape: tuple | None = None, dtype=None,
-           enabled: bool = True) -> np.ndarray:
+def cached(
+    kind: str, key: str, make: Callable[[], np.ndarray], *, shape: tuple | None = None, dtype=None, enabled: bool = True
+) -> np.ndarray:
     """The entry KIND/KEY if it verifies (the `shape` and `dtype` expected, when given),
     else make()'s array, stored as that entry. enabled=False, or an unusable location
     (usable()), calls make() alone."""

@@ -12,10 +12,24 @@ from pathlib import Path
 
 from . import parallel, sequence, server, video
 from .assembly import ShaderCompileError
-from .cliutil import (OneLineParser, add_cluster_arguments, add_film_arguments, add_pipeline_arguments,
-                      add_state_arguments, add_verbose_argument, backend_from_args, film_from_args, output_folder,
-                      pipeline_from_args, png_path, positive_float, positive_int, refuse_with_film, state_from_args,
-                      warmup_from_args)
+from .cliutil import (
+    OneLineParser,
+    add_cluster_arguments,
+    add_film_arguments,
+    add_pipeline_arguments,
+    add_state_arguments,
+    add_verbose_argument,
+    backend_from_args,
+    film_from_args,
+    output_folder,
+    pipeline_from_args,
+    png_path,
+    positive_float,
+    positive_int,
+    refuse_with_film,
+    state_from_args,
+    warmup_from_args,
+)
 from .commands import botany, budget, flicker, steps, sweep, temporal
 from .gl import GLUnavailable
 from .images import save_png
@@ -30,7 +44,7 @@ DEFAULT_OUT = "frame.png"
 
 def run_render(args) -> int:
     if args.out_dir is None and args.out is None:
-        try:                                    # the default output is checked before the work, as a given one
+        try:  # the default output is checked before the work, as a given one
             args.out = png_path(DEFAULT_OUT)
         except argparse.ArgumentTypeError as exc:
             raise ValueError(f"--out {DEFAULT_OUT} (the default): {exc}") from None
@@ -46,26 +60,40 @@ def run_render(args) -> int:
     if args.out_dir is not None and args.out is not None:
         raise ValueError("--out names a single frame; a sequence's frames go to --out-dir")
     if args.ray is not None and not args.film and count is None:
-        raise ValueError("--ray renders a film (--film) or a sequence (--frames N); a single pipeline frame "
-                         "renders here")
+        raise ValueError(
+            "--ray renders a film (--film) or a sequence (--frames N); a single pipeline frame renders here"
+        )
     what = "film" if args.film else choice.pipeline
     with backend_from_args(args) as runner:
         # Each source checks its whole sequence (warm-up included) before its first render.
-        if args.ray is not None:             # the tasks show their own progress, over finished tasks
+        if args.ray is not None:  # the tasks show their own progress, over finished tasks
             if args.film:
-                images = parallel.film_frames(runner, state, count or 1, fps, film_from_args(args, state),
-                                              desc="render")
+                images = parallel.film_frames(
+                    runner, state, count or 1, fps, film_from_args(args, state), desc="render"
+                )
             else:
-                images = parallel.frames(runner, state, count, fps, pipeline=choice.pipeline,
-                                         defines=choice.defines, desc="render")
+                images = parallel.frames(
+                    runner, state, count, fps, pipeline=choice.pipeline, defines=choice.defines, desc="render"
+                )
             return _write_frames(args, state, images, count, fps, what)
         if args.film:
             images = sequence.film_frames(state, count or 1, fps, film_from_args(args, state))
         elif count is None and choice.pipeline == "raw":
             images = iter([Renderer(defines=choice.defines, progress=True).render(state.validate())])
         elif count is None:
-            images = iter([sequence.single_frame(state, fps, pipeline=choice.pipeline, defines=choice.defines,
-                                                 warmup=warmup_from_args(args), still=choice.still, progress=True)])
+            images = iter(
+                [
+                    sequence.single_frame(
+                        state,
+                        fps,
+                        pipeline=choice.pipeline,
+                        defines=choice.defines,
+                        warmup=warmup_from_args(args),
+                        still=choice.still,
+                        progress=True,
+                    )
+                ]
+            )
         else:
             images = sequence.frames(state, count, fps, pipeline=choice.pipeline, defines=choice.defines)
         if count:
@@ -77,17 +105,17 @@ def _write_frames(args, state, images, count, fps: float, what: str) -> int:
     """The frame (the last of a --state's frames=N) to --out, or a sequence to --out-dir."""
     if args.out_dir is None:
         # one frame: a --state with the page's frames=N shows the last of its N frames
-        image = None
-        for image in images:
-            pass
+        *_, image = images
         path = save_png(image, args.out)
         print(f"wrote {path} ({state.width}x{state.height}, z={state.z:g}, seed={state.seed}, {what})")
         return 0
     out_dir = Path(args.out_dir)
     for index, image in enumerate(images):
         save_png(image, out_dir / f"frame_{index:04d}.png")
-    print(f"wrote {count} frames to {out_dir} ({state.width}x{state.height}, "
-          f"dt=1/{fps:g} s, speed={state.speed:g} m/s, {what})")
+    print(
+        f"wrote {count} frames to {out_dir} ({state.width}x{state.height}, "
+        f"dt=1/{fps:g} s, speed={state.speed:g} m/s, {what})"
+    )
     return 0
 
 
@@ -97,17 +125,25 @@ def build_parser() -> OneLineParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     sub.required = True
 
-    render = sub.add_parser("render", help="render a frame (or a fixed-clock sequence) to PNG",
-                            description="Render a frame, or a sequence on a fixed clock, to PNG files "
-                                        "(PNG only). Large frames render in tiles: Ctrl-C stops within "
-                                        "about a second, and a terminal shows a progress bar.")
+    render = sub.add_parser(
+        "render",
+        help="render a frame (or a fixed-clock sequence) to PNG",
+        description="Render a frame, or a sequence on a fixed clock, to PNG files "
+        "(PNG only). Large frames render in tiles: Ctrl-C stops within "
+        "about a second, and a terminal shows a progress bar.",
+    )
     add_state_arguments(render)
     add_pipeline_arguments(render)
-    render.add_argument("--out", type=png_path,
-                        help=f"output file, PNG only: the name must end in .png (default {DEFAULT_OUT})")
+    render.add_argument(
+        "--out", type=png_path, help=f"output file, PNG only: the name must end in .png (default {DEFAULT_OUT})"
+    )
     render.add_argument("--frames", type=positive_int, help="render N frames on a fixed clock")
-    render.add_argument("--fps", type=positive_float, default=60.0,
-                        help="sequence clock: time = frame/fps, z advances speed/fps (default 60)")
+    render.add_argument(
+        "--fps",
+        type=positive_float,
+        default=60.0,
+        help="sequence clock: time = frame/fps, z advances speed/fps (default 60)",
+    )
     render.add_argument("--out-dir", type=output_folder, help="folder for a sequence's frame_NNNN.png files")
     add_film_arguments(render)
     add_cluster_arguments(render, "film or the --frames sequence")
@@ -141,7 +177,7 @@ def main(argv: list[str] | None = None) -> int:
     _restore_ctrl_c()
     parser = build_parser()
     try:
-        args = parser.parse_args(argv)     # --define and --factor read shaders/settings.glsl
+        args = parser.parse_args(argv)  # --define and --factor read shaders/settings.glsl
     except ShaderFolderError as exc:
         sys.stderr.write(f"bloom-passage: error: {exc}\n")
         return 1
@@ -163,11 +199,15 @@ def main(argv: list[str] | None = None) -> int:
         elif isinstance(exc, (GLUnavailable, ShaderFolderError, parallel.RayMissing, parallel.WorkerError)):
             sys.stderr.write(f"{name}: {exc}\n")
         elif isinstance(exc, OSError):
-            sys.stderr.write(f"{name}: error: {exc.strerror or exc}"
-                             + (f": {exc.filename}" if exc.filename else "") + "\n")
+            sys.stderr.write(
+                f"{name}: error: {exc.strerror or exc}" + (f": {exc.filename}" if exc.filename else "") + "\n"
+            )
         else:
-            sys.stderr.write(f"{name}: internal error: {type(exc).__name__}: {exc}"
-                             + ("" if verbose else " (--verbose prints the traceback)") + "\n")
+            sys.stderr.write(
+                f"{name}: internal error: {type(exc).__name__}: {exc}"
+                + ("" if verbose else " (--verbose prints the traceback)")
+                + "\n"
+            )
         return 1
 
 

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import enum
 import functools
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping
 
 from .manifest import load_manifest, manifest_path, parse_field
 from .resources import ShaderFolderError, shader_dir
@@ -53,7 +53,9 @@ def contract_defines(manifest: Mapping, program: str) -> list[tuple[str, int]]:
     out = []
     for group in manifest["programs"][program].get("contract", []):
         if group not in contract:
-            raise ShaderFolderError(f"manifest: program {program!r} takes contract group {group!r}, which is not defined")
+            raise ShaderFolderError(
+                f"manifest: program {program!r} takes contract group {group!r}, which is not defined"
+            )
         spec = contract[group]
         if isinstance(spec, list):
             out += [(f"{group}_{name.upper()}", i) for i, name in enumerate(spec)]
@@ -80,7 +82,7 @@ def _group(group: str, directory: Path | None, kind: type):
 
 @functools.lru_cache(maxsize=8)
 def _cached_contract(directory: Path) -> dict:
-    return load_manifest(directory).get("contract", {})      # checked by the manifest's schema
+    return load_manifest(directory).get("contract", {})  # checked by the manifest's schema
 
 
 def enum_of(group: str, directory: Path | None = None) -> type[enum.IntEnum]:

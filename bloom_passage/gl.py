@@ -11,8 +11,7 @@ class GLUnavailable(RuntimeError):
 
 
 def _missing_library() -> str | None:
-    for lib, package in (("EGL", "libegl1 (and libegl-mesa0)"), ("GL", "libgl1 / libopengl0"),
-                         ("gbm", "libgbm1")):
+    for lib, package in (("EGL", "libegl1 (and libegl-mesa0)"), ("GL", "libgl1 / libopengl0"), ("gbm", "libgbm1")):
         if ctypes.util.find_library(lib) is None:
             return f"lib{lib}.so ({package})"
     return None
@@ -29,13 +28,17 @@ def create_context():
 
     missing = _missing_library()
     if missing:
-        raise GLUnavailable(f"no headless OpenGL: system library {missing} is not installed "
-                            "(Debian: apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri)")
+        raise GLUnavailable(
+            f"no headless OpenGL: system library {missing} is not installed "
+            "(Debian: apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri)"
+        )
     try:
         ctx = moderngl.create_context(standalone=True, backend="egl", require=330)
-    except Exception as exc:  # moderngl raises plain Exception for EGL failures
-        raise GLUnavailable(f"no headless OpenGL: EGL context creation failed ({exc}); "
-                            "install Mesa's EGL driver (libegl-mesa0, libgl1-mesa-dri)") from None
+    except Exception as exc:  # noqa: BLE001 - moderngl raises plain Exception for EGL failures
+        raise GLUnavailable(
+            f"no headless OpenGL: EGL context creation failed ({exc}); "
+            "install Mesa's EGL driver (libegl-mesa0, libgl1-mesa-dri)"
+        ) from None
     return ctx
 
 

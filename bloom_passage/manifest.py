@@ -38,20 +38,20 @@ import functools
 import json
 import math
 import re
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Mapping
 
 from .resources import ShaderFolderError, plain_name_problem, read_folder_text, shader_dir, shipped_shader_dir
 
 MANIFEST_FILE = "manifest.json"
-TARGET_FORMATS = {"rgba8": "f1", "rgba16f": "f2"}   # a target's format -> numpy read-back dtype
+TARGET_FORMATS = {"rgba8": "f1", "rgba16f": "f2"}  # a target's format -> numpy read-back dtype
 # A target is the output's size, or the march's (temporal upsampling: the output's over UPSAMPLE).
 TARGET_SIZES = ("output", "march")
 TARGET_FILTERS = ("linear", "nearest")
-MAX_PROBE_TARGETS = 8                                # WebGL2 guarantees 4; desktop GL gives 8
-MAX_PROBE_INPUTS = 4                                 # a probe mode's inputs fill one vec4
+MAX_PROBE_TARGETS = 8  # WebGL2 guarantees 4; desktop GL gives 8
+MAX_PROBE_INPUTS = 4  # a probe mode's inputs fill one vec4
 GROUP_PREFIX = "@"
-CONSTANT_PREFIX = "CONST_"                           # a constant NAME's define in GLSL
+CONSTANT_PREFIX = "CONST_"  # a constant NAME's define in GLSL
 CONSTANT_TYPES = ("float", "int")
 # Where Python's repr and JavaScript's String write a number alike (no exponent), so both
 # headers stay byte-identical.
@@ -137,7 +137,7 @@ def constant_defines(manifest: Mapping) -> list[tuple[str, str]]:
     return out
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def shipped_manifest() -> dict:
     """The manifest of the package's own shader folder (not BLOOM_PASSAGE_SHADER_DIR's), read
     once: where Python takes the values it shares with the page at import (constants, the
@@ -163,14 +163,16 @@ def stage_defines() -> dict[str, str]:
 
 # --------------------------------------------------------------------------- the schema
 
+
 class _Refused(Exception):
     def __init__(self, field: str, problem: str):
         super().__init__(problem)
         self.field, self.problem = field, problem
 
 
-def _table(value, field: str, required: tuple[str, ...] = (), optional: tuple[str, ...] = (),
-           open_keys: bool = False) -> dict:
+def _table(
+    value, field: str, required: tuple[str, ...] = (), optional: tuple[str, ...] = (), open_keys: bool = False
+) -> dict:
     if not isinstance(value, dict):
         raise _Refused(field, f"expected a table (a JSON object), got {_kind(value)}")
     for key in required:
@@ -213,8 +215,15 @@ def _entries(table: dict, field: str):
 
 
 def _kind(value) -> str:
-    return {dict: "a table", list: "a list", str: "a string", bool: "true/false", type(None): "null",
-            int: "a number", float: "a number"}.get(type(value), type(value).__name__)
+    return {
+        dict: "a table",
+        list: "a list",
+        str: "a string",
+        bool: "true/false",
+        type(None): "null",
+        int: "a number",
+        float: "a number",
+    }.get(type(value), type(value).__name__)
 
 
 def _plain_names(value, field: str, groups: Mapping | None) -> None:
@@ -293,8 +302,9 @@ def _check_pipelines(pipelines, programs: Mapping) -> None:
                 _string(uniform, f"{at}.inputs", _IDENTIFIER, "a uniform name")
                 target, _, when = _string(source, f"{at}.inputs.{uniform}").partition(":")
                 if target not in known or when not in ("", "previous"):
-                    raise _Refused(f"{at}.inputs.{uniform}", f"{source!r} is not a target of {here} "
-                                                             "('name' or 'name:previous')")
+                    raise _Refused(
+                        f"{at}.inputs.{uniform}", f"{source!r} is not a target of {here} ('name' or 'name:previous')"
+                    )
                 if when and not targets[target].get("history"):
                     raise _Refused(f"{at}.inputs.{uniform}", f"'{target}' keeps no previous frame (no history)")
             for j, target in enumerate(_list(step["outputs"], f"{at}.outputs")):
@@ -318,8 +328,11 @@ def _check_constants(constants) -> None:
             if kind == "int" and not float(value).is_integer():
                 raise _Refused(f"{here}.value", f"an int constant must be whole, got {value!r}")
             if value != 0 and not GLSL_CONSTANT_RANGE[0] <= abs(value) < GLSL_CONSTANT_RANGE[1]:
-                raise _Refused(f"{here}.value", f"a shader constant's magnitude must be 0 or in "
-                                                f"{GLSL_CONSTANT_RANGE[0]:g}..{GLSL_CONSTANT_RANGE[1]:g}, got {value!r}")
+                raise _Refused(
+                    f"{here}.value",
+                    f"a shader constant's magnitude must be 0 or in "
+                    f"{GLSL_CONSTANT_RANGE[0]:g}..{GLSL_CONSTANT_RANGE[1]:g}, got {value!r}",
+                )
 
 
 def _check(manifest) -> None:
@@ -329,7 +342,7 @@ def _check(manifest) -> None:
         _string(line, f"precision[{i}]", _PRECISION, "'<lowp|mediump|highp> <type>'")
     groups = dict(_entries(_table(manifest.get("groups", {}), "groups", open_keys=True), "groups"))
     for name, files in groups.items():
-        _plain_names(files, f"groups.{name}", None)          # groups do not nest
+        _plain_names(files, f"groups.{name}", None)  # groups do not nest
     contract = manifest.get("contract", {})
     _check_contract(contract)
     programs = dict(_entries(_table(manifest["programs"], "programs", open_keys=True), "programs"))

@@ -9,21 +9,22 @@ temporal pipeline is march -> resolve (TAA) -> blur (motion blur and dither) -> 
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, replace
-from typing import Mapping
 
 import numpy as np
 
 from .contract import enum_of
 from .gl import get_context
-from .manifest import TARGET_FORMATS as FORMATS, constants, pipeline_spec
+from .manifest import TARGET_FORMATS as FORMATS
+from .manifest import constants, pipeline_spec
 from .programs import get_program, set_uniforms
 from .renderer import default_tile_side, draw_tiled
 from .settings import resolve, value
 from .state import FrameState
 
 DEFAULT_SHUTTER_ANGLE = 360.0
-STILL_FRAMES = constants()["STILL_FRAMES"]    # a held camera (the paused page) accumulates this many frames, then rests
+STILL_FRAMES = constants()["STILL_FRAMES"]  # a held camera (the paused page) accumulates this many frames, then rests
 
 
 def _upsample(defines: Mapping[str, object]) -> int:
@@ -49,14 +50,19 @@ class Pipeline:
     drawn tile by tile, as Renderer draws them (bit-identical, interruptible after a tile);
     progress=True shows the march pass's tiles."""
 
-    def __init__(self, name: str = "temporal", defines: Mapping[str, object] | None = None,
-                 shutter_angle: float = DEFAULT_SHUTTER_ANGLE, tile_side: int | None = None,
-                 progress: bool = False):
+    def __init__(
+        self,
+        name: str = "temporal",
+        defines: Mapping[str, object] | None = None,
+        shutter_angle: float = DEFAULT_SHUTTER_ANGLE,
+        tile_side: int | None = None,
+        progress: bool = False,
+    ):
 
         self.tile_side = tile_side or default_tile_side()
         self.progress = progress
-        enum_of("END")          # the manifest's contract, read before any shader is assembled (one clear line)
-        spec = pipeline_spec(name)            # ShaderFolderError naming the folder's manifest
+        enum_of("END")  # the manifest's contract, read before any shader is assembled (one clear line)
+        spec = pipeline_spec(name)  # ShaderFolderError naming the folder's manifest
         if not 0.0 <= shutter_angle <= 360.0:
             raise ValueError(f"shutter angle must be in 0..360 degrees, got {shutter_angle:g}")
         self.name = name
@@ -66,8 +72,15 @@ class Pipeline:
         # factor, rounded up (temporal.glsl UPSAMPLE: none without the accumulation).
         self.upsample = _upsample(self.defines)
         self._target_specs = spec["targets"]
-        self._passes = [_Pass(p["name"], get_program(p["program"], {**self.defines, **resolve(p.get("defines"))}),
-                              dict(p.get("inputs", {})), list(p["outputs"])) for p in spec["passes"]]
+        self._passes = [
+            _Pass(
+                p["name"],
+                get_program(p["program"], {**self.defines, **resolve(p.get("defines"))}),
+                dict(p.get("inputs", {})),
+                list(p["outputs"]),
+            )
+            for p in spec["passes"]
+        ]
         self._size = None
         self._textures: dict[str, list] = {}
         self._framebuffers: dict[tuple, object] = {}
@@ -90,15 +103,17 @@ class Pipeline:
         self._textures, self._framebuffers = {}, {}
         for name, spec in self._target_specs.items():
             copies = 2 if spec.get("history") else 1
-            textures = [ctx.texture(self.target_size(name, width, height), 4, dtype=FORMATS[spec["format"]])
-                        for _ in range(copies)]
+            textures = [
+                ctx.texture(self.target_size(name, width, height), 4, dtype=FORMATS[spec["format"]])
+                for _ in range(copies)
+            ]
             for tex in textures:
                 linear = spec.get("filter") == "linear"
                 tex.filter = (ctx.LINEAR, ctx.LINEAR) if linear else (ctx.NEAREST, ctx.NEAREST)
                 tex.repeat_x = tex.repeat_y = False
             self._textures[name] = textures
         self._size = (width, height)
-        self.reset(self.frame_index if self.previous is None else 0)    # a reset(n) before the first frame holds
+        self.reset(self.frame_index if self.previous is None else 0)  # a reset(n) before the first frame holds
 
     def target_size(self, name: str, width: int, height: int) -> tuple[int, int]:
         """A target's size for an output of width x height."""
@@ -121,10 +136,17 @@ class Pipeline:
         previous = self.previous or state
         uniforms = state.uniforms()
         held = (previous.z, previous.time, previous.gaze) == (state.z, state.time, state.gaze)
-        uniforms.update({"u_frameIndex": self.frame_index, "u_prevCamZ": float(previous.z),
-                         "u_prevGaze": tuple(float(g) for g in previous.gaze), "u_prevTime": float(previous.time),
-                         "u_historyValid": int(self.previous is not None), "u_held": int(held),
-                         "u_shutter": self.shutter})
+        uniforms.update(
+            {
+                "u_frameIndex": self.frame_index,
+                "u_prevCamZ": float(previous.z),
+                "u_prevGaze": tuple(float(g) for g in previous.gaze),
+                "u_prevTime": float(previous.time),
+                "u_historyValid": int(self.previous is not None),
+                "u_held": int(held),
+                "u_shutter": self.shutter,
+            }
+        )
         return uniforms
 
     def run_pass(self, index: int, uniforms: dict) -> None:
@@ -145,7 +167,7 @@ class Pipeline:
     def end_frame(self, state: FrameState) -> None:
         for copies in self._textures.values():
             if len(copies) == 2:
-                copies.reverse()        # this frame's becomes the previous one
+                copies.reverse()  # this frame's becomes the previous one
         self.previous = state
         self.frame_index += 1
 

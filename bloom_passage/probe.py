@@ -7,8 +7,8 @@ which fields to which slots is the manifest's contract, so callers ask for field
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import replace
-from typing import Mapping
 
 import numpy as np
 
@@ -32,8 +32,14 @@ class Probe:
     (cam_z is z's older name). detail_shell: evaluate heads in detail this far outside
     their bound (the renderer passes the pixel-cone width)."""
 
-    def __init__(self, state: FrameState | None = None, *, defines: Mapping[str, object] | None = None,
-                 detail_shell: float = 0.0, **fields):
+    def __init__(
+        self,
+        state: FrameState | None = None,
+        *,
+        defines: Mapping[str, object] | None = None,
+        detail_shell: float = 0.0,
+        **fields,
+    ):
         if "cam_z" in fields:
             fields["z"] = fields.pop("cam_z")
         self.state = replace(state or FrameState(), **fields).validate()
@@ -55,7 +61,7 @@ class Probe:
         slots = self._run(spec.index, packed, targets)
         out = {}
         for f in spec.fields:
-            values = slots[:, f.slot:f.slot + f.size]
+            values = slots[:, f.slot : f.slot + f.size]
             if f.integer:
                 out[f.name] = np.rint(values[:, 0]).astype(np.int64)
             else:
@@ -68,8 +74,9 @@ class Probe:
         if n == 0:
             return np.zeros((0, 4 * targets), np.float32)
         if n > _CHUNK:
-            return np.concatenate([self._run(mode_index, packed[start:start + _CHUNK], targets)
-                                   for start in range(0, n, _CHUNK)])
+            return np.concatenate(
+                [self._run(mode_index, packed[start : start + _CHUNK], targets) for start in range(0, n, _CHUNK)]
+            )
         width = min(n, _ROW)
         height = -(-n // width)
         grid = np.zeros((height * width, 4), np.float32)
@@ -91,8 +98,12 @@ class Probe:
             vao = ctx.vertex_array(prog, [])
             vao.render(mode=ctx.TRIANGLES, vertices=3)
             vao.release()
-            parts = [np.frombuffer(fbo.read(components=4, attachment=i, dtype="f4"), np.float32)
-                     .reshape(height * width, 4)[:n] for i in range(targets)]
+            parts = [
+                np.frombuffer(fbo.read(components=4, attachment=i, dtype="f4"), np.float32).reshape(height * width, 4)[
+                    :n
+                ]
+                for i in range(targets)
+            ]
             return np.concatenate(parts, axis=1)
         finally:
             fbo.release()

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import functools
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Mapping
 
 from .assembly import ShaderCompileError, assemble_program
 from .gl import get_context

@@ -11,8 +11,9 @@ import time
 STAGE_LINE_SECONDS = 10.0
 
 
-def progress(iterable, total: int, desc: str, unit: str = "it", stages: bool = False, label=None,
-             percent: bool = False):
+def progress(
+    iterable, total: int, desc: str, unit: str = "it", stages: bool = False, label=None, percent: bool = False
+):
     """A progress bar on a terminal (stderr), which stays when the loop ends. Off a terminal
     lines to stderr instead: with stages=True one per item (label(item) names it); with
     percent=True one per 10% with the rate and the time left; else one as the loop starts,
@@ -43,7 +44,7 @@ def _progress_lines(iterable, total: int, desc: str, unit: str, interval: float,
 
 def _percent_lines(iterable, total: int, desc: str, unit: str):
     start = time.monotonic()
-    reported = 0                                   # tenths already reported
+    reported = 0  # tenths already reported
     for done, item in enumerate(iterable, 1):
         yield item
         tenths = done * 10 // max(total, 1)
@@ -52,12 +53,13 @@ def _percent_lines(iterable, total: int, desc: str, unit: str):
             elapsed = time.monotonic() - start
             rate = done / elapsed if elapsed > 0 else float("inf")
             eta = (total - done) / rate if rate > 0 else 0.0
-            stage_line(f"{desc}: {done * 100 // total:3d}% ({done}/{total} {unit}s, "
-                       f"{rate:.2f} {unit}/s, ETA {_clock(eta)})")
+            stage_line(
+                f"{desc}: {done * 100 // total:3d}% ({done}/{total} {unit}s, {rate:.2f} {unit}/s, ETA {_clock(eta)})"
+            )
 
 
 def _clock(seconds: float) -> str:
-    seconds = int(round(seconds))
+    seconds = round(seconds)
     return f"{seconds // 3600}:{seconds // 60 % 60:02d}:{seconds % 60:02d}"
 
 

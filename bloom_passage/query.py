@@ -4,7 +4,8 @@ refused queries (tests/data/url-grammar.json) checks on both sides.
 
 - The query is what follows the first `?` (all of the text if there is none), up to `#`;
   pairs are `&`-separated `key=value`, decoded as a form (`%XX` is a byte of UTF-8, and `+`
-  a space, so a plus sign is written `%2B`: `z=+7` is refused, `z=%2B7` is 7). Empty pairs are skipped. A key given twice counts once, its last value.
+  a space, so a plus sign is written `%2B`: `z=+7` is refused, `z=%2B7` is 7). Empty pairs
+  are skipped. A key given twice counts once, its last value.
 - Every key is one of FIELDS; any other, an empty one included, is refused.
 - A number is ASCII decimal: `[+-]?[0-9]+(\\.[0-9]+)?([eE][+-]?[0-9]+)?`, finite. No
   whitespace, `_` separators, hex/binary/octal prefixes, other scripts' digits, `inf`, `nan`,
@@ -30,7 +31,7 @@ from .manifest import constants, stage_defines
 from .sequence import PIPELINES
 from .state import GAZE_LIMIT, MAX_SIZE, SEED_LIMIT, TIME_LIMIT, Z_LIMIT
 
-NUMBER = re.compile(r"[+-]?[0-9]+(?:\.[0-9]+)?(?:[eE][+-]?[0-9]+)?")     # ASCII [0-9], not \d
+NUMBER = re.compile(r"[+-]?[0-9]+(?:\.[0-9]+)?(?:[eE][+-]?[0-9]+)?")  # ASCII [0-9], not \d
 INTEGER = re.compile(r"[+-]?[0-9]+")
 SWITCH = {"1": True, "true": True, "": True, "0": False, "false": False}
 # The page's render scale (the manifest's constants, which web/render-scale.js reads too).
@@ -40,10 +41,10 @@ MAX_FPS = 1000.0
 
 @dataclass(frozen=True)
 class Field:
-    kind: str                     # "number", "integer", "switch" or "choice"
+    kind: str  # "number", "integer", "switch" or "choice"
     low: float | None = None
     high: float | None = None
-    low_open: bool = False        # low itself is refused: (low, high]
+    low_open: bool = False  # low itself is refused: (low, high]
 
     def rule(self) -> str:
         if self.kind == "switch":
@@ -90,7 +91,7 @@ FIELDS = {
     "scale": Field("number", *SCALE_RANGE),
     "paused": Field("switch"),
     "pipeline": Field("choice"),
-    **{stage: Field("switch") for stage in stage_defines()},     # the manifest's stages
+    **{stage: Field("switch") for stage in stage_defines()},  # the manifest's stages
     "fps": Field("number", 0, MAX_FPS, low_open=True),
     "frames": Field("integer", 1),
 }
@@ -99,9 +100,9 @@ PAIRED = ("w", "h")
 
 @dataclass
 class Query:
-    values: dict[str, object]     # key -> value, for the keys accepted
-    texts: dict[str, str]         # key -> its text as given (the last one)
-    problems: list[tuple[str, str]]   # (key, one-line reason), in query order
+    values: dict[str, object]  # key -> value, for the keys accepted
+    texts: dict[str, str]  # key -> its text as given (the last one)
+    problems: list[tuple[str, str]]  # (key, one-line reason), in query order
 
 
 def query_text(query: str) -> str:
@@ -115,14 +116,15 @@ def parse_query(query: str) -> Query:
     """Every pair of the query read by the grammar above; nothing is raised."""
     texts: dict[str, str] = {}
     for key, text in parse_qsl(query_text(query), keep_blank_values=True):
-        texts.pop(key, None)              # the last one counts, in its own place
+        texts.pop(key, None)  # the last one counts, in its own place
         texts[key] = text
     values, problems = {}, []
     for key, text in texts.items():
         field = FIELDS.get(key)
         if key == "":
-            problems.append((key, f"a field without a name; give key=value pairs joined by &, the keys being "
-                                  f"{', '.join(FIELDS)}"))
+            problems.append(
+                (key, f"a field without a name; give key=value pairs joined by &, the keys being {', '.join(FIELDS)}")
+            )
             continue
         if field is None:
             problems.append((key, f"unknown state field {key!r} (known: {', '.join(FIELDS)})"))
@@ -135,8 +137,12 @@ def parse_query(query: str) -> Query:
     given = [key for key in PAIRED if key in texts]
     if len(given) == 1:
         values.pop(given[0], None)
-        problems.append((given[0], f"fields {' and '.join(PAIRED)}: go together (a fixed size is both or neither), "
-                                   f"got {given[0]} alone"))
+        problems.append(
+            (
+                given[0],
+                f"fields {' and '.join(PAIRED)}: go together (a fixed size is both or neither), got {given[0]} alone",
+            )
+        )
     return Query(values, texts, problems)
 
 

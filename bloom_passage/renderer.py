@@ -7,8 +7,9 @@ import ctypes.util
 import functools
 import math
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -18,9 +19,8 @@ from .programs import get_program, set_uniforms
 from .progress import progress
 from .settings import resolve
 
-if TYPE_CHECKING:                    # FrameState's one import path is bloom_passage.state
+if TYPE_CHECKING:  # FrameState's one import path is bloom_passage.state
     from .state import FrameState
-
 
 
 class _ManifestEnum:
@@ -37,7 +37,7 @@ class _ManifestEnum:
         return iter(enum_of(self._group))
 
 
-END = _ManifestEnum("END")           # how a ray ended: END.T_CUTOFF, END.DISTANCE, END.STEP_CAP
+END = _ManifestEnum("END")  # how a ray ended: END.T_CUTOFF, END.DISTANCE, END.STEP_CAP
 
 
 def __getattr__(name: str):
@@ -45,6 +45,7 @@ def __getattr__(name: str):
     if name in ("END_T_CUTOFF", "END_DISTANCE", "END_STEP_CAP"):
         return getattr(END, name.removeprefix("END_"))
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 # A frame larger than one tile is drawn tile by tile, one draw call each, finished before the
 # next: Python handles Ctrl-C only between calls, and one draw of a 2048x2048 frame took 68 s.
@@ -65,7 +66,7 @@ _GL_TIMEOUT_EXPIRED, _GL_WAIT_FAILED = 0x911B, 0x911D
 
 
 def default_tile_side() -> int:
-    text = os.environ.get("LP_NUM_THREADS", "")       # llvmpipe's own thread count, if set
+    text = os.environ.get("LP_NUM_THREADS", "")  # llvmpipe's own thread count, if set
     threads = int(text) if text.isdigit() and int(text) > 0 else (os.cpu_count() or 1)
     return BIN_SIDE * max(2, math.isqrt(2 * threads))
 
@@ -75,8 +76,11 @@ def tiles(width: int, height: int, side: int) -> list[tuple[int, int, int, int]]
     bottom row first; the whole frame when it fits in one."""
     if width <= side and height <= side:
         return [(0, 0, width, height)]
-    return [(x, y, min(side, width - x), min(side, height - y))
-            for y in range(0, height, side) for x in range(0, width, side)]
+    return [
+        (x, y, min(side, width - x), min(side, height - y))
+        for y in range(0, height, side)
+        for x in range(0, width, side)
+    ]
 
 
 @functools.lru_cache(maxsize=1)
@@ -89,9 +93,11 @@ def _sync_functions():
     except (OSError, AttributeError):
         return None
     lookup.restype, lookup.argtypes = ctypes.c_void_p, [ctypes.c_char_p]
-    types = {b"glFenceSync": ctypes.CFUNCTYPE(ctypes.c_void_p, ctypes.c_uint, ctypes.c_uint),
-             b"glClientWaitSync": ctypes.CFUNCTYPE(ctypes.c_uint, ctypes.c_void_p, ctypes.c_uint, ctypes.c_uint64),
-             b"glDeleteSync": ctypes.CFUNCTYPE(None, ctypes.c_void_p)}
+    types = {
+        b"glFenceSync": ctypes.CFUNCTYPE(ctypes.c_void_p, ctypes.c_uint, ctypes.c_uint),
+        b"glClientWaitSync": ctypes.CFUNCTYPE(ctypes.c_uint, ctypes.c_void_p, ctypes.c_uint, ctypes.c_uint64),
+        b"glDeleteSync": ctypes.CFUNCTYPE(None, ctypes.c_void_p),
+    }
     addresses = {name: lookup(name) for name in types}
     if not all(addresses.values()):
         return None
@@ -127,14 +133,13 @@ def draw_tiled(program, fbo, width: int, height: int, side: int, show_progress: 
     ctx = get_context()
     boxes = tiles(width, height, side)
     if show_progress and len(boxes) > 1:
-
         boxes = progress(boxes, len(boxes), f"render {width}x{height}", unit="tile")
     vao = ctx.vertex_array(program, [])
     try:
         for box in boxes:
             fbo.scissor = box
             vao.render(mode=ctx.TRIANGLES, vertices=3)
-            finish_interruptibly(ctx)      # a KeyboardInterrupt lands here, within a poll
+            finish_interruptibly(ctx)  # a KeyboardInterrupt lands here, within a poll
     finally:
         fbo.scissor = None
         vao.release()
@@ -171,7 +176,7 @@ class Renderer:
 
     def __post_init__(self):
         self.defines = resolve(self.defines)
-        enum_of("END")          # the manifest's contract, read before any shader is assembled (one clear line)
+        enum_of("END")  # the manifest's contract, read before any shader is assembled (one clear line)
 
     def _framebuffer(self, width: int, height: int, debug: bool):
         key = (width, height, debug)
@@ -190,7 +195,7 @@ class Renderer:
             defines["BP_DEBUG_OUTPUT"] = 1
         prog = get_program("render", defines)
         set_uniforms(prog, {**state.uniforms(), "u_subpixel": tuple(float(v) for v in subpixel)})
-        fbo, attachments = self._framebuffer(state.width, state.height, debug)
+        fbo, _ = self._framebuffer(state.width, state.height, debug)
         fbo.use()
         fbo.viewport = (0, 0, state.width, state.height)
         draw_tiled(prog, fbo, state.width, state.height, self.tile_side, self.progress)

@@ -10,7 +10,7 @@ import stat
 from pathlib import Path
 
 _PACKAGE = Path(__file__).resolve().parent
-MAX_FILE_BYTES = 1 << 20     # 1 MiB per shader-folder file; the largest, flower.glsl, is 54 KB
+MAX_FILE_BYTES = 1 << 20  # 1 MiB per shader-folder file; the largest, flower.glsl, is 54 KB
 
 
 class ShaderFolderError(RuntimeError):
@@ -79,8 +79,9 @@ def read_folder_text(directory: Path, name: str, limit: int = MAX_FILE_BYTES) ->
         if not stat.S_ISREG(info.st_mode):
             raise ShaderFolderError(f"{path}: not a regular file")
         if info.st_size > limit:
-            raise ShaderFolderError(f"{path}: {info.st_size} bytes, over the {limit >> 10} KiB a shader-folder "
-                                    "file may hold")
+            raise ShaderFolderError(
+                f"{path}: {info.st_size} bytes, over the {limit >> 10} KiB a shader-folder file may hold"
+            )
         with os.fdopen(fd, "rb", closefd=False) as fh:
             data = fh.read(limit + 1)
     except OSError as exc:
@@ -92,9 +93,10 @@ def read_folder_text(directory: Path, name: str, limit: int = MAX_FILE_BYTES) ->
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
-        line = data[:exc.start].count(b"\n") + 1
+        line = data[: exc.start].count(b"\n") + 1
         raise ShaderFolderError(f"{path}:{line}: not UTF-8 text (byte 0x{data[exc.start]:02x})") from None
     if "\x00" in text:
-        raise ShaderFolderError(f"{path}:{text[:text.index(chr(0))].count(chr(10)) + 1}: holds a NUL byte "
-                                "(shader files are text)")
+        raise ShaderFolderError(
+            f"{path}:{text[: text.index(chr(0))].count(chr(10)) + 1}: holds a NUL byte (shader files are text)"
+        )
     return text

@@ -19,26 +19,26 @@ integration). film_settings builds what a film depends on besides the state and 
 
 from __future__ import annotations
 
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field, replace
-from typing import Iterator, Mapping
 
 import numpy as np
 
+from .manifest import pipeline_names
 from .pipeline import STILL_FRAMES, Pipeline, still_frames
 from .probe import Probe
-from .renderer import Renderer
-from .manifest import pipeline_names
 from .progress import progress as progress_bar
+from .renderer import Renderer
 from .state import MAX_SIZE, FrameState
 
 PIPELINES = pipeline_names()
 DEFAULT_PIPELINE = "temporal"
-WARMUP_FRAMES = 16      # flight before a single temporal frame, so it has the history the page would
+WARMUP_FRAMES = 16  # flight before a single temporal frame, so it has the history the page would
 FILM_INSTANTS = 8
 FILM_SUPERSAMPLE = 2
 FILM_SHUTTER_ANGLE = 360.0
-INSTANTS_RANGE = (1, 64)      # film instants per frame: 64 already takes 64 renders a frame
-SUPERSAMPLE_RANGE = (1, 4)    # film supersampling per side: 4 is 16 pixels per pixel
+INSTANTS_RANGE = (1, 64)  # film instants per frame: 64 already takes 64 renders a frame
+SUPERSAMPLE_RANGE = (1, 4)  # film supersampling per side: 4 is 16 pixels per pixel
 
 
 @dataclass(frozen=True)
@@ -50,26 +50,34 @@ class FilmSettings:
     shutter_angle: float = FILM_SHUTTER_ANGLE
     defines: Mapping[str, object] = field(default_factory=lambda: {"BP_PREFILTER": 0})
 
-    def check_size(self, state: FrameState) -> "FilmSettings":
+    def check_size(self, state: FrameState) -> FilmSettings:
         """These settings, if `state` supersampled stays within MAX_SIZE per side; else ValueError."""
         big = (state.width * self.supersample, state.height * self.supersample)
         if max(big) > MAX_SIZE:
-            raise ValueError(f"--supersample {self.supersample} renders {big[0]}x{big[1]}, over the {MAX_SIZE} px "
-                             f"per side limit: --supersample must be in {SUPERSAMPLE_RANGE[0]}.."
-                             f"{max(1, MAX_SIZE // max(state.width, state.height))} at {state.width}x{state.height}")
+            raise ValueError(
+                f"--supersample {self.supersample} renders {big[0]}x{big[1]}, over the {MAX_SIZE} px "
+                f"per side limit: --supersample must be in {SUPERSAMPLE_RANGE[0]}.."
+                f"{max(1, MAX_SIZE // max(state.width, state.height))} at {state.width}x{state.height}"
+            )
         return self
 
 
-def film_settings(instants: int | None = None, supersample: int | None = None, shutter_angle: float | None = None,
-                  defines: Mapping[str, object] | None = None) -> FilmSettings:
+def film_settings(
+    instants: int | None = None,
+    supersample: int | None = None,
+    shutter_angle: float | None = None,
+    defines: Mapping[str, object] | None = None,
+) -> FilmSettings:
     """The film's settings (None: the default), each checked against its range (ValueError
     naming the option), with the march's defines and the prefilter off: the one builder
     every command's film goes through."""
     instants = FILM_INSTANTS if instants is None else instants
     supersample = FILM_SUPERSAMPLE if supersample is None else supersample
     shutter_angle = FILM_SHUTTER_ANGLE if shutter_angle is None else shutter_angle
-    for option, value, (low, high) in (("--instants", instants, INSTANTS_RANGE),
-                                       ("--supersample", supersample, SUPERSAMPLE_RANGE)):
+    for option, value, (low, high) in (
+        ("--instants", instants, INSTANTS_RANGE),
+        ("--supersample", supersample, SUPERSAMPLE_RANGE),
+    ):
         if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
             raise ValueError(f"{option} must be an integer in {low}..{high}, got {value!r}")
     if not 0.0 < shutter_angle <= 360.0:
@@ -92,28 +100,37 @@ def film_offsets(instants: int) -> np.ndarray:
     (one instant: the centre itself). The points are the GLSL's own (temporal.glsl halton23,
     the TAA jitter's sequence, float32), evaluated through the probe: a GL context is needed."""
     points = Probe().halton(np.arange(instants)).astype(np.float64)
-    return points - points.mean(axis=0) if instants else points       # none: (0, 2), no mean to take
+    return points - points.mean(axis=0) if instants else points  # none: (0, 2), no mean to take
 
 
-def frames(state: FrameState, count: int, fps: float, *, pipeline: str = DEFAULT_PIPELINE,
-           defines=None, renderer=None, start: int = 0, warmup: int = 0,
-           progress: bool = False) -> Iterator[np.ndarray]:
+def frames(
+    state: FrameState,
+    count: int,
+    fps: float,
+    *,
+    pipeline: str = DEFAULT_PIPELINE,
+    defines=None,
+    renderer=None,
+    start: int = 0,
+    warmup: int = 0,
+    progress: bool = False,
+) -> Iterator[np.ndarray]:
     """RGB uint8 frames start .. start+count-1 of the fixed-clock sequence from `state`; a
     temporal pipeline first flies `warmup` frames before `start` to build its history.
     progress=True: one progress bar (or line) over the warm-up and the frames together."""
     if pipeline not in PIPELINES:
         raise ValueError(f"--pipeline must be one of {', '.join(PIPELINES)}, got {pipeline!r}")
     warmup = 0 if pipeline == "raw" else warmup
-    state.validate_sequence(start + count, fps, warmup=warmup)   # first and last frame in range, before any
+    state.validate_sequence(start + count, fps, warmup=warmup)  # first and last frame in range, before any
     if pipeline == "raw":
         renderer = renderer or Renderer(defines=defines)
-        draw = lambda k: renderer.render(state.advanced(k, fps))            # noqa: E731
+        draw = lambda k: renderer.render(state.advanced(k, fps))  # noqa: E731
     else:
         runner = Pipeline(pipeline, defines)
-        draw = lambda k: runner.render(on_clock(state, k, fps))             # noqa: E731
+        draw = lambda k: runner.render(on_clock(state, k, fps))  # noqa: E731
     clock = range(start - warmup, start + count)
     drawn = ((k, draw(k)) for k in clock)
-    if progress:                     # counts frames drawn, so nothing shows before the first is
+    if progress:  # counts frames drawn, so nothing shows before the first is
         flight = f" ({warmup} warm-up frames, then {count})" if warmup else ""
         drawn = progress_bar(drawn, len(clock), f"render {state.width}x{state.height}{flight}", unit="frame")
     for k, image in drawn:
@@ -129,26 +146,42 @@ def on_clock(state: FrameState, k: float, fps: float) -> FrameState:
     return replace(at, time=max(at.time, 0.0))
 
 
-def single_frame(state: FrameState, fps: float, *, pipeline: str = DEFAULT_PIPELINE, defines=None,
-                 warmup: int = WARMUP_FRAMES, still: bool = False, renderer=None,
-                 progress: bool = False) -> np.ndarray:
+def single_frame(
+    state: FrameState,
+    fps: float,
+    *,
+    pipeline: str = DEFAULT_PIPELINE,
+    defines=None,
+    warmup: int = WARMUP_FRAMES,
+    still: bool = False,
+    renderer=None,
+    progress: bool = False,
+) -> np.ndarray:
     """The frame the page shows at `state`: raw, or temporal after `warmup` frames of flight
     on the fixed clock (or, with `still`, after the held camera's history has converged, as
     the paused page shows it); progress=True: one bar (or line) over all the frames drawn."""
     if still and pipeline != "raw":
         held = still_frames(Pipeline(pipeline, defines), state, STILL_FRAMES)
         if progress:
-            held = progress_bar(held, STILL_FRAMES, f"render {state.width}x{state.height} (held camera)",
-                                unit="frame")
+            held = progress_bar(held, STILL_FRAMES, f"render {state.width}x{state.height} (held camera)", unit="frame")
         return list(held)[-1]
-    *_, image = frames(state, 1, fps, pipeline=pipeline, defines=defines, renderer=renderer, warmup=warmup,
-                       progress=progress)           # run to the end, so the progress says it is done
+    *_, image = frames(
+        state, 1, fps, pipeline=pipeline, defines=defines, renderer=renderer, warmup=warmup, progress=progress
+    )  # run to the end, so the progress says it is done
     return image
 
 
-def film_frame(renderer, state: FrameState, k: int, fps: float, *, instants: int = FILM_INSTANTS,
-               supersample: int = FILM_SUPERSAMPLE, shutter_angle: float = FILM_SHUTTER_ANGLE,
-               offsets: bool = True) -> np.ndarray:
+def film_frame(
+    renderer,
+    state: FrameState,
+    k: int,
+    fps: float,
+    *,
+    instants: int = FILM_INSTANTS,
+    supersample: int = FILM_SUPERSAMPLE,
+    shutter_angle: float = FILM_SHUTTER_ANGLE,
+    offsets: bool = True,
+) -> np.ndarray:
     """Frame k of the film: the mean over its instants of frames rendered at supersample x
     the size, each with its film_offsets offset, and box-filtered down (display values,
     rounded once at the end). offsets=False: every instant samples the cells' centres (the
@@ -162,14 +195,22 @@ def film_frame(renderer, state: FrameState, k: int, fps: float, *, instants: int
     return np.clip(np.rint(total / instants), 0, 255).astype(np.uint8)
 
 
-def film_frames(state: FrameState, count: int, fps: float, film: FilmSettings | None = None, *,
-                start: int = 0) -> Iterator[np.ndarray]:
+def film_frames(
+    state: FrameState, count: int, fps: float, film: FilmSettings | None = None, *, start: int = 0
+) -> Iterator[np.ndarray]:
     """Frames start .. start+count-1 of the film (film_settings() when None), rendered with
     the film's own defines."""
     film = film or film_settings()
     film.check_size(state)
-    state.validate_sequence(start + count + 1, fps)     # the last instant is within frame start+count
+    state.validate_sequence(start + count + 1, fps)  # the last instant is within frame start+count
     renderer = Renderer(defines=film.defines)
     for k in range(start, start + count):
-        yield film_frame(renderer, state, k, fps, instants=film.instants, supersample=film.supersample,
-                         shutter_angle=film.shutter_angle)
+        yield film_frame(
+            renderer,
+            state,
+            k,
+            fps,
+            instants=film.instants,
+            supersample=film.supersample,
+            shutter_angle=film.shutter_angle,
+        )

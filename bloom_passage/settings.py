@@ -16,9 +16,9 @@ import functools
 import math
 import numbers
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping
 
 from .resources import ShaderFolderError, read_folder_text, shader_dir
 
@@ -30,8 +30,8 @@ SWITCH_ROLES = ("addition", "variant", "switch")
 @dataclass(frozen=True)
 class Setting:
     name: str
-    kind: str            # "float", "int" or "switch"
-    role: str            # "tuning" for valued settings, else one of SWITCH_ROLES
+    kind: str  # "float", "int" or "switch"
+    role: str  # "tuning" for valued settings, else one of SWITCH_ROLES
     default: float | int
     low: float | int
     high: float | int
@@ -118,8 +118,9 @@ def resolve(defines: Mapping[str, object] | None, directory: Path | None = None)
     out = {}
     for name, value in (defines or {}).items():
         if name not in table:
-            raise ValueError(f"unknown setting {name} (the settings are listed in "
-                             f"{(directory or shader_dir()) / SETTINGS_FILE})")
+            raise ValueError(
+                f"unknown setting {name} (the settings are listed in {(directory or shader_dir()) / SETTINGS_FILE})"
+            )
         out[name] = table[name].check(value)
     return out
 

@@ -13,11 +13,11 @@ from .manifest import constants
 # The defaults and limits the page shares: their one home is shaders/manifest.json
 # "constants" (each with its comment there; web/constants.js reads the same).
 _SHARED = constants()
-DEFAULT_SPEED = _SHARED["DEFAULT_SPEED"]      # m/s, the article's flight speed
-DEFAULT_NEAR = _SHARED["DEFAULT_NEAR"]        # SPEC §2 d_near, "Near bloom"
-DEFAULT_FAR = _SHARED["DEFAULT_FAR"]          # SPEC §2 d_far, "Far bud limit"
-MAX_SIZE = _SHARED["MAX_SIZE"]                # pixels per side
-SEED_LIMIT = _SHARED["SEED_LIMIT"]            # seeds are 0..SEED_LIMIT-1
+DEFAULT_SPEED = _SHARED["DEFAULT_SPEED"]  # m/s, the article's flight speed
+DEFAULT_NEAR = _SHARED["DEFAULT_NEAR"]  # SPEC §2 d_near, "Near bloom"
+DEFAULT_FAR = _SHARED["DEFAULT_FAR"]  # SPEC §2 d_far, "Far bud limit"
+MAX_SIZE = _SHARED["MAX_SIZE"]  # pixels per side
+SEED_LIMIT = _SHARED["SEED_LIMIT"]  # seeds are 0..SEED_LIMIT-1
 
 # Where float32 (the shader's precision) still renders the scene: measured by
 # `python tools/float32_ranges.py` (96x54, seed 1; README "Accepted ranges"). The finest
@@ -31,9 +31,9 @@ SEED_LIMIT = _SHARED["SEED_LIMIT"]            # seeds are 0..SEED_LIMIT-1
 #   looking sideways, and fog from 1e20 m); the range is the page's drag limit, the look-
 #   ahead target at most 2.5 m off the path (about 37 degrees), so the CLI and the page
 #   accept the same views (both read GAZE_LIMIT from the manifest's constants).
-Z_LIMIT = _SHARED["Z_LIMIT"]                  # |z| <= Z_LIMIT, m
-TIME_LIMIT = _SHARED["TIME_LIMIT"]            # 0 <= time <= TIME_LIMIT, s
-GAZE_LIMIT = _SHARED["GAZE_LIMIT"]            # |gaze| <= GAZE_LIMIT, m
+Z_LIMIT = _SHARED["Z_LIMIT"]  # |z| <= Z_LIMIT, m
+TIME_LIMIT = _SHARED["TIME_LIMIT"]  # 0 <= time <= TIME_LIMIT, s
+GAZE_LIMIT = _SHARED["GAZE_LIMIT"]  # |gaze| <= GAZE_LIMIT, m
 
 
 def range_error(name: str, value: float, shown: str | None = None) -> str | None:
@@ -67,7 +67,7 @@ class FrameState:
     far: float = DEFAULT_FAR
     gaze: tuple[float, float] = (0.0, 0.0)
 
-    def validate(self) -> "FrameState":
+    def validate(self) -> FrameState:
         """This state, or ValueError with a one-line reason naming the field and its range."""
         for name in ("width", "height", "seed"):
             value = getattr(self, name)
@@ -79,8 +79,15 @@ class FrameState:
             raise ValueError(f"seed {error}")
         if not (isinstance(self.gaze, (tuple, list)) and len(self.gaze) == 2):
             raise ValueError(f"gaze must be a pair of numbers (gx, gy), got {self.gaze!r}")
-        for name, value in (("z", self.z), ("time", self.time), ("speed", self.speed), ("near", self.near),
-                            ("far", self.far), ("gaze", self.gaze[0]), ("gaze", self.gaze[1])):
+        for name, value in (
+            ("z", self.z),
+            ("time", self.time),
+            ("speed", self.speed),
+            ("near", self.near),
+            ("far", self.far),
+            ("gaze", self.gaze[0]),
+            ("gaze", self.gaze[1]),
+        ):
             if isinstance(value, bool) or not isinstance(value, numbers.Real):
                 raise ValueError(f"{name} must be a number, got {value!r}")
             if not math.isfinite(value):
@@ -89,8 +96,10 @@ class FrameState:
             if (error := range_error(name, getattr(self, name))) is not None:
                 raise ValueError(f"{name} {error}")
         if math.hypot(*self.gaze) > GAZE_LIMIT:
-            raise ValueError(f"gaze must be at most {GAZE_LIMIT:g} m off the path (length of gx, gy; the "
-                             f"page's drag limit), got {math.hypot(*self.gaze):g}")
+            raise ValueError(
+                f"gaze must be at most {GAZE_LIMIT:g} m off the path (length of gx, gy; the "
+                f"page's drag limit), got {math.hypot(*self.gaze):g}"
+            )
         if self.near < 0:
             raise ValueError(f"near bloom distance must be >= 0, got {self.near:g}")
         if self.near >= self.far:
@@ -99,7 +108,7 @@ class FrameState:
             raise ValueError(f"speed must be >= 0, got {self.speed:g}")
         return self
 
-    def validate_sequence(self, frames: int, fps: float, warmup: int = 0) -> "FrameState":
+    def validate_sequence(self, frames: int, fps: float, warmup: int = 0) -> FrameState:
         """This state, if a fixed-clock sequence of `frames` frames at `fps` from it, after
         `warmup` frames of flight before it, stays in range from its first frame to its last
         (checked before the first is rendered); else ValueError. The wind clock holds at 0
@@ -113,30 +122,36 @@ class FrameState:
         first = self.advanced(-warmup, fps)
         if warmup and not (math.isfinite(first.z) and abs(first.z) <= Z_LIMIT):
             most = math.floor((Z_LIMIT + self.z) * fps / self.speed)
-            raise ValueError(f"--warmup {warmup}: the warm-up flight would start at z {first.z:g} m, beyond the "
-                             f"range {-Z_LIMIT:g}..{Z_LIMIT:g} m; --warmup must be in 0..{most} from z {self.z:g} "
-                             f"at {self.speed:g} m/s and {fps:g} fps")
+            raise ValueError(
+                f"--warmup {warmup}: the warm-up flight would start at z {first.z:g} m, beyond the "
+                f"range {-Z_LIMIT:g}..{Z_LIMIT:g} m; --warmup must be in 0..{most} from z {self.z:g} "
+                f"at {self.speed:g} m/s and {fps:g} fps"
+            )
         if frames <= 1:
             return self
         last = self.advanced(frames - 1, fps)
         span = f"{frames} frames at {fps:g} fps (--frames, --fps) from time {self.time:g} s, z {self.z:g} m"
         if not (math.isfinite(last.time) and last.time <= TIME_LIMIT):
-            raise ValueError(f"{span} ends at time {last.time:g} s, beyond the clock's range 0..{TIME_LIMIT:g} s "
-                             "(raise --fps or lower --frames)")
+            raise ValueError(
+                f"{span} ends at time {last.time:g} s, beyond the clock's range 0..{TIME_LIMIT:g} s "
+                "(raise --fps or lower --frames)"
+            )
         if not (math.isfinite(last.z) and abs(last.z) <= Z_LIMIT):
-            raise ValueError(f"{span} ends at z {last.z:g} m, beyond the range {-Z_LIMIT:g}..{Z_LIMIT:g} m "
-                             "(lower --speed or --frames)")
+            raise ValueError(
+                f"{span} ends at z {last.z:g} m, beyond the range {-Z_LIMIT:g}..{Z_LIMIT:g} m "
+                "(lower --speed or --frames)"
+            )
         return self
 
     @classmethod
-    def from_mapping(cls, values: dict) -> "FrameState":
+    def from_mapping(cls, values: dict) -> FrameState:
         """A state from its fields by name (as JSON holds them: gaze as a list)."""
         values = dict(values)
         if "gaze" in values:
             values["gaze"] = tuple(values["gaze"])
         return cls(**values).validate()
 
-    def advanced(self, frame: int, fps: float) -> "FrameState":
+    def advanced(self, frame: int, fps: float) -> FrameState:
         """The state at frame index `frame` of a fixed-clock sequence starting here."""
         return replace(self, time=self.time + frame / fps, z=self.z + self.speed * frame / fps)
 
@@ -151,4 +166,3 @@ class FrameState:
             "u_near": float(self.near),
             "u_far": float(self.far),
         }
-

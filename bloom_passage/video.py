@@ -29,35 +29,52 @@ from pathlib import Path
 import numpy as np
 
 from . import parallel, sequence
-from .cliutil import (add_cluster_arguments, add_film_arguments, add_pipeline_arguments, add_state_arguments,
-                      add_verbose_argument, backend_from_args, film_from_args, nonnegative_int, output_file,
-                      pipeline_from_args, positive_float, positive_int, refuse_with_film, state_from_args)
+from .cliutil import (
+    add_cluster_arguments,
+    add_film_arguments,
+    add_pipeline_arguments,
+    add_state_arguments,
+    add_verbose_argument,
+    backend_from_args,
+    film_from_args,
+    nonnegative_int,
+    output_file,
+    pipeline_from_args,
+    positive_float,
+    positive_int,
+    refuse_with_film,
+    state_from_args,
+)
 from .progress import progress
 from .state import TIME_LIMIT, FrameState
 
 DEFAULT_SECONDS = 2.0
 DEFAULT_FPS = 60.0
-DEFAULT_GIF_FPS = 25.0        # GIF delays are whole hundredths: 60 fps cannot be written
-FPS_RANGE = (1.0, 1000.0)     # what the containers are asked to hold (a rational of the fps)
-MIN_GIF_DELAY = 2             # hundredths; browsers play shorter delays as 0.1 s
+DEFAULT_GIF_FPS = 25.0  # GIF delays are whole hundredths: 60 fps cannot be written
+FPS_RANGE = (1.0, 1000.0)  # what the containers are asked to hold (a rational of the fps)
+MIN_GIF_DELAY = 2  # hundredths; browsers play shorter delays as 0.1 s
 
 # BT.709 matrix, limited range, and the tags that say so (setparams: the stream is tagged
 # from the frames), so that players do not guess.
-BT709 = ["-vf", "scale=out_color_matrix=bt709:out_range=tv,"
-                "setparams=colorspace=bt709:color_primaries=bt709:color_trc=bt709"]
+BT709 = [
+    "-vf",
+    "scale=out_color_matrix=bt709:out_range=tv,setparams=colorspace=bt709:color_primaries=bt709:color_trc=bt709",
+]
 # A palette per frame from the frame's own colours; Bayer dither stays put from frame to
 # frame where error diffusion would crawl, and it compresses better.
-GIF_FILTER = ("split[frame][copy];[copy]palettegen=stats_mode=single:reserve_transparent=0[palette];"
-              "[frame][palette]paletteuse=new=1:dither=bayer:bayer_scale=3")
+GIF_FILTER = (
+    "split[frame][copy];[copy]palettegen=stats_mode=single:reserve_transparent=0[palette];"
+    "[frame][palette]paletteuse=new=1:dither=bayer:bayer_scale=3"
+)
 
 
 @dataclass(frozen=True)
 class Format:
-    label: str                              # what the summary line calls it
+    label: str  # what the summary line calls it
     codec: str
     pixelformat: str
-    even_sides: bool                        # yuv420p: chroma is one sample per 2x2 pixels
-    crf_range: tuple[int, int] | None       # the encoder's constant-quality scale
+    even_sides: bool  # yuv420p: chroma is one sample per 2x2 pixels
+    crf_range: tuple[int, int] | None  # the encoder's constant-quality scale
     default_crf: int | None
     muxer: str
 
@@ -87,12 +104,12 @@ class Plan:
     state: FrameState
     count: int
     fps: float
-    pipeline: str | None                    # None: the film
-    film: sequence.FilmSettings | None      # the film's settings, or None: a pipeline
-    defines: dict                           # a pipeline's stages and --define (the film has its own)
+    pipeline: str | None  # None: the film
+    film: sequence.FilmSettings | None  # the film's settings, or None: a pipeline
+    defines: dict  # a pipeline's stages and --define (the film has its own)
     crf: int | None
     loop: bool
-    pad: tuple[int, int]                    # columns, rows added at the right and bottom
+    pad: tuple[int, int]  # columns, rows added at the right and bottom
 
     @property
     def size(self) -> tuple[int, int]:
@@ -112,7 +129,7 @@ def plan_from_args(args) -> Plan:
         shown = repr(out.suffix) if out.suffix else "none"
         raise ValueError(f"--out {out}: unknown extension ({shown}); use .mp4 (H.264), .webm (VP9) or .gif")
     try:
-        output_file(args.out)                   # the same checks as every command's outputs
+        output_file(args.out)  # the same checks as every command's outputs
     except argparse.ArgumentTypeError as exc:
         raise ValueError(f"--out {out}: {exc}") from None
 
@@ -126,9 +143,11 @@ def plan_from_args(args) -> Plan:
     if not FPS_RANGE[0] <= fps <= FPS_RANGE[1]:
         raise ValueError(f"--fps for a video must be in {FPS_RANGE[0]:g}..{FPS_RANGE[1]:g}, got {fps:g}")
     if gif and not _gif_fps_ok(fps):
-        raise ValueError(f"--fps {fps:g} cannot be a .gif: GIF frame delays are whole hundredths of a "
-                         f"second of at least {MIN_GIF_DELAY}, so --fps must be 100/n for a whole "
-                         f"n >= {MIN_GIF_DELAY} (50, 25, 20, 12.5, 10, ...)")
+        raise ValueError(
+            f"--fps {fps:g} cannot be a .gif: GIF frame delays are whole hundredths of a "
+            f"second of at least {MIN_GIF_DELAY}, so --fps must be 100/n for a whole "
+            f"n >= {MIN_GIF_DELAY} (50, 25, 20, 12.5, 10, ...)"
+        )
 
     if args.frames is not None:
         count = args.frames
@@ -136,10 +155,9 @@ def plan_from_args(args) -> Plan:
         seconds = DEFAULT_SECONDS if args.seconds is None else args.seconds
         if seconds > TIME_LIMIT:
             raise ValueError(f"--seconds must be in (0, {TIME_LIMIT:g}] (the wind clock's range), got {seconds:g}")
-        count = int(round(seconds * fps))
+        count = round(seconds * fps)
         if count < 1:
-            raise ValueError(f"--seconds {seconds:g} at {fps:g} fps is less than one frame "
-                             f"(at least {1 / fps:.4g} s)")
+            raise ValueError(f"--seconds {seconds:g} at {fps:g} fps is less than one frame (at least {1 / fps:.4g} s)")
 
     choice = pipeline_from_args(args)
     if args.film:
@@ -156,21 +174,33 @@ def plan_from_args(args) -> Plan:
         crf = fmt.default_crf if args.crf is None else args.crf
         low, high = fmt.crf_range
         if not low <= crf <= high:
-            raise ValueError(f"--crf for {out.suffix.lower()} must be in {low}..{high} "
-                             f"(lower is better), got {crf}")
+            raise ValueError(f"--crf for {out.suffix.lower()} must be in {low}..{high} (lower is better), got {crf}")
     if args.no_loop and not gif:
         raise ValueError("--no-loop is for .gif; .mp4 and .webm players choose whether to loop")
 
     pad = (0, 0)
     odd = fmt.even_sides and (state.width % 2 or state.height % 2)
     if odd and not args.pad:
-        raise ValueError(f"--width/--height {state.width}x{state.height}: {out.suffix.lower()} is yuv420p, "
-                         "which needs even sides (one chroma sample per 2x2 pixels); give an even size, "
-                         "or --pad to repeat the last column/row")
+        raise ValueError(
+            f"--width/--height {state.width}x{state.height}: {out.suffix.lower()} is yuv420p, "
+            "which needs even sides (one chroma sample per 2x2 pixels); give an even size, "
+            "or --pad to repeat the last column/row"
+        )
     if odd:
         pad = (state.width % 2, state.height % 2)
-    return Plan(out=out, fmt=fmt, state=state, count=count, fps=fps, pipeline=pipeline, film=film,
-                defines=choice.defines, crf=crf, loop=not args.no_loop, pad=pad)
+    return Plan(
+        out=out,
+        fmt=fmt,
+        state=state,
+        count=count,
+        fps=fps,
+        pipeline=pipeline,
+        film=film,
+        defines=choice.defines,
+        crf=crf,
+        loop=not args.no_loop,
+        pad=pad,
+    )
 
 
 def source_frames(plan: Plan):
@@ -186,8 +216,9 @@ def task_frames(plan: Plan, runner, desc: str = "video"):
     finished tasks."""
     if plan.film is not None:
         return parallel.film_frames(runner, plan.state, plan.count, plan.fps, plan.film, desc=desc)
-    return parallel.frames(runner, plan.state, plan.count, plan.fps, pipeline=plan.pipeline, defines=plan.defines,
-                           desc=desc)
+    return parallel.frames(
+        runner, plan.state, plan.count, plan.fps, pipeline=plan.pipeline, defines=plan.defines, desc=desc
+    )
 
 
 def _padded(image: np.ndarray, pad: tuple[int, int]) -> np.ndarray:
@@ -206,7 +237,9 @@ class _Abandon(BaseException):
 
 def _encoder_failure(plan: Plan, exc: Exception) -> EncoderError:
     text = str(exc).strip()
-    return EncoderError(f"ffmpeg could not write {plan.out.name}: {text.splitlines()[0] if text else type(exc).__name__}")
+    return EncoderError(
+        f"ffmpeg could not write {plan.out.name}: {text.splitlines()[0] if text else type(exc).__name__}"
+    )
 
 
 def _open_encoder(path: Path, plan: Plan):
@@ -216,12 +249,18 @@ def _open_encoder(path: Path, plan: Plan):
     import imageio_ffmpeg
 
     encoder = imageio_ffmpeg.write_frames(
-        str(path), plan.size, pix_fmt_in="rgb24", pix_fmt_out=plan.fmt.pixelformat,
-        fps=Fraction(plan.fps).limit_denominator(1001), quality=None, codec=plan.fmt.codec,
-        macro_block_size=1,                      # never let the writer rescale; sizes are ours
+        str(path),
+        plan.size,
+        pix_fmt_in="rgb24",
+        pix_fmt_out=plan.fmt.pixelformat,
+        fps=Fraction(plan.fps).limit_denominator(1001),
+        quality=None,
+        codec=plan.fmt.codec,
+        macro_block_size=1,  # never let the writer rescale; sizes are ours
         ffmpeg_log_level="error",
-        output_params=[*plan.fmt.output_params(plan.crf, plan.loop), "-f", plan.fmt.muxer])
-    encoder.send(None)                           # starts ffmpeg
+        output_params=[*plan.fmt.output_params(plan.crf, plan.loop), "-f", plan.fmt.muxer],
+    )
+    encoder.send(None)  # starts ffmpeg
     return encoder
 
 
@@ -232,7 +271,7 @@ def _temporary_beside(out: Path) -> Path:
     os.close(handle)
     umask = os.umask(0)
     os.umask(umask)
-    os.chmod(name, 0o666 & ~umask)               # mkstemp makes it 0600
+    os.chmod(name, 0o666 & ~umask)  # mkstemp makes it 0600
     return Path(name)
 
 
@@ -245,7 +284,7 @@ def encode(plan: Plan, images, *, desc: str | None = "video") -> int:
     temporary = encoder = None
     written = 0
     try:
-        for image in (images if desc is None else progress(images, plan.count, desc, unit="frame", percent=True)):
+        for image in images if desc is None else progress(images, plan.count, desc, unit="frame", percent=True):
             image = np.ascontiguousarray(_padded(image, plan.pad))
             if encoder is None:
                 temporary = _temporary_beside(plan.out)
@@ -261,7 +300,7 @@ def encode(plan: Plan, images, *, desc: str | None = "video") -> int:
         if written != plan.count:
             raise EncoderError(f"the frame source gave {written} frames, {plan.count} were planned")
         finishing, encoder = encoder, None
-        finishing.close()                        # ffmpeg flushes and writes the index, we wait
+        finishing.close()  # ffmpeg flushes and writes the index, we wait
         if temporary.stat().st_size == 0:
             raise EncoderError(f"ffmpeg wrote nothing for {plan.out.name}")
         os.replace(temporary, plan.out)
@@ -288,8 +327,10 @@ def run(args) -> int:
 
     if plan.pad != (0, 0):
         width, height = plan.size
-        sys.stderr.write(f"note: {plan.state.width}x{plan.state.height} padded to {width}x{height} "
-                         f"(yuv420p needs even sides; the last column/row is repeated)\n")
+        sys.stderr.write(
+            f"note: {plan.state.width}x{plan.state.height} padded to {width}x{height} "
+            f"(yuv420p needs even sides; the last column/row is repeated)\n"
+        )
     with backend_from_args(args) as runner:
         if args.ray is None:
             count = encode(plan, source_frames(plan))
@@ -298,33 +339,49 @@ def run(args) -> int:
     width, height = plan.size
     size_kb = plan.out.stat().st_size / 1024
     quality = f", crf {plan.crf}" if plan.crf is not None else ("" if plan.loop else ", plays once")
-    print(f"wrote {plan.out} ({plan.fmt.label}{quality}, {count} frames, {width}x{height}, {plan.fps:g} fps = "
-          f"{count / plan.fps:.2f} s, speed {plan.state.speed:g} m/s, {_describe_source(plan)}, {size_kb:.0f} KB)")
+    print(
+        f"wrote {plan.out} ({plan.fmt.label}{quality}, {count} frames, {width}x{height}, {plan.fps:g} fps = "
+        f"{count / plan.fps:.2f} s, speed {plan.state.speed:g} m/s, {_describe_source(plan)}, {size_kb:.0f} KB)"
+    )
     return 0
 
 
 def register(sub) -> None:
     p = sub.add_parser(
-        "video", help="render a flight on the fixed clock to .mp4 (H.264), .webm (VP9) or .gif",
+        "video",
+        help="render a flight on the fixed clock to .mp4 (H.264), .webm (VP9) or .gif",
         description="Render a flight on the fixed clock (frame k at k/fps, as render --frames) and "
-                    "encode it. The format follows the extension of --out.")
+        "encode it. The format follows the extension of --out.",
+    )
     p.add_argument("--out", required=True, help="output file: .mp4 (H.264), .webm (VP9) or .gif")
     length = p.add_mutually_exclusive_group()
-    length.add_argument("--seconds", type=positive_float,
-                        help=f"length in seconds (default {DEFAULT_SECONDS:g}): round(seconds x fps) frames")
+    length.add_argument(
+        "--seconds",
+        type=positive_float,
+        help=f"length in seconds (default {DEFAULT_SECONDS:g}): round(seconds x fps) frames",
+    )
     length.add_argument("--frames", type=positive_int, help="length in frames")
-    p.add_argument("--fps", type=positive_float,
-                   help=f"frames per second of the clock and the file, {FPS_RANGE[0]:g}..{FPS_RANGE[1]:g} "
-                        f"(default {DEFAULT_FPS:g}; .gif: {DEFAULT_GIF_FPS:g}, and it must be 100/n)")
+    p.add_argument(
+        "--fps",
+        type=positive_float,
+        help=f"frames per second of the clock and the file, {FPS_RANGE[0]:g}..{FPS_RANGE[1]:g} "
+        f"(default {DEFAULT_FPS:g}; .gif: {DEFAULT_GIF_FPS:g}, and it must be 100/n)",
+    )
     add_state_arguments(p)
     add_pipeline_arguments(p, warmup=False)
     add_film_arguments(p)
     enc = p.add_argument_group("encoding")
-    enc.add_argument("--crf", type=nonnegative_int,
-                     help="constant quality, lower is better: .mp4 0..51 (default 18), .webm 0..63 (default 30)")
-    enc.add_argument("--pad", action="store_true",
-                     help=".mp4/.webm: pad an odd width or height by repeating the last column/row "
-                          "(yuv420p needs even sides); without it an odd size is refused")
+    enc.add_argument(
+        "--crf",
+        type=nonnegative_int,
+        help="constant quality, lower is better: .mp4 0..51 (default 18), .webm 0..63 (default 30)",
+    )
+    enc.add_argument(
+        "--pad",
+        action="store_true",
+        help=".mp4/.webm: pad an odd width or height by repeating the last column/row "
+        "(yuv420p needs even sides); without it an odd size is refused",
+    )
     enc.add_argument("--no-loop", action="store_true", help=".gif: play once (default: loop forever)")
     add_cluster_arguments(p, "video's frames (a temporal flight in chunks, docs/cluster.md)")
     add_verbose_argument(p)

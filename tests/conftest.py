@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-pytest_plugins = ("pytester",)      # tests/test_conftest.py runs this file on small test files
+pytest_plugins = ("pytester",)  # tests/test_conftest.py runs this file on small test files
 
 ARTIFACTS_FOLDER = "test-artifacts"
 
@@ -36,7 +36,7 @@ def artifact_dir(request) -> Path:
     a green run leaves nothing behind and a red one leaves exactly what failed."""
     root = request.config.rootpath / ARTIFACTS_FOLDER
     path = root / request.node.name.replace("/", "_").replace("[", "_").replace("]", "")
-    shutil.rmtree(path, ignore_errors=True)          # nothing stale from an earlier run
+    shutil.rmtree(path, ignore_errors=True)  # nothing stale from an earlier run
     path.mkdir(parents=True)
     yield path
     reports = request.node.stash.get(_REPORTS, {})
@@ -45,7 +45,7 @@ def artifact_dir(request) -> Path:
         try:
             root.rmdir()
         except OSError:
-            pass                                      # other tests' artefacts are still there
+            pass  # other tests' artefacts are still there
 
 
 def pytest_report_header(config):
@@ -53,7 +53,7 @@ def pytest_report_header(config):
         from bloom_passage.gl import renderer_string
 
         return f"GL: {renderer_string()}"
-    except Exception as exc:  # the header must never break collection
+    except Exception as exc:  # noqa: BLE001 - the header must never break collection
         return f"GL: unavailable ({exc})"
 
 
@@ -84,8 +84,11 @@ def pytest_collection_modifyitems(config, items):
     """Every browser test is also slow (Chromium starts, compiles and draws: seconds to minutes
     a test on 2 cores), so the fast tier `-m "not slow"` leaves them out (docs/testing.md).
     A `ray` test skips, naming the extra, where Ray is not installed (README's install)."""
-    no_ray = None if ray_installed() else pytest.mark.skip(
-        reason="needs Ray, the optional extra: pip install -e '.[ray]' (docs/testing.md)")
+    no_ray = (
+        None
+        if ray_installed()
+        else pytest.mark.skip(reason="needs Ray, the optional extra: pip install -e '.[ray]' (docs/testing.md)")
+    )
     for item in items:
         if item.get_closest_marker("browser") and not item.get_closest_marker("slow"):
             item.add_marker(pytest.mark.slow)

@@ -31,11 +31,14 @@ def test_one_ulp_a_missing_array_or_another_dtype_differs():
     assert differing(reference, {"a": frame, "n": nan, "c": frame}) == ["b", "c"]
 
 
-@pytest.mark.parametrize("args,needle", [
-    (["--size", "64"], "--size must be WxH with each side 1..1024, got '64'"),
-    (["--size", "0x9"], "--size must be WxH"),
-    (["--reference", "/nonexistent"], "/nonexistent: no manifest.json there"),
-])
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["--size", "64"], "--size must be WxH with each side 1..1024, got '64'"),
+        (["--size", "0x9"], "--size must be WxH"),
+        (["--reference", "/nonexistent"], "/nonexistent: no manifest.json there"),
+    ],
+)
 def test_bad_arguments_are_refused_in_one_line(args, needle):
     result = subprocess.run([sys.executable, str(TOOL), *args], capture_output=True, text=True, timeout=120)
     assert result.returncode == 2

@@ -21,20 +21,23 @@ from PIL import Image
 from bloom_passage.chromium import CHROMIUM, launch
 from bloom_passage.resources import shader_dir, web_dir
 from bloom_passage.server import make_server
+
 VIEW = {"width": 160, "height": 90}
-SMALL = "w=64&h=36"                  # fixed framebuffer for the interaction tests
-FRAME_TIMEOUT_MS = 90_000            # first frame measured at 2-5 s; a loaded CI box is slower
+SMALL = "w=64&h=36"  # fixed framebuffer for the interaction tests
+FRAME_TIMEOUT_MS = 90_000  # first frame measured at 2-5 s; a loaded CI box is slower
 
 pytestmark = [
     pytest.mark.browser,
-    pytest.mark.skipif(not Path(CHROMIUM).exists(),
-                       reason=f"{CHROMIUM} not installed (Debian: apt-get install chromium; .ci/run does)"),
+    pytest.mark.skipif(
+        not Path(CHROMIUM).exists(), reason=f"{CHROMIUM} not installed (Debian: apt-get install chromium; .ci/run does)"
+    ),
 ]
 
 
 def _serve(shaders: Path | None = None, live_reload: bool = False, web: Path | None = None):
-    server = make_server("127.0.0.1", 0, web_root=web or web_dir(), shader_root=shaders or shader_dir(),
-                         live_reload=live_reload)
+    server = make_server(
+        "127.0.0.1", 0, web_root=web or web_dir(), shader_root=shaders or shader_dir(), live_reload=live_reload
+    )
     threading.Thread(target=server.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True).start()
     return server
 
@@ -63,16 +66,17 @@ def browser():
 class PageUnderTest:
     """A page plus everything it said on the console."""
 
-    def __init__(self, browser, url: str, viewport=VIEW, init_script: str | None = None, touch=False,
-                 device_scale_factor=1):
-        self.context = browser.new_context(viewport=viewport, device_scale_factor=device_scale_factor,
-                                           has_touch=touch)
+    def __init__(
+        self, browser, url: str, viewport=VIEW, init_script: str | None = None, touch=False, device_scale_factor=1
+    ):
+        self.context = browser.new_context(viewport=viewport, device_scale_factor=device_scale_factor, has_touch=touch)
         if init_script:
             self.context.add_init_script(init_script)
         self.page = self.context.new_page()
         self.errors: list[str] = []
-        self.page.on("console", lambda m: self.errors.append(f"console.{m.type}: {m.text}")
-                     if m.type == "error" else None)
+        self.page.on(
+            "console", lambda m: self.errors.append(f"console.{m.type}: {m.text}") if m.type == "error" else None
+        )
         self.page.on("pageerror", lambda e: self.errors.append(f"pageerror: {e}"))
         self.page.goto(url)
 
@@ -80,18 +84,23 @@ class PageUnderTest:
         return self.page.evaluate("bloomPassage.state()")
 
     def info(self) -> dict:
-        return self.page.evaluate("({status: bloomPassage.status, frames: bloomPassage.frames,"
-                                  " compiles: bloomPassage.compiles, error: bloomPassage.shaderError,"
-                                  " framebuffer: bloomPassage.framebuffer, renderer: bloomPassage.renderer})")
+        return self.page.evaluate(
+            "({status: bloomPassage.status, frames: bloomPassage.frames,"
+            " compiles: bloomPassage.compiles, error: bloomPassage.shaderError,"
+            " framebuffer: bloomPassage.framebuffer, renderer: bloomPassage.renderer})"
+        )
 
     def wait_frames(self, count: int, timeout=FRAME_TIMEOUT_MS) -> None:
         """Wait until `count` frames were drawn; fail at once if the page cannot draw."""
         self.page.wait_for_function(
             f"() => window.bloomPassage && (bloomPassage.frames >= {count}"
-            " || ['failed', 'no-webgl2'].includes(bloomPassage.status))", timeout=timeout)
+            " || ['failed', 'no-webgl2'].includes(bloomPassage.status))",
+            timeout=timeout,
+        )
         info = self.info()
-        assert info["frames"] >= count, (f"the page stopped with status {info['status']!r} after "
-                                         f"{info['frames']} frames:\n{info['error']}")
+        assert info["frames"] >= count, (
+            f"the page stopped with status {info['status']!r} after {info['frames']} frames:\n{info['error']}"
+        )
 
     def wait(self, expression: str, timeout=FRAME_TIMEOUT_MS) -> None:
         self.page.wait_for_function(f"() => {expression}", timeout=timeout)
@@ -99,7 +108,7 @@ class PageUnderTest:
     def screenshot(self, hide_stats: bool = True) -> np.ndarray:
         if hide_stats:
             self.page.evaluate("document.getElementById('stats').style.visibility = 'hidden'")
-        png = self.page.screenshot(timeout=FRAME_TIMEOUT_MS)   # it waits for a frame: as slow as one
+        png = self.page.screenshot(timeout=FRAME_TIMEOUT_MS)  # it waits for a frame: as slow as one
         if hide_stats:
             self.page.evaluate("document.getElementById('stats').style.visibility = ''")
         return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"))
@@ -128,11 +137,13 @@ def luminance(image: np.ndarray) -> np.ndarray:
 
 def assert_cavern_drawn(image: np.ndarray, where: Path | None = None) -> None:
     """Not blank, not black. Measured on the views below: mean luma 80-108, std 29-47,
-    3800-6400 distinct colours (over two revisions of the shaders); a black, cleared or single-colour canvas fails all three."""
+    3800-6400 distinct colours (over two revisions of the shaders); a black, cleared or
+    single-colour canvas fails all three."""
     luma = luminance(image)
     colours = len(np.unique(image.reshape(-1, 3), axis=0))
-    print(f"image {image.shape[1]}x{image.shape[0]}: mean luma {luma.mean():.1f}, std {luma.std():.1f}, "
-          f"{colours} colours")
+    print(
+        f"image {image.shape[1]}x{image.shape[0]}: mean luma {luma.mean():.1f}, std {luma.std():.1f}, {colours} colours"
+    )
     if where is not None:
         Image.fromarray(image).save(where)
     assert 25 < luma.mean() < 230, f"mean luma {luma.mean():.1f}"
@@ -147,6 +158,7 @@ def mean_abs_diff(a: np.ndarray, b: np.ndarray) -> float:
 
 
 # --------------------------------------------------------------------------- the page draws
+
 
 def test_page_reaches_webgl2_and_draws_the_cavern(server, open_page, artifact_dir):
     page = open_page(server.url)
@@ -165,17 +177,16 @@ def test_page_reaches_webgl2_and_draws_the_cavern(server, open_page, artifact_di
     page.wait("document.getElementById('stats').textContent.includes('fps ')")
     stats = page.page.text_content("#stats")
     assert "scale 34%" in stats and "54×31" in stats, stats
-    page.wait("bloomPassage.framebuffer[0] === 54")     # the next frame draws at the new scale
+    page.wait("bloomPassage.framebuffer[0] === 54")  # the next frame draws at the new scale
     assert page.info()["framebuffer"] == [54, 31]
-    assert page.page.is_hidden("#panel")            # hidden by default
+    assert page.page.is_hidden("#panel")  # hidden by default
     assert page.page.is_hidden("#shader-error")
     assert page.errors == []
 
 
 def test_device_pixel_ratio_cap_and_fixed_render_scale(server, open_page):
     # A 3x screen gets a 2x drawing buffer (DPR_CAP), and `scale=0.5` halves it.
-    page = open_page(f"{server.url}?scale=0.5&paused=1", viewport={"width": 80, "height": 45},
-                     device_scale_factor=3)
+    page = open_page(f"{server.url}?scale=0.5&paused=1", viewport={"width": 80, "height": 45}, device_scale_factor=3)
     page.wait_frames(1)
     size = page.page.evaluate("[document.getElementById('view').width, document.getElementById('view').height]")
     assert size == [160, 90]
@@ -212,14 +223,14 @@ def test_space_freezes_camera_wind_and_image(server, open_page):
     page.page.keyboard.press("Space")
     frozen = page.state()
     assert frozen["paused"] is True
-    time.sleep(1.0)                                   # the rendering pipeline drains
+    time.sleep(1.0)  # the rendering pipeline drains
     first = page.screenshot()
     frames = page.info()["frames"]
     time.sleep(1.5)
     second = page.screenshot()
     after = page.state()
     assert (after["z"], after["t"]) == (frozen["z"], frozen["t"])
-    assert page.info()["frames"] == frames            # nothing changes, nothing is redrawn
+    assert page.info()["frames"] == frames  # nothing changes, nothing is redrawn
     assert np.array_equal(first, second)
     assert "paused=1" in page.page.url
 
@@ -241,7 +252,7 @@ def test_new_cavern_changes_seed_url_and_image(server, open_page):
     seed = page.state()["seed"]
     assert seed != 1 and 0 <= seed < 2**31
     page.wait(f"location.search.includes('seed={seed}&')")
-    page.page.keyboard.press("h")                     # panel away before comparing
+    page.page.keyboard.press("h")  # panel away before comparing
     time.sleep(0.3)
     after = page.screenshot()
     # Measured 17.6-21.8 levels of mean difference between seed 1 and a new seed at this view.
@@ -258,16 +269,16 @@ def test_mouse_drag_moves_the_gaze_and_the_view(server, open_page):
     mouse = page.page.mouse
     mouse.move(80, 45)
     mouse.down()
-    mouse.move(120, 25, steps=5)                      # right and up
+    mouse.move(120, 25, steps=5)  # right and up
     mouse.up()
     page.wait_frames(frames + 1)
     state = page.state()
-    assert state["gx"] > 0.5 and state["gy"] > 0.2, state   # 40 px of 90: 1.67 m and 0.84 m
-    assert state["z"] == 8 and state["paused"] is True     # only the gaze moved
+    assert state["gx"] > 0.5 and state["gy"] > 0.2, state  # 40 px of 90: 1.67 m and 0.84 m
+    assert state["z"] == 8 and state["paused"] is True  # only the gaze moved
     page.wait("location.search.includes('gx=')")
     time.sleep(0.5)
     after = page.screenshot()
-    assert mean_abs_diff(before, after) > 4           # measured 26.8-27.8 for this drag
+    assert mean_abs_diff(before, after) > 4  # measured 26.8-27.8 for this drag
     assert page.errors == []
 
 
@@ -276,7 +287,7 @@ def test_touch_drag_moves_the_gaze(server, open_page):
     page.wait_frames(1)
     assert page.page.evaluate("getComputedStyle(document.getElementById('view')).touchAction") == "none"
     cdp = page.context.new_cdp_session(page.page)
-    points = [(80, 45), (70, 50), (60, 55), (50, 60)]    # left and down
+    points = [(80, 45), (70, 50), (60, 55), (50, 60)]  # left and down
     cdp.send("Input.dispatchTouchEvent", {"type": "touchStart", "touchPoints": [{"x": 80, "y": 45}]})
     for x, y in points[1:]:
         cdp.send("Input.dispatchTouchEvent", {"type": "touchMove", "touchPoints": [{"x": x, "y": y}]})
@@ -288,6 +299,7 @@ def test_touch_drag_moves_the_gaze(server, open_page):
 
 
 # --------------------------------------------------------------------------- page = CLI
+
 
 def test_url_state_reproduces_the_cli_frame(server, open_page, artifact_dir):
     """SSIM rule: the page's screenshot and `bloom-passage render` with the same state at the
@@ -321,12 +333,15 @@ def test_url_state_reproduces_the_cli_frame(server, open_page, artifact_dir):
 
 # --------------------------------------------------------------------------- failure paths
 
+
 def test_context_loss_and_restore(server, open_page):
     page = open_page(f"{server.url}?{SMALL}&paused=1&z=8&gx=0.3")
     page.wait_frames(1)
     before = page.state()
-    page.page.evaluate("window.__lose = document.getElementById('view').getContext('webgl2')"
-                       ".getExtension('WEBGL_lose_context'); __lose.loseContext()")
+    page.page.evaluate(
+        "window.__lose = document.getElementById('view').getContext('webgl2')"
+        ".getExtension('WEBGL_lose_context'); __lose.loseContext()"
+    )
     page.wait("bloomPassage.status === 'context-lost'")
     assert page.page.is_visible("#message")
     assert "lost" in page.page.text_content("#message")
@@ -335,9 +350,9 @@ def test_context_loss_and_restore(server, open_page):
     page.wait("bloomPassage.status === 'running'")
     page.wait_frames(frames + 1)
     info = page.info()
-    assert info["compiles"] == 2                     # the program was rebuilt on the new context
+    assert info["compiles"] == 2  # the program was rebuilt on the new context
     assert page.page.is_hidden("#message")
-    assert page.state() == before                    # camera state survives
+    assert page.state() == before  # camera state survives
     time.sleep(0.3)
     assert_cavern_drawn(page.screenshot())
     assert page.errors == []
@@ -350,7 +365,7 @@ def test_broken_shader_shows_the_overlay_and_keeps_running(browser, open_page, t
     try:
         page = open_page(f"{server.url}?{SMALL}&paused=1&z=8")
         page.wait_frames(1)
-        page.page.mouse.move(80, 75)                  # steer first: the edit must not reset it
+        page.page.mouse.move(80, 75)  # steer first: the edit must not reset it
         page.page.mouse.down()
         page.page.mouse.move(100, 75, steps=2)
         page.page.mouse.up()
@@ -366,25 +381,25 @@ def test_broken_shader_shows_the_overlay_and_keeps_running(browser, open_page, t
         assert page.page.is_visible("#shader-error")
         assert f"common.glsl:{broken_line}:" in overlay, overlay
         assert "undefinedOnPurpose" in overlay
-        assert f"> common.glsl:{broken_line}" in overlay        # the excerpt marks the line
-        assert f"common.glsl:{broken_line - 1}" in overlay      # with context around it
+        assert f"> common.glsl:{broken_line}" in overlay  # the excerpt marks the line
+        assert f"common.glsl:{broken_line - 1}" in overlay  # with context around it
         assert "last working shader keeps running" in overlay
 
-        frames = page.info()["frames"]                # the old program still draws
-        page.page.mouse.move(80, 75)                  # below the overlay, which covers the top
+        frames = page.info()["frames"]  # the old program still draws
+        page.page.mouse.move(80, 75)  # below the overlay, which covers the top
         page.page.mouse.down()
         page.page.mouse.move(70, 75, steps=2)
         page.page.mouse.up()
         page.wait_frames(frames + 1)
         assert page.info()["compiles"] == 1
-        assert_cavern_drawn(page.screenshot(hide_stats=True)[50:, :])   # below the overlay
+        assert_cavern_drawn(page.screenshot(hide_stats=True)[50:, :])  # below the overlay
         kept = page.state()
         assert kept["z"] == steered["z"] and 0 < kept["gx"] < steered["gx"]
 
-        common.write_text(good)                       # fixing the file recompiles
+        common.write_text(good)  # fixing the file recompiles
         page.wait("bloomPassage.shaderError === null && bloomPassage.compiles === 2", timeout=FRAME_TIMEOUT_MS)
         assert page.page.is_hidden("#shader-error")
-        assert page.state() == kept                   # live reload kept the camera state
+        assert page.state() == kept  # live reload kept the camera state
         assert page.errors == []
     finally:
         _close(server)
@@ -405,8 +420,10 @@ def test_page_edit_reloads_the_page_where_it_was(browser, open_page, tmp_path):
         style.write_text(style.read_text() + "\n/* edited by the test */\n")
         # frames counts the view's own pipeline, drawn once its programs compile after the
         # reload (raw is drawn in the meantime): as slow as a first frame, not a fixed 30 s
-        page.wait("window.__beforeEdit === undefined && window.bloomPassage && bloomPassage.frames >= 1",
-                  timeout=FRAME_TIMEOUT_MS)
+        page.wait(
+            "window.__beforeEdit === undefined && window.bloomPassage && bloomPassage.frames >= 1",
+            timeout=FRAME_TIMEOUT_MS,
+        )
         after = page.state()
         for key in ("seed", "z", "gx", "near", "far", "speed"):
             assert after[key] == pytest.approx(before[key], abs=1e-6), key
@@ -432,6 +449,7 @@ def test_no_webgl2_shows_a_readable_message(server, open_page):
 
 # --------------------------------------------------------------------------- the temporal pipeline
 
+
 def test_temporal_sequence_matches_the_cli(server, open_page, artifact_dir):
     """Frame k of the page on a fixed clock (fps=60, frames=6: it draws frames 0..5 and holds
     the last) against frame 5 of `bloom-passage render --frames` from the same state, both
@@ -441,8 +459,9 @@ def test_temporal_sequence_matches_the_cli(server, open_page, artifact_dir):
     from bloom_passage import sequence
     from bloom_passage.state import FrameState
 
-    page = open_page(f"{server.url}?seed=1&z=6&speed=0.82&w=96&h=54&fps=60&frames=6",
-                     viewport={"width": 96, "height": 54})
+    page = open_page(
+        f"{server.url}?seed=1&z=6&speed=0.82&w=96&h=54&fps=60&frames=6", viewport={"width": 96, "height": 54}
+    )
     page.wait("bloomPassage.held === true")
     assert page.info()["frames"] == 6
     assert "temporal: TAA + motion blur + prefilter" in page.page.text_content("#stats")
@@ -460,7 +479,7 @@ def test_temporal_sequence_matches_the_cli(server, open_page, artifact_dir):
 def test_stage_switches_rebuild_the_pipeline_and_name_it(server, open_page):
     page = open_page(f"{server.url}?w=32&h=18&paused=1")
     page.wait_frames(1)
-    stats = lambda: page.page.text_content("#stats")             # noqa: E731
+    stats = lambda: page.page.text_content("#stats")  # noqa: E731
     assert "temporal: TAA + motion blur + prefilter" in stats()
     page.page.keyboard.press("m")
     page.wait("bloomPassage.compiles === 2")
@@ -544,14 +563,14 @@ def test_raw_is_drawn_while_temporal_compiles_then_temporal_without_a_black_fram
     drawn = page.page.evaluate("window.__drawn")
     print(shown, interim, [(d["pipeline"], round(d["mean"], 1), round(d["std"], 1)) for d in drawn])
     assert [s["pipeline"] for s in shown] == ["raw", "temporal"], shown
-    assert interim >= 1 and shown[1]["at"] == interim + 1, (shown, interim)   # no frame missing between
+    assert interim >= 1 and shown[1]["at"] == interim + 1, (shown, interim)  # no frame missing between
     pipelines = [d["pipeline"] for d in drawn]
     assert pipelines[:interim] == ["raw"] * interim and set(pipelines[interim:]) == {"temporal"}, pipelines
     for d in drawn:
-        assert 25 < d["mean"] < 230 and d["std"] > 12, d              # never a black or flat frame
+        assert 25 < d["mean"] < 230 and d["std"] > 12, d  # never a black or flat frame
     assert all("temporal: compiling, raw shown" in d["stats"] for d in drawn[:interim]), drawn
     assert "compiling" not in drawn[-1]["stats"] and "temporal: TAA" in drawn[-1]["stats"]
-    assert page.info()["compiles"] == 1                              # the interim is not a compile
+    assert page.info()["compiles"] == 1  # the interim is not a compile
     assert page.errors == []
 
 

@@ -15,16 +15,17 @@ import re
 import time
 
 import pytest
-
 from test_browser import CHROMIUM, FRAME_TIMEOUT_MS, SMALL, browser, open_page, server  # noqa: F401 (fixtures)
 from video_frames import decode
 
-pytestmark = [pytest.mark.browser,
-              pytest.mark.skipif(not __import__("pathlib").Path(CHROMIUM).exists(), reason=f"{CHROMIUM} not installed")]
+pytestmark = [
+    pytest.mark.browser,
+    pytest.mark.skipif(not __import__("pathlib").Path(CHROMIUM).exists(), reason=f"{CHROMIUM} not installed"),
+]
 
-EBML = b"\x1a\x45\xdf\xa3"                 # the first bytes of every Matroska/WebM file
-TIMESLICE_S = 1.0                          # recorder.js TIMESLICE_MS: a chunk a second once frames come
-SLACK_S = 10.0                             # the browser's own work (encoder start, download) on a loaded box
+EBML = b"\x1a\x45\xdf\xa3"  # the first bytes of every Matroska/WebM file
+TIMESLICE_S = 1.0  # recorder.js TIMESLICE_MS: a chunk a second once frames come
+SLACK_S = 10.0  # the browser's own work (encoder start, download) on a loaded box
 
 
 def frame_seconds(page, frames=2) -> float:
@@ -55,7 +56,7 @@ def test_record_then_stop_downloads_a_webm_named_after_the_view(server, open_pag
     # outlasted 10 s once, the length stopped it and the press began a second recording.
     page.page.select_option("#record-length", "60")
     mime = page.page.evaluate("bloomPassage.recording.mimeType")
-    assert mime == "video/webm;codecs=vp9", mime           # Chromium encodes VP9
+    assert mime == "video/webm;codecs=vp9", mime  # Chromium encodes VP9
 
     before = page.state()["z"]
     page.page.click("#record")
@@ -64,28 +65,28 @@ def test_record_then_stop_downloads_a_webm_named_after_the_view(server, open_pag
     page.wait("document.getElementById('recording').textContent.startsWith('REC 0:0')")
     assert page.page.is_visible("#recording")
     frames = page.info()["frames"]
-    page.wait_frames(frames + 2, timeout=budget_ms(2 * frame))   # the canvas changed while recording
+    page.wait_frames(frames + 2, timeout=budget_ms(2 * frame))  # the canvas changed while recording
     # The encoder's first chunk: a frame reached it (a timeslice after the frame is shown).
     page.wait("bloomPassage.recording.bytes > 0", timeout=budget_ms(2 * frame, TIMESLICE_S))
     assert page.page.evaluate("bloomPassage.recording.state") == "recording"
     with page.page.expect_download(timeout=budget_ms(2 * frame)) as download_info:
-        page.page.click("#record")                        # the second press stops it
+        page.page.click("#record")  # the second press stops it
     download = download_info.value
     name = download.suggested_filename
     match = re.fullmatch(r"bloom-passage_seed5_z([\d.]+)_t[\d.]+_speed0\.82_near1\.6_far10\.8_w64_h36\.webm", name)
     assert match, name
-    assert before - 1e-3 <= float(match.group(1)) <= after + 1e-3, (name, before, after)   # where it began
+    assert before - 1e-3 <= float(match.group(1)) <= after + 1e-3, (name, before, after)  # where it began
     path = tmp_path / name
     download.save_as(path)
     data = path.read_bytes()
     print(f"{name}: {len(data)} bytes")
     assert len(data) > 1000 and data[:4] == EBML
-    decoded, meta = decode(path)          # Chromium's WebM has no duration; its frames decode
+    decoded, meta = decode(path)  # Chromium's WebM has no duration; its frames decode
     print(f"decoded {len(decoded)} frames, {meta.get('codec')}, {meta.get('size')}")
     assert meta["codec"] == "vp9"
     # Measured: a 1 s recording stored 2 frames, a 2 s one 6 (of 9 drawn) on SwiftShader.
     assert len(decoded) >= 1 and decoded[0].shape == (90, 160, 3)
-    assert decoded[-1].std() > 12                          # the cavern, not a blank canvas
+    assert decoded[-1].std() > 12  # the cavern, not a blank canvas
     page.wait("bloomPassage.recording.state === 'idle'")
     assert page.page.evaluate("bloomPassage.recording.saved.name") == name
     assert page.page.text_content("#record") == "Record"
@@ -102,18 +103,16 @@ def test_the_r_key_records_for_the_chosen_length(server, open_page):  # noqa: F8
     frame = frame_seconds(page)
     page.page.keyboard.press("h")
     page.page.select_option("#record-length", str(length))
-    page.page.keyboard.press("h")                         # the panel may be hidden while recording
+    page.page.keyboard.press("h")  # the panel may be hidden while recording
     # Stopped by the length: the length, then at most a frame and a timeslice until the first
     # chunk, a frame for the last; then the download.
     with page.page.expect_download(timeout=budget_ms(length, 3 * frame, TIMESLICE_S)) as download_info:
         page.page.keyboard.press("r")
         page.wait("bloomPassage.recording.state === 'recording'", timeout=budget_ms())
-        page.wait("bloomPassage.recording.state !== 'recording'",
-                  timeout=budget_ms(length, 2 * frame, TIMESLICE_S))
+        page.wait("bloomPassage.recording.state !== 'recording'", timeout=budget_ms(length, 2 * frame, TIMESLICE_S))
     download = download_info.value
     assert download.suggested_filename.endswith(".webm")
-    page.wait("bloomPassage.recording.state === 'idle' && bloomPassage.recording.saved",
-              timeout=budget_ms(frame))
+    page.wait("bloomPassage.recording.state === 'idle' && bloomPassage.recording.saved", timeout=budget_ms(frame))
     status = page.page.evaluate("bloomPassage.recording")
     print(status)
     assert status["saved"]["size"] > 1000 and status["bytes"] > 0, status
@@ -131,7 +130,7 @@ def test_without_media_recorder_the_button_says_so(server, open_page):  # noqa: 
     assert text == "Cannot record: this browser has no MediaRecorder", text
     assert page.page.is_disabled("#record")
     assert page.page.evaluate("bloomPassage.recording.state") == "unsupported"
-    page.page.keyboard.press("r")                         # the key says it too, in the overlay
+    page.page.keyboard.press("r")  # the key says it too, in the overlay
     assert page.page.is_visible("#recording")
     assert "no MediaRecorder" in page.page.text_content("#recording")
     assert page.errors == []
@@ -150,7 +149,8 @@ def test_cli_videos_play_in_chromium(browser, tmp_path, gl_context, suffix, mime
     page = browser.new_page()
     try:
         page.set_content("<video id=v muted playsinline></video>")
-        result = page.evaluate("""async ([data, type]) => {
+        result = page.evaluate(
+            """async ([data, type]) => {
             const v = document.getElementById('v');
             const bytes = Uint8Array.from(atob(data), (c) => c.charCodeAt(0));
             v.src = URL.createObjectURL(new Blob([bytes], { type }));
@@ -159,7 +159,9 @@ def test_cli_videos_play_in_chromium(browser, tmp_path, gl_context, suffix, mime
             await Promise.race([ended, new Promise((resolve) => setTimeout(resolve, 10000))]);
             return { width: v.videoWidth, height: v.videoHeight, duration: v.duration, time: v.currentTime,
                      ended: v.ended, error: v.error && v.error.message };
-        }""", [base64.b64encode(out.read_bytes()).decode(), mime])
+        }""",
+            [base64.b64encode(out.read_bytes()).decode(), mime],
+        )
     finally:
         page.close()
     print(result)

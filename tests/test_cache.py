@@ -88,21 +88,27 @@ def _other_numbers_plain_npy(path):
 def _nested_header(path):
     """A header line of 3000 nested brackets (json recursion), then the entry's data."""
     data = path.read_bytes()
-    path.write_bytes(cache.MAGIC + b"[" * 3000 + b"]" * 3000 + b"\n" + data[data.index(b"\n", len(cache.MAGIC)) + 1:])
+    path.write_bytes(cache.MAGIC + b"[" * 3000 + b"]" * 3000 + b"\n" + data[data.index(b"\n", len(cache.MAGIC)) + 1 :])
 
 
 def _huge_shape(path):
     """A header whose shape multiplies past 64 bits, the checksum of the real data kept."""
     data = path.read_bytes()
     end = data.index(b"\n", len(cache.MAGIC))
-    header = json.loads(data[len(cache.MAGIC):end])
+    header = json.loads(data[len(cache.MAGIC) : end])
     header["shape"] = [2**40, 2**40, 2**40]
-    path.write_bytes(cache.MAGIC + json.dumps(header).encode() + b"\n" + data[end + 1:])
+    path.write_bytes(cache.MAGIC + json.dumps(header).encode() + b"\n" + data[end + 1 :])
 
 
-DAMAGE = {"nested header": _nested_header, "huge shape": _huge_shape,
-          "truncated to 200 bytes": _truncate, "empty": _empty, "random bytes": _random_bytes,
-          "other numbers under its header": _other_numbers, "other numbers, plain npy": _other_numbers_plain_npy}
+DAMAGE = {
+    "nested header": _nested_header,
+    "huge shape": _huge_shape,
+    "truncated to 200 bytes": _truncate,
+    "empty": _empty,
+    "random bytes": _random_bytes,
+    "other numbers under its header": _other_numbers,
+    "other numbers, plain npy": _other_numbers_plain_npy,
+}
 
 
 @pytest.mark.parametrize("damage", sorted(DAMAGE))
@@ -116,18 +122,20 @@ def test_a_damaged_film_entry_is_rendered_again_and_replaced(fake_film, fresh_ca
     DAMAGE[damage](entry)
     film = temporal.film_stack(STATE, FRAMES, 60.0)
     assert np.array_equal(film, expected)
-    assert fake_film == [FRAMES, FRAMES]                       # rendered again
+    assert fake_film == [FRAMES, FRAMES]  # rendered again
     err = _cache_lines(capsys.readouterr().err)
     assert len(err) == 1 and str(entry) in err[0] and "rendering it again" in err[0], err
     assert np.array_equal(temporal.film_stack(STATE, FRAMES, 60.0), expected)
-    assert fake_film == [FRAMES, FRAMES] and capsys.readouterr().err == ""    # replaced: read, no line
-    assert _entries(fresh_cache) == [entry]                  # and no temporary file left
+    assert fake_film == [FRAMES, FRAMES] and capsys.readouterr().err == ""  # replaced: read, no line
+    assert _entries(fresh_cache) == [entry]  # and no temporary file left
 
 
 def test_an_entry_under_another_key_is_not_read(fresh_cache, capsys):
     first = np.arange(24, dtype=np.float64).reshape(2, 4, 3)
     cache.cached("still", "aaaa", lambda: first)
-    (fresh_cache / "still" / f"bbbb{cache.SUFFIX}").write_bytes((fresh_cache / "still" / f"aaaa{cache.SUFFIX}").read_bytes())
+    (fresh_cache / "still" / f"bbbb{cache.SUFFIX}").write_bytes(
+        (fresh_cache / "still" / f"aaaa{cache.SUFFIX}").read_bytes()
+    )
     made = cache.cached("still", "bbbb", lambda: first + 1)
     assert np.array_equal(made, first + 1)
     err = capsys.readouterr().err
@@ -150,10 +158,10 @@ def test_an_entry_round_trips_with_its_header(fresh_cache):
         got = cache.cached("still", "k", lambda: calls.append(1) or array, shape=array.shape, dtype=np.float64)
         assert np.array_equal(got, array) and got.dtype == np.float64
     assert calls == [1]
-    got[0, 0, 0] = 5.0                                        # a writable array, as np.load gave
+    got[0, 0, 0] = 5.0  # a writable array, as np.load gave
     data = (fresh_cache / "still" / f"k{cache.SUFFIX}").read_bytes()
     assert data.startswith(cache.MAGIC)
-    header = json.loads(data[len(cache.MAGIC):data.index(b"\n", len(cache.MAGIC))])
+    header = json.loads(data[len(cache.MAGIC) : data.index(b"\n", len(cache.MAGIC))])
     assert header["key"] == "k" and header["shape"] == [5, 4, 3] and header["dtype"] == "float64"
     assert len(header["sha256"]) == 64
 
@@ -172,7 +180,7 @@ def test_concurrent_writers_of_one_key_use_their_own_temporary_files(fresh_cache
 
     def write_then_interleave(handle, header, array):
         handle.write(header)
-        if len(names) == 1:                                  # A, halfway: B writes in full
+        if len(names) == 1:  # A, halfway: B writes in full
             cache.write(cache.entry_path("film", "k"), "k", array)
         handle.write(array.data)
 
@@ -191,7 +199,7 @@ def test_concurrent_writers_of_one_key_use_their_own_temporary_files(fresh_cache
 def test_films_written_at_once_by_threads_are_whole(fresh_cache, monkeypatch):
     """Four films of one key finish at the same moment (a barrier) and are written at once:
     every call returns, the entry verifies, no temporary file is left."""
-    big = FrameState(width=480, height=270, z=6.0)                  # 1.2 MB a frame, written at once
+    big = FrameState(width=480, height=270, z=6.0)  # 1.2 MB a frame, written at once
     barrier = threading.Barrier(4)
 
     def film_frames(state, count, fps, film=None, **kwargs):
@@ -208,7 +216,7 @@ def test_films_written_at_once_by_threads_are_whole(fresh_cache, monkeypatch):
     def run():
         try:
             temporal.film_stack(big, 4, 60.0)
-        except BaseException as exc:        # noqa: BLE001 - reported below
+        except BaseException as exc:  # noqa: BLE001 - reported below
             errors.append(exc)
 
     threads = [threading.Thread(target=run) for _ in range(4)]
@@ -218,7 +226,7 @@ def test_films_written_at_once_by_threads_are_whole(fresh_cache, monkeypatch):
         t.join(60)
     assert errors == []
     [entry] = _entries(fresh_cache)
-    key = entry.name[:-len(cache.SUFFIX)]
+    key = entry.name[: -len(cache.SUFFIX)]
     got, why = cache.read(entry, key, (4, big.height, big.width, 3), np.uint8)
     assert why == "" and np.array_equal(got, _film(big, 4))
 
@@ -231,14 +239,13 @@ def _file_as_cache(tmp_path):
 
 
 @pytest.mark.parametrize("where", ["the path is a file", "a folder under a file"])
-def test_an_unusable_location_runs_without_the_cache_with_one_warning(fake_film, tmp_path, monkeypatch, capsys,
-                                                                      where):
+def test_an_unusable_location_runs_without_the_cache_with_one_warning(fake_film, tmp_path, monkeypatch, capsys, where):
     """Before cache.py the film was rendered, then mkdir raised and the film was lost."""
     path = _file_as_cache(tmp_path)
     monkeypatch.setenv(cache.ENV, str(path if where == "the path is a file" else path / "sub"))
     for _ in range(2):
         assert np.array_equal(temporal.film_stack(STATE, FRAMES, 60.0), _film(STATE, FRAMES))
-    assert fake_film == [FRAMES, FRAMES]                      # no cache: rendered each time
+    assert fake_film == [FRAMES, FRAMES]  # no cache: rendered each time
     err = _cache_lines(capsys.readouterr().err)
     assert len(err) == 1 and "running without the cache" in err[0] and str(path) in err[0], err
     assert path.read_text() == "not a folder\n"
@@ -283,6 +290,6 @@ def test_the_temporal_command_checks_the_location_before_any_work(tmp_path, monk
         seen["cache"] = kwargs["cache"]
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(temporal_command, "run_methods", run_methods)     # where the command looks it up
+    monkeypatch.setattr(temporal_command, "run_methods", run_methods)  # where the command looks it up
     assert main(["temporal", "--width", "16", "--height", "9", "--frames", "3"]) == 130
     assert "running without the cache" in seen["err"] and seen["cache"] is False

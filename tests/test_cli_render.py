@@ -4,6 +4,7 @@ import fcntl
 import json
 import os
 import pty
+import re
 import shutil
 import signal
 import struct
@@ -13,8 +14,6 @@ import termios
 import time
 
 import numpy as np
-import re
-
 import pytest
 from PIL import Image
 
@@ -23,11 +22,12 @@ from bloom_passage.cliutil import STATE_KEYS
 
 
 def _run(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "bloom_passage", *args], capture_output=True,
-                          text=True, cwd=cwd, timeout=300)
+    return subprocess.run(
+        [sys.executable, "-m", "bloom_passage", *args], capture_output=True, text=True, cwd=cwd, timeout=300
+    )
 
 
-@pytest.mark.slow          # 14.9 s (--durations, 2 cores under load; docs/testing.md)
+@pytest.mark.slow  # 14.9 s (--durations, 2 cores under load; docs/testing.md)
 def test_render_writes_the_frame_it_was_asked_for(tmp_path, gl_context):
     out = tmp_path / "f.png"
     assert cli.main(["render", "--width", "64", "--height", "36", "--z", "6", "--out", str(out)]) == 0
@@ -36,30 +36,95 @@ def test_render_writes_the_frame_it_was_asked_for(tmp_path, gl_context):
     assert image.std() > 10
 
 
-@pytest.mark.slow          # 24.4 s (--durations, 2 cores under load; docs/testing.md)
+@pytest.mark.slow  # 24.4 s (--durations, 2 cores under load; docs/testing.md)
 def test_state_query_matches_the_same_options(tmp_path, gl_context):
     a, b = tmp_path / "a.png", tmp_path / "b.png"
-    cli.main(["render", "--width", "48", "--height", "27", "--z", "12.5", "--seed", "7", "--time", "1.5",
-              "--near", "1.2", "--far", "9", "--out", str(a)])
-    cli.main(["render", "--width", "48", "--height", "27",
-              "--state", "http://127.0.0.1:8000/?seed=7&z=12.5&t=1.5&near=1.2&far=9", "--out", str(b)])
+    cli.main(
+        [
+            "render",
+            "--width",
+            "48",
+            "--height",
+            "27",
+            "--z",
+            "12.5",
+            "--seed",
+            "7",
+            "--time",
+            "1.5",
+            "--near",
+            "1.2",
+            "--far",
+            "9",
+            "--out",
+            str(a),
+        ]
+    )
+    cli.main(
+        [
+            "render",
+            "--width",
+            "48",
+            "--height",
+            "27",
+            "--state",
+            "http://127.0.0.1:8000/?seed=7&z=12.5&t=1.5&near=1.2&far=9",
+            "--out",
+            str(b),
+        ]
+    )
     assert np.array_equal(np.array(Image.open(a)), np.array(Image.open(b)))
 
 
 def test_sequence_runs_on_a_fixed_clock(tmp_path, gl_context):
     out_dir = tmp_path / "seq"
-    assert cli.main(["render", "--width", "32", "--height", "18", "--frames", "3", "--fps", "10",
-                     "--speed", "0.5", "--pipeline", "raw", "--out-dir", str(out_dir)]) == 0
+    assert (
+        cli.main(
+            [
+                "render",
+                "--width",
+                "32",
+                "--height",
+                "18",
+                "--frames",
+                "3",
+                "--fps",
+                "10",
+                "--speed",
+                "0.5",
+                "--pipeline",
+                "raw",
+                "--out-dir",
+                str(out_dir),
+            ]
+        )
+        == 0
+    )
     frames = sorted(out_dir.glob("frame_*.png"))
     assert [f.name for f in frames] == ["frame_0000.png", "frame_0001.png", "frame_0002.png"]
     # frame 2 is the still frame at time 0.2 and z + 0.1: the clock is the frame index
     still = tmp_path / "still.png"
-    cli.main(["render", "--width", "32", "--height", "18", "--z", "6.1", "--time", "0.2", "--pipeline", "raw",
-              "--out", str(still)])
+    cli.main(
+        [
+            "render",
+            "--width",
+            "32",
+            "--height",
+            "18",
+            "--z",
+            "6.1",
+            "--time",
+            "0.2",
+            "--pipeline",
+            "raw",
+            "--out",
+            str(still),
+        ]
+    )
     assert np.array_equal(np.array(Image.open(frames[2])), np.array(Image.open(still)))
 
 
-@pytest.mark.slow          # 8.9 s (--durations, 2 cores under load; docs/testing.md)
+@pytest.mark.slow  # 8.9 s (--durations, 2 cores under load; docs/testing.md)
 def test_temporal_frames_are_the_pipelines_and_a_single_frame_is_warmed(tmp_path, gl_context):
     """render --frames with the temporal pipeline (the default) is frame k of the pipeline
     started at the state; a single temporal frame is the last of --warmup frames of flight
@@ -69,91 +134,122 @@ def test_temporal_frames_are_the_pipelines_and_a_single_frame_is_warmed(tmp_path
 
     state = FrameState(width=32, height=18, z=6.0, speed=0.82)
     out_dir = tmp_path / "seq"
-    assert cli.main(["render", "--width", "32", "--height", "18", "--speed", "0.82", "--frames", "4",
-                     "--out-dir", str(out_dir)]) == 0
+    assert (
+        cli.main(
+            ["render", "--width", "32", "--height", "18", "--speed", "0.82", "--frames", "4", "--out-dir", str(out_dir)]
+        )
+        == 0
+    )
     api = list(sequence.frames(state, 4, 60.0, pipeline="temporal"))
     for k in range(4):
         assert np.array_equal(np.array(Image.open(out_dir / f"frame_{k:04d}.png")), api[k])
     warmed = tmp_path / "warmed.png"
-    assert cli.main(["render", "--width", "32", "--height", "18", "--speed", "0.82", "--z", f"{state.z + 3 * 0.82 / 60}",
-                     "--time", f"{3 / 60}", "--warmup", "3", "--out", str(warmed)]) == 0
+    assert (
+        cli.main(
+            [
+                "render",
+                "--width",
+                "32",
+                "--height",
+                "18",
+                "--speed",
+                "0.82",
+                "--z",
+                f"{state.z + 3 * 0.82 / 60}",
+                "--time",
+                f"{3 / 60}",
+                "--warmup",
+                "3",
+                "--out",
+                str(warmed),
+            ]
+        )
+        == 0
+    )
     assert np.array_equal(np.array(Image.open(warmed)), api[3])
     held = tmp_path / "held.png"
     assert cli.main(["render", "--state", "w=32&h=18&speed=0.82&fps=60&frames=4", "--out", str(held)]) == 0
     assert np.array_equal(np.array(Image.open(held)), api[3])
 
 
-@pytest.mark.parametrize("args,needle", [
-    (["--width", "-3"], "--width"),
-    (["--height", "0"], "--height"),
-    (["--width", "abc"], "not an integer"),
-    (["--width", "9000"], "image size must be 1..8192"),
-    (["--z", "nan"], "finite"),
-    (["--near", "5", "--far", "2"], "less than far"),
-    (["--speed", "-1"], "--speed"),
-    (["--seed", "-4"], "seed"),
-    (["--state", "seed=x"], "seed"),
-    (["--state", "zoom=3"], "unknown state field"),
-    (["--frames", "2"], "--out-dir"),
-    (["--out-dir", "d"], "--frames"),
-    (["--fps", "0", "--frames", "2", "--out-dir", "d"], "--fps"),
-    # item 1: finite in float64, beyond what float32 renders (state.py; tools/float32_ranges.py)
-    (["--z", "1e9"], "argument --z: must be in -4096..4096 m"),
-    (["--z", "1e39"], "argument --z: must be in -4096..4096 m"),
-    (["--z", "1e7"], "argument --z: must be in"),
-    (["--time", "1e39"], "argument --time: must be in 0..8192 s"),
-    (["--gaze", "1e30", "1e30"], "argument --gaze: must be in -2.5..2.5 m"),
-    (["--gaze", "2", "2"], "--gaze GX GY"),
-    (["--state", "gx=1e40"], "--state field gx: must be in -2.5..2.5"),
-    (["--state", "z=5000"], "--state field z: must be in -4096..4096"),
-    (["--state", "t=1e39"], "--state field t: must be in 0..8192"),
-    (["--frames", "5000", "--speed", "1", "--fps", "1", "--out-dir", "d"], "ends at z 5005 m"),
-    # item 2: frame 1 would be at time inf; refused before frame 0
-    (["--fps", "5e-324", "--frames", "3", "--out-dir", "d"], "--fps"),
-    # item 5: negative numbers and the words inf and nan reach the value check
-    (["--z", "-inf"], "argument --z: not a finite number: '-inf'"),
-    (["--z", "-1e5"], "argument --z: must be in -4096..4096 m (float32 precision), got -1e5"),
-    (["--time", "-nan"], "argument --time: not a finite number"),
-    (["--gaze", "-1", "-inf"], "argument --gaze: not a finite number: '-inf'"),
-    (["--seed", "-1e3"], "argument --seed: not an integer seed"),
-    # item 4: output paths checked before the work; PNG only
-    (["--out", "o.jpg"], "argument --out: the image is written as PNG only"),
-    (["--out", "o"], "PNG only"),
-    (["--out", ""], "argument --out: an empty path"),
-    (["--out", "."], "argument --out: . is a folder"),
-    (["--out", "/proc/x.png"], "argument --out: cannot write in /proc"),
-    (["--out", "/etc/hostname/x.png"], "argument --out: /etc/hostname is a file, not a folder"),
-    (["--frames", "2", "--out-dir", "/etc/hostname"], "argument --out-dir: /etc/hostname is a file"),
-    (["--frames", "2", "--out-dir", "/proc/seq"], "argument --out-dir: cannot write in /proc"),
-    (["--frames", "2", "--out-dir", "d", "--out", "x.png"], "--out names a single frame"),
-    # issue 20 item 3: options that do not apply are refused; --instants has one range
-    (["--instants", "4"], "--instants belongs to --film"),
-    (["--shutter-angle", "90"], "--shutter-angle belongs to --film"),
-    (["--film", "--no-prefilter"], "--prefilter/--no-prefilter and --film exclude each other"),
-    (["--film", "--pipeline", "raw"], "--pipeline and --film exclude each other"),
-    (["--film", "--warmup", "3"], "--warmup and --film exclude each other"),
-    (["--film", "--instants", "65"], "argument --instants: must be in 1..64"),
-    (["--film", "--instants", "0"], "argument --instants: must be in 1..64"),
-    # issue 20 item 7: one line naming the option and its range
-    (["--warmup", "100000000"], "--warmup must be in 0..300146 from z 6"),
-    (["--film", "--supersample", "5000"], "argument --supersample: must be in 1..4"),
-    (["--film", "--supersample", "4", "--width", "4096", "--height", "8"], "--supersample must be in 1..2 at 4096x8"),
-    (["--state", "="], "--state: a field without a name"),
-])
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["--width", "-3"], "--width"),
+        (["--height", "0"], "--height"),
+        (["--width", "abc"], "not an integer"),
+        (["--width", "9000"], "image size must be 1..8192"),
+        (["--z", "nan"], "finite"),
+        (["--near", "5", "--far", "2"], "less than far"),
+        (["--speed", "-1"], "--speed"),
+        (["--seed", "-4"], "seed"),
+        (["--state", "seed=x"], "seed"),
+        (["--state", "zoom=3"], "unknown state field"),
+        (["--frames", "2"], "--out-dir"),
+        (["--out-dir", "d"], "--frames"),
+        (["--fps", "0", "--frames", "2", "--out-dir", "d"], "--fps"),
+        # item 1: finite in float64, beyond what float32 renders (state.py; tools/float32_ranges.py)
+        (["--z", "1e9"], "argument --z: must be in -4096..4096 m"),
+        (["--z", "1e39"], "argument --z: must be in -4096..4096 m"),
+        (["--z", "1e7"], "argument --z: must be in"),
+        (["--time", "1e39"], "argument --time: must be in 0..8192 s"),
+        (["--gaze", "1e30", "1e30"], "argument --gaze: must be in -2.5..2.5 m"),
+        (["--gaze", "2", "2"], "--gaze GX GY"),
+        (["--state", "gx=1e40"], "--state field gx: must be in -2.5..2.5"),
+        (["--state", "z=5000"], "--state field z: must be in -4096..4096"),
+        (["--state", "t=1e39"], "--state field t: must be in 0..8192"),
+        (["--frames", "5000", "--speed", "1", "--fps", "1", "--out-dir", "d"], "ends at z 5005 m"),
+        # item 2: frame 1 would be at time inf; refused before frame 0
+        (["--fps", "5e-324", "--frames", "3", "--out-dir", "d"], "--fps"),
+        # item 5: negative numbers and the words inf and nan reach the value check
+        (["--z", "-inf"], "argument --z: not a finite number: '-inf'"),
+        (["--z", "-1e5"], "argument --z: must be in -4096..4096 m (float32 precision), got -1e5"),
+        (["--time", "-nan"], "argument --time: not a finite number"),
+        (["--gaze", "-1", "-inf"], "argument --gaze: not a finite number: '-inf'"),
+        (["--seed", "-1e3"], "argument --seed: not an integer seed"),
+        # item 4: output paths checked before the work; PNG only
+        (["--out", "o.jpg"], "argument --out: the image is written as PNG only"),
+        (["--out", "o"], "PNG only"),
+        (["--out", ""], "argument --out: an empty path"),
+        (["--out", "."], "argument --out: . is a folder"),
+        (["--out", "/proc/x.png"], "argument --out: cannot write in /proc"),
+        (["--out", "/etc/hostname/x.png"], "argument --out: /etc/hostname is a file, not a folder"),
+        (["--frames", "2", "--out-dir", "/etc/hostname"], "argument --out-dir: /etc/hostname is a file"),
+        (["--frames", "2", "--out-dir", "/proc/seq"], "argument --out-dir: cannot write in /proc"),
+        (["--frames", "2", "--out-dir", "d", "--out", "x.png"], "--out names a single frame"),
+        # issue 20 item 3: options that do not apply are refused; --instants has one range
+        (["--instants", "4"], "--instants belongs to --film"),
+        (["--shutter-angle", "90"], "--shutter-angle belongs to --film"),
+        (["--film", "--no-prefilter"], "--prefilter/--no-prefilter and --film exclude each other"),
+        (["--film", "--pipeline", "raw"], "--pipeline and --film exclude each other"),
+        (["--film", "--warmup", "3"], "--warmup and --film exclude each other"),
+        (["--film", "--instants", "65"], "argument --instants: must be in 1..64"),
+        (["--film", "--instants", "0"], "argument --instants: must be in 1..64"),
+        # issue 20 item 7: one line naming the option and its range
+        (["--warmup", "100000000"], "--warmup must be in 0..300146 from z 6"),
+        (["--film", "--supersample", "5000"], "argument --supersample: must be in 1..4"),
+        (
+            ["--film", "--supersample", "4", "--width", "4096", "--height", "8"],
+            "--supersample must be in 1..2 at 4096x8",
+        ),
+        (["--state", "="], "--state: a field without a name"),
+    ],
+)
 def test_bad_values_exit_2_with_one_line(tmp_path, args, needle):
-    result = _run("render", *args, cwd=tmp_path)           # the default output would go here
+    result = _run("render", *args, cwd=tmp_path)  # the default output would go here
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and needle in lines[0], result.stderr
     assert "Traceback" not in result.stderr
-    assert list(tmp_path.iterdir()) == []                # no partial file, no empty folder
+    assert list(tmp_path.iterdir()) == []  # no partial file, no empty folder
 
 
 def test_the_default_output_is_checked_before_the_work_too():
-    result = _run("render", "--width", "8", "--height", "8", cwd="/proc")    # nothing can be made there
+    result = _run("render", "--width", "8", "--height", "8", cwd="/proc")  # nothing can be made there
     assert result.returncode == 2
-    assert result.stderr.strip() == ("bloom-passage render: error: --out frame.png (the default): "
-                                     "cannot write in . (No such file or directory)")
+    assert result.stderr.strip() == (
+        "bloom-passage render: error: --out frame.png (the default): cannot write in . (No such file or directory)"
+    )
 
 
 def test_a_folder_named_like_the_default_output_is_refused_before_rendering(tmp_path, monkeypatch, capsys):
@@ -161,14 +257,16 @@ def test_a_folder_named_like_the_default_output_is_refused_before_rendering(tmp_
     monkeypatch.chdir(tmp_path)
     monkeypatch.setattr(cli.sequence, "single_frame", lambda *_, **__: pytest.fail("rendering started"))
     assert cli.main(["render", "--width", "8", "--height", "8"]) == 2
-    assert capsys.readouterr().err.strip() == ("bloom-passage render: error: --out frame.png (the default): "
-                                               "frame.png is a folder; give a file name")
+    assert capsys.readouterr().err.strip() == (
+        "bloom-passage render: error: --out frame.png (the default): frame.png is a folder; give a file name"
+    )
 
 
 def test_one_progress_line_covers_the_warm_up_and_the_frame(tmp_path, gl_context, capsys):
-    assert cli.main(["render", "--width", "64", "--height", "36", "--warmup", "3",
-                     "--out", str(tmp_path / "f.png")]) == 0
-    lines = capsys.readouterr().err.strip().splitlines()      # stderr is not a terminal here
+    assert (
+        cli.main(["render", "--width", "64", "--height", "36", "--warmup", "3", "--out", str(tmp_path / "f.png")]) == 0
+    )
+    lines = capsys.readouterr().err.strip().splitlines()  # stderr is not a terminal here
     assert len(lines) == 2, lines
     # the seconds are the machine's (0 s alone, 2 s on a loaded one): not asserted
     assert re.fullmatch(r"render 64x36 \(3 warm-up frames, then 1\): 1/4 frame \(\d+ s\)", lines[0]), lines
@@ -188,7 +286,7 @@ def test_on_a_terminal_the_bar_stays(monkeypatch):
     monkeypatch.setattr(sys, "stderr", screen)
     assert list(progress.progress(range(4), 4, "render 8x8", unit="frame")) == [0, 1, 2, 3]
     last = [part for part in screen.getvalue().split("\r") if part.strip()][-1]
-    assert "render 8x8" in last and "4/4" in last, screen.getvalue()      # not wiped when the loop ends
+    assert "render 8x8" in last and "4/4" in last, screen.getvalue()  # not wiped when the loop ends
 
 
 def test_version_comes_from_the_package_metadata(capsys):
@@ -200,7 +298,7 @@ def test_version_comes_from_the_package_metadata(capsys):
     assert capsys.readouterr().out.strip() == f"bloom-passage {importlib.metadata.version('bloom-passage')}"
 
 
-@pytest.mark.slow          # 138.8 s (--durations, 2 cores under load; docs/testing.md)
+@pytest.mark.slow  # 138.8 s (--durations, 2 cores under load; docs/testing.md)
 def test_the_film_is_the_same_whichever_command_renders_it(tmp_path, gl_context, monkeypatch):
     """`render --film`, `video --film` and `temporal` build the film through one function
     (sequence.film_settings): the same inputs give the same frame 0, bit for bit, with the
@@ -219,18 +317,20 @@ def test_the_film_is_the_same_whichever_command_renders_it(tmp_path, gl_context,
 
     def capture(plan, images, **_):
         encoded.extend(images)
-        plan.out.write_bytes(b"-")                              # what the summary line measures
+        plan.out.write_bytes(b"-")  # what the summary line measures
         return len(encoded)
 
     monkeypatch.setattr(video, "encode", capture)
-    assert cli.main(["video", *size, "--film", *film, "--frames", "1", "--fps", "60",
-                     "--out", str(tmp_path / "film.mp4")]) == 0
+    assert (
+        cli.main(["video", *size, "--film", *film, "--frames", "1", "--fps", "60", "--out", str(tmp_path / "film.mp4")])
+        == 0
+    )
 
     class Enough(Exception):
         pass
 
     measured = []
-    film_stack = temporal.methods.film_stack        # where run_methods looks it up
+    film_stack = temporal.methods.film_stack  # where run_methods looks it up
 
     def first_film(*args, **kwargs):
         measured.append(film_stack(*args, **kwargs))
@@ -238,9 +338,8 @@ def test_the_film_is_the_same_whichever_command_renders_it(tmp_path, gl_context,
 
     monkeypatch.setattr(temporal.methods, "film_stack", first_film)
     with pytest.raises(Enough):
-        temporal_command.run(cli.build_parser().parse_args(["temporal", *size, *film, "--frames", "3",
-                                                    "--no-cache"]))
-    assert rendered.std() > 5                                   # a frame, not a blank
+        temporal_command.run(cli.build_parser().parse_args(["temporal", *size, *film, "--frames", "3", "--no-cache"]))
+    assert rendered.std() > 5  # a frame, not a blank
     assert np.array_equal(encoded[0], rendered)
     assert np.array_equal(measured[0][0], rendered)
 
@@ -285,12 +384,13 @@ def test_state_keys_cover_the_frame_state():
 
 # --------------------------------------------------------------------------- long renders
 
+
 def _ignore_sigint():
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 @pytest.mark.parametrize("parent", ["default", "sigint-ignored"])
-@pytest.mark.slow          # 3.5 s for 2 cases (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 3.5 s for 2 cases (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_ctrl_c_stops_a_large_render_within_seconds(tmp_path, parent):
     """Issue 9 item 7: in one draw call, Ctrl-C at 4 s into a 2048x2048 frame acted after 68 s.
     Tiled, it acts after the tile being drawn: measured 0.3-1.5 s from SIGINT to exit here (2
@@ -301,11 +401,28 @@ def test_ctrl_c_stops_a_large_render_within_seconds(tmp_path, parent):
     out = tmp_path / "big.png"
     # the raw pipeline's tiles report as they start; the temporal pipeline's Ctrl-C, between
     # and within its passes and warm-up frames, is tests/test_ctrl_c.py's
-    process = subprocess.Popen([sys.executable, "-m", "bloom_passage", "render", "--pipeline", "raw", "--width", "2048",
-                                "--height", "2048", "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               text=True, preexec_fn=_ignore_sigint if parent == "sigint-ignored" else None)
+    process = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "bloom_passage",
+            "render",
+            "--pipeline",
+            "raw",
+            "--width",
+            "2048",
+            "--height",
+            "2048",
+            "--out",
+            str(out),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=_ignore_sigint if parent == "sigint-ignored" else None,
+    )
     try:
-        line = process.stderr.readline()            # printed as the first tile starts (compiled by then)
+        line = process.stderr.readline()  # printed as the first tile starts (compiled by then)
         assert line.startswith("render 2048x2048: 1/256 tile"), line
         time.sleep(1.0)
         sent = time.monotonic()
@@ -321,23 +438,39 @@ def test_ctrl_c_stops_a_large_render_within_seconds(tmp_path, parent):
     assert stderr.strip().splitlines()[-1] == "bloom-passage render: interrupted"
     assert "Traceback" not in stderr
     assert elapsed < 8.0, f"Ctrl-C took {elapsed:.1f} s to act"
-    assert list(tmp_path.iterdir()) == []                 # no partial PNG
+    assert list(tmp_path.iterdir()) == []  # no partial PNG
 
 
-@pytest.mark.slow          # 2.4 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 2.4 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_a_large_render_shows_a_progress_bar_on_a_terminal(tmp_path):
     out = tmp_path / "f.png"
     master, slave = pty.openpty()
     # A real terminal has a size; tqdm draws nothing on a 0-column one.
     fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))
-    process = subprocess.Popen([sys.executable, "-m", "bloom_passage", "render", "--pipeline", "raw", "--width",
-                                "300", "--height", "140", "--out", str(out)], stdout=subprocess.PIPE, stderr=slave)
+    process = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "bloom_passage",
+            "render",
+            "--pipeline",
+            "raw",
+            "--width",
+            "300",
+            "--height",
+            "140",
+            "--out",
+            str(out),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=slave,
+    )
     os.close(slave)
     shown = b""
     while True:
         try:
             chunk = os.read(master, 4096)
-        except OSError:                                  # EIO: the terminal's other end closed
+        except OSError:  # EIO: the terminal's other end closed
             break
         if not chunk:
             break
@@ -345,17 +478,17 @@ def test_a_large_render_shows_a_progress_bar_on_a_terminal(tmp_path):
     os.close(master)
     assert process.wait(timeout=120) == 0
     text = shown.decode(errors="replace")
-    assert "render 300x140:" in text and "/6 [" in text and "tile" in text, text   # tqdm's bar, 3x2 tiles
+    assert "render 300x140:" in text and "/6 [" in text and "tile" in text, text  # tqdm's bar, 3x2 tiles
     assert out.exists()
 
 
-@pytest.mark.slow          # 2.7 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 2.7 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_off_a_terminal_a_large_render_prints_a_progress_line(tmp_path):
     result = _run("render", "--pipeline", "raw", "--width", "300", "--height", "140", "--out", str(tmp_path / "f.png"))
     assert result.returncode == 0, result.stderr
     assert result.stderr.startswith("render 300x140: 1/6 tile (0 s)"), result.stderr
     assert "render 300x140: done, 6/6 tile in " in result.stderr.splitlines()[-1], result.stderr
-    assert result.stdout.startswith("wrote ")                # stdout stays parseable
+    assert result.stdout.startswith("wrote ")  # stdout stays parseable
 
 
 def test_a_sequence_off_a_terminal_says_where_it_is(tmp_path):
@@ -365,6 +498,7 @@ def test_a_sequence_off_a_terminal_says_where_it_is(tmp_path):
 
 
 # --------------------------------------------------------------------------- the environment
+
 
 def _shader_copy(tmp_path, edit):
     from bloom_passage.resources import shader_dir
@@ -384,43 +518,61 @@ def _without(key):
         else:
             del data[key]
         return json.dumps(data)
+
     return edit
 
 
-@pytest.mark.parametrize("command", [["render", "--width", "8", "--height", "8"],
-                                     ["budget", "--width", "8", "--height", "8"]])
-@pytest.mark.parametrize("edit,needle", [
-    (lambda text: text.replace('"programs": {', '"programs": {,', 1), "manifest.json:{programs}: not valid JSON"),
-    (_without("render"), "manifest.json: no program 'render'"),
-    (_without("contract"), "manifest.json: the contract has no group"),
-    (lambda text: "", "manifest.json:1: not valid JSON"),
-], ids=["malformed", "no-render-program", "no-contract", "empty"])
+@pytest.mark.parametrize(
+    "command", [["render", "--width", "8", "--height", "8"], ["budget", "--width", "8", "--height", "8"]]
+)
+@pytest.mark.parametrize(
+    "edit,needle",
+    [
+        (lambda text: text.replace('"programs": {', '"programs": {,', 1), "manifest.json:{programs}: not valid JSON"),
+        (_without("render"), "manifest.json: no program 'render'"),
+        (_without("contract"), "manifest.json: the contract has no group"),
+        (lambda text: "", "manifest.json:1: not valid JSON"),
+    ],
+    ids=["malformed", "no-render-program", "no-contract", "empty"],
+)
 def test_a_broken_manifest_is_one_line_naming_the_file(tmp_path, command, edit, needle):
     """Issue 9 item 9: an environment problem, so exit 1 with one line, never a traceback."""
     folder = _shader_copy(tmp_path, edit)
     from bloom_passage.resources import shader_dir
 
     manifest = (shader_dir() / "manifest.json").read_text()
-    needle = needle.format(programs=manifest[:manifest.index('"programs": {')].count("\n") + 1)
+    needle = needle.format(programs=manifest[: manifest.index('"programs": {')].count("\n") + 1)
     out = tmp_path / "x.png"
     env = dict(os.environ, BLOOM_PASSAGE_SHADER_DIR=str(folder))
-    result = subprocess.run([sys.executable, "-m", "bloom_passage", *command]
-                            + (["--out", str(out)] if command[0] == "render" else []),
-                            capture_output=True, text=True, env=env, timeout=120)
+    result = subprocess.run(
+        [sys.executable, "-m", "bloom_passage", *command] + (["--out", str(out)] if command[0] == "render" else []),
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
     assert result.returncode == 1, result.stderr
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and needle in lines[0] and str(folder) in lines[0], result.stderr
     assert not out.exists()
 
 
-@pytest.mark.parametrize("value,needle", [("/nope", "BLOOM_PASSAGE_SHADER_DIR=/nope: no such folder"),
-                                          ("/tmp", "BLOOM_PASSAGE_SHADER_DIR=/tmp: no manifest.json there")])
+@pytest.mark.parametrize(
+    "value,needle",
+    [
+        ("/nope", "BLOOM_PASSAGE_SHADER_DIR=/nope: no such folder"),
+        ("/tmp", "BLOOM_PASSAGE_SHADER_DIR=/tmp: no manifest.json there"),
+    ],
+)
 def test_a_missing_shader_folder_is_one_line(tmp_path, value, needle):
     env = dict(os.environ, BLOOM_PASSAGE_SHADER_DIR=value)
-    for args in (["render", "--width", "8", "--height", "8", "--out", str(tmp_path / "x.png")],
-                 ["steps", "--define", "BP_MAX_STEPS=64"]):           # read at parse time
-        result = subprocess.run([sys.executable, "-m", "bloom_passage", *args], capture_output=True, text=True,
-                                env=env, timeout=120)
+    for args in (
+        ["render", "--width", "8", "--height", "8", "--out", str(tmp_path / "x.png")],
+        ["steps", "--define", "BP_MAX_STEPS=64"],
+    ):  # read at parse time
+        result = subprocess.run(
+            [sys.executable, "-m", "bloom_passage", *args], capture_output=True, text=True, env=env, timeout=120
+        )
         assert result.returncode == 1
         lines = result.stderr.strip().splitlines()
         assert len(lines) == 1 and needle in lines[0], result.stderr
@@ -428,10 +580,20 @@ def test_a_missing_shader_folder_is_one_line(tmp_path, value, needle):
 
 def test_verbose_prints_the_traceback(tmp_path):
     env = dict(os.environ, BLOOM_PASSAGE_SHADER_DIR="/nope")
-    args = [sys.executable, "-m", "bloom_passage", "render", "--width", "8", "--height", "8",
-            "--out", str(tmp_path / "x.png")]
+    args = [
+        sys.executable,
+        "-m",
+        "bloom_passage",
+        "render",
+        "--width",
+        "8",
+        "--height",
+        "8",
+        "--out",
+        str(tmp_path / "x.png"),
+    ]
     quiet = subprocess.run(args, capture_output=True, text=True, env=env, timeout=120)
-    loud = subprocess.run(args + ["--verbose"], capture_output=True, text=True, env=env, timeout=120)
+    loud = subprocess.run([*args, "--verbose"], capture_output=True, text=True, env=env, timeout=120)
     assert "Traceback" not in quiet.stderr
     assert "Traceback" in loud.stderr and loud.stderr.strip().endswith("no such folder")
     assert quiet.returncode == loud.returncode == 1

@@ -4,14 +4,14 @@ from pathlib import Path
 
 CONFTEST = Path(__file__).with_name("conftest.py")
 
-IMAGE_TESTS = '''
+IMAGE_TESTS = """
 def test_passes(artifact_dir):
     (artifact_dir / "rendered.png").write_bytes(b"png")
 
 def test_fails(artifact_dir):
     (artifact_dir / "rendered.png").write_bytes(b"png")
     assert False, "a failing image test"
-'''
+"""
 
 
 def test_only_failing_tests_leave_artifacts(pytester):

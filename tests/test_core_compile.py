@@ -28,8 +28,10 @@ def test_program_compiles_headlessly(gl_context, program, defines):
     assert prog.glo > 0
 
 
-@pytest.mark.skipif(shutil.which("glslangValidator") is None,
-                    reason="glslangValidator missing (apt-get install glslang-tools; .ci/run installs it)")
+@pytest.mark.skipif(
+    shutil.which("glslangValidator") is None,
+    reason="glslangValidator missing (apt-get install glslang-tools; .ci/run installs it)",
+)
 @pytest.mark.parametrize("program,defines", VARIANTS, ids=lambda v: str(v))
 def test_assembled_stages_pass_khronos_validator(tmp_path, program, defines):
     vertex, fragment = assemble_program(program, defines)
@@ -69,11 +71,30 @@ def _broken_copy(tmp_path, file_name, needle, replacement):
 
 
 def test_compile_error_names_file_and_line(tmp_path):
-    target, line = _broken_copy(tmp_path, "cavern.glsl", "float gap = cavernRadius(p.z, theta) - r;",
-                                "float gap = cavernRadius(p.z, theta) - r  // missing semicolon")
+    target, line = _broken_copy(
+        tmp_path,
+        "cavern.glsl",
+        "float gap = cavernRadius(p.z, theta) - r;",
+        "float gap = cavernRadius(p.z, theta) - r  // missing semicolon",
+    )
     env = {"BLOOM_PASSAGE_SHADER_DIR": str(target), "PATH": "/usr/bin:/bin"}
-    result = subprocess.run([sys.executable, "-m", "bloom_passage", "render", "--width", "8", "--height", "8",
-                             "--out", str(tmp_path / "x.png")], capture_output=True, text=True, env=env)
+    result = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "bloom_passage",
+            "render",
+            "--width",
+            "8",
+            "--height",
+            "8",
+            "--out",
+            str(tmp_path / "x.png"),
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+    )
     assert result.returncode == 1
     assert "Traceback" not in result.stderr
     # Mesa reports the error on the statement after the broken line, at most a line later.
@@ -104,8 +125,9 @@ def test_render_and_probe_share_the_scene_group(tmp_path):
     shutil.copytree(shader_dir(), target)
     flat = json.loads((target / "manifest.json").read_text())
     for spec in flat["programs"].values():
-        spec["fragment"] = [f for name in spec["fragment"]
-                            for f in (flat["groups"][name[1:]] if name.startswith("@") else [name])]
+        spec["fragment"] = [
+            f for name in spec["fragment"] for f in (flat["groups"][name[1:]] if name.startswith("@") else [name])
+        ]
     del flat["groups"]
     (target / "manifest.json").write_text(json.dumps(flat))
     for program in ("render", "probe"):
@@ -134,7 +156,7 @@ def test_every_shader_file_is_used_and_says_what_it_provides_and_uses():
     assert set(files) == used
     for name, text in files.items():
         if name.endswith(".vert") or name == "settings.glsl":
-            continue                        # the quad, and the settings list (its own format)
+            continue  # the quad, and the settings list (its own format)
         head = text.split("\n\n", 1)[0]
         assert head.startswith(f"// {name}:"), name
         assert "// provides:" in head and "// uses:" in head, name
@@ -145,8 +167,9 @@ SHADER_FILE_MAX_LINES = 400
 
 
 def test_no_shader_file_is_over_the_limit():
-    long = {name: text.count("\n") for name, text in _shader_files().items()
-            if text.count("\n") > SHADER_FILE_MAX_LINES}
+    long = {
+        name: text.count("\n") for name, text in _shader_files().items() if text.count("\n") > SHADER_FILE_MAX_LINES
+    }
     assert not long
 
 
@@ -163,7 +186,7 @@ def _last_arguments(text, function):
             if text[i] == "," and depth == 1:
                 last = i + 1
             i += 1
-        out.append(text[last:i - 1].strip())
+        out.append(text[last : i - 1].strip())
     return out
 
 
@@ -184,5 +207,5 @@ def test_salts_and_seeds_have_one_home():
                 calls += 1
                 assert re.fullmatch(r"SALT_[A-Z_]+|(int )?salt", salt), f"{name}: {function}(..., {salt})"
         assert name == "output.glsl" or "/ 255.0" not in text, name
-    assert calls > 40                     # it saw the calls: 47 today (45 in main at 47c47a7, 12 of them literal)
+    assert calls > 40  # it saw the calls: 47 today (45 in main at 47c47a7, 12 of them literal)
     assert re.search(r"float seededHash\(", files["salts.glsl"])

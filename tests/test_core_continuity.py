@@ -8,7 +8,7 @@ import pytest
 from bloom_passage.probe import Probe
 
 COMPONENTS = ("petal", "stem", "core", "calyx", "wall")
-EPS = 2e-5   # half the gap between the two sides of a cut, m
+EPS = 2e-5  # half the gap between the two sides of a cut, m
 # Largest side-to-side difference of a continuous density over 2*EPS: |grad rho| < ~1/tau
 # ~ 110 /m, so ~0.005. Measured (python -m pytest tests/test_core_continuity.py, values
 # printed by the helpers here): sector planes 0.0059, branch cut 0.0098, petal lines 0.017;
@@ -21,7 +21,7 @@ def _jumps(probe, side_a, side_b):
     worst, material = 0.0, 0
     for key in COMPONENTS:
         present = (a[key] > 0.05) | (b[key] > 0.05)
-        if key != "wall":           # the wall crosses every plane; count flower material
+        if key != "wall":  # the wall crosses every plane; count flower material
             material += int(present.sum())
         if present.any():
             worst = max(worst, float(np.abs(a[key] - b[key])[present].max()))
@@ -39,8 +39,9 @@ def _sector_plane_points(probe, rings):
             angle = info["rotation"][index] + (sector + 0.5) * sector_angle
             along = np.array([np.cos(angle), np.sin(angle)])
             normal = np.array([-along[1], along[0], 0.0])
-            base = np.stack([centre[0] + radii * along[0], centre[1] + radii * along[1],
-                             ring_z + heights], axis=-1).reshape(-1, 3)
+            base = np.stack(
+                [centre[0] + radii * along[0], centre[1] + radii * along[1], ring_z + heights], axis=-1
+            ).reshape(-1, 3)
             side_a.append(base + EPS * normal)
             side_b.append(base - EPS * normal)
     return np.concatenate(side_a), np.concatenate(side_b)
@@ -61,7 +62,7 @@ def test_density_continuous_across_sector_planes(gl_context):
     assert worst < JUMP_TOLERANCE
 
 
-@pytest.mark.slow          # 1.9 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 1.9 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_sector_plane_check_catches_clipped_corollas(gl_context):
     worst, _ = _sector_plane_check({"BP_NO_SECTOR_NEIGHBOUR": 1})
     assert worst > 0.3
@@ -73,10 +74,9 @@ def _branch_cut_points(probe, rings):
     side_a, side_b = [], []
     for index in range(len(rings)):
         centre, ring_z = info["center"][index], info["z"][index]
-        base = np.stack([centre[0] - radii, np.full_like(radii, centre[1]), ring_z + heights],
-                        axis=-1).reshape(-1, 3)
-        side_a.append(base + [0.0, EPS, 0.0])     # theta just below +pi
-        side_b.append(base - [0.0, EPS, 0.0])     # theta just above -pi
+        base = np.stack([centre[0] - radii, np.full_like(radii, centre[1]), ring_z + heights], axis=-1).reshape(-1, 3)
+        side_a.append(base + [0.0, EPS, 0.0])  # theta just below +pi
+        side_b.append(base - [0.0, EPS, 0.0])  # theta just above -pi
     return np.concatenate(side_a), np.concatenate(side_b)
 
 
@@ -92,7 +92,7 @@ def test_flowers_are_whole_across_the_atan_branch_cut(gl_context, raw_ids):
         same_flower &= bool(np.all(a["flower_id"][flower] == b["flower_id"][flower]))
     assert material > 100
     if raw_ids:
-        assert worst > 0.3 or not same_flower   # the split the article saw
+        assert worst > 0.3 or not same_flower  # the split the article saw
     else:
         assert worst < JUMP_TOLERANCE
         assert same_flower
@@ -111,9 +111,12 @@ def _open_heads(probe, rings=range(0, 3), parity=None):
 
 def _head_points(cells, index, psi, radial, height):
     x_axis = np.cross(cells["head_y"][index], cells["head_z"][index])
-    return (cells["center"][index] + np.multiply.outer(radial * np.cos(psi), x_axis)
-            + np.multiply.outer(height, cells["head_y"][index])
-            + np.multiply.outer(radial * np.sin(psi), cells["head_z"][index])).reshape(-1, 3)
+    return (
+        cells["center"][index]
+        + np.multiply.outer(radial * np.cos(psi), x_axis)
+        + np.multiply.outer(height, cells["head_y"][index])
+        + np.multiply.outer(radial * np.sin(psi), cells["head_z"][index])
+    ).reshape(-1, 3)
 
 
 def _petal_line_check(defines, parity):
@@ -139,7 +142,7 @@ PARITIES = pytest.mark.parametrize("parity", [1, 0], ids=["odd-count", "even-cou
 
 
 @PARITIES
-@pytest.mark.slow          # 4.9 s for 2 cases (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 4.9 s for 2 cases (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_density_continuous_across_petal_sector_lines(gl_context, parity):
     worst, material = _petal_line_check({}, parity)
     assert material > 1000
@@ -147,7 +150,7 @@ def test_density_continuous_across_petal_sector_lines(gl_context, parity):
 
 
 @PARITIES
-@pytest.mark.slow          # 5.1 s for 2 cases (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 5.1 s for 2 cases (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_petal_line_check_catches_clipped_petals(gl_context, parity):
     worst, _ = _petal_line_check({"BP_NO_PETAL_NEIGHBOUR": 1}, parity)
     assert worst > 0.3
@@ -210,7 +213,10 @@ def test_flower_density_fades_before_the_head_bound(gl_context, cam_z):
     assert fields["core"].max() < 1e-3 and fields["calyx"].max() < 1e-3
 
 
-def _density_just_outside_head_bounds(seeds=(1, 4, 9), cam_zs=np.linspace(-4.0, 30.0, 9)):
+CAMERA_ZS = tuple(np.linspace(-4.0, 30.0, 9))
+
+
+def _density_just_outside_head_bounds(seeds=(1, 4, 9), cam_zs=CAMERA_ZS):
     """Largest petal, core or calyx density within 2 cm outside each head's bound (the one
     the march uses at the head's bloom), with the detailed model evaluated there too, over
     bloom states from bud to open; points inside another head's bound are left out."""
@@ -243,7 +249,7 @@ def _density_just_outside_head_bounds(seeds=(1, 4, 9), cam_zs=np.linspace(-4.0, 
 OUTSIDE_BOUND_DENSITY = 1e-3
 
 
-@pytest.mark.slow          # 2.5 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 2.5 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_head_bound_holds_the_whole_head_at_every_bloom(gl_context):
     worst, points = _density_just_outside_head_bounds()
     assert points > 300_000
@@ -261,7 +267,8 @@ def test_bound_check_catches_a_sheet_that_outgrows_its_bound(gl_context, tmp_pat
     needle = "PetalShape shape = petalVariation(fl, 2.0 * vec3(hl, hw, hd) - 1.0);"
     assert needle in source
     (mutated / "petal_shape.glsl").write_text(
-        source.replace(needle, "PetalShape shape = petalVariation(fl, 3.0 * (2.0 * vec3(hl, hw, hd) - 1.0));"))
+        source.replace(needle, "PetalShape shape = petalVariation(fl, 3.0 * (2.0 * vec3(hl, hw, hd) - 1.0));")
+    )
     monkeypatch.setenv("BLOOM_PASSAGE_SHADER_DIR", str(mutated))
     worst, _ = _density_just_outside_head_bounds(seeds=(1,), cam_zs=np.linspace(-4.0, 30.0, 5))
     assert worst > 0.3

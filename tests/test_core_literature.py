@@ -38,8 +38,11 @@ def _petal_count_check(counts):
     expected). The article's 28 + 2 floor(4 xi) (BP_EVEN_PETAL_COUNTS) gives 28..34 even only."""
     values, frequency = np.unique(counts, return_counts=True)
     odd = float(np.mean(counts % 2 == 1))
-    return (list(values) == list(range(21, 35)) and 0.4 < odd < 0.6
-            and frequency.min() > 0.035 * len(counts)), values, odd
+    return (
+        (list(values) == list(range(21, 35)) and 0.4 < odd < 0.6 and frequency.min() > 0.035 * len(counts)),
+        values,
+        odd,
+    )
 
 
 def test_petal_counts_span_the_literature_range_odd_and_even(shapes):
@@ -55,7 +58,7 @@ def test_petal_count_check_catches_even_only_counts(gl_context):
 
 
 # ------------------------------------------------------------------ Vogel (1979) floret disc
-@pytest.mark.slow          # 3.1 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 3.1 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_nearest_floret_is_one_of_nine_lattice_candidates(gl_context):
     """discPattern finds the nearest floret from nine candidates of the local parastichy
     lattice; brute force over Vogel's florets (n x 137.508 deg, radius c sqrt(n)) agrees.
@@ -123,8 +126,8 @@ def test_floret_pattern_fades_to_its_mean_below_the_footprint(gl_context):
     angle = np.linspace(0.0, 2.0 * np.pi, 5000, endpoint=False)
     ring = 0.5 * radius * np.column_stack([np.cos(angle), np.sin(angle)])
     constants = probe.constants()
-    start, end = constants["filter_fade_start"], constants["filter_fade_end"]     # 3/4, 3/2
-    inside = (start + (end - start) / 3.0, start + 2.0 * (end - start) / 3.0)     # 1, 1.25
+    start, end = constants["filter_fade_start"], constants["filter_fade_end"]  # 3/4, 3/2
+    inside = (start + (end - start) / 3.0, start + 2.0 * (end - start) / 3.0)  # 1, 1.25
     spread = {f: float(np.ptp(probe.disc(ring, radius, f * spacing)["tone"])) for f in (0.0, *inside, end)}
     assert spread[end] < 1e-6
     assert np.array_equal(probe.disc(ring, radius, start * spacing)["tone"], probe.disc(ring, radius, 0.0)["tone"])
@@ -162,4 +165,4 @@ def test_interleaved_gradient_noise_is_jimenez(gl_context):
     # float32 fract(52.98 * fract(...)) carries ~1e-5 of rounding; wrap-around near 1 is equal
     err = np.abs(got - expected)
     assert np.all(np.minimum(err, 1.0 - err) < 1e-4)
-    assert abs(got.mean() - 0.5) < 0.02      # a uniform dither
+    assert abs(got.mean() - 0.5) < 0.02  # a uniform dither

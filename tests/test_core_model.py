@@ -39,7 +39,7 @@ def _tip_hinge_ratio(probe_obj):
 def test_tip_leads_hinge_by_the_literature_ratio_through_bloom(probe):
     ratio, rel = _tip_hinge_ratio(probe)
     assert RATIO_BAND[0] <= ratio.min() and ratio.max() <= RATIO_BAND[1]
-    assert ratio[RATIO_OPENINGS <= 0.9].min() == pytest.approx(2.5, abs=1e-3)   # held, not passed through
+    assert ratio[RATIO_OPENINGS <= 0.9].min() == pytest.approx(2.5, abs=1e-3)  # held, not passed through
     assert np.all(rel["tip"] >= rel["shoulder"]) and np.all(rel["shoulder"] >= rel["hinge"])
     # ... from bud on (the limit at O -> 0) ...
     bud = probe.releases([1e-3])
@@ -81,15 +81,18 @@ def test_releases_are_smooth_through_the_catch_up(probe):
 def _brute_force_distance(q, controls, samples=4001):
     u = np.linspace(0.0, 1.0, samples)[:, None]
     p0, p1, p2, p3 = controls
-    curve = (1 - u) ** 3 * p0 + 3 * (1 - u) ** 2 * u * p1 + 3 * (1 - u) * u ** 2 * p2 + u ** 3 * p3
+    curve = (1 - u) ** 3 * p0 + 3 * (1 - u) ** 2 * u * p1 + 3 * (1 - u) * u**2 * p2 + u**3 * p3
     best = np.empty(len(q))
     for start in range(0, len(q), 400):
-        chunk = q[start:start + 400, None, :] - curve[None]
-        best[start:start + 400] = np.sqrt((chunk ** 2).sum(-1).min(axis=1))
+        chunk = q[start : start + 400, None, :] - curve[None]
+        best[start : start + 400] = np.sqrt((chunk**2).sum(-1).min(axis=1))
     return best
 
 
-def _wrong_branch_errors(probe_obj, rng, rings=range(4), openings=np.linspace(0.0, 1.0, 11)):
+OPENINGS = tuple(np.linspace(0.0, 1.0, 11))
+
+
+def _wrong_branch_errors(probe_obj, rng, rings=range(4), openings=OPENINGS):
     worst = 0.0
     visible_total = 0
     for ring in rings:
@@ -97,7 +100,7 @@ def _wrong_branch_errors(probe_obj, rng, rings=range(4), openings=np.linspace(0.
             q = np.column_stack([rng.uniform(-0.05, 0.50, 1500), rng.uniform(-0.12, 0.40, 1500)])
             result = probe_obj.nearest(q, opening, ring)
             brute = _brute_force_distance(q, result["controls"][0])
-            visible = brute < 2.0 * result["tau"][0]     # the sheet has density here
+            visible = brute < 2.0 * result["tau"][0]  # the sheet has density here
             visible_total += int(visible.sum())
             if visible.any():
                 worst = max(worst, float((result["dist"] - brute)[visible].max()))
@@ -110,14 +113,14 @@ def _wrong_branch_errors(probe_obj, rng, rings=range(4), openings=np.linspace(0.
 WRONG_BRANCH_TOLERANCE = 1e-3
 
 
-@pytest.mark.slow          # 8.8 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 8.8 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_nearest_point_never_takes_the_wrong_branch(probe):
     worst, visible = _wrong_branch_errors(probe, np.random.default_rng(7))
     assert visible > 2000
     assert worst < WRONG_BRANCH_TOLERANCE
 
 
-@pytest.mark.slow          # 11.3 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 11.3 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_single_start_newton_is_caught_by_the_same_check(gl_context):
     # The article's failure mode: a start guessed from height alone lands on the wrong branch.
     naive = Probe(seed=3, cam_z=0.0, defines={"BP_NEAREST_SINGLE_START": 1})
@@ -179,9 +182,10 @@ def test_dominant_term_names_the_only_material_present(gl_context):
     rng = np.random.default_rng(11)
     centre = probe.camera(np.linspace(5.0, 18.0, 400))["origin"]
     cells = probe.cells(np.repeat(np.arange(2, 7), 6), np.tile(np.arange(6), 5))
-    points = np.vstack([centre + rng.uniform(-2.8, 2.8, size=(len(centre), 3)) * [1, 1, 0.2]
-                        for _ in range(40)]
-                       + [np.repeat(cells["center"], 2000, axis=0) + rng.normal(size=(60000, 3)) * 0.2])
+    points = np.vstack(
+        [centre + rng.uniform(-2.8, 2.8, size=(len(centre), 3)) * [1, 1, 0.2] for _ in range(40)]
+        + [np.repeat(cells["center"], 2000, axis=0) + rng.normal(size=(60000, 3)) * 0.2]
+    )
     fields = probe.scene(points)
     names = terms()
     checked = set()
@@ -193,14 +197,14 @@ def test_dominant_term_names_the_only_material_present(gl_context):
         if only.any():
             assert np.all(np.asarray(names)[fields["term"][only]] == name), name
             checked.add(name)
-    assert {"wall", "petal", "stem"} <= checked     # measured: all five
+    assert {"wall", "petal", "stem"} <= checked  # measured: all five
 
 
 # ------------------------------------------------------------------ SPEC §11 self-fold
 def _turning_and_speed(controls, samples=801):
     u = np.linspace(0.0, 1.0, samples)[:, None]
     p0, p1, p2, p3 = controls
-    tangent = 3 * (1 - u) ** 2 * (p1 - p0) + 6 * (1 - u) * u * (p2 - p1) + 3 * u ** 2 * (p3 - p2)
+    tangent = 3 * (1 - u) ** 2 * (p1 - p0) + 6 * (1 - u) * u * (p2 - p1) + 3 * u**2 * (p3 - p2)
     angle = np.unwrap(np.arctan2(tangent[:, 1], tangent[:, 0]))
     return np.abs(np.diff(angle)).sum(), np.linalg.norm(tangent, axis=1).min()
 

@@ -12,8 +12,11 @@ from bloom_passage.renderer import END_STEP_CAP, Renderer, luminance
 from bloom_passage.state import FrameState
 
 GOLDEN = Path(__file__).resolve().parent / "golden"
-GOLDEN_STATES = {name: FrameState.from_mapping(fields)
-                 for name, fields in json.loads((GOLDEN / "states.json").read_text()).items() if name != "comment"}
+GOLDEN_STATES = {
+    name: FrameState.from_mapping(fields)
+    for name, fields in json.loads((GOLDEN / "states.json").read_text()).items()
+    if name != "comment"
+}
 # Same machine and driver: SSIM 1.0 exactly (renders are deterministic). Moving the camera
 # by 2 cm gives 0.852 and a wind clock 1 s later 0.829 (128x72, z=6; main 7608744, 0.835 and
 # 0.816 before issue 17's coarse interior), so 0.95 passes driver rounding differences and
@@ -44,12 +47,12 @@ def test_frame_with_near_open_flower(renderer, artifact_dir):
     assert image.shape == (108, 192, 3) and image.dtype == np.uint8
     assert np.all(np.isfinite(debug.transmittance)) and np.all(np.isfinite(debug.iterations))
     lum = luminance(image)
-    assert lum.std() > 20, "blank or flat frame"            # measured 61.8 at this state (main 7608744)
+    assert lum.std() > 20, "blank or flat frame"  # measured 61.8 at this state (main 7608744)
     white = _white_petal_pixels(image).mean()
     assert white > 0.03, f"white petal pixels {white:.3%}"  # measured 18.3%
     r, g, b = (image[..., i].astype(int) for i in range(3))
-    assert ((g > r + 15) & (g > b + 15)).mean() > 0.01      # stems, buds, moss: measured 5.2%
-    assert (lum < 60).mean() > 0.03                         # the dark passage ahead: 11.2%
+    assert ((g > r + 15) & (g > b + 15)).mean() > 0.01  # stems, buds, moss: measured 5.2%
+    assert (lum < 60).mean() > 0.03  # the dark passage ahead: 11.2%
 
 
 def test_render_is_deterministic_and_time_moves_only_the_wind(renderer):
@@ -61,7 +64,7 @@ def test_render_is_deterministic_and_time_moves_only_the_wind(renderer):
 
 
 @pytest.mark.parametrize("z", [15.0, 77.0])
-@pytest.mark.slow          # 5.0 s for 2 cases (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 5.0 s for 2 cases (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_no_ray_dies_at_the_step_cap_with_light_left(renderer, artifact_dir, z):
     """SPEC §11 'rays dying after the budget': at defaults no ray ends by the cap with T
     near 1 (> 0.9: it would show the background). Measured at 320x180, seed 1, z = 0, 6,

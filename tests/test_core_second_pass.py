@@ -6,6 +6,7 @@ evaluates both heads in one pass, as that build does.)"""
 
 import numpy as np
 import pytest
+from test_core_continuity import _sector_plane_points
 
 from bloom_passage.pipeline import Pipeline
 from bloom_passage.probe import Probe
@@ -13,12 +14,10 @@ from bloom_passage.renderer import Renderer
 from bloom_passage.sequence import on_clock
 from bloom_passage.state import FrameState
 
-from test_core_continuity import _sector_plane_points
-
 ONE_PASS = {"BP_NEIGHBOUR_SECOND_PASS": 0}
 
 
-@pytest.mark.slow          # 3 s: the frame test below is this module's fast check
+@pytest.mark.slow  # 3 s: the frame test below is this module's fast check
 def test_points_on_the_sector_planes_need_the_second_pass(gl_context):
     """The case is real: some points lie within both heads, some of them in petal material."""
     probe = Probe(seed=4, cam_z=0.0)

@@ -18,13 +18,13 @@ import time
 import pytest
 
 SIZE = 768
-CAUGHT_WITHIN_S = 1.0       # measured 0.04-0.05 s (a 50 ms poll); the whole draw takes > 30 s here
-EXIT_WITHIN_S = 10.0        # measured 0.3-1.1 s after the interrupt is caught (teardown waits for its bins)
+CAUGHT_WITHIN_S = 1.0  # measured 0.04-0.05 s (a 50 ms poll); the whole draw takes > 30 s here
+EXIT_WITHIN_S = 10.0  # measured 0.3-1.1 s after the interrupt is caught (teardown waits for its bins)
 
-CHILD = """
+CHILD = f"""
 import sys, time
 from bloom_passage.state import FrameState
-state = FrameState(width={size}, height={size}, z=6.0)
+state = FrameState(width={SIZE}, height={SIZE}, z=6.0)
 if sys.argv[1] == "raw":
     from bloom_passage.renderer import Renderer
     draw = Renderer(tile_side=10**6).render
@@ -39,13 +39,17 @@ try:
 except KeyboardInterrupt:
     print(f"caught {{time.monotonic():.6f}}", flush=True)
     sys.exit(130)
-""".format(size=SIZE)
+"""
 
 
 @pytest.mark.parametrize("pipeline", ["raw", "temporal"])
 def test_ctrl_c_lands_while_a_tile_draws(pipeline):
-    process = subprocess.Popen([sys.executable, "-c", CHILD, pipeline], stdout=subprocess.PIPE, text=True,
-                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.default_int_handler))
+    process = subprocess.Popen(
+        [sys.executable, "-c", CHILD, pipeline],
+        stdout=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.default_int_handler),
+    )
     try:
         assert process.stdout.readline().strip() == "drawing"
         time.sleep(1.0)

@@ -12,9 +12,15 @@ import pytest
 from bloom_passage.cli import main
 from bloom_passage.diagnostics import botany
 
-ITEMS = ("Lamina / capitulum radius", "Ray petal count", "Capitulum diameter",
-         "Distal/basal expansion through bloom", "Floret spirals", "Tone-mapping coefficients",
-         "Sphere tracing distance lower bound")
+ITEMS = (
+    "Lamina / capitulum radius",
+    "Ray petal count",
+    "Capitulum diameter",
+    "Distal/basal expansion through bloom",
+    "Floret spirals",
+    "Tone-mapping coefficients",
+    "Sphere tracing distance lower bound",
+)
 
 
 def test_botany_prints_and_writes_the_table(tmp_path, gl_context, capsys):
@@ -39,12 +45,15 @@ def test_botany_prints_and_writes_the_table(tmp_path, gl_context, capsys):
     assert rows["Sphere tracing distance lower bound"]["figure"]["samples"] == 400
 
 
-@pytest.mark.parametrize("define, item, verdict", [
-    ("BP_SINGLE_FAMILY_FLORETS", "Floret spirals", "Partial"),
-    ("BP_EVEN_PETAL_COUNTS", "Ray petal count", "Upper end, even only"),
-    ("BP_ARTICLE_RELEASES", "Distal/basal expansion through bloom", "Matches at the start only"),
-    ("BP_ESTIMATED_HEAD_STEPS", "Sphere tracing distance lower bound", "Approximation"),
-])
+@pytest.mark.parametrize(
+    "define, item, verdict",
+    [
+        ("BP_SINGLE_FAMILY_FLORETS", "Floret spirals", "Partial"),
+        ("BP_EVEN_PETAL_COUNTS", "Ray petal count", "Upper end, even only"),
+        ("BP_ARTICLE_RELEASES", "Distal/basal expansion through bloom", "Matches at the start only"),
+        ("BP_ESTIMATED_HEAD_STEPS", "Sphere tracing distance lower bound", "Approximation"),
+    ],
+)
 def test_each_variant_breaks_its_row(gl_context, define, item, verdict):
     rows = {r.item: r for r in botany.measure(step_samples=400, defines={define: 1})}
     assert rows[item].verdict == verdict

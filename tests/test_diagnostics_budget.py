@@ -33,7 +33,7 @@ def test_exhausted_is_000_pct_at_320x180(gl_context):
     r = budget.measure_views(FrameState(width=320, height=180), (0, 6, 15, 31, 52, 77))
     assert r.pixels == 6 * 320 * 180
     assert f"{r.exhausted_pct:.2f}" == "0.00"
-    assert r.exhausted_t09_pixels == 0                  # no ray capped while nearly transparent
+    assert r.exhausted_t09_pixels == 0  # no ray capped while nearly transparent
     assert r.exhausted_pixels == sum(v.exhausted_pixels for v in r.views)
 
 

@@ -11,8 +11,12 @@ from bloom_passage.cli import main
 
 def test_flicker_command(tmp_path, gl_context, capsys):
     out, heat = tmp_path / "f.json", tmp_path / "f.png"
-    assert main(["flicker", "--width", "32", "--height", "18", "--frames", "4", "--json", str(out),
-                 "--heatmap", str(heat)]) == 0
+    assert (
+        main(
+            ["flicker", "--width", "32", "--height", "18", "--frames", "4", "--json", str(out), "--heatmap", str(heat)]
+        )
+        == 0
+    )
     line = capsys.readouterr().out.splitlines()[0]
     assert line.startswith("flicker: popPct")
     data = json.loads(out.read_text())
@@ -27,8 +31,17 @@ def test_steps_command(tmp_path, gl_context):
     out = tmp_path / "s.json"
     assert main(["steps", "--samples", "400", "--factor", "0.6", "--seed", "2", "--json", str(out)]) == 0
     data = json.loads(out.read_text())
-    assert {"violation_pct", "worst_ratio", "samples", "factor", "by_material", "min_step_pct",
-            "min_step_by_material", "tunnel_pct", "by_stratum"} <= set(data)
+    assert {
+        "violation_pct",
+        "worst_ratio",
+        "samples",
+        "factor",
+        "by_material",
+        "min_step_pct",
+        "min_step_by_material",
+        "tunnel_pct",
+        "by_stratum",
+    } <= set(data)
     assert data["samples"] == 400 and data["factor"] == 0.6
     assert set(data["by_material"]) == {"wall", "petal", "core", "calyx", "stem"}
     assert set(data["min_step_by_material"]) == {"wall", "petal", "core", "calyx", "stem"}
@@ -46,8 +59,25 @@ def test_budget_command(tmp_path, gl_context):
 
 def test_budget_views_count_pixels_over_all_views(tmp_path, gl_context, capsys):
     out = tmp_path / "b.json"
-    assert main(["budget", "--width", "32", "--height", "18", "--z", "0", "6", "--define", "BP_MAX_STEPS=16",
-                 "--json", str(out)]) == 0
+    assert (
+        main(
+            [
+                "budget",
+                "--width",
+                "32",
+                "--height",
+                "18",
+                "--z",
+                "0",
+                "6",
+                "--define",
+                "BP_MAX_STEPS=16",
+                "--json",
+                str(out),
+            ]
+        )
+        == 0
+    )
     line = capsys.readouterr().out.splitlines()[0]
     data = json.loads(out.read_text())
     assert data["pixels"] == 2 * 32 * 18 and data["z"] == [0.0, 6.0]
@@ -56,26 +86,32 @@ def test_budget_views_count_pixels_over_all_views(tmp_path, gl_context, capsys):
     assert f"exhausted {data['exhausted_pct']:.4f}% ({data['exhausted_pixels']} of {data['pixels']} px" in line
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["flicker", "--frames", "2"], "--frames must be at least 3"),
-    (["flicker", "--sweep", "dt", "--heatmap", "x.png"], "--heatmap"),
-    (["steps", "--define", "BP_STEP_FACTOR=0.7"], "--factor"),
-    (["budget", "--z", "0", "6", "--map", "x.png"], "--map draws one view"),
-    (["budget", "--views", "0", "6"], "--views: the views are given as --z Z [Z ...]"),
-])
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["flicker", "--frames", "2"], "--frames must be at least 3"),
+        (["flicker", "--sweep", "dt", "--heatmap", "x.png"], "--heatmap"),
+        (["steps", "--define", "BP_STEP_FACTOR=0.7"], "--factor"),
+        (["budget", "--z", "0", "6", "--map", "x.png"], "--map draws one view"),
+        (["budget", "--views", "0", "6"], "--views: the views are given as --z Z [Z ...]"),
+    ],
+)
 def test_bad_combinations_are_one_line_errors(argv, message, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert message in err and len(err.strip().splitlines()) == 1
 
 
-@pytest.mark.parametrize("argv", [
-    ["flicker", "--frames", "0"],
-    ["budget", "--t-high", "1.5"],
-    ["steps", "--define", "step_factor=1"],
-    ["steps", "--samples", "3"],
-    ["sweep"],
-])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["flicker", "--frames", "0"],
+        ["budget", "--t-high", "1.5"],
+        ["steps", "--define", "step_factor=1"],
+        ["steps", "--samples", "3"],
+        ["sweep"],
+    ],
+)
 def test_bad_values_exit_2(argv, capsys):
     with pytest.raises(SystemExit) as exc:
         main(argv)
@@ -85,46 +121,51 @@ def test_bad_values_exit_2(argv, capsys):
 
 # --------------------------------------------------------------------------- refused up front
 
+
 def _cli(*args, cwd=None):
     import subprocess
     import sys
 
-    return subprocess.run([sys.executable, "-m", "bloom_passage", *args], capture_output=True, text=True,
-                          cwd=cwd, timeout=300)
+    return subprocess.run(
+        [sys.executable, "-m", "bloom_passage", *args], capture_output=True, text=True, cwd=cwd, timeout=300
+    )
 
 
-@pytest.mark.parametrize("argv,needle", [
-    # item 4: output paths are checked before the first frame (flicker once rendered 24 first)
-    (["flicker", "--json", "/proc/x.json"], "argument --json: cannot write in /proc"),
-    (["flicker", "--heatmap", "h.jpg"], "argument --heatmap: the image is written as PNG only"),
-    (["budget", "--map", "/etc/hostname/m.png"], "argument --map: /etc/hostname is a file, not a folder"),
-    (["budget", "--json", "."], "argument --json: . is a folder"),
-    (["steps", "--json", ""], "argument --json: an empty path"),
-    (["sweep", "--out-dir", "/etc/hostname"], "argument --out-dir: /etc/hostname is a file"),
-    (["sweep", "--out-dir", "osw", "--width", "100000"], "image size must be 1..8192"),
-    # item 6: steps' sample count, z and factor
-    (["steps", "--samples", "100000000"], "argument --samples: must be in 4..1000000"),
-    (["steps", "--z", "1e300"], "argument --z: must be in -4096..4096 m"),
-    (["steps", "--z", "-1e300"], "argument --z: must be in -4096..4096 m"),
-    (["steps", "--factor", "1e39"], "argument --factor: BP_STEP_FACTOR must be in 0.05..2, got 1e+39"),
-    (["steps", "--sweep", "0.6", "7"], "argument --sweep: BP_STEP_FACTOR must be in 0.05..2, got 7"),
-    # item 1 and 2 in the sequence diagnostics: every frame in range, checked before the first
-    (["flicker", "--fps", "5e-324"], "--fps"),
-    (["flicker", "--z", "4095.9", "--frames", "60"], "ends at z 4096.7"),
-    (["flicker", "--z", "4095.95", "--sweep", "speed"], "ends at z"),
-    (["flicker", "--time", "8192", "--sweep", "dt"], "ends at time"),
-    (["budget", "--z", "0", "1e9"], "argument --z: must be in -4096..4096 m"),
-    (["sweep", "--out-dir", "osw", "--z", "6", "-inf"], "argument --z: not a finite number"),
-    # issue 11: botany and steps over several seeds and z
-    (["botany", "--step-samples", "3"], "argument --step-samples: must be in 4..1000000"),
-    (["botany", "--step-samples", "2000000"], "argument --step-samples: must be in 4..1000000"),
-    (["botany", "--seed", "-1"], "argument --seed: seed must be in 0..2147483647"),
-    (["botany", "--z", "1e300"], "argument --z: must be in -4096..4096 m"),
-    (["botany", "--json", "/proc/x.json"], "argument --json: cannot write in /proc"),
-    (["botany", "--define", "BP_NOPE=1"], "argument --define: unknown setting 'BP_NOPE'"),
-    (["steps", "--seed", "1", "2", "--sweep", "0.6"], "--sweep compares factors on one set of points"),
-    (["steps", "--z", "6", "nan"], "argument --z: not a finite number"),
-])
+@pytest.mark.parametrize(
+    "argv,needle",
+    [
+        # item 4: output paths are checked before the first frame (flicker once rendered 24 first)
+        (["flicker", "--json", "/proc/x.json"], "argument --json: cannot write in /proc"),
+        (["flicker", "--heatmap", "h.jpg"], "argument --heatmap: the image is written as PNG only"),
+        (["budget", "--map", "/etc/hostname/m.png"], "argument --map: /etc/hostname is a file, not a folder"),
+        (["budget", "--json", "."], "argument --json: . is a folder"),
+        (["steps", "--json", ""], "argument --json: an empty path"),
+        (["sweep", "--out-dir", "/etc/hostname"], "argument --out-dir: /etc/hostname is a file"),
+        (["sweep", "--out-dir", "osw", "--width", "100000"], "image size must be 1..8192"),
+        # item 6: steps' sample count, z and factor
+        (["steps", "--samples", "100000000"], "argument --samples: must be in 4..1000000"),
+        (["steps", "--z", "1e300"], "argument --z: must be in -4096..4096 m"),
+        (["steps", "--z", "-1e300"], "argument --z: must be in -4096..4096 m"),
+        (["steps", "--factor", "1e39"], "argument --factor: BP_STEP_FACTOR must be in 0.05..2, got 1e+39"),
+        (["steps", "--sweep", "0.6", "7"], "argument --sweep: BP_STEP_FACTOR must be in 0.05..2, got 7"),
+        # item 1 and 2 in the sequence diagnostics: every frame in range, checked before the first
+        (["flicker", "--fps", "5e-324"], "--fps"),
+        (["flicker", "--z", "4095.9", "--frames", "60"], "ends at z 4096.7"),
+        (["flicker", "--z", "4095.95", "--sweep", "speed"], "ends at z"),
+        (["flicker", "--time", "8192", "--sweep", "dt"], "ends at time"),
+        (["budget", "--z", "0", "1e9"], "argument --z: must be in -4096..4096 m"),
+        (["sweep", "--out-dir", "osw", "--z", "6", "-inf"], "argument --z: not a finite number"),
+        # issue 11: botany and steps over several seeds and z
+        (["botany", "--step-samples", "3"], "argument --step-samples: must be in 4..1000000"),
+        (["botany", "--step-samples", "2000000"], "argument --step-samples: must be in 4..1000000"),
+        (["botany", "--seed", "-1"], "argument --seed: seed must be in 0..2147483647"),
+        (["botany", "--z", "1e300"], "argument --z: must be in -4096..4096 m"),
+        (["botany", "--json", "/proc/x.json"], "argument --json: cannot write in /proc"),
+        (["botany", "--define", "BP_NOPE=1"], "argument --define: unknown setting 'BP_NOPE'"),
+        (["steps", "--seed", "1", "2", "--sweep", "0.6"], "--sweep compares factors on one set of points"),
+        (["steps", "--z", "6", "nan"], "argument --z: not a finite number"),
+    ],
+)
 def test_bad_input_is_refused_before_any_work(tmp_path, argv, needle):
     result = _cli(*argv, cwd=tmp_path)
     assert result.returncode == 2, result.stderr
@@ -133,7 +174,7 @@ def test_bad_input_is_refused_before_any_work(tmp_path, argv, needle):
     assert len(lines) == 1 and needle in lines[0], result.stderr
     assert "Traceback" not in result.stderr and "Warning" not in result.stderr
     assert result.stdout == ""
-    assert list(tmp_path.iterdir()) == []                   # no folder, no partial file
+    assert list(tmp_path.iterdir()) == []  # no folder, no partial file
 
 
 def test_steps_refuses_a_40_digit_factor_in_its_message():
@@ -141,17 +182,33 @@ def test_steps_refuses_a_40_digit_factor_in_its_message():
     assert "1000000000000000000000000000000000000000" not in result.stderr
 
 
-@pytest.mark.slow          # 3.7 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 3.7 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_sweep_off_a_terminal_prints_a_line_per_stage(tmp_path, gl_context):
     """Issue 9 item 8: piped, sweep ran 3 min 18 s with no output. Off a terminal each stage
     is a line on stderr (tqdm's bars on a terminal), and stdout keeps only the results."""
-    result = _cli("sweep", "--quick", "--width", "16", "--height", "9", "--z", "6", "--repeats", "1",
-                  "--out-dir", str(tmp_path / "sw"))
+    result = _cli(
+        "sweep",
+        "--quick",
+        "--width",
+        "16",
+        "--height",
+        "9",
+        "--z",
+        "6",
+        "--repeats",
+        "1",
+        "--out-dir",
+        str(tmp_path / "sw"),
+    )
     assert result.returncode == 0, result.stderr
     lines = result.stderr.strip().splitlines()
     assert lines[0] == "sweep: the reference (uniform 5 mm march), 1 views"
-    assert [line.split(" (")[0] for line in lines if line.startswith("sweep: ") and " setting (" in line] == \
-        ["sweep: 1/4 setting", "sweep: 2/4 setting", "sweep: 3/4 setting", "sweep: 4/4 setting"]
+    assert [line.split(" (")[0] for line in lines if line.startswith("sweep: ") and " setting (" in line] == [
+        "sweep: 1/4 setting",
+        "sweep: 2/4 setting",
+        "sweep: 3/4 setting",
+        "sweep: 4/4 setting",
+    ]
     assert lines[1].endswith(": default") and lines[-1].startswith("sweep timing: done, 1/1 pass in ")
     assert result.stdout.startswith("sweep: 4 settings")
 
@@ -173,7 +230,7 @@ def test_probe_queries_run_in_bounded_chunks(gl_context, monkeypatch):
     points = np.column_stack([rng.uniform(-2, 2, 2500), rng.uniform(-2, 2, 2500), rng.uniform(5, 15, 2500)])
     probe = Probe(z=6.0)
     whole = probe.scene(points)
-    monkeypatch.setattr(probe_module, "_CHUNK", 1000)         # three draws: 1000, 1000, 500
+    monkeypatch.setattr(probe_module, "_CHUNK", 1000)  # three draws: 1000, 1000, 500
     draws = []
     original = probe_module.Probe._run
 

@@ -71,4 +71,4 @@ def test_still_camera_barely_pops(speed_rows):
     # measured 0.038 (0.64 / 16.75; [0.041]; 0.034 on earlier shaders): only 1.3x under the bound, less
     # than the module's rule, so a further rise of the still residue is worth a look first
     assert still.pop_pct < 0.05 * speed_rows[0.82].pop_pct
-    assert still.d1 < 1.0                                        # measured 0.368 [0.376]
+    assert still.d1 < 1.0  # measured 0.368 [0.376]

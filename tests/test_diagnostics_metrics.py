@@ -98,7 +98,7 @@ def test_soft_edge_moving_subpixel_has_small_second_difference():
 
 def test_threshold_is_strict_and_configurable():
     seq = [np.zeros((H, W)), np.zeros((H, W)), np.zeros((H, W))]
-    seq[1][0, 0] = 6.0     # d2 = -12: not above 12
+    seq[1][0, 0] = 6.0  # d2 = -12: not above 12
     assert flicker_metrics(seq).pop_pct == 0.0
     assert flicker_metrics(seq, threshold=11.9).pop_pct > 0.0
 
@@ -115,9 +115,9 @@ def test_flicker_needs_three_frames_and_one_shape():
 
 def test_first_material_index_and_violations():
     material = np.zeros((4, 64), bool)
-    material[1, 0] = True          # hit at the first sub-step: ratio 1/64
-    material[2, 31:] = True        # hit at sub-step 32: ratio 0.5
-    material[3, 63] = True         # hit only at the end point: ratio 1
+    material[1, 0] = True  # hit at the first sub-step: ratio 1/64
+    material[2, 31:] = True  # hit at sub-step 32: ratio 0.5
+    material[3, 63] = True  # hit only at the end point: ratio 1
     first = first_material_index(material)
     assert first.tolist() == [0, 1, 32, 64]
     v = step_violations(first, 64)

@@ -42,15 +42,17 @@ def factor_rows(gl_context):
 @pytest.fixture(scope="module")
 def estimate_rows(factor_rows):
     _, points = factor_rows
-    return {factor: steps.run_factor(factor, SAMPLES, 1, 6.0, 0.0, ESTIMATES, points)[0]
-            for factor in (0.60, 1.0, 1.2, 1.5)}
+    return {
+        factor: steps.run_factor(factor, SAMPLES, 1, 6.0, 0.0, ESTIMATES, points)[0] for factor in (0.60, 1.0, 1.2, 1.5)
+    }
 
 
 @pytest.fixture(scope="module")
 def article_rows(factor_rows):
     _, points = factor_rows
-    return {factor: steps.run_factor(factor, SAMPLES, 1, 6.0, 0.0, ARTICLE_MARCH, points)[0]
-            for factor in (0.60, 0.85, 1.2)}
+    return {
+        factor: steps.run_factor(factor, SAMPLES, 1, 6.0, 0.0, ARTICLE_MARCH, points)[0] for factor in (0.60, 0.85, 1.2)
+    }
 
 
 def test_distance_claim_holds_at_every_factor(factor_rows):
@@ -67,7 +69,7 @@ def test_distance_claim_holds_at_every_factor(factor_rows):
     assert rows[1.5].mean_claimed == pytest.approx(rows[0.60].mean_claimed, rel=1e-6)
 
 
-@pytest.mark.slow          # 3.6 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 3.6 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_estimates_break_beyond_the_measured_factor(factor_rows, estimate_rows):
     """The same points with the article's petal, core and calyx estimates (the failure
     variant): measured 0 at 0.60 (6247 claims set by estimates), 8 at 1.0 (petal 7, calyx 1;
@@ -75,7 +77,7 @@ def test_estimates_break_beyond_the_measured_factor(factor_rows, estimate_rows):
     0.625, under the 1/1.5 a bound would give). Over 3x10^6 samples at 0.60 (README): 2."""
     est = estimate_rows
     assert est[0.60].violations <= 5
-    assert est[0.60].estimate_claims > 1000          # estimates set the claims near heads
+    assert est[0.60].estimate_claims > 1000  # estimates set the claims near heads
     assert est[1.0].violations >= 1
     assert est[1.5].violations > est[1.2].violations >= 50
     hit = est[1.5].by_material
@@ -95,7 +97,7 @@ def test_minimum_step_landing_in_material_is_reported_apart(factor_rows):
     assert r.min_step_violations + r.violations <= SAMPLES
 
 
-@pytest.mark.slow          # 3.9 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 3.9 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_article_march_breaks_at_the_wall_where_ours_does_not(factor_rows, article_rows):
     rows, _ = factor_rows
     # Article's march, same points: measured 0 at 0.60 and 0.85, 13 at 1.0 (wall 5), 555 at
@@ -110,9 +112,12 @@ def test_article_march_breaks_at_the_wall_where_ours_does_not(factor_rows, artic
     assert rows[1.5].violations == 0
 
 
-@pytest.mark.xfail(strict=True, reason="the article's '0.85 breaks' does not reproduce in this scene: "
-                                       "0 of 20000 at both 0.60 and 0.85 on the article's march")
-@pytest.mark.slow          # the `article_rows` march (docs/testing.md)
+@pytest.mark.xfail(
+    strict=True,
+    reason="the article's '0.85 breaks' does not reproduce in this scene: "
+    "0 of 20000 at both 0.60 and 0.85 on the article's march",
+)
+@pytest.mark.slow  # the `article_rows` march (docs/testing.md)
 def test_article_march_breaks_at_085(article_rows):
     # The article: 0.85 breaks, 0.60 is clean. On its march here (BP_EXACT_BOUNDS=0 etc.)
     # measured 0 violations of 20000 at 0.60 and 0 at 0.85 (seed 1, z 6). The wall gap's
@@ -155,8 +160,8 @@ def test_head_stratum_fills_the_bound_the_probe_reports(factor_rows, gl_context)
     head = points.points[points.stratum == steps.STRATA.index("head")]
     apart = np.linalg.norm(head[:, None, :] - cells["center"][None], axis=-1) / cells["extent"][None]
     nearest = apart.min(axis=1)
-    assert np.all(nearest <= 1.0 + 1e-6)          # inside some head's bound
-    assert nearest.max() > 0.99                    # and reaching its surface (measured 0.9999)
+    assert np.all(nearest <= 1.0 + 1e-6)  # inside some head's bound
+    assert nearest.max() > 0.99  # and reaching its surface (measured 0.9999)
 
 
 # ------------------------------------------------------------------ the bound in every direction
@@ -187,12 +192,17 @@ def claims_against_nearest_material(defines, seed=1, z=6.0, per_head=150_000):
         claims.append(fields["claimed"][~solid][:8000].astype(np.float64))
     distance, _ = cKDTree(np.vstack(material)).query(np.vstack(empty))
     claims = np.concatenate(claims)
-    over = claims > distance + 1e-4          # float32 positions: 0.1 mm of slack
+    over = claims > distance + 1e-4  # float32 positions: 0.1 mm of slack
     near = distance < 0.05
-    return int(over.sum()), len(claims), float((claims - distance).max()), float(np.median(claims[near] / distance[near]))
+    return (
+        int(over.sum()),
+        len(claims),
+        float((claims - distance).max()),
+        float(np.median(claims[near] / distance[near])),
+    )
 
 
-@pytest.mark.slow          # 6.1 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 6.1 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_claims_hold_against_the_nearest_material(gl_context):
     """Measured (seed 1, z 6; 192000 empty points around 24 heads): no claim reaches the
     nearest material point, the largest stays 0.12 mm short of it; within 5 cm of material
@@ -203,7 +213,7 @@ def test_claims_hold_against_the_nearest_material(gl_context):
     assert tightness > 0.3
 
 
-@pytest.mark.slow          # 5.5 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 5.5 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_nearest_material_check_catches_the_estimates(gl_context):
     """The article's estimates stepped in full (factor 1.0, where a bound would be exact):
     measured 4384 of 192000 claims (2.3%) reach past material, by up to 2.8 cm."""

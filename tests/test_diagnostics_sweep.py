@@ -1,6 +1,6 @@
 """The speed/accuracy sweep: reference, error, cost and its outputs (llvmpipe, seed 1).
 
-    bloom-passage sweep --out-dir OUT --quick --width 96 --height 54 --z 6 --repeats 1
+bloom-passage sweep --out-dir OUT --quick --width 96 --height 54 --z 6 --repeats 1
 """
 
 import csv
@@ -16,8 +16,9 @@ pytestmark = pytest.mark.slow
 @pytest.fixture(scope="module")
 def quick_sweep(tmp_path_factory, gl_context):
     out = tmp_path_factory.mktemp("sweep")
-    code = main(["sweep", "--out-dir", str(out), "--quick", "--width", "96", "--height", "54",
-                 "--z", "6", "--repeats", "1"])
+    code = main(
+        ["sweep", "--out-dir", str(out), "--quick", "--width", "96", "--height", "54", "--z", "6", "--repeats", "1"]
+    )
     assert code == 0
     return out
 
@@ -109,10 +110,24 @@ def test_the_chart_draws_every_family(tmp_path):
     from bloom_passage.diagnostics.sweep import SweepResult, SweepRow
     from bloom_passage.diagnostics.sweep_chart import FAMILY_STYLE, plot
 
-    rows = [SweepRow(label=f"{family} row", family=family, step_factor=0.6, max_steps=128, min_step=0.007,
-                     fixed_step=0.0, evaluations=40.0 + 7 * i, iterations=30.0 + 5 * i, psnr=20.0 + i,
-                     ssim=0.8 + 0.01 * i, exhausted_pct=0.0, defines={"BP_FOG_CONE": 0} if family == "variant" else {},
-                     ms=100.0 + i, on_front=i % 2 == 0)
-            for i, family in enumerate(["default", *FAMILY_STYLE])]
+    rows = [
+        SweepRow(
+            label=f"{family} row",
+            family=family,
+            step_factor=0.6,
+            max_steps=128,
+            min_step=0.007,
+            fixed_step=0.0,
+            evaluations=40.0 + 7 * i,
+            iterations=30.0 + 5 * i,
+            psnr=20.0 + i,
+            ssim=0.8 + 0.01 * i,
+            exhausted_pct=0.0,
+            defines={"BP_FOG_CONE": 0} if family == "variant" else {},
+            ms=100.0 + i,
+            on_front=i % 2 == 0,
+        )
+        for i, family in enumerate(["default", *FAMILY_STYLE])
+    ]
     path = plot(tmp_path / "sweep.png", SweepResult(reference={}, rows=rows, images={}), "every family")
     assert path.stat().st_size > 10_000

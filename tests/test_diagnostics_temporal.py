@@ -10,11 +10,12 @@ default against raw, PSNR to the film +6.36 dB (z 6) and +6.78 dB (z 31), excess
 against twice its instants and samples 38.12 and 38.07 dB, the default 29.37 and 30.68 dB to
 the film (before issue 17: +6.56 and +6.99 dB, 0.213x and 0.132x, 37.71 and 37.35 dB, 29.53
 and 30.95 dB). With the raw march's pixel-wide step cone the default measured +4.10 and
-+4.31 dB (0.215x and 0.150x; +4.04 and +4.26 before), so PSNR_GAIN_DB fails on it; the grid film of earlier commits (every instant on
-the cells' centres) was 33.6 and 33.8 dB from its doubled self, under the default's PSNR +
-FILM_MARGIN_DB, so that fails on it. (At this size a frame moves a
-fraction of a pixel, so the broken TAA variants and the camera-only motion differ little here; tests/test_temporal_passes.py
-checks each part against its broken variant on a scene made to show it.)"""
++4.31 dB (0.215x and 0.150x; +4.04 and +4.26 before), so PSNR_GAIN_DB fails on it; the grid
+film of earlier commits (every instant on the cells' centres) was 33.6 and 33.8 dB from its
+doubled self, under the default's PSNR + FILM_MARGIN_DB, so that fails on it. (At this size a
+frame moves a fraction of a pixel, so the broken TAA variants and the camera-only motion
+differ little here; tests/test_temporal_passes.py checks each part against its broken variant
+on a scene made to show it.)"""
 
 import json
 import os
@@ -37,10 +38,12 @@ SIZE = dict(width=96, height=54)
 FRAMES = 8
 FILM = dict(instants=4, supersample=2)
 VIEWS = {"z6": (6.0, 1), "z31": (31.0, 4)}
-PSNR_GAIN_DB = 5.0          # measured +6.36..6.78 (pixel-wide steps +4.10..4.31)
-EXCESS_RATIO = 0.30         # measured 0.125..0.208 (the target: 1/3)
-FILM_MARGIN_DB = 5.5        # measured 7.4..8.8 above the default's PSNR to it (6.4..8.2 before issue 17; the grid film 4.8..5.7 then)
-FILM_OFFSET_POP_RATIO = 0.6   # measured 0.46 (2.34% against 5.06%; PSNR 33.63 against 30.84 dB)
+PSNR_GAIN_DB = 5.0  # measured +6.36..6.78 (pixel-wide steps +4.10..4.31)
+EXCESS_RATIO = 0.30  # measured 0.125..0.208 (the target: 1/3)
+FILM_MARGIN_DB = (
+    5.5  # measured 7.4..8.8 above the default's PSNR to it (6.4..8.2 before issue 17; the grid film 4.8..5.7 then)
+)
+FILM_OFFSET_POP_RATIO = 0.6  # measured 0.46 (2.34% against 5.06%; PSNR 33.63 against 30.84 dB)
 
 
 @pytest.fixture(scope="module", params=sorted(VIEWS))
@@ -50,26 +53,33 @@ def result(request, gl_context, tmp_path_factory):
     mp.setenv("BLOOM_PASSAGE_CACHE", str(tmp_path_factory.mktemp("cache")))
     try:
         methods = [m for m in temporal.METHODS if m.label in ("film", "raw", "default")]
-        yield temporal.run_methods(FrameState(**SIZE, z=z, seed=seed, speed=DEFAULT_SPEED), FRAMES, 60.0, methods,
-                                   **FILM, cost=False, convergence=True)
+        yield temporal.run_methods(
+            FrameState(**SIZE, z=z, seed=seed, speed=DEFAULT_SPEED),
+            FRAMES,
+            60.0,
+            methods,
+            **FILM,
+            cost=False,
+            convergence=True,
+        )
     finally:
         mp.undo()
 
 
-@pytest.mark.slow          # 102.7 s for 2 cases, the module's `result` films (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 102.7 s for 2 cases, the module's `result` films (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_default_pipeline_is_nearer_the_film_than_raw(result):
     raw, default = result.row("raw"), result.row("default")
     assert default.psnr_mean > raw.psnr_mean + PSNR_GAIN_DB, (default.psnr_mean, raw.psnr_mean)
     assert default.ssim_mean > raw.ssim_mean
 
 
-@pytest.mark.slow          # the `result` films above (docs/testing.md)
+@pytest.mark.slow  # the `result` films above (docs/testing.md)
 def test_default_pipeline_has_fewer_excess_pops_than_raw(result):
     raw, default = result.row("raw"), result.row("default")
     assert default.excess_pct < EXCESS_RATIO * raw.excess_pct, (default.excess_pct, raw.excess_pct)
 
 
-@pytest.mark.slow          # the `result` films above (docs/testing.md)
+@pytest.mark.slow  # the `result` films above (docs/testing.md)
 def test_film_is_nearer_its_own_limit_than_any_pipeline_is_to_it(result):
     """The reference is not the bottleneck: doubling its instants and samples changes it
     less than the best pipeline differs from it."""
@@ -100,7 +110,7 @@ def test_film_offsets_are_the_glsl_halton_points_centred(gl_context):
     assert np.allclose(points[:, 1], [0, 1 / 3, 2 / 3, 1 / 9, 4 / 9, 7 / 9, 2 / 9, 5 / 9], rtol=0, atol=1e-7)
     exact = points.astype(np.float64)
     assert np.array_equal(sequence.film_offsets(8), exact - exact.mean(axis=0))
-    assert sequence.film_offsets(0).shape == (0, 2)       # the still reference's key names none
+    assert sequence.film_offsets(0).shape == (0, 2)  # the still reference's key names none
 
 
 def test_the_film_cache_key_names_the_offsets(gl_context, monkeypatch):
@@ -132,7 +142,7 @@ def test_a_subpixel_offset_moves_the_rays(gl_context):
     assert np.array_equal(renderer.render(state, subpixel=(0.0, 0.0)), centred.astype(np.uint8))
 
 
-@pytest.mark.slow          # 43.7 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 43.7 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_film_offsets_bring_the_film_nearer_a_finer_film_than_a_grid(gl_context):
     """The same instants and samples, each instant on its own offsets, against a film of twice
     the instants and samples: fewer excess pops than the grid every instant repeats (which
@@ -142,9 +152,16 @@ def test_film_offsets_bring_the_film_nearer_a_finer_film_than_a_grid(gl_context)
     renderer = Renderer(defines={"BP_PREFILTER": 0})
 
     def film(instants, supersample, offsets):
-        return temporal.luminance_stack(np.stack([
-            sequence.film_frame(renderer, state, k, 60.0, instants=instants, supersample=supersample,
-                                offsets=offsets) for k in range(5)]))
+        return temporal.luminance_stack(
+            np.stack(
+                [
+                    sequence.film_frame(
+                        renderer, state, k, 60.0, instants=instants, supersample=supersample, offsets=offsets
+                    )
+                    for k in range(5)
+                ]
+            )
+        )
 
     finer = film(8, 4, True)
     grid, offset = (compare_with_film(film(4, 2, offsets), finer) for offsets in (False, True))
@@ -160,7 +177,7 @@ def test_the_film_is_its_own_zero():
     assert shifted.excess_pct > 10.0 and shifted.psnr_mean < 15.0
 
 
-@pytest.mark.slow          # 34.7 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 34.7 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_still_accumulation_converges_past_one_frame(gl_context, tmp_path, monkeypatch):
     """Held camera and clock at 48x27: the history after 32 frames is nearer the converged
     reference than one frame is, and nearer than after 1 frame (measured: see README)."""
@@ -175,9 +192,10 @@ def test_still_accumulation_converges_past_one_frame(gl_context, tmp_path, monke
 STILL_GAIN_DB = 3.0
 
 
-@pytest.mark.parametrize("held_step", [settings.value("BP_TAA_HELD_STEP"), 1.0],
-                         ids=["refined-while-held", "flight-march-variant"])
-@pytest.mark.slow          # 67.8 s for 2 cases (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.parametrize(
+    "held_step", [settings.value("BP_TAA_HELD_STEP"), 1.0], ids=["refined-while-held", "flight-march-variant"]
+)
+@pytest.mark.slow  # 67.8 s for 2 cases (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_still_accumulation_passes_the_flight_marchs_ceiling(gl_context, tmp_path, monkeypatch, held_step):
     """Held, the march takes half steps (BP_TAA_HELD_STEP), so 32 frames pass what any
     accumulation of the flight's march could reach (its mean over the same jitter): measured
@@ -185,8 +203,9 @@ def test_still_accumulation_passes_the_flight_marchs_ceiling(gl_context, tmp_pat
     before issue 17's coarse interior); with the flight's march while held (1.0) 24.03, below
     it (23.53 before)."""
     monkeypatch.setenv("BLOOM_PASSAGE_CACHE", str(tmp_path))
-    still = temporal.run_still(FrameState(width=48, height=27, z=6.0), 32, {"BP_TAA_HELD_STEP": held_step},
-                               flicker_frames=3)
+    still = temporal.run_still(
+        FrameState(width=48, height=27, z=6.0), 32, {"BP_TAA_HELD_STEP": held_step}, flicker_frames=3
+    )
     passed = still.psnr[-1] > still.march_ceiling_psnr + HELD_MARGIN_DB
     assert passed == (held_step < 1.0), (still.psnr[-1], still.march_ceiling_psnr)
 
@@ -195,7 +214,7 @@ HELD_MARGIN_DB = 2.0
 
 
 @pytest.mark.parametrize("view", [FrameState(z=6.0, seed=1), FrameState(z=31.0, seed=4, time=2.5)], ids=["z6", "z31"])
-@pytest.mark.slow          # 28.2 s for 2 cases (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 28.2 s for 2 cases (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_a_held_camera_in_the_wind_pops_less_than_with_a_flights_history(gl_context, view):
     """Camera held, clock running (the wind blows): where nothing moves on screen the new frame
     weighs BP_TAA_ALPHA_SLOW, not the flight's BP_TAA_ALPHA. At 96x54, 24 frames: popPct 0.044%
@@ -211,15 +230,38 @@ def test_a_held_camera_in_the_wind_pops_less_than_with_a_flights_history(gl_cont
     assert pops["default"] < WIND_POP_RATIO * pops["flight weight"], pops
 
 
-WIND_POP_RATIO = 0.5        # measured 0.08..0.20 (0.07..0.19 before issue 17)
+WIND_POP_RATIO = 0.5  # measured 0.08..0.20 (0.07..0.19 before issue 17)
 
 
 def test_temporal_command(tmp_path, gl_context, capsys, monkeypatch):
     monkeypatch.setenv("BLOOM_PASSAGE_CACHE", str(tmp_path / "cache"))
     out, chart, strip = tmp_path / "t.json", tmp_path / "c.png", tmp_path / "s.png"
-    assert main(["temporal", "--width", "32", "--height", "18", "--frames", "3", "--warmup", "2",
-                 "--instants", "2", "--supersample", "1", "--json", str(out), "--chart", str(chart),
-                 "--heatmap", str(strip)]) == 0
+    assert (
+        main(
+            [
+                "temporal",
+                "--width",
+                "32",
+                "--height",
+                "18",
+                "--frames",
+                "3",
+                "--warmup",
+                "2",
+                "--instants",
+                "2",
+                "--supersample",
+                "1",
+                "--json",
+                str(out),
+                "--chart",
+                str(chart),
+                "--heatmap",
+                str(strip),
+            ]
+        )
+        == 0
+    )
     printed = capsys.readouterr().out
     assert printed.startswith("temporal: 3 frames 32x18")
     assert "film convergence: frame 1 against 4 instants x 2^2 samples" in printed
@@ -227,8 +269,16 @@ def test_temporal_command(tmp_path, gl_context, capsys, monkeypatch):
     labels = [row["label"] for row in data["rows"]]
     assert labels == [m.label for m in temporal.METHODS]
     for row in data["rows"]:
-        assert {"pop_pct", "excess_pct", "psnr_mean", "psnr_worst", "ssim_mean", "ssim_worst",
-                "evaluations", "ms"} <= set(row)
+        assert {
+            "pop_pct",
+            "excess_pct",
+            "psnr_mean",
+            "psnr_worst",
+            "ssim_mean",
+            "ssim_worst",
+            "evaluations",
+            "ms",
+        } <= set(row)
         if row["label"] != "film":
             assert row["evaluations"] > 0 and row["ms"] > 0 and row["excess_pct"] is not None
     assert data["convergence"]["psnr"] > 0 and data["film"]["defines"]["BP_PREFILTER"] == 0
@@ -243,18 +293,21 @@ def test_temporal_command_refuses_too_few_frames(capsys):
     assert len(err) == 1 and "--frames must be at least 3" in err[0], err
 
 
-@pytest.mark.parametrize("args,needle", [
-    (["--chart", "c.txt"], "argument --chart: the image is written as PNG only"),
-    (["--heatmap", "h.jpg"], "argument --heatmap: the image is written as PNG only"),
-    (["--json", ""], "argument --json: an empty path"),
-    (["--json", "."], "argument --json: . is a folder"),
-    (["--json", "a-file/t.json"], "argument --json: a-file is a file, not a folder"),
-    (["--json", "locked/t.json"], "argument --json: cannot write in locked"),
-    (["--instants", "65"], "argument --instants: must be in 1..64"),
-    (["--supersample", "5"], "argument --supersample: must be in 1..4"),
-    (["--frames", "2"], "--frames must be at least 3"),
-    (["--warmup", "100000000"], "--warmup must be in 0.."),
-])
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["--chart", "c.txt"], "argument --chart: the image is written as PNG only"),
+        (["--heatmap", "h.jpg"], "argument --heatmap: the image is written as PNG only"),
+        (["--json", ""], "argument --json: an empty path"),
+        (["--json", "."], "argument --json: . is a folder"),
+        (["--json", "a-file/t.json"], "argument --json: a-file is a file, not a folder"),
+        (["--json", "locked/t.json"], "argument --json: cannot write in locked"),
+        (["--instants", "65"], "argument --instants: must be in 1..64"),
+        (["--supersample", "5"], "argument --supersample: must be in 1..4"),
+        (["--frames", "2"], "--frames must be at least 3"),
+        (["--warmup", "100000000"], "--warmup must be in 0.."),
+    ],
+)
 def test_temporal_checks_every_output_and_option_before_the_work(tmp_path, monkeypatch, capsys, args, needle):
     """Issue 20 item 1: the outputs are checked before the film (13 minutes at the default size)."""
     (tmp_path / "a-file").write_text("not a folder")
@@ -262,10 +315,12 @@ def test_temporal_checks_every_output_and_option_before_the_work(tmp_path, monke
     if "locked" in " ".join(args) and os.access(tmp_path / "locked", os.W_OK):
         pytest.skip("this user can write in a read-only folder (root)")
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr(temporal_command, "run_methods", lambda *_, **__: pytest.fail("the work started"))  # where run looks it up
+    monkeypatch.setattr(
+        temporal_command, "run_methods", lambda *_, **__: pytest.fail("the work started")
+    )  # where run looks it up
     try:
         code = main(["temporal", *args])
-    except SystemExit as exc:                        # argparse's own errors
+    except SystemExit as exc:  # argparse's own errors
         code = exc.code
     assert code == 2
     lines = capsys.readouterr().err.strip().splitlines()

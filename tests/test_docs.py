@@ -23,7 +23,7 @@ TEXTS = {path: path.read_text(encoding="utf-8") for path in DOCUMENTS}
 README = TEXTS[README_PATH]
 ARTICLE = re.search(r'ARTICLE="([^"]+)"', "\n".join(TEXTS.values())).group(1)
 
-README_MAX_LINES = 300            # issue 18: a user's guide, the notebook lives in docs/
+README_MAX_LINES = 300  # issue 18: a user's guide, the notebook lives in docs/
 SETUP = "python3 -m venv .venv && . .venv/bin/activate && pip install -e '.[test]'"
 DEMO = "bloom-passage serve"
 TESTS = "python -m pytest -q"
@@ -40,7 +40,7 @@ def _shell_lines(text: str) -> list[str]:
 
 def _commands(text: str) -> set[str]:
     """Every `bloom-passage ...` command of a document's shell blocks, and its inline ones."""
-    inline = [c for c in re.findall(r"`(bloom-passage [^`]+)`", text) if " --" in c]   # not headings
+    inline = [c for c in re.findall(r"`(bloom-passage [^`]+)`", text) if " --" in c]  # not headings
     commands = [line.split("&&")[-1].strip() for line in _shell_lines(text) + inline if "bloom-passage " in line]
     return {c for c in commands if c.startswith("bloom-passage ")}
 
@@ -65,7 +65,7 @@ def _documented_commands() -> list:
 
 @pytest.mark.parametrize("command", _documented_commands())
 def test_every_documented_command_parses(command, tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)                           # output paths are checked where they would go
+    monkeypatch.chdir(tmp_path)  # output paths are checked where they would go
     argv = shlex.split(command.replace("$ARTICLE", ARTICLE))[1:]
     args = build_parser().parse_args(argv)
     assert callable(args.func)
@@ -92,8 +92,9 @@ def test_readme_holds_the_two_commands():
     lines = _shell_lines(README)
     for command in (SETUP, DEMO, TESTS):
         assert command in lines, command
-    assert not any(line.startswith("pip install") and line != SETUP for line in lines
-                   if "pip install" in line), "a second install would replace the first"
+    assert not any(line.startswith("pip install") and line != SETUP for line in lines if "pip install" in line), (
+        "a second install would replace the first"
+    )
 
 
 def test_ci_runs_readmes_two_commands_first():
@@ -140,7 +141,7 @@ def test_design_has_the_specifications_sections():
 
 def test_every_spec_citation_resolves_in_design():
     cited = _cited_sections()
-    assert len(cited) >= 10, cited                     # the code cites it throughout
+    assert len(cited) >= 10, cited  # the code cites it throughout
     missing = {n: sorted(where) for n, where in cited.items() if n not in _design_sections()}
     assert not missing, f"cited as SPEC §n but not a section of docs/design.md: {missing}"
 
@@ -170,7 +171,7 @@ def test_every_relative_link_and_image_exists(document):
     text = TEXTS[document]
     broken = []
     for link in _links(text):
-        if re.match(r"[a-z]+:", link):                 # http:, https:, mailto:
+        if re.match(r"[a-z]+:", link):  # http:, https:, mailto:
             continue
         target, _, anchor = link.partition("#")
         path = (document.parent / target).resolve() if target else document
@@ -183,13 +184,16 @@ def test_every_relative_link_and_image_exists(document):
 
 def _row(label: str) -> str:
     """The first cell after `label` in the one table row of README or docs/ that starts so."""
-    hits = [m.group(1).strip() for text in TEXTS.values()
-            for m in re.finditer(rf"^\| {re.escape(label)} \| ([^|]+) \|", text, re.M)]
+    hits = [
+        m.group(1).strip()
+        for text in TEXTS.values()
+        for m in re.finditer(rf"^\| {re.escape(label)} \| ([^|]+) \|", text, re.M)
+    ]
     assert len(hits) == 1, f"{len(hits)} rows {label!r} in README.md and docs/*.md"
     return hits[0]
 
 
-@pytest.mark.slow          # 22.3 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 22.3 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_flicker_rows_are_what_their_commands_print(gl_context):
     """bloom-passage flicker --pipeline raw --no-prefilter (160x90, speed 0.82, dt 1/60, 24
     frames, z 6: the article's drawing), and the same with the default pipeline
@@ -198,13 +202,15 @@ def test_flicker_rows_are_what_their_commands_print(gl_context):
     from bloom_passage.state import FrameState
 
     state = FrameState(width=160, height=90, z=6.0, speed=0.82)
-    for label, kwargs in (("raw, no prefilter (speed 0.82, dt 1/60)", {"defines": {"BP_PREFILTER": 0}}),
-                          ("default pipeline (temporal)", {"pipeline": "temporal", "warmup": 16})):
+    for label, kwargs in (
+        ("raw, no prefilter (speed 0.82, dt 1/60)", {"defines": {"BP_PREFILTER": 0}}),
+        ("default pipeline (temporal)", {"pipeline": "temporal", "warmup": 16}),
+    ):
         run = flicker.measure(state, 24, 60.0, **kwargs)
         assert _row(label) == f"{run.result.pop_pct:.2f}%, d2/d1 {run.result.ratio:.2f}", label
 
 
-@pytest.mark.slow          # 5.1 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 5.1 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_budget_rows_are_what_their_commands_print(gl_context):
     """bloom-passage budget --width 640 --height 360 --z 6 (and the same at 160x90, 320x180
     for the mean iterations; docs/diagnostics.md)."""
@@ -216,9 +222,11 @@ def test_budget_rows_are_what_their_commands_print(gl_context):
     dark, bright = big.dark_bright.dark, big.dark_bright.bright
     assert _row("dark vs bright quarter, 640×360, z 6: T, material samples") == (
         f"{dark.transmittance:.3f} vs {bright.transmittance:.3f}, "
-        f"{dark.material_samples:.1f} vs {bright.material_samples:.1f}")
-    means = [budget.measure(FrameState(width=w, height=h, z=6.0)).figures.mean_iterations
-             for w, h in ((160, 90), (320, 180))] + [big.mean_iterations]
+        f"{dark.material_samples:.1f} vs {bright.material_samples:.1f}"
+    )
+    means = [
+        budget.measure(FrameState(width=w, height=h, z=6.0)).figures.mean_iterations for w, h in ((160, 90), (320, 180))
+    ] + [big.mean_iterations]
     assert _row("mean iterations, 160×90 / 320×180 / 640×360") == " / ".join(f"{m:.1f}" for m in means)
 
 

@@ -9,8 +9,7 @@ from pathlib import Path
 import pytest
 
 from bloom_passage.renderer import Renderer
-from bloom_passage.state import FrameState
-from bloom_passage.state import TIME_LIMIT, Z_LIMIT
+from bloom_passage.state import TIME_LIMIT, Z_LIMIT, FrameState
 
 TOOL = Path(__file__).resolve().parent.parent / "tools" / "float32_ranges.py"
 
@@ -31,7 +30,7 @@ def measure(gl_context):
 
 
 def test_z_limit_is_where_slow_flight_still_moves_every_frame(measure):
-    step = measure.tool.Z_STEP                                # 0.85 mm: 0.82 m/s at 1/960 s
+    step = measure.tool.Z_STEP  # 0.85 mm: 0.82 m/s at 1/960 s
     result, identical = measure(Z_LIMIT - 8 * step, 0.0, step, 0.0)
     # Measured: 0 of 8 pairs identical and d2/d1 1.15-1.20 at z 4096-4107 (1.00-1.07 below 2060).
     assert identical == 0 and result.ratio <= 1.25, (identical, result.ratio)
@@ -41,8 +40,8 @@ def test_z_limit_is_where_slow_flight_still_moves_every_frame(measure):
 
 
 def test_time_limit_is_where_a_fine_clock_still_moves_the_wind(measure):
-    step = measure.tool.TIME_STEP                             # 1/960 s
+    step = measure.tool.TIME_STEP  # 1/960 s
     _, identical = measure(6.0, TIME_LIMIT - 8 * step, 0.0, step)
-    assert identical == 0, identical                          # measured 0 of 8 at 8192 s
+    assert identical == 0, identical  # measured 0 of 8 at 8192 s
     _, stalled = measure(6.0, 2 * TIME_LIMIT, 0.0, step)
-    assert stalled >= 2, stalled                              # measured 4 of 8 at 16384 s
+    assert stalled >= 2, stalled  # measured 4 of 8 at 16384 s

@@ -12,11 +12,28 @@ import ast
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parent.parent / "bloom_passage"
-CORE = {"state", "settings", "resources", "contract", "assembly", "gl", "programs", "renderer", "pipeline",
-        "probe", "sequence", "progress", "images", "manifest", "cache", "query", "parallel"}
+CORE = {
+    "state",
+    "settings",
+    "resources",
+    "contract",
+    "assembly",
+    "gl",
+    "programs",
+    "renderer",
+    "pipeline",
+    "probe",
+    "sequence",
+    "progress",
+    "images",
+    "manifest",
+    "cache",
+    "query",
+    "parallel",
+}
 # The CLI's top, what no layer below imports (commands/: a diagnostic's subcommand a module).
 COMMANDS = {"cli", "video", "server", "__main__", "chromium", "commands"}
-ARGUMENTS = {"cliutil"}       # the CLI's shared option groups (a package), used by the commands only
+ARGUMENTS = {"cliutil"}  # the CLI's shared option groups (a package), used by the commands only
 
 
 def _module_name(path: Path) -> str:
@@ -28,7 +45,9 @@ def _module_name(path: Path) -> str:
 
 
 def _is_module(parts) -> bool:
-    return (PACKAGE / Path(*parts[:-1], parts[-1] + ".py")).is_file() or (PACKAGE / Path(*parts, "__init__.py")).is_file()
+    return (PACKAGE / Path(*parts[:-1], parts[-1] + ".py")).is_file() or (
+        PACKAGE / Path(*parts, "__init__.py")
+    ).is_file()
 
 
 def _imports() -> dict[str, set[str]]:
@@ -40,16 +59,17 @@ def _imports() -> dict[str, set[str]]:
         targets = set()
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.ImportFrom) and node.level:
-                base = package[:len(package) - node.level + 1] if node.level > 1 else package
+                base = package[: len(package) - node.level + 1] if node.level > 1 else package
                 stem = [*base, *(node.module.split(".") if node.module else [])]
-                for alias in node.names:        # `from . import steps` names a module
+                for alias in node.names:  # `from . import steps` names a module
                     candidate = ".".join([*stem, alias.name])
                     targets.add(candidate if _is_module([*stem, alias.name]) else ".".join(stem))
             elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("bloom_passage"):
                 targets.add(node.module.removeprefix("bloom_passage").lstrip("."))
             elif isinstance(node, ast.Import):
-                targets |= {a.name.removeprefix("bloom_passage.") for a in node.names
-                            if a.name.startswith("bloom_passage.")}
+                targets |= {
+                    a.name.removeprefix("bloom_passage.") for a in node.names if a.name.startswith("bloom_passage.")
+                }
         found[name] = {t for t in targets if t and t != name and t != "__init__"}
     return found
 
@@ -66,20 +86,27 @@ def _layer(name: str) -> str:
 
 
 def test_the_core_imports_nothing_above_it():
-    upward = sorted(f"{m} -> {t}" for m, ts in _imports().items() if _layer(m) == "core"
-                    for t in ts if _layer(t) != "core")
+    upward = sorted(
+        f"{m} -> {t}" for m, ts in _imports().items() if _layer(m) == "core" for t in ts if _layer(t) != "core"
+    )
     assert upward == []
 
 
 def test_the_diagnostics_import_nothing_of_the_cli():
-    upward = sorted(f"{m} -> {t}" for m, ts in _imports().items() if _layer(m) == "diagnostics"
-                    for t in ts if _layer(t) not in ("core", "diagnostics"))
+    upward = sorted(
+        f"{m} -> {t}"
+        for m, ts in _imports().items()
+        if _layer(m) == "diagnostics"
+        for t in ts
+        if _layer(t) not in ("core", "diagnostics")
+    )
     assert upward == []
 
 
 def test_the_option_groups_import_no_command():
-    upward = sorted(f"{m} -> {t}" for m, ts in _imports().items() if _layer(m) == "arguments"
-                    for t in ts if _layer(t) == "commands")
+    upward = sorted(
+        f"{m} -> {t}" for m, ts in _imports().items() if _layer(m) == "arguments" for t in ts if _layer(t) == "commands"
+    )
     assert upward == []
 
 
@@ -93,7 +120,7 @@ def test_no_import_closes_a_cycle():
         state[node] = "open"
         for nxt in sorted(graph.get(node, ())):
             if state.get(nxt) == "open":
-                cycles.append(" -> ".join([*path[path.index(nxt):], nxt]))
+                cycles.append(" -> ".join([*path[path.index(nxt) :], nxt]))
             elif nxt not in state:
                 visit(nxt, [*path, nxt])
         state[node] = "done"

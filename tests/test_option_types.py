@@ -12,12 +12,18 @@ import pytest
 from bloom_passage.cliutil import option_types as types
 
 ACCEPTED = [
-    (types.nonnegative_float, "0", 0.0), (types.positive_float, "1e-9", 1e-9),
-    (types.unit_interval, "0", 0.0), (types.unit_interval, "0.999", 0.999),
-    (types.positive_int, "1", 1), (types.nonnegative_int, "0", 0),
-    (types.port_number, "0", 0), (types.port_number, "65535", 65535),
-    (types.shutter_angle, "360", 360.0), (types.shutter_angle, "0.5", 0.5),
-    (types.clock_fps, "1000", 1000.0), (types.int_in(2, 64), "64", 64),
+    (types.nonnegative_float, "0", 0.0),
+    (types.positive_float, "1e-9", 1e-9),
+    (types.unit_interval, "0", 0.0),
+    (types.unit_interval, "0.999", 0.999),
+    (types.positive_int, "1", 1),
+    (types.nonnegative_int, "0", 0),
+    (types.port_number, "0", 0),
+    (types.port_number, "65535", 65535),
+    (types.shutter_angle, "360", 360.0),
+    (types.shutter_angle, "0.5", 0.5),
+    (types.clock_fps, "1000", 1000.0),
+    (types.int_in(2, 64), "64", 64),
     (types.seed_int, "2147483647", 2147483647),
 ]
 
@@ -36,7 +42,7 @@ REFUSED = [
     (types.port_number, "http", "not a port number: 'http'"),
     (types.shutter_angle, "0", "must be in (0, 360] degrees, got 0"),
     (types.shutter_angle, "360.1", "must be in (0, 360] degrees, got 360.1"),
-    (types.clock_fps, "0", "must be > 0, got 0"),                 # positive first, then the top
+    (types.clock_fps, "0", "must be > 0, got 0"),  # positive first, then the top
     (types.clock_fps, "1000.5", "must be in (0, 1000], got 1000.5"),
     (types.int_in(2, 64), "1", "must be in 2..64, got 1"),
     (types.int_in(2, 64, "a reason {x}"), "65", "must be in 2..64 (a reason {x}), got 65"),
@@ -62,8 +68,19 @@ def test_past_the_edges_is_one_line_naming_the_range(convert, text, message):
 
 def test_each_type_keeps_its_name():
     """argparse names a type by __name__ in its "invalid <type> value" line (int_in's: "integer")."""
-    names = ["nonnegative_float", "positive_float", "travel_coordinate", "wind_clock", "gaze_offset",
-             "unit_interval", "positive_int", "nonnegative_int", "seed_int", "port_number", "shutter_angle",
-             "clock_fps"]
+    names = [
+        "nonnegative_float",
+        "positive_float",
+        "travel_coordinate",
+        "wind_clock",
+        "gaze_offset",
+        "unit_interval",
+        "positive_int",
+        "nonnegative_int",
+        "seed_int",
+        "port_number",
+        "shutter_angle",
+        "clock_fps",
+    ]
     assert [getattr(types, n).__name__ for n in names] == names
     assert types.int_in(1, 2).__name__ == "integer"

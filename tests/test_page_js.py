@@ -24,21 +24,23 @@ needs_node = pytest.mark.skipif(NODE is None, reason="node not installed (Debian
 def run_node_module(code: str) -> str:
     """Run an ES-module snippet; the page's modules are importable as web/<name>."""
     web = (ROOT / "web").as_uri()
-    result = subprocess.run([NODE, "--input-type=module", "-e", code.replace("WEB/", web + "/")],
-                            capture_output=True, text=True, timeout=60)
+    result = subprocess.run(
+        [NODE, "--input-type=module", "-e", code.replace("WEB/", web + "/")], capture_output=True, text=True, timeout=60
+    )
     assert result.returncode == 0, result.stderr
     return result.stdout
 
 
 @needs_node
 def test_node_test_suites_pass():
-    assert len(JS_TESTS) >= 4, JS_TESTS                   # render-scale, url-state, flight, assembly
-    result = subprocess.run([NODE, "--test", *map(str, JS_TESTS)], capture_output=True, text=True,
-                            timeout=120, cwd=ROOT)
+    assert len(JS_TESTS) >= 4, JS_TESTS  # render-scale, url-state, flight, assembly
+    result = subprocess.run(
+        [NODE, "--test", *map(str, JS_TESTS)], capture_output=True, text=True, timeout=120, cwd=ROOT
+    )
     assert result.returncode == 0, result.stdout[-4000:] + result.stderr[-2000:]
     assert "# fail 0" in result.stdout
     passed = int(result.stdout.split("# pass ", 1)[1].split()[0])
-    assert passed >= 30, result.stdout[-2000:]             # 34 tests when written
+    assert passed >= 30, result.stdout[-2000:]  # 34 tests when written
 
 
 ANGLE_LOG = "ERROR: 0:{line}: 'foo' : undeclared identifier\nERROR: 0:{line}: '=' : dimension mismatch\n"
@@ -90,27 +92,51 @@ def _cli_accepts(query: str) -> bool:
 
 
 # Each side of every range edge, and the gaze's length (each component in range, 2.83 m together).
-EDGE_QUERIES = ["z=4096", "z=-4096", "z=4096.001", "z=-4096.5", "z=1e9", "z=-inf", "t=0", "t=8192",
-                "t=8192.01", "t=-0.5", "t=1e39", "gx=2.5", "gy=-2.5", "gx=2.501", "gx=1e40", "gx=2&gy=2",
-                "gx=1.7&gy=1.7", "gx=nan", "seed=2147483647", "seed=2147483648", "w=8192&h=8192", "w=8193&h=9"]
+EDGE_QUERIES = [
+    "z=4096",
+    "z=-4096",
+    "z=4096.001",
+    "z=-4096.5",
+    "z=1e9",
+    "z=-inf",
+    "t=0",
+    "t=8192",
+    "t=8192.01",
+    "t=-0.5",
+    "t=1e39",
+    "gx=2.5",
+    "gy=-2.5",
+    "gx=2.501",
+    "gx=1e40",
+    "gx=2&gy=2",
+    "gx=1.7&gy=1.7",
+    "gx=nan",
+    "seed=2147483647",
+    "seed=2147483648",
+    "w=8192&h=8192",
+    "w=8193&h=9",
+]
 
 
 @needs_node
 def test_page_and_cli_accept_the_same_url_states():
     """Behaviour, not only constants: every edge query is accepted by both or refused by both."""
-    page = json.loads(run_node_module(f"""
+    page = json.loads(
+        run_node_module(f"""
 import {{ parseState }} from "WEB/url-state.js";
 const queries = {json.dumps(EDGE_QUERIES)};
 process.stdout.write(JSON.stringify(queries.map((q) => parseState(q).problems.length === 0)));
-"""))
+""")
+    )
     cli = [_cli_accepts(query) for query in EDGE_QUERIES]
     assert dict(zip(EDGE_QUERIES, page)) == dict(zip(EDGE_QUERIES, cli))
-    assert 6 <= sum(cli) <= len(cli) - 6        # both sides of the edges are in the list
+    assert 6 <= sum(cli) <= len(cli) - 6  # both sides of the edges are in the list
 
 
 def _render_args(**overrides) -> Namespace:
-    values = dict(width=320, height=180, z=6.0, time=0.0, seed=1, speed=0.5, near=1.6, far=10.8,
-                  gaze=(0.0, 0.0), state=None)
+    values = dict(
+        width=320, height=180, z=6.0, time=0.0, seed=1, speed=0.5, near=1.6, far=10.8, gaze=(0.0, 0.0), state=None
+    )
     values.update(overrides)
     return Namespace(**values)
 
@@ -132,7 +158,7 @@ def test_cli_accepts_and_ignores_page_only_keys():
     state = state_from_args(_render_args(state="seed=4&paused=1&scale=0.5"))
     assert state.seed == 4
     assert state == state_from_args(_render_args(state="seed=4"))
-    with pytest.raises(ValueError, match="unknown state field.*bogus"):
+    with pytest.raises(ValueError, match=r"unknown state field.*bogus"):
         state_from_args(_render_args(state="seed=4&bogus=1"))
 
 
@@ -140,8 +166,7 @@ def test_cli_accepts_and_ignores_page_only_keys():
 @pytest.mark.parametrize("module", sorted(p.name for p in (ROOT / "web").glob("*.js")))
 def test_page_modules_parse(module):
     # main.js needs a DOM, so node only checks its syntax; the browser tests run it.
-    result = subprocess.run([NODE, "--check", str(ROOT / "web" / module)], capture_output=True,
-                            text=True, timeout=60)
+    result = subprocess.run([NODE, "--check", str(ROOT / "web" / module)], capture_output=True, text=True, timeout=60)
     assert result.returncode == 0, result.stderr
 
 
@@ -152,13 +177,15 @@ def test_page_and_python_give_every_pass_the_same_frame_uniforms(gl_context):
     from bloom_passage.pipeline import Pipeline
     from bloom_passage.state import FrameState
 
-    page = json.loads(run_node_module("""
+    page = json.loads(
+        run_node_module("""
 import { frameUniforms } from "WEB/pipeline.js";
 const a = { seed: 3, z: 6, t: 1, gx: 0.1, gy: -0.2, near: 1.6, far: 10.8 };
 const b = { ...a, z: 6.5, t: 1.25 };
 process.stdout.write(JSON.stringify({ first: frameUniforms(a, null, 0, 96, 54, 180),
   next: frameUniforms(b, a, 1, 96, 54, 180) }));
-"""))
+""")
+    )
     pipeline = Pipeline("temporal", shutter_angle=180.0)
     a = FrameState(width=96, height=54, seed=3, z=6.0, time=1.0, gaze=(0.1, -0.2))
     first = pipeline.frame_uniforms(a)

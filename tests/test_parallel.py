@@ -23,7 +23,7 @@ def test_in_process_film_is_the_serial_film(gl_context):
     seam = list(parallel.film_frames(parallel.InProcess(), STATE, 3, FPS, film))
     assert len(seam) == 3
     assert all(np.array_equal(a, b) for a, b in zip(serial, seam))
-    assert not np.array_equal(seam[0], seam[2])          # the frames do move: a mix-up would show
+    assert not np.array_equal(seam[0], seam[2])  # the frames do move: a mix-up would show
 
 
 @pytest.mark.parametrize("pipeline", ["raw", "temporal"])
@@ -57,12 +57,15 @@ def test_reset_frame_index_takes_the_jitter_of_that_frame(gl_context):
     assert pipe.frame_index == 1
 
 
-@pytest.mark.parametrize("count,workers,expected", [
-    (6, 2, [(0, 3, 0), (3, 3, 3)]),
-    (5, 2, [(0, 2, 0), (2, 3, 2)]),                        # round(2.5) = 2: banker's, still contiguous
-    (3, 8, [(0, 1, 0), (1, 1, 1), (2, 1, 2)]),             # never more chunks than frames
-    (100, 1, [(0, 33, 0), (33, 34, 16), (67, 33, 16)]),    # at most CHUNK_FRAMES (48) each
-])
+@pytest.mark.parametrize(
+    "count,workers,expected",
+    [
+        (6, 2, [(0, 3, 0), (3, 3, 3)]),
+        (5, 2, [(0, 2, 0), (2, 3, 2)]),  # round(2.5) = 2: banker's, still contiguous
+        (3, 8, [(0, 1, 0), (1, 1, 1), (2, 1, 2)]),  # never more chunks than frames
+        (100, 1, [(0, 33, 0), (33, 34, 16), (67, 33, 16)]),  # at most CHUNK_FRAMES (48) each
+    ],
+)
 def test_plan_chunks_covers_every_frame_once(count, workers, expected):
     plan = parallel.plan_chunks(count, workers, warmup=16, chunk_frames=48)
     assert plan == expected
@@ -74,15 +77,18 @@ def test_plan_chunks_refuses_nonsense():
         parallel.plan_chunks(0, 2)
 
 
-@pytest.mark.parametrize("rank,gpu_ids,devices,expected", [
-    (0, [], [None], None),                      # llvmpipe here: one software device, the default
-    (1, [], [], None),                          # EGL without device enumeration
-    (3, [], [None, None], 1),                   # several devices, no Ray GPUs: rank mod count
-    (0, [2], [0, 1, 2, 3], 2),                  # Ray's GPU 2 is EGL device 2
-    (0, [1], [3, 2, 1, 0], 2),                  # ... found by its CUDA index when EGL reverses them
-    (0, ["1"], [None, None], 1),                # no CUDA index from EGL: the GPU id as the index
-    (0, [5], [None, None], None),               # an id past the devices: the default device
-])
+@pytest.mark.parametrize(
+    "rank,gpu_ids,devices,expected",
+    [
+        (0, [], [None], None),  # llvmpipe here: one software device, the default
+        (1, [], [], None),  # EGL without device enumeration
+        (3, [], [None, None], 1),  # several devices, no Ray GPUs: rank mod count
+        (0, [2], [0, 1, 2, 3], 2),  # Ray's GPU 2 is EGL device 2
+        (0, [1], [3, 2, 1, 0], 2),  # ... found by its CUDA index when EGL reverses them
+        (0, ["1"], [None, None], 1),  # no CUDA index from EGL: the GPU id as the index
+        (0, [5], [None, None], None),  # an id past the devices: the default device
+    ],
+)
 def test_choose_device(rank, gpu_ids, devices, expected):
     assert parallel.choose_device(rank, gpu_ids, devices) == expected
 
@@ -110,7 +116,7 @@ def test_code_digest_follows_the_shader_folder(tmp_path, monkeypatch):
 
 
 def test_without_ray_asking_for_it_names_the_extra(monkeypatch):
-    monkeypatch.setitem(sys.modules, "ray", None)          # import ray raises ImportError
+    monkeypatch.setitem(sys.modules, "ray", None)  # import ray raises ImportError
     assert parallel.ray_available() is False
     with pytest.raises(parallel.RayMissing) as caught:
         parallel.backend("auto", 2)
@@ -129,7 +135,7 @@ def test_a_raising_task_names_its_frame():
 
     error = parallel._relabelled(ShaderCompileError("render.frag:12: syntax error"), "film frame 4")
     assert isinstance(error, ShaderCompileError) and str(error) == "film frame 4: render.frag:12: syntax error"
-    odd = parallel._relabelled(KeyError("x"), "frame 2")         # KeyError quotes its message: not kept
+    odd = parallel._relabelled(KeyError("x"), "frame 2")  # KeyError quotes its message: not kept
     assert isinstance(odd, parallel.WorkerError) and str(odd).startswith("frame 2: KeyError")
 
 
@@ -169,7 +175,7 @@ def test_ray_without_ray_installed_is_one_line_naming_the_extra(name, tmp_path, 
     assert _main([*_argv(name, tmp_path), "--ray", "auto"]) == 2
     line = _one_line(capsys.readouterr().err)
     assert "--ray" in line and "pip install 'bloom-passage[ray]'" in line
-    assert list(tmp_path.iterdir()) == []                 # refused before any work
+    assert list(tmp_path.iterdir()) == []  # refused before any work
 
 
 @pytest.mark.parametrize("name", sorted(RAY_COMMANDS))
@@ -200,7 +206,7 @@ def test_an_address_where_nothing_answers_is_one_line_at_once(tmp_path, capsys):
     import socket
     import time
 
-    with socket.socket() as sock:                       # a port that was free a moment ago
+    with socket.socket() as sock:  # a port that was free a moment ago
         sock.bind(("127.0.0.1", 0))
         port = sock.getsockname()[1]
     began = time.monotonic()

@@ -17,14 +17,13 @@ import time
 
 import numpy as np
 import pytest
-
-ray = pytest.importorskip("ray", reason="needs Ray, the optional extra: pip install -e '.[ray]'")
-pytestmark = pytest.mark.ray
+from video_frames import decode, interrupt_video, png_frames
 
 from bloom_passage import parallel, sequence
 from bloom_passage.state import FrameState
 
-from video_frames import decode, interrupt_video, png_frames
+ray = pytest.importorskip("ray", reason="needs Ray, the optional extra: pip install -e '.[ray]'")
+pytestmark = pytest.mark.ray
 
 STATE = FrameState(width=32, height=18, z=6.0, seed=1)
 FPS = 60.0
@@ -34,8 +33,7 @@ FILM = sequence.film_settings(instants=2, supersample=2)
 @pytest.fixture(scope="module")
 def cluster(gl_context):
     """A local two-CPU Ray cluster whose workers import this copy of bloom_passage."""
-    ray.init(num_cpus=2, include_dashboard=False, logging_level="WARNING",
-             runtime_env=parallel.local_runtime_env())
+    ray.init(num_cpus=2, include_dashboard=False, logging_level="WARNING", runtime_env=parallel.local_runtime_env())
     yield ray
     ray.shutdown()
 
@@ -65,8 +63,12 @@ def _tagged(task):
 
 
 def _tasks(count: int):
-    return [parallel.FilmFrame(STATE, k, FPS, FILM.instants, FILM.supersample, FILM.shutter_angle,
-                               parallel.define_items(FILM.defines)) for k in range(count)]
+    return [
+        parallel.FilmFrame(
+            STATE, k, FPS, FILM.instants, FILM.supersample, FILM.shutter_angle, parallel.define_items(FILM.defines)
+        )
+        for k in range(count)
+    ]
 
 
 @pytest.fixture
@@ -82,33 +84,33 @@ def by_value():
     cloudpickle.unregister_pickle_by_value(module)
 
 
-@pytest.mark.slow          # 5.2 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 5.2 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_results_come_in_order_through_a_bounded_buffer(two_workers, by_value):
-    two_workers.window = 3                                 # at most 3 submitted and not handed on
+    two_workers.window = 3  # at most 3 submitted and not handed on
     out = list(two_workers.map(_tagged, _tasks(8)))
     assert [k for k, _, _ in out] == list(range(8))
     assert two_workers.stats.max_buffered <= 3
-    assert two_workers.stats.max_buffered >= 2             # the bound is what held it, not idleness
+    assert two_workers.stats.max_buffered >= 2  # the bound is what held it, not idleness
 
 
-@pytest.mark.slow          # 6.1 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 6.1 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_a_killed_worker_loses_no_frame_and_duplicates_none(two_workers, by_value):
     serial = list(sequence.film_frames(STATE, 6, FPS, FILM))
     victim, victim_pid = two_workers.actors[1], two_workers.stats.workers[1]["pid"]
     results = two_workers.map(_tagged, _tasks(6))
-    first = next(results)                                  # every worker now holds tasks (0.5 s each)
-    ray.kill(victim, no_restart=False)                     # Ray restarts it; its tasks must run again
+    first = next(results)  # every worker now holds tasks (0.5 s each)
+    ray.kill(victim, no_restart=False)  # Ray restarts it; its tasks must run again
     rest = list(results)
     out = [first, *rest]
-    assert [k for k, _, _ in out] == list(range(6))        # each frame once, in order
-    assert two_workers.stats.retried >= 1                  # the victim's tasks were submitted again
+    assert [k for k, _, _ in out] == list(range(6))  # each frame once, in order
+    assert two_workers.stats.retried >= 1  # the victim's tasks were submitted again
     rendered_by = {k: pid for k, pid, _ in out}
-    assert all(rendered_by[k] != victim_pid for k in two_workers.stats.retried_tasks)   # ... by a live process
+    assert all(rendered_by[k] != victim_pid for k in two_workers.stats.retried_tasks)  # ... by a live process
     for (k, _, image), expected in zip(out, serial):
         assert np.array_equal(image, expected), f"film frame {k} differs after the kill"
 
 
-@pytest.mark.slow          # 2.0 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 2.0 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_shaders_that_fail_to_compile_on_the_workers_are_one_error(cluster, tmp_path, monkeypatch):
     from bloom_passage.assembly import ShaderCompileError
     from bloom_passage.resources import shader_dir
@@ -117,13 +119,13 @@ def test_shaders_that_fail_to_compile_on_the_workers_are_one_error(cluster, tmp_
     shutil.copytree(shader_dir(), broken)
     frag = broken / "render.frag"
     frag.write_text(frag.read_text() + "\nthis is not GLSL;\n")
-    monkeypatch.setenv("BLOOM_PASSAGE_SHADER_DIR", str(broken))     # forwarded to the workers
+    monkeypatch.setenv("BLOOM_PASSAGE_SHADER_DIR", str(broken))  # forwarded to the workers
     began = time.monotonic()
     with parallel.RayBackend(workers=2) as backend:
         with pytest.raises(ShaderCompileError) as caught:
             list(parallel.film_frames(backend, STATE, 4, FPS, FILM))
-    assert time.monotonic() - began < 60                   # an error, not a hang
-    with pytest.raises(ShaderCompileError) as serial:            # the same error, rendered here
+    assert time.monotonic() - began < 60  # an error, not a hang
+    with pytest.raises(ShaderCompileError) as serial:  # the same error, rendered here
         next(sequence.film_frames(STATE, 1, FPS, FILM))
     assert "render.frag:" in str(serial.value)
     assert re.fullmatch(rf"film frame [0-3]: {re.escape(str(serial.value))}", str(caught.value))
@@ -144,10 +146,10 @@ def test_workers_with_other_shaders_are_refused_before_any_task(cluster, tmp_pat
 # 6 (= the start: the serial history). Re-measure:
 #   python -c "from bloom_passage import parallel; from bloom_passage.state import FrameState as S;
 #   print([parallel.seam_psnr(S(width=32, height=18), 6, 60.0, w) for w in (0, 4, 6)])"
-SEAM_WARMUP_4_DB = 25.0      # between 17.12 (a chunk with no warm-up) and 29.85 (measured)
+SEAM_WARMUP_4_DB = 25.0  # between 17.12 (a chunk with no warm-up) and 29.85 (measured)
 
 
-@pytest.mark.slow          # 2.4 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 2.4 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_temporal_chunks_join_the_serial_flight_at_a_measured_seam(two_workers):
     """Chunk 0 is the serial run's frames exactly; the second chunk's first frame, after 4
     frames of warm-up on the same clock and jitter, is close to the serial frame but not
@@ -166,15 +168,18 @@ def test_temporal_chunks_join_the_serial_flight_at_a_measured_seam(two_workers):
 FILM_ARGS = ["--width", "32", "--height", "18", "--instants", "2", "--supersample", "2"]
 
 
-@pytest.mark.slow          # 7.2 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 7.2 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_render_film_and_video_on_ray_are_the_serial_frames(cluster, tmp_path):
     from bloom_passage import cli
 
     for name, extra in (("serial", []), ("ray", ["--ray", "auto", "--workers", "2"])):
-        assert cli.main(["render", "--film", "--frames", "6", *FILM_ARGS, "--out-dir", str(tmp_path / name),
-                         *extra]) == 0
-        assert cli.main(["video", "--film", "--frames", "6", *FILM_ARGS, "--out", str(tmp_path / f"{name}.mp4"),
-                         *extra]) == 0
+        assert (
+            cli.main(["render", "--film", "--frames", "6", *FILM_ARGS, "--out-dir", str(tmp_path / name), *extra]) == 0
+        )
+        assert (
+            cli.main(["video", "--film", "--frames", "6", *FILM_ARGS, "--out", str(tmp_path / f"{name}.mp4"), *extra])
+            == 0
+        )
     serial, got = png_frames(tmp_path / "serial"), png_frames(tmp_path / "ray")
     assert len(serial) == len(got) == 6
     assert all(np.array_equal(a, b) for a, b in zip(serial, got))
@@ -199,7 +204,7 @@ def _without_ms(value):
     return value
 
 
-@pytest.mark.slow          # 7.0 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 7.0 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_a_sweep_on_ray_has_the_serial_figures(cluster, tmp_path):
     from bloom_passage import cli
 
@@ -208,11 +213,11 @@ def test_a_sweep_on_ray_has_the_serial_figures(cluster, tmp_path):
     assert cli.main([*common, "--out-dir", str(tmp_path / "ray"), "--ray", "auto", "--workers", "2"]) == 0
     serial, got = _json(tmp_path / "serial" / "sweep.json"), _json(tmp_path / "ray" / "sweep.json")
     assert len(got["rows"]) == 4
-    assert _without_ms(got) == _without_ms(serial)        # evaluations, PSNR, SSIM, exhausted, front
-    assert all(row["ms"] > 0 for row in got["rows"])       # timed on the workers
+    assert _without_ms(got) == _without_ms(serial)  # evaluations, PSNR, SSIM, exhausted, front
+    assert all(row["ms"] > 0 for row in got["rows"])  # timed on the workers
 
 
-@pytest.mark.slow          # 2.1 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 2.1 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_steps_over_seeds_on_ray_has_the_serial_figures(cluster, tmp_path):
     from bloom_passage import cli
 
@@ -223,7 +228,7 @@ def test_steps_over_seeds_on_ray_has_the_serial_figures(cluster, tmp_path):
     assert len(got["runs"]) == 2 and got == serial
 
 
-@pytest.mark.slow          # 3.0 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 3.0 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_temporal_film_and_its_check_on_ray_are_the_serial_ones(two_workers):
     from bloom_passage.diagnostics import temporal
 
@@ -231,9 +236,10 @@ def test_temporal_film_and_its_check_on_ray_are_the_serial_ones(two_workers):
     serial = temporal.film_stack(STATE, 3, FPS, **film)
     got = temporal.film_stack(STATE, 3, FPS, runner=two_workers, **film)
     assert got.shape == (3, 18, 32, 3) and np.array_equal(got, serial)
-    check = dict(instants=2, supersample=1, cache=False)          # the doubled frame: 4 instants x 2^2
-    assert temporal.film_convergence(STATE, FPS, 1, runner=two_workers, **check) == \
-        temporal.film_convergence(STATE, FPS, 1, **check)
+    check = dict(instants=2, supersample=1, cache=False)  # the doubled frame: 4 instants x 2^2
+    assert temporal.film_convergence(STATE, FPS, 1, runner=two_workers, **check) == temporal.film_convergence(
+        STATE, FPS, 1, **check
+    )
 
 
 @pytest.mark.slow
@@ -250,20 +256,25 @@ def test_temporal_film_on_ray_is_the_serial_film(cluster, tmp_path):
 def test_render_on_ray_needs_a_film_or_frames(cluster, tmp_path, capsys):
     from bloom_passage import cli
 
-    assert cli.main(["render", "--width", "32", "--height", "18", "--out", str(tmp_path / "f.png"),
-                     "--ray", "auto"]) == 2
+    assert (
+        cli.main(["render", "--width", "32", "--height", "18", "--out", str(tmp_path / "f.png"), "--ray", "auto"]) == 2
+    )
     assert "--ray" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.mark.slow          # 4.7 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 4.7 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_ctrl_c_during_a_ray_film_leaves_nothing_behind(cluster, tmp_path):
     """SIGINT once the encoder has frames: exit 130 with one line, no file, and the workers
     gone (the cluster's CPUs free again: each actor holds one)."""
     out = tmp_path / "film.mp4"
     env = {**os.environ, **parallel.local_runtime_env()["env_vars"]}
-    returncode, stderr = interrupt_video(["--film", "--frames", "2000", *FILM_ARGS, "--out", str(out),
-                                          "--ray", "auto", "--workers", "2"], tmp_path, settle=0.5, env=env)
+    returncode, stderr = interrupt_video(
+        ["--film", "--frames", "2000", *FILM_ARGS, "--out", str(out), "--ray", "auto", "--workers", "2"],
+        tmp_path,
+        settle=0.5,
+        env=env,
+    )
     assert returncode == 130, stderr
     assert stderr.strip().splitlines()[-1] == "bloom-passage video: interrupted"
     assert "Traceback" not in stderr

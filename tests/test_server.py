@@ -66,7 +66,7 @@ def site(tmp_path):
     (web / "escape.js").symlink_to(outside / "secret.js")
     (web / "outside").symlink_to(outside, target_is_directory=True)
     (shaders / "escape.glsl").symlink_to(tmp_path / "secret.txt")
-    (web / "inside.js").symlink_to(web / "main.js")          # a link that stays inside is fine
+    (web / "inside.js").symlink_to(web / "main.js")  # a link that stays inside is fine
     server = start(make_server("127.0.0.1", 0, web_root=web, shader_root=shaders, live_reload=True))
     server.paths = {"web": web, "shaders": shaders}
     yield server
@@ -77,8 +77,11 @@ def raw_get(server, target: str, method: str = "GET") -> tuple[int, dict, bytes]
     """Send the request line exactly as given (http.client would normalise or refuse it)."""
     host, port = server.server_address[:2]
     with socket.create_connection((host, port), timeout=10) as sock:
-        sock.sendall(f"{method} ".encode() + target.encode("latin-1")
-                     + b" HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n\r\n")
+        sock.sendall(
+            f"{method} ".encode()
+            + target.encode("latin-1")
+            + b" HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n\r\n"
+        )
         data = b""
         while chunk := sock.recv(65536):
             data += chunk
@@ -91,18 +94,22 @@ def raw_get(server, target: str, method: str = "GET") -> tuple[int, dict, bytes]
 
 # --------------------------------------------------------------------------- content types
 
-@pytest.mark.parametrize("path,content_type,source", [
-    ("/", "text/html; charset=utf-8", ("web", "index.html")),
-    ("/index.html", "text/html; charset=utf-8", ("web", "index.html")),
-    ("/main.js", "text/javascript; charset=utf-8", ("web", "main.js")),
-    ("/render-scale.js", "text/javascript; charset=utf-8", ("web", "render-scale.js")),
-    ("/style.css", "text/css; charset=utf-8", ("web", "style.css")),
-    ("/shaders/manifest.json", "application/json; charset=utf-8", ("shaders", "manifest.json")),
-    ("/shaders/common.glsl", "text/plain; charset=utf-8", ("shaders", "common.glsl")),
-    ("/shaders/quad.vert", "text/plain; charset=utf-8", ("shaders", "quad.vert")),
-    ("/shaders/render.frag", "text/plain; charset=utf-8", ("shaders", "render.frag")),
-    ("/main.js?v=3", "text/javascript; charset=utf-8", ("web", "main.js")),
-])
+
+@pytest.mark.parametrize(
+    "path,content_type,source",
+    [
+        ("/", "text/html; charset=utf-8", ("web", "index.html")),
+        ("/index.html", "text/html; charset=utf-8", ("web", "index.html")),
+        ("/main.js", "text/javascript; charset=utf-8", ("web", "main.js")),
+        ("/render-scale.js", "text/javascript; charset=utf-8", ("web", "render-scale.js")),
+        ("/style.css", "text/css; charset=utf-8", ("web", "style.css")),
+        ("/shaders/manifest.json", "application/json; charset=utf-8", ("shaders", "manifest.json")),
+        ("/shaders/common.glsl", "text/plain; charset=utf-8", ("shaders", "common.glsl")),
+        ("/shaders/quad.vert", "text/plain; charset=utf-8", ("shaders", "quad.vert")),
+        ("/shaders/render.frag", "text/plain; charset=utf-8", ("shaders", "render.frag")),
+        ("/main.js?v=3", "text/javascript; charset=utf-8", ("web", "main.js")),
+    ],
+)
 def test_content_types_and_bodies(real_server, path, content_type, source):
     status, headers, body = raw_get(real_server, path)
     folder = web_dir() if source[0] == "web" else shader_dir()
@@ -121,8 +128,10 @@ def test_head_has_headers_and_no_body(real_server):
     assert int(headers["content-length"]) == (web_dir() / "main.js").stat().st_size
 
 
-@pytest.mark.parametrize("path", ["/nope.js", "/shaders/nope.glsl", "/shaders/", "/shaders",
-                                  "/notes.txt", "/.hidden.js", "/sub/", "/etc/passwd"])
+@pytest.mark.parametrize(
+    "path",
+    ["/nope.js", "/shaders/nope.glsl", "/shaders/", "/shaders", "/notes.txt", "/.hidden.js", "/sub/", "/etc/passwd"],
+)
 def test_missing_unserved_and_directories_are_404(site, path):
     status, headers, body = raw_get(site, path)
     assert status == 404, body
@@ -151,21 +160,21 @@ TRAVERSALS = [
     ("/.%2e/secret.txt", 400),
     ("/%2e%2e%2fsecret.txt", 400),
     ("/..%2Fsecret.txt", 400),
-    ("/%252e%252e/secret.txt", 404),          # decoded once only: a literal '%2e%2e' folder
+    ("/%252e%252e/secret.txt", 404),  # decoded once only: a literal '%2e%2e' folder
     ("/..%5csecret.txt", 400),
     ("/..\\secret.txt", 400),
-    ("//etc/passwd", 404),                    # http.server folds a leading // to /: web/etc/passwd
+    ("//etc/passwd", 404),  # http.server folds a leading // to /: web/etc/passwd
     ("/%2Fetc%2Fpasswd", 400),
     ("/%2fetc/passwd", 400),
-    ("http://localhost/../secret.txt", 400),   # absolute-form request target
+    ("http://localhost/../secret.txt", 400),  # absolute-form request target
     ("etc/passwd", 400),
     ("/index.html%00.js", 400),
     ("/index.html%00", 400),
     ("/main.js\x00", 400),
-    ("/escape.js", 400),                      # symlinked file pointing outside
-    ("/outside/secret.js", 400),              # symlinked folder pointing outside
+    ("/escape.js", 400),  # symlinked file pointing outside
+    ("/outside/secret.js", 400),  # symlinked folder pointing outside
     ("/shaders/escape.glsl", 400),
-    ("/%ff%fe.js", 400),                      # not UTF-8
+    ("/%ff%fe.js", 400),  # not UTF-8
 ]
 
 
@@ -184,6 +193,7 @@ def test_symlink_inside_the_folder_is_served(site):
 
 # --------------------------------------------------------------------------- concurrency
 
+
 def test_200_concurrent_gets(real_server):
     paths = ["/", "/main.js", "/style.css", "/shaders/manifest.json", "/shaders/flower.glsl"]
     expected = {p: urllib.request.urlopen(real_server.url + p.lstrip("/"), timeout=10).read() for p in paths}
@@ -191,7 +201,7 @@ def test_200_concurrent_gets(real_server):
 
     def fetch(i):
         path = paths[i % len(paths)]
-        barrier.wait()                         # all 200 connect at the same moment
+        barrier.wait()  # all 200 connect at the same moment
         with urllib.request.urlopen(real_server.url + path.lstrip("/"), timeout=30) as response:
             return path, response.status, response.read()
 
@@ -203,19 +213,20 @@ def test_200_concurrent_gets(real_server):
     for path, status, body in results:
         assert status == 200
         assert body == expected[path]
-    assert elapsed < 20, f"200 GETs took {elapsed:.1f} s"   # measured 0.4 s on 2 cores
+    assert elapsed < 20, f"200 GETs took {elapsed:.1f} s"  # measured 0.4 s on 2 cores
 
 
 # --------------------------------------------------------------------------- live reload
+
 
 def read_event(response, deadline: float) -> tuple[str, dict]:
     event = None
     while time.monotonic() < deadline:
         line = response.fp.readline().decode().rstrip("\n")
         if line.startswith("event: "):
-            event = line[len("event: "):]
+            event = line[len("event: ") :]
         elif line.startswith("data: ") and event:
-            return event, json.loads(line[len("data: "):])
+            return event, json.loads(line[len("data: ") :])
     raise AssertionError("no event before the deadline")
 
 
@@ -250,7 +261,7 @@ def test_events_are_404_without_live_reload(real_server):
     status, _, _ = raw_get(real_server, "/__bloom/events")
     assert status == 404
     _, headers, _ = raw_get(real_server, "/shaders/manifest.json")
-    assert "x-bloom-live-reload" not in headers        # so the page does not open the stream
+    assert "x-bloom-live-reload" not in headers  # so the page does not open the stream
 
 
 def test_live_reload_is_announced_to_the_page(site):
@@ -263,16 +274,19 @@ def test_live_reload_is_announced_to_the_page(site):
 CLI = [sys.executable, "-m", "bloom_passage"]
 
 
-@pytest.mark.parametrize("args,message", [
-    (["--port", "70000"], "port must be in 0..65535"),
-    (["--port", "-1"], "port must be in 0..65535"),
-    (["--port", "http"], "not a port number"),
-    (["--host", ""], "not a host name"),
-    (["--host", "a b"], "not a host name"),
-    (["--bogus"], "unrecognized arguments"),
-])
+@pytest.mark.parametrize(
+    "args,message",
+    [
+        (["--port", "70000"], "port must be in 0..65535"),
+        (["--port", "-1"], "port must be in 0..65535"),
+        (["--port", "http"], "not a port number"),
+        (["--host", ""], "not a host name"),
+        (["--host", "a b"], "not a host name"),
+        (["--bogus"], "unrecognized arguments"),
+    ],
+)
 def test_bad_arguments_exit_2_with_one_line(args, message):
-    result = subprocess.run(CLI + ["serve", *args], capture_output=True, text=True, timeout=60)
+    result = subprocess.run([*CLI, "serve", *args], capture_output=True, text=True, timeout=60)
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1, result.stderr
@@ -284,8 +298,7 @@ def test_port_in_use_is_a_one_line_error():
         taken.bind(("127.0.0.1", 0))
         taken.listen(1)
         port = taken.getsockname()[1]
-        result = subprocess.run(CLI + ["serve", "--port", str(port)], capture_output=True, text=True,
-                                timeout=60)
+        result = subprocess.run([*CLI, "serve", "--port", str(port)], capture_output=True, text=True, timeout=60)
     assert result.returncode == 1
     assert result.stderr.strip().count("\n") == 0, result.stderr
     assert f"port {port}" in result.stderr and "already in use" in result.stderr
@@ -293,23 +306,25 @@ def test_port_in_use_is_a_one_line_error():
 
 
 def test_unresolvable_host_is_a_one_line_error():
-    result = subprocess.run(CLI + ["serve", "--host", "no-such-host.invalid", "--port", "0"],
-                            capture_output=True, text=True, timeout=60)
+    result = subprocess.run(
+        [*CLI, "serve", "--host", "no-such-host.invalid", "--port", "0"], capture_output=True, text=True, timeout=60
+    )
     assert result.returncode == 1
     assert result.stderr.startswith("bloom-passage serve: error: cannot listen on no-such-host.invalid:0")
     assert "Traceback" not in result.stderr
 
 
 def test_serve_binds_loopback_prints_url_and_stops_cleanly_on_ctrl_c():
-    process = subprocess.Popen(CLI + ["serve", "--port", "0"], stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, text=True)
+    process = subprocess.Popen(
+        [*CLI, "serve", "--port", "0"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
     try:
         line = process.stdout.readline()
         match = re.match(r"Serving Bloom Passage at (http://127\.0\.0\.1:(\d+)/)", line)
         assert match, line
         with urllib.request.urlopen(match.group(1), timeout=10) as response:
             assert b"main.js" in response.read()
-        with socket.socket() as probe:              # bound to loopback only, not every interface
+        with socket.socket() as probe:  # bound to loopback only, not every interface
             assert probe.connect_ex(("127.0.0.1", int(match.group(2)))) == 0
         process.send_signal(signal.SIGINT)
         stdout, stderr = process.communicate(timeout=20)
@@ -324,8 +339,9 @@ def test_serve_binds_loopback_prints_url_and_stops_cleanly_on_ctrl_c():
 def test_open_starts_the_browser_with_the_url():
     # webbrowser honours $BROWSER; echo stands in for a browser and prints what it was given.
     env = dict(os.environ, BROWSER="echo opened %s")
-    process = subprocess.Popen(CLI + ["serve", "--port", "0", "--open"], stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, text=True, env=env)
+    process = subprocess.Popen(
+        [*CLI, "serve", "--port", "0", "--open"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env
+    )
     try:
         url = process.stdout.readline().split(" at ", 1)[1].split()[0]
         assert process.stdout.readline().strip() == f"opened {url}"
@@ -354,11 +370,18 @@ def test_resolver_refuses_what_http_server_might_pass_through(target):
 
 # --------------------------------------------------------------------------- a quiet server (issue 9)
 
+
 def _serve_process(*args, parent_ignores_sigint=False, env=None):
     """`serve --port 0` in a child; returns (process, url) once it prints its URL."""
     preexec = (lambda: signal.signal(signal.SIGINT, signal.SIG_IGN)) if parent_ignores_sigint else None
-    process = subprocess.Popen(CLI + ["serve", "--port", "0", *args], stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, text=True, preexec_fn=preexec, env=env)
+    process = subprocess.Popen(
+        [*CLI, "serve", "--port", "0", *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=preexec,
+        env=env,
+    )
     line = process.stdout.readline()
     match = re.match(r"Serving Bloom Passage at (http://(\S+):(\d+)/)", line)
     assert match, line + process.stderr.read()
@@ -394,24 +417,24 @@ def test_client_aborts_print_no_traceback(verbose):
     address = _address(url)
     aborts = 0
     try:
-        for _ in range(20):                                  # full request, reset before the answer
+        for _ in range(20):  # full request, reset before the answer
             sock = socket.create_connection(address, timeout=10)
             sock.sendall(b"GET /main.js HTTP/1.1\r\nHost: localhost\r\n\r\n")
             _reset(sock)
             aborts += 1
-        for i in range(50):                                  # half-sent requests, reset or closed
+        for i in range(50):  # half-sent requests, reset or closed
             sock = socket.create_connection(address, timeout=10)
             sock.sendall(b"GET /main.js HTTP/1.1\r\nHost: loc")
             _reset(sock) if i % 2 else sock.close()
             aborts += 1
-        for _ in range(5):                                   # a live-reload stream dropped mid-way
+        for _ in range(5):  # a live-reload stream dropped mid-way
             sock = socket.create_connection(address, timeout=10)
             sock.sendall(b"GET /__bloom/events HTTP/1.1\r\nHost: localhost\r\n\r\n")
             assert sock.recv(100).startswith(b"HTTP/1.1 200")
             _reset(sock)
             aborts += 1
-        time.sleep(1.0)                                      # let the handler threads finish
-        with urllib.request.urlopen(url, timeout=10) as response:     # still serving
+        time.sleep(1.0)  # let the handler threads finish
+        with urllib.request.urlopen(url, timeout=10) as response:  # still serving
             assert response.status == 200
     finally:
         _, stderr = _stop(process)
@@ -440,7 +463,7 @@ def _threads_of(prefix: str) -> int:
     return sum(1 for t in threading.enumerate() if t.name.startswith(prefix))
 
 
-@pytest.mark.slow          # 4.0 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 4.0 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_idle_connections_time_out_and_threads_are_capped():
     """3000 silent sockets once cost 3003 threads and were never closed. Here 60 idle sockets
     against a server capped at 8 connections with a 0.5 s idle timeout."""
@@ -454,12 +477,12 @@ def test_idle_connections_time_out_and_threads_are_capped():
         peak = threading.active_count() - before
         assert peak <= 8, f"{peak} threads for 60 idle sockets"
         started = time.monotonic()
-        with urllib.request.urlopen(server.url + "main.js", timeout=30) as response:    # waits its turn
+        with urllib.request.urlopen(server.url + "main.js", timeout=30) as response:  # waits its turn
             assert response.status == 200
         waited = time.monotonic() - started
-        for sock in idle:                                   # the server closed every one of them
+        for sock in idle:  # the server closed every one of them
             assert sock.recv(1) == b""
-        assert waited < 15, waited                          # 60 / 8 batches of 0.5 s: about 4 s
+        assert waited < 15, waited  # 60 / 8 batches of 0.5 s: about 4 s
     finally:
         for sock in idle:
             sock.close()
@@ -477,7 +500,7 @@ def test_ctrl_c_while_a_request_thread_starts_stops_the_server(monkeypatch):
 
     def start_then_interrupt(thread):
         start_thread(thread)
-        thread.join(5)                       # the request has been handled and its slot freed
+        thread.join(5)  # the request has been handled and its slot freed
         raise KeyboardInterrupt
 
     client, served = socket.socketpair()
@@ -487,16 +510,16 @@ def test_ctrl_c_while_a_request_thread_starts_stops_the_server(monkeypatch):
         with pytest.raises(KeyboardInterrupt):
             server.process_request(served, ("127.0.0.1", 0))
         monkeypatch.undo()
-        assert client.recv(12).endswith(b" 200")          # the request itself was answered
+        assert client.recv(12).endswith(b" 200")  # the request itself was answered
         acquired = [server._slots.acquire(blocking=False) for _ in range(3)]
-        assert acquired == [True, True, False]          # both slots free, and no more than two
+        assert acquired == [True, True, False]  # both slots free, and no more than two
     finally:
         client.close()
         server.server_close()
 
 
 def test_the_event_stream_outlives_the_idle_timeout(site):
-    site.idle_timeout = 0.3                                 # the stream never reads, so never idles out
+    site.idle_timeout = 0.3  # the stream never reads, so never idles out
     connection, response = open_events(site)
     try:
         time.sleep(1.0)
@@ -524,14 +547,21 @@ def _request(server, host_header: str | None, target: str = "/main.js", method: 
     return status, data.partition(b"\r\n\r\n")[2]
 
 
-@pytest.mark.parametrize("host_header,expected", [
-    ("evil.example", 403),                     # DNS rebinding: a foreign name now pointing here
-    ("evil.example:8000", 403),
-    ("127.0.0.1.evil.example", 403),
-    ("localhost.evil.example", 403),
-    ("localhost", 200), ("LOCALHOST:8000", 200), ("app.localhost:8000", 200),
-    ("127.0.0.1:8000", 200), ("[::1]:8000", 200), ("192.168.1.20:8000", 200),   # IP literals cannot rebind
-])
+@pytest.mark.parametrize(
+    "host_header,expected",
+    [
+        ("evil.example", 403),  # DNS rebinding: a foreign name now pointing here
+        ("evil.example:8000", 403),
+        ("127.0.0.1.evil.example", 403),
+        ("localhost.evil.example", 403),
+        ("localhost", 200),
+        ("LOCALHOST:8000", 200),
+        ("app.localhost:8000", 200),
+        ("127.0.0.1:8000", 200),
+        ("[::1]:8000", 200),
+        ("192.168.1.20:8000", 200),  # IP literals cannot rebind
+    ],
+)
 def test_only_hosts_that_cannot_be_rebound_are_served(real_server, host_header, expected):
     status, body = _request(real_server, host_header)
     assert status == expected, body
@@ -547,10 +577,10 @@ def test_a_foreign_host_gets_no_event_stream(site):
 def test_head_on_the_event_stream(site, real_server):
     started = time.monotonic()
     status, _, body = raw_get(site, "/__bloom/events", method="HEAD")
-    assert (status, body) == (200, b"") and time.monotonic() - started < 5     # headers only, then closed
+    assert (status, body) == (200, b"") and time.monotonic() - started < 5  # headers only, then closed
     _, headers, _ = raw_get(site, "/__bloom/events", method="HEAD")
     assert headers["content-type"].startswith("text/event-stream")
-    assert raw_get(real_server, "/__bloom/events", method="HEAD")[0] == 404     # live reload off
+    assert raw_get(real_server, "/__bloom/events", method="HEAD")[0] == 404  # live reload off
 
 
 def _ipv6_loopback() -> bool:
@@ -577,7 +607,7 @@ def test_serve_on_ipv6_loopback():
 
 def test_a_missing_shader_folder_is_named_not_a_port():
     env = dict(os.environ, BLOOM_PASSAGE_SHADER_DIR="/nope")
-    result = subprocess.run(CLI + ["serve", "--port", "0"], capture_output=True, text=True, env=env, timeout=60)
+    result = subprocess.run([*CLI, "serve", "--port", "0"], capture_output=True, text=True, env=env, timeout=60)
     assert result.returncode == 1
     assert result.stderr.strip() == "bloom-passage serve: error: BLOOM_PASSAGE_SHADER_DIR=/nope: no such folder"
 
@@ -597,12 +627,17 @@ def test_live_reload_streams_are_capped(site):
 
 # --------------------------------------------------------------------------- issue 20 item 4
 
-@pytest.mark.parametrize("target,expected", [
-    ("/shaders/" + "a" * 260 + ".glsl", 404),            # a segment over NAME_MAX (255 bytes)
-    ("/" + "a" * 260 + ".js", 404),
-    ("/shaders/" + "/".join(["b" * 200] * 30) + ".glsl", 404),   # a path over PATH_MAX in all
-    ("/" + "c" * 20000 + ".js", 414),                      # a target over MAX_TARGET_LENGTH
-], ids=["shader-segment", "web-segment", "deep", "over-long"])
+
+@pytest.mark.parametrize(
+    "target,expected",
+    [
+        ("/shaders/" + "a" * 260 + ".glsl", 404),  # a segment over NAME_MAX (255 bytes)
+        ("/" + "a" * 260 + ".js", 404),
+        ("/shaders/" + "/".join(["b" * 200] * 30) + ".glsl", 404),  # a path over PATH_MAX in all
+        ("/" + "c" * 20000 + ".js", 414),  # a target over MAX_TARGET_LENGTH
+    ],
+    ids=["shader-segment", "web-segment", "deep", "over-long"],
+)
 def test_names_the_os_cannot_open_get_a_status(site, target, expected):
     """A 260-byte segment once got an empty reply (an OSError 'File name too long' escaped)."""
     status, _, body = raw_get(site, target)
@@ -621,7 +656,9 @@ def test_an_unopenable_name_prints_at_most_one_short_line(verbose):
                 reply = b""
                 while chunk := sock.recv(65536):
                     reply += chunk
-            assert reply.split(b"\r\n", 1)[0] in (b"HTTP/1.1 404 Not Found", b"HTTP/1.1 414 Request-URI Too Long"), reply[:100]
+            assert reply.split(b"\r\n", 1)[0] in (b"HTTP/1.1 404 Not Found", b"HTTP/1.1 414 Request-URI Too Long"), (
+                reply[:100]
+            )
     finally:
         _, stderr = _stop(process)
     lines = [line for line in stderr.splitlines() if line.strip()]
@@ -632,15 +669,16 @@ def test_an_unopenable_name_prints_at_most_one_short_line(verbose):
         assert lines == [], stderr[:2000]
 
 
-@pytest.mark.slow          # 1.5 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 1.5 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_slow_headers_do_not_hold_every_slot():
     """140 connections sending one header line every 4 s once held all 128 slots for ever: the
     idle timeout counted each read. Here 6 slow senders (a line every 0.2 s, well inside the
     0.5 s idle timeout) against 4 slots and a 1 s deadline for a request's headers; a normal GET
     is then answered once the deadline frees a slot, where before it waited as long as the
     senders kept going (here 6 s, past the GET's 4 s timeout)."""
-    server = start(make_server("127.0.0.1", 0, live_reload=False, idle_timeout=0.5, header_timeout=1.0,
-                               max_connections=4))
+    server = start(
+        make_server("127.0.0.1", 0, live_reload=False, idle_timeout=0.5, header_timeout=1.0, max_connections=4)
+    )
     address = server.server_address[:2]
     stop_sending = threading.Event()
     closed_by_server = []
@@ -653,7 +691,7 @@ def test_slow_headers_do_not_hold_every_slot():
                 while not stop_sending.is_set() and time.monotonic() - started < 6.0:
                     sock.sendall(b"X-Slow: 1\r\n")
                     time.sleep(0.2)
-                sock.settimeout(3.0)                # a deadline frees each slot within 1 s more
+                sock.settimeout(3.0)  # a deadline frees each slot within 1 s more
                 closed = sock.recv(1) == b""
             except OSError:
                 closed = True
@@ -668,7 +706,7 @@ def test_slow_headers_do_not_hold_every_slot():
         with urllib.request.urlopen(server.url + "main.js", timeout=4) as response:
             assert response.status == 200
         waited = time.monotonic() - started
-        assert waited < 3.5, waited               # two rounds of 1 s deadlines at most, plus slack
+        assert waited < 3.5, waited  # two rounds of 1 s deadlines at most, plus slack
     finally:
         stop_sending.set()
         for thread in senders:

@@ -8,8 +8,8 @@ import pytest
 
 from bloom_passage import settings
 from bloom_passage.renderer import Renderer
-from bloom_passage.state import FrameState
 from bloom_passage.resources import shader_dir
+from bloom_passage.state import FrameState
 
 SMALL = FrameState(width=48, height=27, z=6.0)
 
@@ -23,8 +23,9 @@ def test_every_bp_name_in_the_shaders_is_a_listed_setting():
     used = {name for text in _shader_texts().values() for name in re.findall(r"\bBP_[A-Z0-9_]+\b", text)}
     assert used == set(table), f"unlisted: {used - set(table)}, unused: {set(table) - used}"
     # the additions (SPEC §8's march, ours on top of the article's) are switches, on by default
-    assert settings.additions() and all(table[name].kind == "switch" and table[name].default == 1
-                                        for name in settings.additions())
+    assert settings.additions() and all(
+        table[name].kind == "switch" and table[name].default == 1 for name in settings.additions()
+    )
     assert {s.name for s in table.values() if s.role == "variant"} >= {"BP_RAW_CELL_IDS", "BP_WALL_STEP_LOCAL_EDGE"}
 
 
@@ -44,8 +45,9 @@ def default_frame(gl_context):
     return Renderer().render(SMALL)
 
 
-@pytest.mark.parametrize("name", [s.name for s in settings.settings().values()
-                                  if s.kind == "switch" and s.name != "BP_DEBUG_OUTPUT"])
+@pytest.mark.parametrize(
+    "name", [s.name for s in settings.settings().values() if s.kind == "switch" and s.name != "BP_DEBUG_OUTPUT"]
+)
 def test_a_switch_at_its_default_is_the_default_build(default_frame, name):
     setting = settings.settings()[name]
     assert np.array_equal(Renderer(defines={name: setting.default}).render(SMALL), default_frame)

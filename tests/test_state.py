@@ -7,34 +7,37 @@ import pytest
 from bloom_passage.state import GAZE_LIMIT, TIME_LIMIT, Z_LIMIT, FrameState
 
 
-@pytest.mark.parametrize("fields,needle", [
-    # float64-finite values beyond what float32 renders (tools/float32_ranges.py; issue 9 item 1)
-    ({"z": 1e9}, "z must be in -4096..4096"),
-    ({"z": 1e39}, "z must be in"),
-    ({"z": -1e7}, "z must be in"),
-    ({"z": math.nextafter(Z_LIMIT, math.inf)}, "z must be in"),
-    ({"time": 1e39}, "time must be in 0..8192"),
-    ({"time": math.nextafter(TIME_LIMIT, math.inf)}, "time must be in"),
-    ({"time": -0.5}, "time must be in"),
-    ({"gaze": (1e30, 1e30)}, "gaze must be at most 2.5 m"),
-    ({"gaze": (2.0, 2.0)}, "gaze must be at most"),
-    ({"gaze": (1e40, 0.0)}, "gaze must be at most"),
-    ({"z": math.inf}, "finite"),
-    ({"gaze": (math.nan, 0.0)}, "finite"),
-    # types (item 11)
-    ({"seed": 1.7}, "seed must be an integer"),
-    ({"seed": True}, "seed must be an integer"),
-    ({"width": 64.0}, "width must be an integer"),
-    ({"height": False}, "height must be an integer"),
-    ({"z": "6"}, "z must be a number"),
-    ({"speed": None}, "speed must be a number"),
-    ({"near": True}, "near must be a number"),
-    ({"gaze": (0.0,)}, "gaze must be a pair"),
-    ({"gaze": 0.5}, "gaze must be a pair"),
-    ({"seed": -1}, "seed must be in"),
-    ({"width": 8193}, "image size"),
-    ({"near": 5.0, "far": 2.0}, "less than far"),
-])
+@pytest.mark.parametrize(
+    "fields,needle",
+    [
+        # float64-finite values beyond what float32 renders (tools/float32_ranges.py; issue 9 item 1)
+        ({"z": 1e9}, "z must be in -4096..4096"),
+        ({"z": 1e39}, "z must be in"),
+        ({"z": -1e7}, "z must be in"),
+        ({"z": math.nextafter(Z_LIMIT, math.inf)}, "z must be in"),
+        ({"time": 1e39}, "time must be in 0..8192"),
+        ({"time": math.nextafter(TIME_LIMIT, math.inf)}, "time must be in"),
+        ({"time": -0.5}, "time must be in"),
+        ({"gaze": (1e30, 1e30)}, "gaze must be at most 2.5 m"),
+        ({"gaze": (2.0, 2.0)}, "gaze must be at most"),
+        ({"gaze": (1e40, 0.0)}, "gaze must be at most"),
+        ({"z": math.inf}, "finite"),
+        ({"gaze": (math.nan, 0.0)}, "finite"),
+        # types (item 11)
+        ({"seed": 1.7}, "seed must be an integer"),
+        ({"seed": True}, "seed must be an integer"),
+        ({"width": 64.0}, "width must be an integer"),
+        ({"height": False}, "height must be an integer"),
+        ({"z": "6"}, "z must be a number"),
+        ({"speed": None}, "speed must be a number"),
+        ({"near": True}, "near must be a number"),
+        ({"gaze": (0.0,)}, "gaze must be a pair"),
+        ({"gaze": 0.5}, "gaze must be a pair"),
+        ({"seed": -1}, "seed must be in"),
+        ({"width": 8193}, "image size"),
+        ({"near": 5.0, "far": 2.0}, "less than far"),
+    ],
+)
 def test_bad_states_are_refused_with_one_line(fields, needle):
     with pytest.raises(ValueError) as error:
         FrameState(**fields).validate()
@@ -47,17 +50,20 @@ def test_the_ranges_edges_are_accepted():
 
     FrameState(z=Z_LIMIT, time=TIME_LIMIT, gaze=(GAZE_LIMIT, 0.0)).validate()
     FrameState(z=-Z_LIMIT, time=0.0, gaze=(0.0, -GAZE_LIMIT)).validate()
-    FrameState(seed=np.int64(7), width=np.int32(16), z=np.float32(6.5)).validate()   # NumPy numbers
+    FrameState(seed=np.int64(7), width=np.int32(16), z=np.float32(6.5)).validate()  # NumPy numbers
 
 
-@pytest.mark.parametrize("frames,fps,fields,needle", [
-    (3, 5e-324, {}, "ends at time inf"),                          # item 2: frame 1 is at time inf
-    (3, 1e-4, {}, "ends at time 20000"),
-    (601, 60.0, {"time": 8190.0}, "beyond the clock's range"),
-    (1000, 1.0, {"speed": 10.0}, "ends at z 9996"),
-    (3, 0.0, {}, "fps must be a finite number > 0"),
-    (3, math.inf, {}, "fps must be"),
-])
+@pytest.mark.parametrize(
+    "frames,fps,fields,needle",
+    [
+        (3, 5e-324, {}, "ends at time inf"),  # item 2: frame 1 is at time inf
+        (3, 1e-4, {}, "ends at time 20000"),
+        (601, 60.0, {"time": 8190.0}, "beyond the clock's range"),
+        (1000, 1.0, {"speed": 10.0}, "ends at z 9996"),
+        (3, 0.0, {}, "fps must be a finite number > 0"),
+        (3, math.inf, {}, "fps must be"),
+    ],
+)
 def test_a_sequence_is_checked_to_its_last_frame(frames, fps, fields, needle):
     with pytest.raises(ValueError, match=needle):
         FrameState(**fields).validate_sequence(frames, fps)
@@ -65,23 +71,24 @@ def test_a_sequence_is_checked_to_its_last_frame(frames, fps, fields, needle):
 
 def test_a_sequence_in_range_passes():
     state = FrameState(z=Z_LIMIT - 1.0, speed=0.5)
-    assert state.validate_sequence(120, 60.0) is state          # ends at z_limit - 0.0083
-    assert FrameState(time=TIME_LIMIT).validate_sequence(1, 1e-300) is not None   # frame 0 only
+    assert state.validate_sequence(120, 60.0) is state  # ends at z_limit - 0.0083
+    assert FrameState(time=TIME_LIMIT).validate_sequence(1, 1e-300) is not None  # frame 0 only
 
 
 @pytest.mark.parametrize("make", ["frames", "film_frames"])
 def test_python_sequences_are_checked_before_the_first_frame(make):
     from bloom_passage import sequence
 
-    extra = {"renderer": object()} if make == "frames" else {}     # film_frames makes its renderer after the check
+    extra = {"renderer": object()} if make == "frames" else {}  # film_frames makes its renderer after the check
     frames = getattr(sequence, make)(FrameState(z=Z_LIMIT - 6.0, speed=1.0), 600, 60.0, **extra)
-    with pytest.raises(ValueError, match="ends at z"):      # object() would fail at the first render
+    with pytest.raises(ValueError, match="ends at z"):  # object() would fail at the first render
         next(frames)
 
 
-@pytest.mark.parametrize("field,option,value", [("Z_LIMIT", "travel_coordinate", "200"),
-                                                ("TIME_LIMIT", "wind_clock", "200"),
-                                                ("GAZE_LIMIT", "gaze_offset", "2")])
+@pytest.mark.parametrize(
+    "field,option,value",
+    [("Z_LIMIT", "travel_coordinate", "200"), ("TIME_LIMIT", "wind_clock", "200"), ("GAZE_LIMIT", "gaze_offset", "2")],
+)
 def test_the_options_and_the_state_share_one_home_of_ranges(monkeypatch, field, option, value):
     """Issue 18 item 4: the CLI's option types ask state.range_error, so a range changed in
     state.py changes what both accept."""

@@ -16,7 +16,7 @@ from bloom_passage.state import FrameState
 
 W, H = 24, 12
 STATE = FrameState(width=W, height=H, z=6.0)
-_PASSES = [step["name"] for step in pipeline_spec("temporal")["passes"]]   # the manifest's order
+_PASSES = [step["name"] for step in pipeline_spec("temporal")["passes"]]  # the manifest's order
 RESOLVE = _PASSES.index("resolve")
 BLUR = _PASSES.index("blur")
 
@@ -64,19 +64,24 @@ def test_history_is_read_where_the_point_was(gl_context, broken):
     out = _resolve(_pipeline(defines), _grey(0.2), motion, history, _still())
     column_11, column_8 = out[H // 2, 11, 0], out[H // 2, 8, 0]
     if broken:
-        assert column_8 > 0.8 and column_11 < 0.3      # the column stays behind: a smear
+        assert column_8 > 0.8 and column_11 < 0.3  # the column stays behind: a smear
     else:
-        assert column_11 > 0.8 and column_8 < 0.3      # measured 0.83 and 0.20 (alpha 1/10)
+        assert column_11 > 0.8 and column_8 < 0.3  # measured 0.83 and 0.20 (alpha 1/10)
 
 
 @pytest.mark.parametrize("broken", [False, True], ids=["clipped", "no-clip-variant"])
 def test_stale_history_is_clipped_to_the_new_neighbourhood(gl_context, broken):
     # The history remembers white where the new frame is dark everywhere: a ghost unless clipped.
-    out = _resolve(_pipeline({"BP_TAA_NO_CLIP": 1} if broken else {}, held=False), _grey(0.1), _still(),
-                   _grey(1.0, count=9.0), _still())
+    out = _resolve(
+        _pipeline({"BP_TAA_NO_CLIP": 1} if broken else {}, held=False),
+        _grey(0.1),
+        _still(),
+        _grey(1.0, count=9.0),
+        _still(),
+    )
     level = float(out[..., 0].mean())
     if broken:
-        assert level > 0.7                              # 0.775: three parts old white to one new
+        assert level > 0.7  # 0.775: three parts old white to one new
     else:
         assert level < 0.15
 
@@ -89,8 +94,9 @@ def test_held_still_the_history_is_the_running_mean_unclipped(gl_context):
     assert np.all(out[..., 3] == 10.0)
 
 
-@pytest.mark.parametrize("pixels, weight", [(0.0, "BP_TAA_ALPHA_SLOW"), (0.5, None), (1.0, "BP_TAA_ALPHA"),
-                                             (3.0, "BP_TAA_ALPHA")])
+@pytest.mark.parametrize(
+    "pixels, weight", [(0.0, "BP_TAA_ALPHA_SLOW"), (0.5, None), (1.0, "BP_TAA_ALPHA"), (3.0, "BP_TAA_ALPHA")]
+)
 def test_the_new_frame_weighs_more_where_the_pixel_moves_faster(gl_context, pixels, weight):
     """In flight (or with the wind alone) the new frame's least weight rises from
     BP_TAA_ALPHA_SLOW where a pixel stands to BP_TAA_ALPHA from BP_TAA_ALPHA_MOTION px/frame."""
@@ -101,7 +107,7 @@ def test_the_new_frame_weighs_more_where_the_pixel_moves_faster(gl_context, pixe
     motion[..., 0] = pixels
     out = _resolve(_pipeline({"BP_TAA_NO_CLIP": 1}, held=False), _grey(0.0), motion, _grey(1.0, count=40.0), _still())
     alpha = 1.0 - float(out[H // 2, W // 2, 0])
-    expected = settings.value(weight) if weight else slow + 0.5 * (fast - slow)   # smoothstep's middle
+    expected = settings.value(weight) if weight else slow + 0.5 * (fast - slow)  # smoothstep's middle
     assert alpha == pytest.approx(expected, abs=2e-3)
     assert slow < fast
 
@@ -137,7 +143,7 @@ def test_a_nan_never_enters_the_history(gl_context, broken):
         assert entered == 15
         return
     assert entered == 0
-    for _ in range(10):                                 # ten clean frames after the bad one
+    for _ in range(10):  # ten clean frames after the bad one
         history = _resolve(pipeline, _grey(0.4), _still(), history, _still())
     assert np.allclose(history[..., :3], 0.4, atol=0.02)
 
@@ -146,9 +152,9 @@ def test_a_nan_never_enters_the_history(gl_context, broken):
 def test_motion_blur_smears_a_moving_square_over_the_still_background(gl_context, blur):
     pipeline = _pipeline({"BP_MOTION_BLUR": int(blur)})
     colour = _grey(0.1)
-    colour[:, 10:14, :3] = 0.9                          # a near square, 4 px wide...
+    colour[:, 10:14, :3] = 0.9  # a near square, 4 px wide...
     motion = _still(5.0)
-    motion[:, 10:14, 0] = 8.0                           # ...moving 8 px a frame, in front
+    motion[:, 10:14, 0] = 8.0  # ...moving 8 px a frame, in front
     motion[:, 10:14, 2:4] = 1.0
     pipeline.write("history", colour)
     pipeline.write("motion", motion)
@@ -158,7 +164,7 @@ def test_motion_blur_smears_a_moving_square_over_the_still_background(gl_context
     if blur:
         # over the open shutter the square sweeps +-4 px: it smears onto the rock both sides
         assert lit[7] and lit[16] and not lit[3] and not lit[20]
-        assert row[12] < 0.85 * 255                     # and its own pixels take some rock (204 of 229)
+        assert row[12] < 0.85 * 255  # and its own pixels take some rock (204 of 229)
     else:
         assert lit.tolist() == [10 <= x < 14 for x in range(W)]
 
@@ -203,10 +209,10 @@ def test_motion_vectors_follow_the_wind(gl_context, broken):
         error = float(np.hypot(*(seen - expected)))
         assert (error > 0.5 * np.hypot(*expected)) if broken else (error < 0.3 * np.hypot(*expected) + 0.02)
         checked += 1
-    assert checked >= 10                                 # 15 heads in view move 0.1-1.2 px
+    assert checked >= 10  # 15 heads in view move 0.1-1.2 px
 
 
-@pytest.mark.slow          # 3.5 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 3.5 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_the_flight_march_steps_by_a_narrower_cone_nearer_the_converged_march(gl_context):
     """BP_TAA_STEP_CONE: in flight the temporal pipeline's march (the debug march with that
     BP_STEP_CONE marches alike) is nearer the sweep's converged 5 mm march than the raw
@@ -223,9 +229,9 @@ def test_the_flight_march_steps_by_a_narrower_cone_nearer_the_converged_march(gl
         state = FrameState(width=64, height=36, z=z, seed=seed)
         reference = luminance(Renderer(defines={**fixed_march(0.005), "BP_PREFILTER": 0}).render(state)).astype(float)
 
-        def psnr(step_cone):
+        def psnr(step_cone, state=state, reference=reference):
             image = luminance(Renderer(defines={"BP_PREFILTER": 0, "BP_STEP_CONE": step_cone}).render(state))
-            return 10 * np.log10(255.0 ** 2 / np.mean((image.astype(float) - reference) ** 2))
+            return 10 * np.log10(255.0**2 / np.mean((image.astype(float) - reference) ** 2))
 
         assert psnr(cone) > psnr(1.0) + 3.0
 
@@ -239,10 +245,10 @@ def test_in_flight_the_temporal_march_is_the_march_with_its_cone(gl_context):
     state = FrameState(width=64, height=36, z=6.0)
     pipeline = Pipeline("temporal")
     pipeline._allocate(state.width, state.height)
-    pipeline.previous = state.advanced(-1, 60.0)        # a frame of flight ago
+    pipeline.previous = state.advanced(-1, 60.0)  # a frame of flight ago
     pipeline.run_pass(0, pipeline.frame_uniforms(state))
     march = 255.0 * pipeline.read("frame")[..., :3]
     cone = Renderer(defines={"BP_STEP_CONE": settings.value("BP_TAA_STEP_CONE")}).render(state).astype(float)
     pixel_wide = Renderer().render(state).astype(float)
-    assert np.abs(march - cone).max() <= 1.5             # the dither's +-0.5, rounding, half floats
+    assert np.abs(march - cone).max() <= 1.5  # the dither's +-0.5, rounding, half floats
     assert np.abs(march - pixel_wide).max() > 10.0

@@ -12,39 +12,58 @@ TOOLS = Path(__file__).resolve().parent.parent / "tools"
 
 def _assert_refused(tool, args, needle):
     """The tool refuses args before any work: exit 2, one line on stderr naming needle, no stdout."""
-    result = subprocess.run([sys.executable, str(TOOLS / tool), *args], capture_output=True,
-                            text=True, timeout=120)
+    result = subprocess.run([sys.executable, str(TOOLS / tool), *args], capture_output=True, text=True, timeout=120)
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and needle in lines[0], result.stderr
     assert result.stdout == ""
 
 
-@pytest.mark.parametrize("args,needle", [
-    (["--width", "-1"], "argument --width: must be a positive integer, got -1"),
-    (["--repeats", "0"], "argument --repeats: must be a positive integer, got 0"),
-    (["--height", "1e3"], "argument --height: not an integer"),
-    (["--width", "9000"], "image size must be 1..8192"),
-    (["--seed", "-2"], "argument --seed"),
-    (["--define", "BP_NOPE=1"], "unknown setting 'BP_NOPE'"),
-    (["--define", "BP_STEP_FACTOR=1e39"], "BP_STEP_FACTOR must be in 0.05..2"),
-    (["--tiles", "--width", "0"], "argument --width"),
-    (["--pipelines", "--width", "9000"], "image size must be 1..8192"),
-    (["--compare-define", "BP_NOPE"], "argument --compare-define: unknown setting 'BP_NOPE'"),
-    (["--compare-define", "BP_ESTIMATED_HEAD_STEPS=2"], "BP_ESTIMATED_HEAD_STEPS is a switch"),
-])
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["--width", "-1"], "argument --width: must be a positive integer, got -1"),
+        (["--repeats", "0"], "argument --repeats: must be a positive integer, got 0"),
+        (["--height", "1e3"], "argument --height: not an integer"),
+        (["--width", "9000"], "image size must be 1..8192"),
+        (["--seed", "-2"], "argument --seed"),
+        (["--define", "BP_NOPE=1"], "unknown setting 'BP_NOPE'"),
+        (["--define", "BP_STEP_FACTOR=1e39"], "BP_STEP_FACTOR must be in 0.05..2"),
+        (["--tiles", "--width", "0"], "argument --width"),
+        (["--pipelines", "--width", "9000"], "image size must be 1..8192"),
+        (["--compare-define", "BP_NOPE"], "argument --compare-define: unknown setting 'BP_NOPE'"),
+        (["--compare-define", "BP_ESTIMATED_HEAD_STEPS=2"], "BP_ESTIMATED_HEAD_STEPS is a switch"),
+    ],
+)
 def test_benchmark_refuses_bad_arguments_in_one_line(args, needle):
     _assert_refused("benchmark.py", args, needle)
 
 
 def test_benchmark_times_the_pipelines_against_raw(gl_context):
-    result = subprocess.run([sys.executable, str(TOOLS / "benchmark.py"), "--pipelines", "--width", "16",
-                             "--height", "9", "--repeats", "1"], capture_output=True, text=True, timeout=300)
+    result = subprocess.run(
+        [
+            sys.executable,
+            str(TOOLS / "benchmark.py"),
+            "--pipelines",
+            "--width",
+            "16",
+            "--height",
+            "9",
+            "--repeats",
+            "1",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert result.returncode == 0, result.stderr
     lines = result.stdout.splitlines()
     rows = [line for line in lines if "ms per frame (median)" in line]
-    assert [line.split(":")[0] for line in rows] == ["raw, no prefilter (the article's drawing)", "raw",
-                                                     "temporal (default)"]
+    assert [line.split(":")[0] for line in rows] == [
+        "raw, no prefilter (the article's drawing)",
+        "raw",
+        "temporal (default)",
+    ]
     # each ratio is that row's median over raw's (ms printed rounded, so within rounding)
     ms = [float(line.split(": ")[1].split(" ms")[0]) for line in rows]
     ratios = [float(line.rsplit(", ", 1)[1].split("x raw")[0]) for line in rows]
@@ -52,13 +71,16 @@ def test_benchmark_times_the_pipelines_against_raw(gl_context):
         assert abs(ratio * ms[1] - row_ms) <= 0.5 + 0.5 * ratio + 0.005 * ms[1], (ms, ratios)
 
 
-@pytest.mark.parametrize("args,needle", [
-    (["--baseline", "no-such-commit"], "--baseline: 'no-such-commit' is not a commit of"),
-    (["--baseline", "HEAD", "--frames", "2"], "argument --frames: pops need at least 3 frames, got 2"),
-    (["--baseline", "HEAD", "--width", "9000"], "image size must be 1..8192"),
-    (["--baseline", "HEAD", "--define", "BP_NOPE=1"], "unknown setting 'BP_NOPE'"),
-    (["--width", "96"], "the following arguments are required: --baseline"),
-])
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["--baseline", "no-such-commit"], "--baseline: 'no-such-commit' is not a commit of"),
+        (["--baseline", "HEAD", "--frames", "2"], "argument --frames: pops need at least 3 frames, got 2"),
+        (["--baseline", "HEAD", "--width", "9000"], "image size must be 1..8192"),
+        (["--baseline", "HEAD", "--define", "BP_NOPE=1"], "unknown setting 'BP_NOPE'"),
+        (["--width", "96"], "the following arguments are required: --baseline"),
+    ],
+)
 def test_film_baseline_refuses_bad_arguments_in_one_line(args, needle):
     """tools/film_baseline.py: the picture against an earlier commit's film; bad input is one
     line and exit 2 before any tree is built or frame drawn."""
@@ -69,9 +91,26 @@ def test_film_baseline_against_this_commit_changes_nothing(gl_context, tmp_path)
     """Against HEAD built beside it, this tree's default is the baseline's own: the same PSNR
     and excess pops, so the change is 0 (the baseline side ran, in its own tree)."""
     env = {**os.environ, "BLOOM_PASSAGE_CACHE": str(tmp_path)}
-    result = subprocess.run([sys.executable, str(TOOLS / "film_baseline.py"), "--baseline", "HEAD", "--width", "16",
-                             "--height", "9", "--frames", "3", "--z", "6"], capture_output=True, text=True,
-                            timeout=600, env=env)
+    result = subprocess.run(
+        [
+            sys.executable,
+            str(TOOLS / "film_baseline.py"),
+            "--baseline",
+            "HEAD",
+            "--width",
+            "16",
+            "--height",
+            "9",
+            "--frames",
+            "3",
+            "--z",
+            "6",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env=env,
+    )
     assert result.returncode == 0, result.stderr
     row = [line for line in result.stdout.splitlines() if line.startswith("| 6 |")]
     assert len(row) == 1 and row[0].endswith("| +0.00 dB, +0.00 points |"), result.stdout

@@ -12,7 +12,7 @@ import pytest
 from bloom_passage.pipeline import Pipeline
 from bloom_passage.state import FrameState
 
-STATE = FrameState(width=23, height=13, z=6.0)         # odd sizes: the march's round up
+STATE = FrameState(width=23, height=13, z=6.0)  # odd sizes: the march's round up
 
 
 def test_the_march_targets_are_the_output_over_the_factor_rounded_up(gl_context):
@@ -22,7 +22,7 @@ def test_the_march_targets_are_the_output_over_the_factor_rounded_up(gl_context)
     assert pipeline.read("frame").shape == (7, 12, 4)
     assert pipeline.read("motion").shape == (7, 12, 4)
     assert pipeline.read("history").shape == (13, 23, 4)
-    assert Pipeline("temporal", {"BP_TAA_UPSAMPLE": 2, "BP_TAA": 0}).upsample == 1   # nothing fills the rest
+    assert Pipeline("temporal", {"BP_TAA_UPSAMPLE": 2, "BP_TAA": 0}).upsample == 1  # nothing fills the rest
 
 
 @pytest.mark.parametrize("factor", [2, 3])
@@ -40,7 +40,7 @@ def test_held_every_pixel_is_drawn_once_per_cycle(gl_context, factor):
         if frame + 1 in (cells, 2 * cells):
             assert np.abs(counts - (frame + 1) // cells).max() < 0.01, np.unique(np.round(counts, 3))
         elif frame == 0:
-            assert np.isclose(counts.mean(), 1.0 / cells, atol=0.1)     # a quarter (ninth) drawn
+            assert np.isclose(counts.mean(), 1.0 / cells, atol=0.1)  # a quarter (ninth) drawn
 
 
 def test_a_drawn_pixel_takes_the_march_sample(gl_context):

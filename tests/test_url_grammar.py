@@ -15,14 +15,36 @@ from bloom_passage.query import FIELDS, parse_query
 
 TABLE = json.loads((Path(__file__).resolve().parent / "data" / "url-grammar.json").read_text())
 # --state's FrameState fields and PipelineChoice attributes, per query key.
-STATE_FIELDS = {"seed": "seed", "z": "z", "t": "time", "speed": "speed", "near": "near", "far": "far",
-                "w": "width", "h": "height"}
+STATE_FIELDS = {
+    "seed": "seed",
+    "z": "z",
+    "t": "time",
+    "speed": "speed",
+    "near": "near",
+    "far": "far",
+    "w": "width",
+    "h": "height",
+}
 
 
 def _args(query: str) -> Namespace:
-    return Namespace(width=320, height=180, z=6.0, time=0.0, seed=1, speed=0.5, near=1.6, far=10.8,
-                     gaze=(0.0, 0.0), state=query, pipeline="temporal", prefilter=True, taa=True,
-                     motion_blur=True, define=[])
+    return Namespace(
+        width=320,
+        height=180,
+        z=6.0,
+        time=0.0,
+        seed=1,
+        speed=0.5,
+        near=1.6,
+        far=10.8,
+        gaze=(0.0, 0.0),
+        state=query,
+        pipeline="temporal",
+        prefilter=True,
+        taa=True,
+        motion_blur=True,
+        define=[],
+    )
 
 
 @pytest.mark.parametrize("case", TABLE["accept"], ids=[c["query"] or "empty" for c in TABLE["accept"]])
@@ -30,7 +52,7 @@ def test_accepted_queries_give_their_values(case):
     parsed = parse_query(case["query"])
     assert parsed.problems == []
     assert parsed.values == case["values"]
-    for key, value in parsed.values.items():      # switches are booleans, integers not floats
+    for key, value in parsed.values.items():  # switches are booleans, integers not floats
         assert isinstance(value, {"switch": bool, "integer": int, "number": float, "choice": str}[FIELDS[key].kind])
 
 
@@ -70,9 +92,13 @@ def test_the_cli_refuses_what_the_grammar_refuses(case):
         pipeline_from_args(args)
     message = str(info.value)
     assert message.startswith("--state") and "\n" not in message, message
-    assert any(f"--state field {key}: must be " in message or f"--state: unknown state field {key!r}" in message
-               or (key in "wh" and "--state fields w and h: go together" in message)
-               or (key == "" and "--state: a field without a name" in message) for key in case["keys"]), message
+    assert any(
+        f"--state field {key}: must be " in message
+        or f"--state: unknown state field {key!r}" in message
+        or (key in "wh" and "--state fields w and h: go together" in message)
+        or (key == "" and "--state: a field without a name" in message)
+        for key in case["keys"]
+    ), message
 
 
 def test_the_table_covers_every_field_on_both_sides():

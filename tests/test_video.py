@@ -19,11 +19,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 from PIL import Image
+from video_frames import decode, interrupt_video, png_frames
 
 from bloom_passage import cli, sequence
 from bloom_passage.state import FrameState
-
-from video_frames import decode, interrupt_video, png_frames
 
 SIZE = ["--width", "96", "--height", "54"]
 # The raw pipeline: it changes enough between frames for the clock check below (the
@@ -39,8 +38,9 @@ BOUNDS = {".mp4": (0.91, 0.88, 0.02), ".webm": (0.93, 0.91, 0.02), ".gif": (0.95
 
 
 def _png_sequence(folder: Path, fps: float) -> list[np.ndarray]:
-    assert cli.main(["render", *SIZE, *RAW, "--frames", str(FRAMES), "--fps", f"{fps:g}", "--out-dir",
-                     str(folder)]) == 0
+    assert (
+        cli.main(["render", *SIZE, *RAW, "--frames", str(FRAMES), "--fps", f"{fps:g}", "--out-dir", str(folder)]) == 0
+    )
     pngs = png_frames(folder)
     assert len(pngs) == FRAMES
     return pngs
@@ -55,15 +55,20 @@ def agreement(decoded: list[np.ndarray], pngs: list[np.ndarray]) -> tuple[float,
         return structural_similarity(a, b, channel_axis=2, data_range=255)
 
     same = [ssim(d, p) for d, p in zip(decoded, pngs)]
-    neighbours = [max(ssim(decoded[k], pngs[j]) for j in (k - 1, k + 1) if 0 <= j < len(pngs))
-                  for k in range(len(decoded))]
+    neighbours = [
+        max(ssim(decoded[k], pngs[j]) for j in (k - 1, k + 1) if 0 <= j < len(pngs)) for k in range(len(decoded))
+    ]
     return float(np.mean(same)), float(min(same)), float(np.mean(neighbours))
 
 
 def _video(tmp_path: Path, name: str, *extra: str) -> subprocess.CompletedProcess:
     """The command as a user runs it (stderr is a pipe here, so progress comes as lines)."""
-    return subprocess.run([sys.executable, "-m", "bloom_passage", "video", *SIZE, "--out", str(tmp_path / name),
-                           *extra], capture_output=True, text=True, timeout=300)
+    return subprocess.run(
+        [sys.executable, "-m", "bloom_passage", "video", *SIZE, "--out", str(tmp_path / name), *extra],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
 
 
 @pytest.fixture(scope="module")
@@ -86,11 +91,13 @@ def _check_against_pngs(path: Path, decoded, pngs, artifact_dir):
             Image.fromarray(pngs[k]).save(artifact_dir / f"png_{k:02d}.png")
     assert mean >= mean_bound, f"mean SSIM {mean:.4f} < {mean_bound}; frames in {artifact_dir}"
     assert low >= min_bound, f"min SSIM {low:.4f} < {min_bound}; frames in {artifact_dir}"
-    assert mean - neighbours >= gap_bound, (f"frame k matches PNG k ({mean:.4f}) hardly better than its "
-                                            f"neighbours ({neighbours:.4f}): is the clock off?")
+    assert mean - neighbours >= gap_bound, (
+        f"frame k matches PNG k ({mean:.4f}) hardly better than its neighbours ({neighbours:.4f}): is the clock off?"
+    )
 
 
 # --------------------------------------------------------------------------- formats
+
 
 def test_mp4_is_h264_with_the_frames_of_render_frames(tmp_path, pngs_60, artifact_dir):
     result = _video(tmp_path, "flight.mp4", *RAW, "--frames", str(FRAMES))
@@ -105,42 +112,47 @@ def test_mp4_is_h264_with_the_frames_of_render_frames(tmp_path, pngs_60, artifac
     # Piped: one progress line per 10% (12 frames cross ten tenths), on stderr only.
     lines = [line for line in result.stderr.splitlines() if line.startswith("video:")]
     assert len(lines) == 10, result.stderr
-    assert all(re.fullmatch(r"video: +\d+% \(\d+/12 frames, [\d.]+ frame/s, ETA \d+:\d\d:\d\d\)", line)
-               for line in lines), lines
+    assert all(
+        re.fullmatch(r"video: +\d+% \(\d+/12 frames, [\d.]+ frame/s, ETA \d+:\d\d:\d\d\)", line) for line in lines
+    ), lines
     assert lines[-1].startswith("video: 100% (12/12")
-    assert [p.name for p in tmp_path.iterdir()] == ["flight.mp4"]       # no temporary left
+    assert [p.name for p in tmp_path.iterdir()] == ["flight.mp4"]  # no temporary left
 
 
-@pytest.mark.slow          # 1.5 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 1.5 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_webm_is_vp9_with_the_same_frames(tmp_path, pngs_60, artifact_dir):
     out = tmp_path / "flight.webm"
     assert cli.main(["video", *SIZE, *RAW, "--frames", str(FRAMES), "--out", str(out)]) == 0
     decoded, meta = decode(out)
     assert len(decoded) == FRAMES and decoded[0].shape == (54, 96, 3)
     assert meta["codec"] == "vp9", meta
-    assert out.read_bytes()[:4] == b"\x1a\x45\xdf\xa3"                  # EBML: a Matroska/WebM file
+    assert out.read_bytes()[:4] == b"\x1a\x45\xdf\xa3"  # EBML: a Matroska/WebM file
     _check_against_pngs(out, decoded, pngs_60, artifact_dir)
 
 
-@pytest.mark.slow          # 2.6 s (--durations, 2 cores, load 2-5; docs/testing.md)
+@pytest.mark.slow  # 2.6 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_gif_loops_at_25_fps_with_the_same_frames(tmp_path, pngs_25, artifact_dir):
     out = tmp_path / "flight.gif"
     assert cli.main(["video", *SIZE, *RAW, "--frames", str(FRAMES), "--out", str(out)]) == 0
     decoded, info = decode(out)
     assert len(decoded) == FRAMES and decoded[0].shape == (54, 96, 3)
-    assert info.get("loop") == 0, info                    # NETSCAPE2.0 loop count 0: forever
-    assert info.get("duration") == 40, info               # 25 fps: 4 hundredths a frame
+    assert info.get("loop") == 0, info  # NETSCAPE2.0 loop count 0: forever
+    assert info.get("duration") == 40, info  # 25 fps: 4 hundredths a frame
     _check_against_pngs(out, decoded, pngs_25, artifact_dir)
 
 
 def test_gif_can_play_once_and_takes_odd_sizes(tmp_path, gl_context):
     # GIF has no chroma subsampling, so an odd size is fine there.
     out = tmp_path / "once.gif"
-    assert cli.main(["video", "--width", "33", "--height", "19", "--frames", "3", "--fps", "10",
-                     "--no-loop", "--out", str(out)]) == 0
+    assert (
+        cli.main(
+            ["video", "--width", "33", "--height", "19", "--frames", "3", "--fps", "10", "--no-loop", "--out", str(out)]
+        )
+        == 0
+    )
     decoded, info = decode(out)
     assert len(decoded) == 3 and decoded[0].shape == (19, 33, 3)
-    assert "loop" not in info, info                       # no NETSCAPE2.0 block: plays once
+    assert "loop" not in info, info  # no NETSCAPE2.0 block: plays once
     assert info.get("duration") == 100
 
 
@@ -159,8 +171,29 @@ def test_film_frames_go_through_the_same_encoder(tmp_path, gl_context):
     from skimage.metrics import structural_similarity
 
     out = tmp_path / "film.mp4"
-    assert cli.main(["video", "--width", "64", "--height", "36", "--frames", "2", "--film", "--instants", "2",
-                     "--supersample", "2", "--shutter-angle", "180", "--out", str(out)]) == 0
+    assert (
+        cli.main(
+            [
+                "video",
+                "--width",
+                "64",
+                "--height",
+                "36",
+                "--frames",
+                "2",
+                "--film",
+                "--instants",
+                "2",
+                "--supersample",
+                "2",
+                "--shutter-angle",
+                "180",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     decoded, _ = decode(out)
     assert len(decoded) == 2 and decoded[0].shape == (36, 64, 3)
     state = FrameState(width=64, height=36)
@@ -171,6 +204,7 @@ def test_film_frames_go_through_the_same_encoder(tmp_path, gl_context):
 
 
 # --------------------------------------------------------------------------- frames come from sequence.py
+
 
 def _synthetic(count, width=32, height=18):
     for k in range(count):
@@ -191,11 +225,29 @@ def test_pipeline_choices_and_default_come_from_sequence(tmp_path, monkeypatch):
     monkeypatch.setattr(sequence, "frames", fake_frames)
     out = tmp_path / "p.mp4"
     assert cli.main(["video", "--width", "32", "--height", "18", "--seconds", "0.1", "--out", str(out)]) == 0
-    assert cli.main(["video", "--width", "32", "--height", "18", "--frames", "4", "--fps", "30",
-                     "--pipeline", "temporal", "--out", str(out)]) == 0
+    assert (
+        cli.main(
+            [
+                "video",
+                "--width",
+                "32",
+                "--height",
+                "18",
+                "--frames",
+                "4",
+                "--fps",
+                "30",
+                "--pipeline",
+                "temporal",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     assert calls == [(32, 6, 60.0, sequence.DEFAULT_PIPELINE), (32, 4, 30.0, "temporal")]
     decoded, _ = decode(out)
-    assert [int(round(frame[:, :, 1].mean() / 20)) for frame in decoded] == [0, 1, 2, 3]
+    assert [round(frame[:, :, 1].mean() / 20) for frame in decoded] == [0, 1, 2, 3]
 
 
 def test_stage_switches_and_defines_reach_sequence_frames(tmp_path, monkeypatch):
@@ -207,8 +259,26 @@ def test_stage_switches_and_defines_reach_sequence_frames(tmp_path, monkeypatch)
 
     monkeypatch.setattr(sequence, "frames", fake_frames)
     out = tmp_path / "s.gif"
-    assert cli.main(["video", "--width", "32", "--height", "18", "--frames", "3", "--no-prefilter", "--no-taa",
-                     "--define", "BP_MAX_STEPS=64", "--out", str(out)]) == 0
+    assert (
+        cli.main(
+            [
+                "video",
+                "--width",
+                "32",
+                "--height",
+                "18",
+                "--frames",
+                "3",
+                "--no-prefilter",
+                "--no-taa",
+                "--define",
+                "BP_MAX_STEPS=64",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     assert calls == [{"BP_PREFILTER": 0, "BP_TAA": 0, "BP_MOTION_BLUR": 1, "BP_MAX_STEPS": 64}]
 
 
@@ -216,7 +286,7 @@ def test_film_options_reach_sequence_film_frames(tmp_path, monkeypatch):
     calls = []
 
     def fake_film(state, count, fps, film, *, start=0):
-        assert film.defines["BP_PREFILTER"] == 0                # the film is the raw march, unfiltered
+        assert film.defines["BP_PREFILTER"] == 0  # the film is the raw march, unfiltered
         calls.append((count, film.instants, film.supersample, film.shutter_angle))
         return _synthetic(count)
 
@@ -225,47 +295,56 @@ def test_film_options_reach_sequence_film_frames(tmp_path, monkeypatch):
     args = ["video", "--width", "32", "--height", "18", "--frames", "3", "--film", "--out", str(out)]
     assert cli.main(args) == 0
     assert cli.main([*args, "--instants", "3", "--supersample", "1", "--shutter-angle", "90"]) == 0
-    assert calls == [(3, sequence.FILM_INSTANTS, sequence.FILM_SUPERSAMPLE, sequence.FILM_SHUTTER_ANGLE),
-                     (3, 3, 1, 90.0)]
+    assert calls == [
+        (3, sequence.FILM_INSTANTS, sequence.FILM_SUPERSAMPLE, sequence.FILM_SHUTTER_ANGLE),
+        (3, 3, 1, 90.0),
+    ]
 
 
 # --------------------------------------------------------------------------- refused up front
 
-@pytest.mark.parametrize("args,needle", [
-    (["--out", "x.avi"], "unknown extension ('.avi')"),
-    (["--out", "x"], "unknown extension (none)"),
-    (["--out", "x.mp4", "--width", "95"], "even sides"),
-    (["--out", "x.webm", "--height", "53"], "even sides"),
-    (["--out", "x.mp4", "--state", "w=33&h=18"], "even sides"),
-    (["--out", "x.gif", "--fps", "60"], "100/n"),
-    (["--out", "x.gif", "--fps", "100"], "100/n"),
-    (["--out", "x.gif", "--width", "0"], "--width"),
-    (["--out", "x.gif", "--width", "9000"], "8192"),
-    (["--out", "x.gif", "--crf", "20"], "--crf"),
-    (["--out", "x.mp4", "--crf", "52"], "0..51"),
-    (["--out", "x.webm", "--crf", "64"], "0..63"),
-    (["--out", "x.mp4", "--no-loop"], "--no-loop"),
-    (["--out", "x.mp4", "--seconds", "0.001"], "less than one frame"),
-    (["--out", "x.mp4", "--seconds", "1", "--frames", "2"], "not allowed with"),
-    (["--out", "x.mp4", "--frames", "0"], "--frames"),
-    (["--out", "x.mp4", "--fps", "0"], "--fps"),
-    (["--out", "x.mp4", "--fps", "0.5"], "1..1000"),
-    (["--out", "x.webm", "--fps", "5000"], "1..1000"),
-    (["--out", "x.mp4", "--pipeline", "magic"], "invalid choice"),
-    (["--out", "x.mp4", "--film", "--pipeline", "raw"], "exclude each other"),
-    (["--out", "x.mp4", "--film", "--no-prefilter"], "--prefilter/--no-prefilter and --film exclude each other"),
-    (["--out", "x.mp4", "--seconds", "1e308", "--fps", "1000"], "--seconds must be in (0, 8192]"),
-    (["--out", "x.mp4", "--seconds", "9000"], "--seconds must be in (0, 8192]"),
-    (["--out", "x.mp4", "--instants", "4"], "belongs to --film"),
-    (["--out", "x.mp4", "--film", "--instants", "0"], "1..64"),
-    (["--out", "x.mp4", "--film", "--supersample", "5"], "1..4"),
-    (["--out", "x.mp4", "--film", "--shutter-angle", "0"], "(0, 360]"),
-    (["--out", "x.mp4", "--film", "--shutter-angle", "400"], "(0, 360]"),
-    (["--out", "x.mp4", "--film", "--supersample", "4", "--width", "4096", "--height", "2048"], "--supersample 4 renders"),
-    (["--out", "x.mp4", "--near", "5", "--far", "2"], "less than far"),
-    (["--width", "64"], "--out"),
-    (["--out", "."], "unknown extension"),
-])
+
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["--out", "x.avi"], "unknown extension ('.avi')"),
+        (["--out", "x"], "unknown extension (none)"),
+        (["--out", "x.mp4", "--width", "95"], "even sides"),
+        (["--out", "x.webm", "--height", "53"], "even sides"),
+        (["--out", "x.mp4", "--state", "w=33&h=18"], "even sides"),
+        (["--out", "x.gif", "--fps", "60"], "100/n"),
+        (["--out", "x.gif", "--fps", "100"], "100/n"),
+        (["--out", "x.gif", "--width", "0"], "--width"),
+        (["--out", "x.gif", "--width", "9000"], "8192"),
+        (["--out", "x.gif", "--crf", "20"], "--crf"),
+        (["--out", "x.mp4", "--crf", "52"], "0..51"),
+        (["--out", "x.webm", "--crf", "64"], "0..63"),
+        (["--out", "x.mp4", "--no-loop"], "--no-loop"),
+        (["--out", "x.mp4", "--seconds", "0.001"], "less than one frame"),
+        (["--out", "x.mp4", "--seconds", "1", "--frames", "2"], "not allowed with"),
+        (["--out", "x.mp4", "--frames", "0"], "--frames"),
+        (["--out", "x.mp4", "--fps", "0"], "--fps"),
+        (["--out", "x.mp4", "--fps", "0.5"], "1..1000"),
+        (["--out", "x.webm", "--fps", "5000"], "1..1000"),
+        (["--out", "x.mp4", "--pipeline", "magic"], "invalid choice"),
+        (["--out", "x.mp4", "--film", "--pipeline", "raw"], "exclude each other"),
+        (["--out", "x.mp4", "--film", "--no-prefilter"], "--prefilter/--no-prefilter and --film exclude each other"),
+        (["--out", "x.mp4", "--seconds", "1e308", "--fps", "1000"], "--seconds must be in (0, 8192]"),
+        (["--out", "x.mp4", "--seconds", "9000"], "--seconds must be in (0, 8192]"),
+        (["--out", "x.mp4", "--instants", "4"], "belongs to --film"),
+        (["--out", "x.mp4", "--film", "--instants", "0"], "1..64"),
+        (["--out", "x.mp4", "--film", "--supersample", "5"], "1..4"),
+        (["--out", "x.mp4", "--film", "--shutter-angle", "0"], "(0, 360]"),
+        (["--out", "x.mp4", "--film", "--shutter-angle", "400"], "(0, 360]"),
+        (
+            ["--out", "x.mp4", "--film", "--supersample", "4", "--width", "4096", "--height", "2048"],
+            "--supersample 4 renders",
+        ),
+        (["--out", "x.mp4", "--near", "5", "--far", "2"], "less than far"),
+        (["--width", "64"], "--out"),
+        (["--out", "."], "unknown extension"),
+    ],
+)
 def test_bad_input_is_one_line_exit_2_and_no_file(tmp_path, monkeypatch, capsys, args, needle):
     def no_rendering(*_, **__):
         raise AssertionError("rendering started before the options were checked")
@@ -275,7 +354,7 @@ def test_bad_input_is_one_line_exit_2_and_no_file(tmp_path, monkeypatch, capsys,
     monkeypatch.chdir(tmp_path)
     try:
         code = cli.main(["video", *args])
-    except SystemExit as exc:                       # argparse's own errors
+    except SystemExit as exc:  # argparse's own errors
         code = exc.code
     assert code == 2
     lines = capsys.readouterr().err.strip().splitlines()
@@ -298,8 +377,22 @@ def test_an_unwritable_folder_is_refused_before_rendering(tmp_path, monkeypatch,
 
 def test_help_lists_the_formats_and_options():
     text = video_help()
-    for needle in (".mp4", ".webm", ".gif", "--seconds", "--frames", "--fps", "--pipeline", "--film",
-                   "--instants", "--supersample", "--shutter-angle", "--pad", "--no-loop", "--crf"):
+    for needle in (
+        ".mp4",
+        ".webm",
+        ".gif",
+        "--seconds",
+        "--frames",
+        "--fps",
+        "--pipeline",
+        "--film",
+        "--instants",
+        "--supersample",
+        "--shutter-angle",
+        "--pad",
+        "--no-loop",
+        "--crf",
+    ):
         assert needle in text, needle
 
 
@@ -311,10 +404,12 @@ def video_help() -> str:
 
 # --------------------------------------------------------------------------- nothing half-written
 
+
 def _failing_source(error: BaseException):
     def frames(state, count, fps, *, pipeline, defines=None, renderer=None, start=0):
         yield from _synthetic(2)
         raise error
+
     return frames
 
 
@@ -331,8 +426,9 @@ def test_a_failure_midway_leaves_the_old_file_and_no_temporary(tmp_path, monkeyp
 def test_ctrl_c_stops_cleanly_and_leaves_nothing(tmp_path, gl_context):
     out = tmp_path / "long.mp4"
     # a few frames into the encoder
-    returncode, stderr = interrupt_video(["--width", "32", "--height", "18", "--frames", "100000", "--out", str(out)],
-                                         tmp_path, settle=0.3)
+    returncode, stderr = interrupt_video(
+        ["--width", "32", "--height", "18", "--frames", "100000", "--out", str(out)], tmp_path, settle=0.3
+    )
     assert returncode == 130, stderr
     assert stderr.strip().splitlines()[-1] == "bloom-passage video: interrupted"
     assert "Traceback" not in stderr
@@ -340,6 +436,7 @@ def test_ctrl_c_stops_cleanly_and_leaves_nothing(tmp_path, gl_context):
 
 
 # --------------------------------------------------------------------------- measurement
+
 
 def measure() -> None:
     """Print the figures the bounds above come from (see the module docstring)."""
@@ -350,12 +447,15 @@ def measure() -> None:
         pngs = {60.0: _png_sequence(folder / "png60", 60.0), 25.0: _png_sequence(folder / "png25", 25.0)}
         for name, fps in (("m.mp4", 60.0), ("m.webm", 60.0), ("m.gif", 25.0)):
             out = folder / name
-            assert cli.main(["video", *SIZE, *RAW, "--frames", str(FRAMES), "--fps", f"{fps:g}", "--out",
-                             str(out)]) == 0
+            assert (
+                cli.main(["video", *SIZE, *RAW, "--frames", str(FRAMES), "--fps", f"{fps:g}", "--out", str(out)]) == 0
+            )
             decoded, _ = decode(out)
             mean, low, neighbours = agreement(decoded, pngs[fps])
-            print(f"{out.suffix:5s}: SSIM mean {mean:.4f}, min {low:.4f}; best neighbour mean {neighbours:.4f}, "
-                  f"gap {mean - neighbours:.4f}")
+            print(
+                f"{out.suffix:5s}: SSIM mean {mean:.4f}, min {low:.4f}; best neighbour mean {neighbours:.4f}, "
+                f"gap {mean - neighbours:.4f}"
+            )
 
 
 if __name__ == "__main__":

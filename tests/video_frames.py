@@ -45,8 +45,13 @@ def interrupt_video(args: list[str], folder: Path, settle: float, env=None) -> t
     """Run `bloom-passage video ARGS` writing into `folder`, send it SIGINT `settle` seconds
     after its encoder's partial file appears, and return its exit code and stderr. The child
     gets SIGINT's default handling even when the tests run in a background job."""
-    process = subprocess.Popen([sys.executable, "-m", "bloom_passage", "video", *args], stderr=subprocess.PIPE,
-                               text=True, env=env, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    process = subprocess.Popen(
+        [sys.executable, "-m", "bloom_passage", "video", *args],
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     try:
         deadline = time.monotonic() + 120
         while not any(".partial." in p.name for p in folder.iterdir()):

@@ -26,7 +26,7 @@ from dataclasses import replace
 def _frame_state_class():
     try:
         from bloom_passage.state import FrameState
-    except ImportError:                         # releases before state.py held it in renderer.py
+    except ImportError:  # releases before state.py held it in renderer.py
         from bloom_passage.renderer import FrameState
     return FrameState
 
@@ -34,6 +34,7 @@ def _frame_state_class():
 def _pipelines() -> list[str]:
     try:
         from bloom_passage.assembly import load_manifest
+
         return ["raw", *[name for name in load_manifest().get("pipelines", {}) if name != "raw"]]
     except ImportError:
         return ["raw"]
@@ -42,8 +43,9 @@ def _pipelines() -> list[str]:
 def _default() -> str:
     try:
         from bloom_passage.sequence import DEFAULT_PIPELINE
+
         return DEFAULT_PIPELINE
-    except ImportError:                         # releases before the pipelines drew raw frames only
+    except ImportError:  # releases before the pipelines drew raw frames only
         return "raw"
 
 
@@ -75,7 +77,7 @@ def main() -> int:
             states, drawers = builds[request["name"]]
             start = states[request["index"]]
             state = start.advanced(request["k"], 60.0)
-            state = replace(state, time=max(state.time, 0.0))   # sequence.on_clock's wind clock
+            state = replace(state, time=max(state.time, 0.0))  # sequence.on_clock's wind clock
             began = time.perf_counter()
             drawers[request["index"]](state)
             answer = {"seconds": time.perf_counter() - began}

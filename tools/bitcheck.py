@@ -93,9 +93,13 @@ def capture(width: int, height: int) -> dict[str, np.ndarray]:
 def differing(reference: dict, candidate: dict) -> list[str]:
     """Names whose arrays are not exactly equal (shape, dtype kind and every value; NaN equals
     NaN), or that only one side has."""
-    names = [k for k in reference if k not in candidate
-             or reference[k].dtype != candidate[k].dtype
-             or not np.array_equal(reference[k], candidate[k], equal_nan=reference[k].dtype.kind == "f")]
+    names = [
+        k
+        for k in reference
+        if k not in candidate
+        or reference[k].dtype != candidate[k].dtype
+        or not np.array_equal(reference[k], candidate[k], equal_nan=reference[k].dtype.kind == "f")
+    ]
     return names + [k for k in candidate if k not in reference]
 
 
@@ -107,7 +111,7 @@ def main(argv=None) -> int:
     parser.add_argument("--reference", default="/work/main/shaders", help="shader folder of the reference")
     parser.add_argument("--candidate", default=str(root / "shaders"), help="shader folder to compare")
     parser.add_argument("--size", default="64x36", help="frame size WxH (default 64x36)")
-    parser.add_argument("--capture", help=argparse.SUPPRESS)      # internal: write one folder's arrays
+    parser.add_argument("--capture", help=argparse.SUPPRESS)  # internal: write one folder's arrays
     args = parser.parse_args(argv)
     try:
         width, height = (int(v) for v in args.size.lower().split("x"))
@@ -126,10 +130,14 @@ def main(argv=None) -> int:
         for label, folder in (("reference", args.reference), ("candidate", args.candidate)):
             path = Path(tmp) / f"{label}.npz"
             # this checkout's package for both (a script's own folder, not the cwd, is on its path)
-            env = {**os.environ, "BLOOM_PASSAGE_SHADER_DIR": str(folder),
-                   "PYTHONPATH": os.pathsep.join(filter(None, [str(root), os.environ.get("PYTHONPATH")]))}
-            subprocess.run([sys.executable, __file__, "--size", args.size, "--capture", str(path)],
-                           env=env, check=True, cwd=root)
+            env = {
+                **os.environ,
+                "BLOOM_PASSAGE_SHADER_DIR": str(folder),
+                "PYTHONPATH": os.pathsep.join(filter(None, [str(root), os.environ.get("PYTHONPATH")])),
+            }
+            subprocess.run(
+                [sys.executable, __file__, "--size", args.size, "--capture", str(path)], env=env, check=True, cwd=root
+            )
             with np.load(path) as data:
                 results[label] = {k: data[k] for k in data.files}
     ref, cand = results["reference"], results["candidate"]

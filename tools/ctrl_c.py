@@ -23,10 +23,25 @@ def one_try(pipeline: str, size: int, after: float) -> float:
     with tempfile.TemporaryDirectory() as folder:
         out = Path(folder) / "big.png"
         process = subprocess.Popen(
-            [sys.executable, "-m", "bloom_passage", "render", "--width", str(size), "--height", str(size),
-             "--pipeline", pipeline, "--out", str(out)],
-            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+            [
+                sys.executable,
+                "-m",
+                "bloom_passage",
+                "render",
+                "--width",
+                str(size),
+                "--height",
+                str(size),
+                "--pipeline",
+                pipeline,
+                "--out",
+                str(out),
+            ],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+        )
         try:
             first = process.stderr.readline()
             if " tile" not in first:
@@ -54,8 +69,11 @@ def main() -> int:
     args = parser.parse_args()
     for pipeline in args.pipeline:
         times = [one_try(pipeline, args.size, args.after) for _ in range(args.tries)]
-        print(f"{pipeline} {args.size}x{args.size}, SIGINT {args.after:g} s after the first tile: "
-              + ", ".join(f"{t:.2f}" for t in times) + f" s to exit, median {statistics.median(times):.2f} s")
+        print(
+            f"{pipeline} {args.size}x{args.size}, SIGINT {args.after:g} s after the first tile: "
+            + ", ".join(f"{t:.2f}" for t in times)
+            + f" s to exit, median {statistics.median(times):.2f} s"
+        )
     return 0
 
 

@@ -23,14 +23,14 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from benchmark import BASELINE_POSITIONS, ROOT, _commit_tree  # noqa: E402  (the one way to build a commit beside this tree)
+from benchmark import BASELINE_POSITIONS, _commit_tree
 
-from bloom_passage.cliutil import OneLineParser, add_define_argument, defines_from_args, positive_int, seed_int  # noqa: E402
-from bloom_passage.state import FrameState  # noqa: E402
+from bloom_passage.cliutil import OneLineParser, add_define_argument, defines_from_args, positive_int, seed_int
+from bloom_passage.state import FrameState
 
 # Run in COMMIT's tree: only what releases since 47c47a7 have (diagnostics.temporal's
 # film_stack, method_stack and METHODS; FrameState in state.py or, earlier, renderer.py).
-BASELINE_SIDE = r'''
+BASELINE_SIDE = r"""
 import json, sys
 import numpy as np
 try:
@@ -46,7 +46,7 @@ for z in request["z"]:
     out[f"film {z}"] = film_stack(state, request["frames"], 60.0, defines={"BP_PREFILTER": 0})
     out[f"default {z}"] = method_stack(default, state, request["frames"], 60.0)[0]
 np.savez(request["out"], **out)
-'''
+"""
 
 
 def main() -> int:
@@ -74,10 +74,16 @@ def main() -> int:
     sha, folder = _commit_tree(args.baseline, parser)
     scratch = Path(tempfile.mkdtemp(prefix="bloom-film-baseline-"))
     try:
-        request = {"width": args.width, "height": args.height, "frames": args.frames, "seed": args.seed,
-                   "z": args.z, "out": str(scratch / "baseline.npz")}
+        request = {
+            "width": args.width,
+            "height": args.height,
+            "frames": args.frames,
+            "seed": args.seed,
+            "z": args.z,
+            "out": str(scratch / "baseline.npz"),
+        }
         env = {**os.environ, "PYTHONPATH": str(folder)}
-        env.pop("BLOOM_PASSAGE_SHADER_DIR", None)       # COMMIT's own shaders
+        env.pop("BLOOM_PASSAGE_SHADER_DIR", None)  # COMMIT's own shaders
         subprocess.run([sys.executable, "-c", BASELINE_SIDE, json.dumps(request)], env=env, cwd=folder, check=True)
         baseline = np.load(scratch / "baseline.npz")
         print(f"{args.width}x{args.height}, seed {args.seed}, {args.frames} frames, against {sha[:7]}'s film")
@@ -89,9 +95,11 @@ def main() -> int:
             before = compare_with_film(luminance_stack(baseline[f"default {z}"]), film)
             stack, _ = method_stack(Method("default", "temporal", defines), state, args.frames, 60.0)
             after = compare_with_film(luminance_stack(stack), film)
-            print(f"| {z:g} | {before.psnr_mean:.2f} dB, {before.excess_pct:.2f}% | {after.psnr_mean:.2f} dB, "
-                  f"{after.excess_pct:.2f}% | {after.psnr_mean - before.psnr_mean:+.2f} dB, "
-                  f"{after.excess_pct - before.excess_pct:+.2f} points |")
+            print(
+                f"| {z:g} | {before.psnr_mean:.2f} dB, {before.excess_pct:.2f}% | {after.psnr_mean:.2f} dB, "
+                f"{after.excess_pct:.2f}% | {after.psnr_mean - before.psnr_mean:+.2f} dB, "
+                f"{after.excess_pct - before.excess_pct:+.2f} points |"
+            )
     finally:
         shutil.rmtree(folder, ignore_errors=True)
         shutil.rmtree(scratch, ignore_errors=True)

@@ -20,6 +20,7 @@ came out identical (0 while every step of the value reaches the image). FrameSta
 """
 
 import argparse
+import itertools
 
 import numpy as np
 
@@ -34,8 +35,8 @@ GAZE_VALUES = (0.0, 2.5, 100.0, 1e5, 1e12, 1e19, 1e20)
 PAGE_Z_VALUES = (6.0, 4096.0, 16384.0, 65536.0, 262144.0)
 PAGE_SPEED, PAGE_FPS = 0.5, 60.0
 FRAMES = 9
-Z_STEP = DEFAULT_SPEED / 960     # m per frame, at the page's speed
-TIME_STEP = 1.0 / 960        # s per frame
+Z_STEP = DEFAULT_SPEED / 960  # m per frame, at the page's speed
+TIME_STEP = 1.0 / 960  # s per frame
 
 
 def sequence(renderer, states):
@@ -43,7 +44,7 @@ def sequence(renderer, states):
     images = [render_unchecked(renderer, state) for state in states]
     for image in images:
         acc.add(luminance(image))
-    identical = sum(np.array_equal(a, b) for a, b in zip(images, images[1:]))
+    identical = sum(np.array_equal(a, b) for a, b in itertools.pairwise(images))
     return acc.result(), identical
 
 
@@ -61,25 +62,34 @@ def main() -> int:
         for offset in Z_OFFSETS:
             z0 = z + offset
             result, identical = sequence(renderer, [FrameState(z=z0 + k * Z_STEP, **size) for k in range(FRAMES)])
-            print(f"{z0:9g} | {1000 * float(np.spacing(np.float32(z0))):10.3f} | {result.pop_pct:5.2f}%  "
-                  f"{result.ratio:5.2f} | {identical}/{FRAMES - 1}")
+            print(
+                f"{z0:9g} | {1000 * float(np.spacing(np.float32(z0))):10.3f} | {result.pop_pct:5.2f}%  "
+                f"{result.ratio:5.2f} | {identical}/{FRAMES - 1}"
+            )
 
     print(f"\ntime: {FRAMES} frames {args.width}x{args.height}, 1/960 s apart, z 6")
     print("     time | spacing ms | popPct  d2/d1 | identical pairs")
     for t in TIME_VALUES:
-        result, identical = sequence(renderer, [FrameState(z=6.0, time=t + k * TIME_STEP, **size)
-                                                for k in range(FRAMES)])
-        print(f"{t:9g} | {1000 * float(np.spacing(np.float32(t))):10.4f} | {result.pop_pct:5.2f}%  "
-              f"{result.ratio:5.2f} | {identical}/{FRAMES - 1}")
+        result, identical = sequence(
+            renderer, [FrameState(z=6.0, time=t + k * TIME_STEP, **size) for k in range(FRAMES)]
+        )
+        print(
+            f"{t:9g} | {1000 * float(np.spacing(np.float32(t))):10.4f} | {result.pop_pct:5.2f}%  "
+            f"{result.ratio:5.2f} | {identical}/{FRAMES - 1}"
+        )
 
-    print(f"\nthe page's flight unwrapped: {FRAMES} frames {args.width}x{args.height}, {PAGE_SPEED} m/s at "
-          f"1/{PAGE_FPS:g} s, time = z / {PAGE_SPEED}")
+    print(
+        f"\nthe page's flight unwrapped: {FRAMES} frames {args.width}x{args.height}, {PAGE_SPEED} m/s at "
+        f"1/{PAGE_FPS:g} s, time = z / {PAGE_SPEED}"
+    )
     print("        z |   session | popPct  d2/d1 | identical pairs")
     for z in PAGE_Z_VALUES:
         start = FrameState(z=z, time=z / PAGE_SPEED, speed=PAGE_SPEED, **size)
         result, identical = sequence(renderer, [start.advanced(k, PAGE_FPS) for k in range(FRAMES)])
-        print(f"{z:9g} | {z / PAGE_SPEED / 3600:7.1f} h | {result.pop_pct:5.2f}%  {result.ratio:5.2f} | "
-              f"{identical}/{FRAMES - 1}")
+        print(
+            f"{z:9g} | {z / PAGE_SPEED / 3600:7.1f} h | {result.pop_pct:5.2f}%  {result.ratio:5.2f} | "
+            f"{identical}/{FRAMES - 1}"
+        )
 
     print(f"\ngaze (gx, 0) at z 6, {args.width}x{args.height}: mean and spread of luminance")
     for g in GAZE_VALUES:

@@ -23,10 +23,12 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from benchmark import ROOT, _commit_tree  # noqa: E402  (the one way to build a commit beside this tree)
+from benchmark import ROOT, _commit_tree
 
-FIRST_TIME = ("() => (document.querySelector('#stats') && /ms/.test(document.querySelector('#stats').textContent))"
-              " || bloomPassage.status === 'failed'")
+FIRST_TIME = (
+    "() => (document.querySelector('#stats') && /ms/.test(document.querySelector('#stats').textContent))"
+    " || bloomPassage.status === 'failed'"
+)
 
 
 def _free_port() -> int:
@@ -41,8 +43,13 @@ def _first_frame_seconds(playwright, tree: Path, size: tuple[int, int]) -> float
     port = _free_port()
     env = {**os.environ, "PYTHONPATH": str(tree)}
     env.pop("BLOOM_PASSAGE_SHADER_DIR", None)
-    server = subprocess.Popen([sys.executable, "-m", "bloom_passage", "serve", "--port", str(port)], cwd=tree,
-                              env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    server = subprocess.Popen(
+        [sys.executable, "-m", "bloom_passage", "serve", "--port", str(port)],
+        cwd=tree,
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     try:
         deadline = time.monotonic() + 30
         while True:
@@ -51,7 +58,7 @@ def _first_frame_seconds(playwright, tree: Path, size: tuple[int, int]) -> float
                 break
             except OSError:
                 if time.monotonic() > deadline:
-                    raise RuntimeError(f"the server of {tree} did not start")
+                    raise RuntimeError(f"the server of {tree} did not start") from None
                 time.sleep(0.1)
         browser = launch(playwright)
         try:
@@ -93,9 +100,11 @@ def main() -> int:
     finally:
         shutil.rmtree(folder, ignore_errors=True)
     base, this = (statistics.median(times[name]) for name in trees)
-    print(f"navigation to the first reported frame time, {args.size[0]}x{args.size[1]}: {sha[:7]} "
-          f"{', '.join(f'{t:.1f}' for t in times[sha[:7]])} s; this tree "
-          f"{', '.join(f'{t:.1f}' for t in times['this tree'])} s; medians {base:.1f} / {this:.1f} s = {this / base:.2f}x")
+    print(
+        f"navigation to the first reported frame time, {args.size[0]}x{args.size[1]}: {sha[:7]} "
+        f"{', '.join(f'{t:.1f}' for t in times[sha[:7]])} s; this tree "
+        f"{', '.join(f'{t:.1f}' for t in times['this tree'])} s; medians {base:.1f} / {this:.1f} s = {this / base:.2f}x"
+    )
     return 0
 
 

@@ -41,15 +41,16 @@ def main() -> int:
             page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
             started = time.monotonic()
             page.goto(f"{server.url}?{args.state}&w={width}&h={height}&paused=1")
-            page.wait_for_function("() => bloomPassage.frames >= 1 || bloomPassage.status === 'failed'",
-                                   timeout=600_000)
+            page.wait_for_function(
+                "() => bloomPassage.frames >= 1 || bloomPassage.status === 'failed'", timeout=600_000
+            )
             if page.evaluate("bloomPassage.frames") < 1:
                 print(f"the page did not draw: {page.evaluate('bloomPassage.shaderError')}", file=sys.stderr)
                 return 1
             page.keyboard.press("h")
             time.sleep(0.5)
             args.out.parent.mkdir(parents=True, exist_ok=True)
-            page.screenshot(path=str(args.out), timeout=600_000)   # waits for the GPU to finish
+            page.screenshot(path=str(args.out), timeout=600_000)  # waits for the GPU to finish
             browser.close()
             if errors:
                 print("console errors:\n" + "\n".join(errors), file=sys.stderr)

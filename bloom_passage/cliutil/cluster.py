@@ -18,8 +18,9 @@ def ray_address(text: str) -> str:
 
     match = _RAY_ADDRESS.fullmatch(text)
     if text != "auto" and not (match and 1 <= int(match.group(1)) <= 65535):
-        raise argparse.ArgumentTypeError(f"must be auto or a Ray cluster's HOST:PORT (port 1..65535; "
-                                         f"ray://HOST:PORT for Ray Client), got {text!r}")
+        raise argparse.ArgumentTypeError(
+            f"must be auto or a Ray cluster's HOST:PORT (port 1..65535; ray://HOST:PORT for Ray Client), got {text!r}"
+        )
     if not ray_installed():
         raise argparse.ArgumentTypeError(f"needs Ray, which is not installed: {RAY_EXTRA}")
     return text
@@ -27,12 +28,20 @@ def ray_address(text: str) -> str:
 
 def add_cluster_arguments(parser: argparse.ArgumentParser, work: str = "frames") -> None:
     group = parser.add_argument_group("cluster: the work as Ray tasks (the optional extra, docs/cluster.md)")
-    group.add_argument("--ray", type=ray_address, metavar="auto|ADDRESS",
-                       help=f"render the {work} on Ray: auto joins the cluster this machine belongs to (or starts "
-                            "a local one for the run); ADDRESS is a cluster's HOST:PORT")
-    group.add_argument("--workers", type=positive_int, metavar="N",
-                       help="with --ray: how many workers (Ray actors, one EGL context each; default one per GPU "
-                            "of the cluster, else one per node)")
+    group.add_argument(
+        "--ray",
+        type=ray_address,
+        metavar="auto|ADDRESS",
+        help=f"render the {work} on Ray: auto joins the cluster this machine belongs to (or starts "
+        "a local one for the run); ADDRESS is a cluster's HOST:PORT",
+    )
+    group.add_argument(
+        "--workers",
+        type=positive_int,
+        metavar="N",
+        help="with --ray: how many workers (Ray actors, one EGL context each; default one per GPU "
+        "of the cluster, else one per node)",
+    )
 
 
 def backend_from_args(args):

@@ -25,6 +25,7 @@ def finite_float(text: str) -> float:
 def _number(name: str, parse, refusal, doc: str | None = None):
     """An argument type of one shape: parse the word (which refuses it in its own line), then
     refusal(value, text) is None for a value in range, else the one line refusing it."""
+
     def convert(text: str):
         value = parse(text)
         if (error := refusal(value, text)) is not None:
@@ -38,6 +39,7 @@ def _number(name: str, parse, refusal, doc: str | None = None):
 
 def _integer(what: str):
     """A parse for _number: int(text), else "not <what>: 'text'"."""
+
     def parse(text: str) -> int:
         try:
             return int(text)
@@ -54,6 +56,7 @@ def _within(accepts, rule: str):
 
 def _state_range(field: str, prefix: str = ""):
     """A refusal for _number: the frame state's range of that field (state.range_error)."""
+
     def refusal(value, text: str) -> str | None:
         error = range_error(field, value, text)
         return None if error is None else prefix + error
@@ -63,32 +66,51 @@ def _state_range(field: str, prefix: str = ""):
 
 nonnegative_float = _number("nonnegative_float", finite_float, _within(lambda v: v >= 0, "must be >= 0"))
 positive_float = _number("positive_float", finite_float, _within(lambda v: v > 0, "must be > 0"))
-travel_coordinate = _number("travel_coordinate", finite_float, _state_range("z"),
-                            "Camera z, m, in the range float32 renders correctly (state.Z_LIMIT).")
+travel_coordinate = _number(
+    "travel_coordinate",
+    finite_float,
+    _state_range("z"),
+    "Camera z, m, in the range float32 renders correctly (state.Z_LIMIT).",
+)
 wind_clock = _number("wind_clock", finite_float, _state_range("time"), "Wind clock, s, in 0..state.TIME_LIMIT.")
-gaze_offset = _number("gaze_offset", finite_float, _state_range("gaze"),
-                      "One component of the gaze, m; the pair's length is checked with the state.")
-unit_interval = _number("unit_interval", finite_float, _within(lambda v: 0.0 <= v < 1.0, "must be in [0, 1)"),
-                        "A number in [0, 1).")
+gaze_offset = _number(
+    "gaze_offset",
+    finite_float,
+    _state_range("gaze"),
+    "One component of the gaze, m; the pair's length is checked with the state.",
+)
+unit_interval = _number(
+    "unit_interval", finite_float, _within(lambda v: 0.0 <= v < 1.0, "must be in [0, 1)"), "A number in [0, 1)."
+)
 positive_int = _number("positive_int", _integer("an integer"), _within(lambda v: v > 0, "must be a positive integer"))
 nonnegative_int = _number("nonnegative_int", _integer("an integer"), _within(lambda v: v >= 0, "must be >= 0"))
 seed_int = _number("seed_int", _integer("an integer seed"), _state_range("seed", prefix="seed "))
-port_number = _number("port_number", _integer("a port number"),
-                      _within(lambda v: 0 <= v <= 65535, "port must be in 0..65535 (0 picks a free one)"))
-shutter_angle = _number("shutter_angle", finite_float,
-                        _within(lambda v: 0.0 < v <= 360.0, "must be in (0, 360] degrees"),
-                        "Degrees of the frame interval the shutter is open, in (0, 360].")
+port_number = _number(
+    "port_number",
+    _integer("a port number"),
+    _within(lambda v: 0 <= v <= 65535, "port must be in 0..65535 (0 picks a free one)"),
+)
+shutter_angle = _number(
+    "shutter_angle",
+    finite_float,
+    _within(lambda v: 0.0 < v <= 360.0, "must be in (0, 360] degrees"),
+    "Degrees of the frame interval the shutter is open, in (0, 360].",
+)
 clock_fps = _number("clock_fps", positive_float, _within(lambda v: v <= 1000, "must be in (0, 1000]"))
 
 
 def int_in(low: int, high: int, reason: str = ""):
     """An argument type for an integer in low..high (reason: why the bounds, for the message)."""
-    return _number("integer", _integer("an integer"),
-                   _within(lambda v: low <= v <= high, f"must be in {low}..{high}{f' ({reason})' if reason else ''}"))
+    return _number(
+        "integer",
+        _integer("an integer"),
+        _within(lambda v: low <= v <= high, f"must be in {low}..{high}{f' ({reason})' if reason else ''}"),
+    )
 
 
 def setting_value(name: str):
     """An argument type for one setting of shaders/settings.glsl, with its range there."""
+
     def convert(text: str):
         raw = text.strip()
         value = int(raw) if re.fullmatch(r"[+-]?\d+", raw) else finite_float(raw)
@@ -115,8 +137,7 @@ def define_pair(text: str) -> tuple[str, object]:
     name, raw = name.strip(), raw.strip()
     table = settings()
     if name not in table:
-        raise argparse.ArgumentTypeError(f"unknown setting {name!r} (the settings are listed in "
-                                         "shaders/settings.glsl)")
+        raise argparse.ArgumentTypeError(f"unknown setting {name!r} (the settings are listed in shaders/settings.glsl)")
     if not sep:
         value = 1
     elif re.fullmatch(r"[+-]?\d+", raw):

@@ -16,7 +16,7 @@ def _check_can_create_in(folder: Path) -> None:
     while not existing.exists():
         if existing.is_symlink():
             raise argparse.ArgumentTypeError(f"{existing} is a broken symbolic link")
-        if existing.parent == existing:                   # "." or "/" gone: the working folder was removed
+        if existing.parent == existing:  # "." or "/" gone: the working folder was removed
             raise argparse.ArgumentTypeError(f"{existing} does not exist")
         existing = existing.parent
     if not existing.is_dir():
@@ -36,8 +36,9 @@ def _output_file(text: str, suffix: str | None, kind: str) -> str:
     if path.is_dir():
         raise argparse.ArgumentTypeError(f"{text} is a folder; give a file name")
     if suffix is not None and path.suffix.lower() != suffix:
-        raise argparse.ArgumentTypeError(f"{kind} is written as {suffix[1:].upper()} only: give a file name "
-                                         f"ending in {suffix}, got {text!r}")
+        raise argparse.ArgumentTypeError(
+            f"{kind} is written as {suffix[1:].upper()} only: give a file name ending in {suffix}, got {text!r}"
+        )
     _check_can_create_in(path.parent if str(path.parent) else Path("."))
     if path.exists() and not os.access(path, os.W_OK):
         raise argparse.ArgumentTypeError(f"{text} exists and cannot be overwritten")

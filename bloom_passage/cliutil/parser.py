@@ -7,7 +7,6 @@ import argparse
 import re
 import sys
 
-
 # A command-line word that is a number, negative ones included: argparse's own pattern
 # (-1, -.5) takes `-1e5`, `-inf` and `-nan` for options ("expected one argument"), so they
 # never reached the value checks.
@@ -22,11 +21,12 @@ class OneLineParser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = _NUMBER_WORD
 
-    def error(self, message):  # noqa: D401 - argparse API
+    def error(self, message):
         sys.stderr.write(f"{self.prog}: error: {message}\n")
         raise SystemExit(2)
 
 
 def add_verbose_argument(parser: argparse.ArgumentParser, help_text: str | None = None) -> None:
-    parser.add_argument("--verbose", action="store_true",
-                        help=help_text or "on an error, print the Python traceback too")
+    parser.add_argument(
+        "--verbose", action="store_true", help=help_text or "on an error, print the Python traceback too"
+    )

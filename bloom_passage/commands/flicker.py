@@ -5,12 +5,32 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from ..cliutil import (add_pipeline_arguments, add_state_arguments, add_verbose_argument, json_path,
-                       pipeline_from_args, png_path, positive_float, positive_int, state_from_args, warmup_from_args)
+from ..cliutil import (
+    add_pipeline_arguments,
+    add_state_arguments,
+    add_verbose_argument,
+    json_path,
+    pipeline_from_args,
+    png_path,
+    positive_float,
+    positive_int,
+    state_from_args,
+    warmup_from_args,
+)
 from ..diagnostics import flicker
 from ..diagnostics.common import overlay, upscale
-from ..diagnostics.flicker import (ARTICLE_DT, ARTICLE_SPEED, ARTICLE_SPEED_POP, SWEEP_FPS, SWEEP_SPEEDS, dt_frames,
-                                   figures_json, measure, sweep_dt, sweep_speed)
+from ..diagnostics.flicker import (
+    ARTICLE_DT,
+    ARTICLE_SPEED,
+    ARTICLE_SPEED_POP,
+    SWEEP_FPS,
+    SWEEP_SPEEDS,
+    dt_frames,
+    figures_json,
+    measure,
+    sweep_dt,
+    sweep_speed,
+)
 from ..diagnostics.metrics import POP_THRESHOLD, check_frames
 from ..images import save_png
 from .common import wrote_json
@@ -40,40 +60,78 @@ def run(args) -> int:
 
     if args.sweep == "dt":
         rows = sweep_dt(state, args.frames, defines, args.threshold, pipeline, warmup)
-        print(f"flicker dt sweep: {state.width}x{state.height}, speed {state.speed:g} m/s, "
-              f"z {state.z:g}, seed {state.seed}, {(args.frames - 1) / 60.0:.3f} s of flight each")
+        print(
+            f"flicker dt sweep: {state.width}x{state.height}, speed {state.speed:g} m/s, "
+            f"z {state.z:g}, seed {state.seed}, {(args.frames - 1) / 60.0:.3f} s of flight each"
+        )
         print("dt      frames |   d1     d2   d2/d1  popPct | article: d1    d2   d2/d1  popPct")
         for row in rows:
             fps, frames, r = row.fps, row.frames, row.result
             a = ARTICLE_DT[fps]
-            print(f"1/{fps:<5g} {frames:6d} | {r.d1:5.3f}  {r.d2:5.3f}  {_fmt_ratio(r.ratio)}  {r.pop_pct:5.2f}% |"
-                  f"        {a[0]:5.3f} {a[1]:5.3f} {a[2]:4.2f}  {a[3]:5.2f}%")
-        payload = {"sweep": "dt", "width": state.width, "height": state.height, "speed": state.speed,
-                   "z": state.z, "seed": state.seed, "threshold": args.threshold, "defines": defines,
-                   "rows": [figures_json(row.result, state, row.frames, row.fps, args.threshold, defines)
-                            for row in rows]}
+            print(
+                f"1/{fps:<5g} {frames:6d} | {r.d1:5.3f}  {r.d2:5.3f}  {_fmt_ratio(r.ratio)}  {r.pop_pct:5.2f}% |"
+                f"        {a[0]:5.3f} {a[1]:5.3f} {a[2]:4.2f}  {a[3]:5.2f}%"
+            )
+        payload = {
+            "sweep": "dt",
+            "width": state.width,
+            "height": state.height,
+            "speed": state.speed,
+            "z": state.z,
+            "seed": state.seed,
+            "threshold": args.threshold,
+            "defines": defines,
+            "rows": [figures_json(row.result, state, row.frames, row.fps, args.threshold, defines) for row in rows],
+        }
     elif args.sweep == "speed":
         rows = sweep_speed(state, args.frames, args.fps, defines, args.threshold, pipeline, warmup)
-        print(f"flicker speed sweep: {state.width}x{state.height}, dt 1/{args.fps:g} s, {args.frames} frames, "
-              f"z {state.z:g}, seed {state.seed}")
+        print(
+            f"flicker speed sweep: {state.width}x{state.height}, dt 1/{args.fps:g} s, {args.frames} frames, "
+            f"z {state.z:g}, seed {state.seed}"
+        )
         print("speed |   d1     d2   d2/d1  popPct | article popPct")
         for row in rows:
             r = row.result
-            print(f"{row.speed:5.2f} | {r.d1:5.3f}  {r.d2:5.3f}  {_fmt_ratio(r.ratio)}  {r.pop_pct:5.2f}% |"
-                  f" {ARTICLE_SPEED_POP[row.speed]:5.2f}%")
-        payload = {"sweep": "speed", "width": state.width, "height": state.height, "fps": args.fps,
-                   "dt": 1.0 / args.fps, "frames": args.frames, "z": state.z, "seed": state.seed,
-                   "threshold": args.threshold, "defines": defines,
-                   "rows": [figures_json(row.result, replace(state, speed=row.speed), args.frames, args.fps,
-                                     args.threshold, defines) for row in rows]}
+            print(
+                f"{row.speed:5.2f} | {r.d1:5.3f}  {r.d2:5.3f}  {_fmt_ratio(r.ratio)}  {r.pop_pct:5.2f}% |"
+                f" {ARTICLE_SPEED_POP[row.speed]:5.2f}%"
+            )
+        payload = {
+            "sweep": "speed",
+            "width": state.width,
+            "height": state.height,
+            "fps": args.fps,
+            "dt": 1.0 / args.fps,
+            "frames": args.frames,
+            "z": state.z,
+            "seed": state.seed,
+            "threshold": args.threshold,
+            "defines": defines,
+            "rows": [
+                figures_json(
+                    row.result, replace(state, speed=row.speed), args.frames, args.fps, args.threshold, defines
+                )
+                for row in rows
+            ],
+        }
     else:
-        run = measure(state, args.frames, args.fps, defines, args.threshold, keep_frame=bool(args.heatmap),
-                      pipeline=pipeline, warmup=warmup)
+        run = measure(
+            state,
+            args.frames,
+            args.fps,
+            defines,
+            args.threshold,
+            keep_frame=bool(args.heatmap),
+            pipeline=pipeline,
+            warmup=warmup,
+        )
         result, middle = run.result, run.middle
         payload = figures_json(result, state, args.frames, args.fps, args.threshold, defines)
-        print(f"flicker: popPct {result.pop_pct:.2f}%  d1 {result.d1:.3f}  d2 {result.d2:.3f}  "
-              f"d2/d1 {_fmt_ratio(result.ratio).strip()}  ({args.frames} frames {state.width}x{state.height}, "
-              f"speed {state.speed:g} m/s, dt 1/{args.fps:g} s, z {state.z:g}, seed {state.seed}, {pipeline})")
+        print(
+            f"flicker: popPct {result.pop_pct:.2f}%  d1 {result.d1:.3f}  d2 {result.d2:.3f}  "
+            f"d2/d1 {_fmt_ratio(result.ratio).strip()}  ({args.frames} frames {state.width}x{state.height}, "
+            f"speed {state.speed:g} m/s, dt 1/{args.fps:g} s, z {state.z:g}, seed {state.seed}, {pipeline})"
+        )
         if args.heatmap:
             # Colour = share of the sequence's frame triples in which that pixel popped.
             peak = max(float(result.pop_share.max()), 1e-9)
@@ -84,19 +142,35 @@ def run(args) -> int:
 
 
 def register(sub) -> None:
-    p = sub.add_parser("flicker", help="temporal popping (popPct, d1, d2) of a fixed-clock sequence",
-                       description=flicker.__doc__)
-    add_state_arguments(p, width=160, height=90, speed=ARTICLE_SPEED,
-                        speed_note=", the speed of the article's measurements and the page's")
-    p.add_argument("--frames", type=positive_int, default=24,
-                   help="frames in the sequence (default 24); with --sweep dt, frames at 1/60 s, "
-                        "and the finer clocks cover the same flight time")
+    p = sub.add_parser(
+        "flicker", help="temporal popping (popPct, d1, d2) of a fixed-clock sequence", description=flicker.__doc__
+    )
+    add_state_arguments(
+        p,
+        width=160,
+        height=90,
+        speed=ARTICLE_SPEED,
+        speed_note=", the speed of the article's measurements and the page's",
+    )
+    p.add_argument(
+        "--frames",
+        type=positive_int,
+        default=24,
+        help="frames in the sequence (default 24); with --sweep dt, frames at 1/60 s, "
+        "and the finer clocks cover the same flight time",
+    )
     p.add_argument("--fps", type=positive_float, default=60.0, help="clock: dt = 1/fps (default 60)")
-    p.add_argument("--threshold", type=positive_float, default=POP_THRESHOLD,
-                   help=f"|d2| above which a pixel pops, 0-255 luminance (default {POP_THRESHOLD:g})")
-    p.add_argument("--sweep", choices=("dt", "speed"),
-                   help="print the article's table: dt 1/60, 1/240, 1/960, or speed "
-                        + ", ".join(f"{s:g}" for s in SWEEP_SPEEDS))
+    p.add_argument(
+        "--threshold",
+        type=positive_float,
+        default=POP_THRESHOLD,
+        help=f"|d2| above which a pixel pops, 0-255 luminance (default {POP_THRESHOLD:g})",
+    )
+    p.add_argument(
+        "--sweep",
+        choices=("dt", "speed"),
+        help="print the article's table: dt 1/60, 1/240, 1/960, or speed " + ", ".join(f"{s:g}" for s in SWEEP_SPEEDS),
+    )
     p.add_argument("--json", type=json_path, help="write the figures to this JSON file")
     p.add_argument("--heatmap", type=png_path, help="write a PNG (.png) of where pops happen")
     add_pipeline_arguments(p)

@@ -4,11 +4,21 @@ factor table; the step test is diagnostics/steps.py (whose header is the help)."
 from __future__ import annotations
 
 from .. import settings
-from ..cliutil import (add_cluster_arguments, add_define_argument, add_verbose_argument, backend_from_args,
-                       defines_from_args, int_in, json_path, seed_int, setting_value, travel_coordinate, wind_clock)
+from ..cliutil import (
+    add_cluster_arguments,
+    add_define_argument,
+    add_verbose_argument,
+    backend_from_args,
+    defines_from_args,
+    int_in,
+    json_path,
+    seed_int,
+    setting_value,
+    travel_coordinate,
+    wind_clock,
+)
 from ..diagnostics import steps
-from ..diagnostics.steps import (DEFAULT_SAMPLES, MAX_SAMPLES, STRATA, SWEEP_FACTORS, StepReport, run_factor,
-                                 run_many)
+from ..diagnostics.steps import DEFAULT_SAMPLES, MAX_SAMPLES, STRATA, SWEEP_FACTORS, StepReport, run_factor, run_many
 from ..progress import progress
 from .common import wrote_json
 
@@ -19,11 +29,13 @@ def _ratio_text(value) -> str:
 
 def _line(r: StepReport) -> str:
     mats = ", ".join(f"{k} {v}" for k, v in r.by_material.items() if v)
-    return (f"factor {r.factor:.2f}: {r.violations} of {r.samples} samples ({r.violation_pct:.2f}%) violate the "
-            f"claimed distance (tunnels {r.tunnel_pct:.2f}%), worst ratio {_ratio_text(r.worst_ratio)}"
-            + (f"; material hit: {mats}" if mats else "")
-            + f"; {r.estimate_claims} claims set by estimates"
-            + f"; apart from that, the 7 mm minimum step lands in material at {r.min_step_pct:.2f}%")
+    return (
+        f"factor {r.factor:.2f}: {r.violations} of {r.samples} samples ({r.violation_pct:.2f}%) violate the "
+        f"claimed distance (tunnels {r.tunnel_pct:.2f}%), worst ratio {_ratio_text(r.worst_ratio)}"
+        + (f"; material hit: {mats}" if mats else "")
+        + f"; {r.estimate_claims} claims set by estimates"
+        + f"; apart from that, the 7 mm minimum step lands in material at {r.min_step_pct:.2f}%"
+    )
 
 
 def _print_run(r: StepReport) -> None:
@@ -40,10 +52,12 @@ def run(args) -> int:
         args.factor = settings.value("BP_STEP_FACTOR")
     several = len(seeds) * len(zs) > 1
     if args.ray is not None and (not several or args.sweep is not None):
-        raise ValueError("--ray runs the step test over several --seed or --z values, a task each; "
-                         "one run (or a --sweep of factors on one set of points) renders here")
+        raise ValueError(
+            "--ray runs the step test over several --seed or --z values, a task each; "
+            "one run (or a --sweep of factors on one set of points) renders here"
+        )
     if not several:
-        backend_from_args(args)             # refuses --workers without --ray
+        backend_from_args(args)  # refuses --workers without --ray
     if args.sweep is not None and several:
         raise ValueError("--sweep compares factors on one set of points: give one --seed and one --z")
     if args.sweep is not None:
@@ -53,27 +67,50 @@ def run(args) -> int:
         for factor in progress(factors, len(factors), "steps", unit="factor", stages=True, label=lambda f: f"{f:g}"):
             result, points = run_factor(factor, args.samples, args.seed, args.z, args.time, defines, points)
             rows.append(result)
-        print(f"step violations, {args.samples} samples (same points and directions for each factor), "
-              f"seed {args.seed}, z {args.z:g}" + (f", defines {defines}" if defines else ""))
-        print("factor | claim violated          tunnel  worst | material hit: wall petal core calyx stem |"
-              " min step lands | mean claim")
+        print(
+            f"step violations, {args.samples} samples (same points and directions for each factor), "
+            f"seed {args.seed}, z {args.z:g}" + (f", defines {defines}" if defines else "")
+        )
+        print(
+            "factor | claim violated          tunnel  worst | material hit: wall petal core calyx stem |"
+            " min step lands | mean claim"
+        )
         for r in rows:
             m = r.by_material
-            print(f" {r.factor:.2f}  | {r.violations:7d} ({r.violation_pct:5.2f}%) {r.tunnel_pct:7.2f}%  "
-                  f"{_ratio_text(r.worst_ratio):>5} |               {m['wall']:4d} {m['petal']:5d} {m['core']:4d}"
-                  f" {m['calyx']:5d} {m['stem']:4d} | {r.min_step_pct:13.2f}% | {r.mean_claimed:.3f} m")
+            print(
+                f" {r.factor:.2f}  | {r.violations:7d} ({r.violation_pct:5.2f}%) {r.tunnel_pct:7.2f}%  "
+                f"{_ratio_text(r.worst_ratio):>5} |               {m['wall']:4d} {m['petal']:5d} {m['core']:4d}"
+                f" {m['calyx']:5d} {m['stem']:4d} | {r.min_step_pct:13.2f}% | {r.mean_claimed:.3f} m"
+            )
         print("article: factor 0.60 0.29% after the wall fix (8.06%, worst 0.016, before it); 0.85 breaks")
-        payload = {"sweep": "factor", "samples": args.samples, "seed": args.seed, "z": args.z,
-                   "defines": defines, "rows": rows}
+        payload = {
+            "sweep": "factor",
+            "samples": args.samples,
+            "seed": args.seed,
+            "z": args.z,
+            "defines": defines,
+            "rows": rows,
+        }
     elif several:
         with backend_from_args(args) as runner:
-            payload = run_many(args.factor, args.samples, seeds, zs, args.time, defines,
-                               runner if args.ray is not None else None, on_run=_print_run)
+            payload = run_many(
+                args.factor,
+                args.samples,
+                seeds,
+                zs,
+                args.time,
+                defines,
+                runner if args.ray is not None else None,
+                on_run=_print_run,
+            )
         t = payload.total
         mats = ", ".join(f"{k} {v}" for k, v in t.by_material.items() if v)
-        print(f"steps: {t.violations} violations in {t.samples} samples at factor {args.factor:g} "
-              f"({len(payload.runs)} runs: seeds {' '.join(map(str, seeds))}, z {' '.join(f'{z:g}' for z in zs)})"
-              + (f"; material hit: {mats}" if mats else "") + f"; {t.estimate_claims} claims set by estimates")
+        print(
+            f"steps: {t.violations} violations in {t.samples} samples at factor {args.factor:g} "
+            f"({len(payload.runs)} runs: seeds {' '.join(map(str, seeds))}, z {' '.join(f'{z:g}' for z in zs)})"
+            + (f"; material hit: {mats}" if mats else "")
+            + f"; {t.estimate_claims} claims set by estimates"
+        )
     else:
         payload, _ = run_factor(args.factor, args.samples, seeds[0], zs[0], args.time, defines)
         print("steps: " + _line(payload) + f" (seed {seeds[0]}, z {zs[0]:g}; article 0.29% at 0.60)")
@@ -82,23 +119,44 @@ def run(args) -> int:
 
 
 def register(sub) -> None:
-    p = sub.add_parser("steps", help="step violations: material inside the distance the march claims "
-                                     "empty (factor * d_macro)",
-                       description=steps.__doc__)
-    p.add_argument("--samples", type=int_in(len(STRATA), MAX_SAMPLES, "one per stratum at least"),
-                   default=DEFAULT_SAMPLES,
-                   help=f"empty sample points, {len(STRATA)}..{MAX_SAMPLES} (default {DEFAULT_SAMPLES})")
-    p.add_argument("--factor", type=setting_value("BP_STEP_FACTOR"),
-                   help="BP_STEP_FACTOR, in its range in shaders/settings.glsl (default: its default there, 0.60)")
-    p.add_argument("--seed", type=seed_int, nargs="+", default=[1],
-                   help="cavern seed, also seeds the sampling (default 1); several: a run for each seed and z, "
-                        "the counts summed")
-    p.add_argument("--z", type=travel_coordinate, nargs="+", default=[6.0],
-                   help="camera z, which sets every flower's bloom; points span z-1..z+11 (default 6); several: "
-                        "as for --seed")
+    p = sub.add_parser(
+        "steps",
+        help="step violations: material inside the distance the march claims empty (factor * d_macro)",
+        description=steps.__doc__,
+    )
+    p.add_argument(
+        "--samples",
+        type=int_in(len(STRATA), MAX_SAMPLES, "one per stratum at least"),
+        default=DEFAULT_SAMPLES,
+        help=f"empty sample points, {len(STRATA)}..{MAX_SAMPLES} (default {DEFAULT_SAMPLES})",
+    )
+    p.add_argument(
+        "--factor",
+        type=setting_value("BP_STEP_FACTOR"),
+        help="BP_STEP_FACTOR, in its range in shaders/settings.glsl (default: its default there, 0.60)",
+    )
+    p.add_argument(
+        "--seed",
+        type=seed_int,
+        nargs="+",
+        default=[1],
+        help="cavern seed, also seeds the sampling (default 1); several: a run for each seed and z, the counts summed",
+    )
+    p.add_argument(
+        "--z",
+        type=travel_coordinate,
+        nargs="+",
+        default=[6.0],
+        help="camera z, which sets every flower's bloom; points span z-1..z+11 (default 6); several: as for --seed",
+    )
     p.add_argument("--time", type=wind_clock, default=0.0, help="wind clock, s (default 0)")
-    p.add_argument("--sweep", type=setting_value("BP_STEP_FACTOR"), nargs="*", metavar="F",
-                   help=f"compare factors on the same points (default {' '.join(map(str, SWEEP_FACTORS))})")
+    p.add_argument(
+        "--sweep",
+        type=setting_value("BP_STEP_FACTOR"),
+        nargs="*",
+        metavar="F",
+        help=f"compare factors on the same points (default {' '.join(map(str, SWEEP_FACTORS))})",
+    )
     p.add_argument("--json", type=json_path, help="write the figures to this JSON file")
     add_define_argument(p)
     add_cluster_arguments(p, "runs over several --seed or --z (a task each)")

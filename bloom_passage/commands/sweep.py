@@ -8,8 +8,16 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cliutil import (add_cluster_arguments, add_verbose_argument, backend_from_args, nonnegative_int,
-                       output_folder, positive_int, seed_int, travel_coordinate)
+from ..cliutil import (
+    add_cluster_arguments,
+    add_verbose_argument,
+    backend_from_args,
+    nonnegative_int,
+    output_folder,
+    positive_int,
+    seed_int,
+    travel_coordinate,
+)
 from ..diagnostics import sweep
 from ..diagnostics.common import upscale, write_json
 from ..diagnostics.sweep import run_sweep, settings, write_csv
@@ -20,35 +28,46 @@ from ..state import FrameState
 
 def run(args) -> int:
     states = [FrameState(width=args.width, height=args.height, z=z, seed=args.seed).validate() for z in args.z]
-    out_dir = Path(args.out_dir)          # made only once the states are known to be good
+    out_dir = Path(args.out_dir)  # made only once the states are known to be good
     with backend_from_args(args) as runner:
-        result = run_sweep(states, settings(args.quick), repeats=args.repeats, check_reference=args.check_reference,
-                           runner=runner if args.ray is not None else None)
+        result = run_sweep(
+            states,
+            settings(args.quick),
+            repeats=args.repeats,
+            check_reference=args.check_reference,
+            runner=runner if args.ray is not None else None,
+        )
     images = result.images
     rows = result.rows
-    print(f"sweep: {len(rows)} settings, {len(states)} views {args.width}x{args.height}, seed {args.seed}; "
-          f"reference {result.reference['evaluations']:.0f} evaluations/pixel"
-          + (f", its PSNR to a finer one {result.reference_check['psnr']:.1f} dB"
-             if result.reference_check else ""))
+    print(
+        f"sweep: {len(rows)} settings, {len(states)} views {args.width}x{args.height}, seed {args.seed}; "
+        f"reference {result.reference['evaluations']:.0f} evaluations/pixel"
+        + (f", its PSNR to a finer one {result.reference_check['psnr']:.1f} dB" if result.reference_check else "")
+    )
     print("setting                 evals/px   ms/frame   PSNR dB   SSIM    exhausted  front")
     for r in rows:
-        print(f"{r.label:<22} {r.evaluations:8.1f} {r.ms:9.1f} {r.psnr:9.2f} {r.ssim:7.4f}"
-              f" {r.exhausted_pct:8.2f}%  {'*' if r.on_front else ''}")
+        print(
+            f"{r.label:<22} {r.evaluations:8.1f} {r.ms:9.1f} {r.psnr:9.2f} {r.ssim:7.4f}"
+            f" {r.exhausted_pct:8.2f}%  {'*' if r.on_front else ''}"
+        )
     out_dir.mkdir(parents=True, exist_ok=True)
     write_csv(out_dir / "sweep.csv", rows)
     payload = result.to_json()
-    payload.update({"width": args.width, "height": args.height, "z": list(args.z), "seed": args.seed,
-                    "repeats": args.repeats})
+    payload.update(
+        {"width": args.width, "height": args.height, "z": list(args.z), "seed": args.seed, "repeats": args.repeats}
+    )
     write_json(out_dir / "sweep.json", payload)
-    plot(out_dir / "sweep.png", result,
-         f"March settings against a converged reference: {len(states)} views {args.width}x{args.height}, "
-         f"seed {args.seed}, z {', '.join(f'{z:g}' for z in args.z)}")
+    plot(
+        out_dir / "sweep.png",
+        result,
+        f"March settings against a converged reference: {len(states)} views {args.width}x{args.height}, "
+        f"seed {args.seed}, z {', '.join(f'{z:g}' for z in args.z)}",
+    )
     written = [out_dir / "sweep.csv", out_dir / "sweep.json", out_dir / "sweep.png"]
     if images and "default" in images:
         # Top: the default march; middle (when swept): the thin-sheet guard off, the
         # shredding it fixed; bottom: the reference both are measured against.
-        strips = [np.concatenate(images[k], axis=1) for k in ("default", "thin guard off", "reference")
-                  if k in images]
+        strips = [np.concatenate(images[k], axis=1) for k in ("default", "thin guard off", "reference") if k in images]
         gap = np.full((2, strips[0].shape[1], 3), 255, np.uint8)
         stacked = [part for strip in strips for part in (strip, gap)][:-1]
         written.append(save_png(upscale(np.concatenate(stacked, axis=0), 960), out_dir / "sweep-views.png"))
@@ -57,19 +76,34 @@ def run(args) -> int:
 
 
 def register(sub) -> None:
-    p = sub.add_parser("sweep", help="march settings: cost (evaluations, ms) against error to a reference",
-                       description=sweep.__doc__)
-    p.add_argument("--out-dir", type=output_folder, required=True,
-                   help="folder for sweep.csv, sweep.json and sweep.png (made when they are written)")
+    p = sub.add_parser(
+        "sweep", help="march settings: cost (evaluations, ms) against error to a reference", description=sweep.__doc__
+    )
+    p.add_argument(
+        "--out-dir",
+        type=output_folder,
+        required=True,
+        help="folder for sweep.csv, sweep.json and sweep.png (made when they are written)",
+    )
     p.add_argument("--width", type=positive_int, default=128, help="pixels (default 128)")
     p.add_argument("--height", type=positive_int, default=72, help="pixels (default 72)")
-    p.add_argument("--z", type=travel_coordinate, nargs="+", default=[6.0, 14.0, 23.0],
-                   help="camera z of each view (default 6 14 23)")
+    p.add_argument(
+        "--z",
+        type=travel_coordinate,
+        nargs="+",
+        default=[6.0, 14.0, 23.0],
+        help="camera z of each view (default 6 14 23)",
+    )
     p.add_argument("--seed", type=seed_int, default=1, help="cavern seed (default 1)")
-    p.add_argument("--repeats", type=nonnegative_int, default=5, help="timed renders per view, median kept (default 5; 0 skips)")
+    p.add_argument(
+        "--repeats", type=nonnegative_int, default=5, help="timed renders per view, median kept (default 5; 0 skips)"
+    )
     p.add_argument("--quick", action="store_true", help="four settings only (a smoke run)")
-    p.add_argument("--check-reference", action="store_true",
-                   help="also render a reference with half the step and report its PSNR to the reference")
+    p.add_argument(
+        "--check-reference",
+        action="store_true",
+        help="also render a reference with half the step and report its PSNR to the reference",
+    )
     add_cluster_arguments(p, "settings (a task each, timed on its worker)")
     add_verbose_argument(p)
     p.set_defaults(func=run)

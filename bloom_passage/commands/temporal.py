@@ -24,13 +24,37 @@ import math
 from pathlib import Path
 
 from ..cache import usable as cache_usable
-from ..cliutil import (add_cluster_arguments, add_define_argument, add_film_arguments, add_state_arguments,
-                       add_verbose_argument, backend_from_args, defines_from_args, film_from_args, json_path,
-                       nonnegative_int, png_path, positive_float, positive_int, state_from_args, warmup_from_args)
+from ..cliutil import (
+    add_cluster_arguments,
+    add_define_argument,
+    add_film_arguments,
+    add_state_arguments,
+    add_verbose_argument,
+    backend_from_args,
+    defines_from_args,
+    film_from_args,
+    json_path,
+    nonnegative_int,
+    png_path,
+    positive_float,
+    positive_int,
+    state_from_args,
+    warmup_from_args,
+)
 from ..diagnostics.common import upscale
 from ..diagnostics.metrics import check_frames
-from ..diagnostics.temporal import (ARTICLE_POP_PCT, ARTICLE_SPEED, ARTICLE_STILL_POP_PCT, DEFAULT_WARMUP, SLOW_SPEED,
-                                    TemporalResult, chart, run_methods, run_still, strip)
+from ..diagnostics.temporal import (
+    ARTICLE_POP_PCT,
+    ARTICLE_SPEED,
+    ARTICLE_STILL_POP_PCT,
+    DEFAULT_WARMUP,
+    SLOW_SPEED,
+    TemporalResult,
+    chart,
+    run_methods,
+    run_still,
+    strip,
+)
 from ..images import save_png
 from ..pipeline import STILL_FRAMES
 from .common import wrote_json
@@ -41,20 +65,29 @@ def _fmt(value, spec: str, empty: str = "-") -> str:
 
 
 def print_table(result: TemporalResult) -> None:
-    print(f"temporal: {result.frames} frames {result.width}x{result.height}, dt 1/{result.fps:g} s, z {result.z:g}, "
-          f"seed {result.seed}; film {result.film.instants} instants x {result.film.supersample}^2 samples, "
-          f"shutter {result.film.shutter_angle:g} deg; temporal sequences after {result.warmup} frames of warm-up")
+    print(
+        f"temporal: {result.frames} frames {result.width}x{result.height}, dt 1/{result.fps:g} s, z {result.z:g}, "
+        f"seed {result.seed}; film {result.film.instants} instants x {result.film.supersample}^2 samples, "
+        f"shutter {result.film.shutter_angle:g} deg; temporal sequences after {result.warmup} frames of warm-up"
+    )
     print("method                   speed  popPct  excess   PSNR mean/worst   SSIM mean/worst  evals/px  ms/frame")
     for r in result.rows:
-        print(f"{r.label:<24} {r.speed:5.2f} {r.pop_pct:6.2f}% {_fmt(r.excess_pct, '6.2f'):>6}%  "
-              f"{_fmt(r.psnr_mean, '6.2f'):>6} / {_fmt(r.psnr_worst, '6.2f'):>6}  "
-              f"{_fmt(r.ssim_mean, '.4f'):>6} / {_fmt(r.ssim_worst, '.4f'):>6}  {_fmt(r.evaluations, '7.1f'):>7}  "
-              f"{_fmt(r.ms, '8.0f'):>8}")
+        print(
+            f"{r.label:<24} {r.speed:5.2f} {r.pop_pct:6.2f}% {_fmt(r.excess_pct, '6.2f'):>6}%  "
+            f"{_fmt(r.psnr_mean, '6.2f'):>6} / {_fmt(r.psnr_worst, '6.2f'):>6}  "
+            f"{_fmt(r.ssim_mean, '.4f'):>6} / {_fmt(r.ssim_worst, '.4f'):>6}  {_fmt(r.evaluations, '7.1f'):>7}  "
+            f"{_fmt(r.ms, '8.0f'):>8}"
+        )
     if result.convergence is not None:
         c = result.convergence
-        print(f"film convergence: frame {c.frame} against {c.instants} instants x {c.supersample}^2 samples: "
-              f"{c.psnr:.2f} dB")
-    print(f"article: popPct {ARTICLE_POP_PCT}% at 765x595 (speed {ARTICLE_SPEED:g}, dt 1/60), {ARTICLE_STILL_POP_PCT}% still")
+        print(
+            f"film convergence: frame {c.frame} against {c.instants} instants x {c.supersample}^2 samples: "
+            f"{c.psnr:.2f} dB"
+        )
+    print(
+        f"article: popPct {ARTICLE_POP_PCT}% at 765x595 (speed {ARTICLE_SPEED:g}, dt 1/60), "
+        f"{ARTICLE_STILL_POP_PCT}% still"
+    )
 
 
 def run(args) -> int:
@@ -63,29 +96,44 @@ def run(args) -> int:
     if args.still and args.ray is not None:
         raise ValueError("--ray renders temporal's film; --still has no film (its reference renders here)")
     if args.still:
-        backend_from_args(args)             # refuses --workers without --ray
+        backend_from_args(args)  # refuses --workers without --ray
         still = run_still(state, args.still_frames, defines, cache=not args.no_cache and cache_usable())
-        print(f"temporal --still: {state.width}x{state.height}, z {state.z:g}, seed {state.seed}: accumulated "
-              f"PSNR to the converged reference after 1, 8, 16, {len(still.psnr)} frames: "
-              + ", ".join(f"{still.psnr[i - 1]:.2f}" for i in (1, 8, 16, len(still.psnr)) if i <= len(still.psnr))
-              + f" dB (one raw frame: {still.single_frame_psnr:.2f} dB; the flight's adaptive march over the same "
-              f"jitter, no history: {still.march_ceiling_psnr:.2f} dB); held camera, wind blowing: popPct "
-              f"{still.pop_pct:.3f}% (article {ARTICLE_STILL_POP_PCT}%)")
+        print(
+            f"temporal --still: {state.width}x{state.height}, z {state.z:g}, seed {state.seed}: accumulated "
+            f"PSNR to the converged reference after 1, 8, 16, {len(still.psnr)} frames: "
+            + ", ".join(f"{still.psnr[i - 1]:.2f}" for i in (1, 8, 16, len(still.psnr)) if i <= len(still.psnr))
+            + f" dB (one raw frame: {still.single_frame_psnr:.2f} dB; the flight's adaptive march over the same "
+            f"jitter, no history: {still.march_ceiling_psnr:.2f} dB); held camera, wind blowing: popPct "
+            f"{still.pop_pct:.3f}% (article {ARTICLE_STILL_POP_PCT}%)"
+        )
         wrote_json(args.json, still)
         return 0
     film = film_from_args(args, state)
     check_frames(args.frames)
     state.validate_sequence(args.frames + 1, args.fps, warmup=warmup_from_args(args))
     with backend_from_args(args) as runner:
-        result = run_methods(state, args.frames, args.fps, warmup=warmup_from_args(args), instants=film.instants,
-                             supersample=film.supersample, shutter_angle=film.shutter_angle, defines=defines,
-                             cache=not args.no_cache and cache_usable(), convergence=not args.no_film_check,
-                             runner=runner if args.ray is not None else None)
+        result = run_methods(
+            state,
+            args.frames,
+            args.fps,
+            warmup=warmup_from_args(args),
+            instants=film.instants,
+            supersample=film.supersample,
+            shutter_angle=film.shutter_angle,
+            defines=defines,
+            cache=not args.no_cache and cache_usable(),
+            convergence=not args.no_film_check,
+            runner=runner if args.ray is not None else None,
+        )
     print_table(result)
     wrote_json(args.json, result)
     if args.chart:
-        path = chart(Path(args.chart), result, f"Each pipeline against the film: {result.frames} frames "
-                     f"{result.width}x{result.height}, speed {state.speed:g}, dt 1/{args.fps:g}, z {state.z:g}")
+        path = chart(
+            Path(args.chart),
+            result,
+            f"Each pipeline against the film: {result.frames} frames "
+            f"{result.width}x{result.height}, speed {state.speed:g}, dt 1/{args.fps:g}, z {state.z:g}",
+        )
         print(f"wrote {path}")
     if args.heatmap:
         path = save_png(upscale(strip(result), 960), args.heatmap)
@@ -94,30 +142,52 @@ def run(args) -> int:
 
 
 def register(sub) -> None:
-    p = sub.add_parser("temporal", help="each pipeline against a film of the same flight: excess pops, PSNR, cost",
-                       description=__doc__.format(slow=SLOW_SPEED))
-    add_state_arguments(p, width=320, height=180, speed=ARTICLE_SPEED,
-                        speed_note=", the speed of the article's measurements")
+    p = sub.add_parser(
+        "temporal",
+        help="each pipeline against a film of the same flight: excess pops, PSNR, cost",
+        description=__doc__.format(slow=SLOW_SPEED),
+    )
+    add_state_arguments(
+        p, width=320, height=180, speed=ARTICLE_SPEED, speed_note=", the speed of the article's measurements"
+    )
     p.add_argument("--frames", type=positive_int, default=24, help="measured frames (default 24)")
     p.add_argument("--fps", type=positive_float, default=60.0, help="clock: dt = 1/fps (default 60)")
-    p.add_argument("--warmup", type=nonnegative_int,
-                   help=f"frames of flight before the measured ones, for the history (default {DEFAULT_WARMUP})")
-    add_film_arguments(p, switch=False, title="the film every method is measured against (and, for --shutter-angle, "
-                                              "the pipelines' motion blur)")
-    p.add_argument("--still", action="store_true",
-                   help="hold the camera and clock: accumulation against the converged reference, frame by frame")
-    p.add_argument("--still-frames", type=positive_int, default=STILL_FRAMES,
-                   help=f"with --still: frames accumulated (default {STILL_FRAMES})")
+    p.add_argument(
+        "--warmup",
+        type=nonnegative_int,
+        help=f"frames of flight before the measured ones, for the history (default {DEFAULT_WARMUP})",
+    )
+    add_film_arguments(
+        p,
+        switch=False,
+        title="the film every method is measured against (and, for --shutter-angle, the pipelines' motion blur)",
+    )
+    p.add_argument(
+        "--still",
+        action="store_true",
+        help="hold the camera and clock: accumulation against the converged reference, frame by frame",
+    )
+    p.add_argument(
+        "--still-frames",
+        type=positive_int,
+        default=STILL_FRAMES,
+        help=f"with --still: frames accumulated (default {STILL_FRAMES})",
+    )
     p.add_argument("--no-cache", action="store_true", help="render the film again instead of reading the cache")
-    p.add_argument("--no-film-check", action="store_true",
-                   help="skip the film's convergence figure (its middle frame at twice the instants and twice "
-                        "the samples per axis)")
+    p.add_argument(
+        "--no-film-check",
+        action="store_true",
+        help="skip the film's convergence figure (its middle frame at twice the instants and twice "
+        "the samples per axis)",
+    )
     outputs = p.add_argument_group("outputs (each checked before any work starts)")
     outputs.add_argument("--json", type=json_path, help="write the figures to this JSON file")
-    outputs.add_argument("--chart", type=png_path,
-                         help="write a PNG: PSNR to the film against excess pops, a point per method")
-    outputs.add_argument("--heatmap", type=png_path,
-                         help="write a PNG strip: film, raw and default, with their excess pops")
+    outputs.add_argument(
+        "--chart", type=png_path, help="write a PNG: PSNR to the film against excess pops, a point per method"
+    )
+    outputs.add_argument(
+        "--heatmap", type=png_path, help="write a PNG strip: film, raw and default, with their excess pops"
+    )
     add_define_argument(p)
     add_cluster_arguments(p, "film (a task per frame; the pipelines' sequences render here, timed)")
     add_verbose_argument(p)

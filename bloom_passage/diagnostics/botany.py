@@ -28,14 +28,14 @@ from . import steps
 
 FIBONACCI = (1, 2, 3, 5, 8, 13, 21, 34, 55, 89, 144, 233)
 # Literature (the article's table and its sources)
-LAMINA_RANGE = (0.667, 0.706)               # lamina / capitulum radius, FNA Leucanthemum vulgare
-RAY_PETALS = (13, 34)                        # "usually 13-34+", FNA
-CAPITULUM_MM = (34.0, 60.0)                  # capitulum diameter, FNA
-EXPANSION_RATIO = 2.5                        # distal / basal margin strain, Liang & Mahadevan 2011
+LAMINA_RANGE = (0.667, 0.706)  # lamina / capitulum radius, FNA Leucanthemum vulgare
+RAY_PETALS = (13, 34)  # "usually 13-34+", FNA
+CAPITULUM_MM = (34.0, 60.0)  # capitulum diameter, FNA
+EXPANSION_RATIO = 2.5  # distal / basal margin strain, Liang & Mahadevan 2011
 # Our band for it, from bud to nearly full bloom (the hinge catches up over the last 8%)
 EXPANSION_BAND = (2.0, 3.0)
 EXPANSION_OPENINGS = (0.05, 0.95)
-ACES = (2.51, 0.03, 2.43, 0.59, 0.14)        # Narkowicz 2016
+ACES = (2.51, 0.03, 2.43, 0.59, 0.14)  # Narkowicz 2016
 # Floret families: a ring at 0.9 of the disc radius, and one 0.01 further out for the
 # winding direction; a family is a spectral peak at least this share of the strongest
 # whose phase turns by at least SPIRAL_DRIFT (rad) between the rings (rings do not turn).
@@ -86,7 +86,7 @@ def floret_families(probe, ring: float = FLORET_RING) -> dict:
         if share < FAMILY_SHARE:
             break
         if abs(drift[m]) < SPIRAL_DRIFT:
-            continue                                   # a ring pattern, not a spiral
+            continue  # a ring pattern, not a spiral
         way = "counterclockwise" if drift[m] < 0 else "clockwise"
         if out[way] is None:
             out[way] = int(m + 1)
@@ -105,9 +105,14 @@ def floret_row(probe) -> Row:
         found = a if a is not None else b
         ours = f"one family of {found}" if found is not None else "no spiral family"
     verdict = MATCH if consecutive else ("Partial" if both or a is not None or b is not None else "None")
-    return Row("Floret spirals", "two opposed families, consecutive Fibonacci counts (Vogel 1979)", ours, verdict,
-               f"strongest spiral frequency winding each way along the ring at {FLORET_RING:g} of the disc radius",
-               fam)
+    return Row(
+        "Floret spirals",
+        "two opposed families, consecutive Fibonacci counts (Vogel 1979)",
+        ours,
+        verdict,
+        f"strongest spiral frequency winding each way along the ring at {FLORET_RING:g} of the disc radius",
+        fam,
+    )
 
 
 def _shape_table(probe, rings: int = 200) -> dict:
@@ -122,13 +127,19 @@ def petal_count_row(probe) -> Row:
     values = sorted(int(v) for v in np.unique(counts))
     odd = float(np.mean(counts % 2 == 1))
     low, high = values[0], values[-1]
-    within = RAY_PETALS[0] <= low                      # the range is open above ("34+")
-    ours = f"{low}–{high}" + (f", odd and even ({100 * odd:.0f}% odd)" if 0 < odd < 1 else
-                             (", never odd" if odd == 0 else ", odd only"))
+    within = RAY_PETALS[0] <= low  # the range is open above ("34+")
+    ours = f"{low}–{high}" + (
+        f", odd and even ({100 * odd:.0f}% odd)" if 0 < odd < 1 else (", never odd" if odd == 0 else ", odd only")
+    )
     verdict = MATCH if within and 0 < odd < 1 else "Upper end, even only" if odd == 0 else "Outside the range"
-    return Row("Ray petal count", f"{RAY_PETALS[0]}–{RAY_PETALS[1]}+ (Flora of North America)", ours, verdict,
-               "the upper part of the range: fewer petals look sparse at this scale (the article's choice)",
-               {"counts": values, "odd_share": odd, "cells": int(len(counts))})
+    return Row(
+        "Ray petal count",
+        f"{RAY_PETALS[0]}–{RAY_PETALS[1]}+ (Flora of North America)",
+        ours,
+        verdict,
+        "the upper part of the range: fewer petals look sparse at this scale (the article's choice)",
+        {"counts": values, "odd_share": odd, "cells": len(counts)},
+    )
 
 
 def expansion_row(probe) -> Row:
@@ -138,15 +149,25 @@ def expansion_row(probe) -> Row:
     end = probe.releases([1.0])
     lo, hi = float(ratio.min()), float(ratio.max())
     inside = EXPANSION_BAND[0] <= lo and hi <= EXPANSION_BAND[1]
-    ours = (f"{lo:.2f}–{hi:.2f} for O in {EXPANSION_OPENINGS[0]:g}–{EXPANSION_OPENINGS[1]:g}; "
-            f"{float(end['tip'][0] / end['hinge'][0]):.2f} at O = 1")
+    ours = (
+        f"{lo:.2f}–{hi:.2f} for O in {EXPANSION_OPENINGS[0]:g}–{EXPANSION_OPENINGS[1]:g}; "
+        f"{float(end['tip'][0] / end['hinge'][0]):.2f} at O = 1"
+    )
     verdict = MATCH if inside else "Matches at the start only" if ratio[0] > EXPANSION_BAND[0] else "No"
-    return Row("Distal/basal expansion through bloom", f"≈ {EXPANSION_RATIO:g}, held while it opens "
-               "(Liang & Mahadevan 2011)", ours, verdict,
-               f"tip / hinge release, band {EXPANSION_BAND[0]:g}–{EXPANSION_BAND[1]:g}; the hinge catches up "
-               "at the end so that the open skeleton is the article's",
-               {"min": lo, "max": hi, "openings": list(EXPANSION_OPENINGS),
-                "at_full_bloom": float(end["tip"][0] / end["hinge"][0])})
+    return Row(
+        "Distal/basal expansion through bloom",
+        f"≈ {EXPANSION_RATIO:g}, held while it opens (Liang & Mahadevan 2011)",
+        ours,
+        verdict,
+        f"tip / hinge release, band {EXPANSION_BAND[0]:g}–{EXPANSION_BAND[1]:g}; the hinge catches up "
+        "at the end so that the open skeleton is the article's",
+        {
+            "min": lo,
+            "max": hi,
+            "openings": list(EXPANSION_OPENINGS),
+            "at_full_bloom": float(end["tip"][0] / end["hinge"][0]),
+        },
+    )
 
 
 def lamina_row(probe) -> Row:
@@ -154,18 +175,28 @@ def lamina_row(probe) -> Row:
     tip = shapes["base_radius"].astype(np.float64) + shapes["reach"]
     ratio = float(np.mean((tip - shapes["core_radius"]) / tip))
     verdict = MATCH if LAMINA_RANGE[0] <= ratio <= LAMINA_RANGE[1] else "Outside the range"
-    return Row("Lamina / capitulum radius", f"{LAMINA_RANGE[0]:g}–{LAMINA_RANGE[1]:g}", f"{ratio:.3f}", verdict,
-               "(tip radius - disc radius) / tip radius, mean over the cells", {"ratio": ratio})
+    return Row(
+        "Lamina / capitulum radius",
+        f"{LAMINA_RANGE[0]:g}–{LAMINA_RANGE[1]:g}",
+        f"{ratio:.3f}",
+        verdict,
+        "(tip radius - disc radius) / tip radius, mean over the cells",
+        {"ratio": ratio},
+    )
 
 
 def scale_row(probe) -> Row:
     shapes = _shape_table(probe)
     diameter = 2.0 * float(np.mean(shapes["base_radius"].astype(np.float64) + shapes["reach"]))
     factor = diameter * 1000.0 / (0.5 * (CAPITULUM_MM[0] + CAPITULUM_MM[1]))
-    return Row("Capitulum diameter", f"{CAPITULUM_MM[0]:g}–{CAPITULUM_MM[1]:g} mm", f"{diameter:.3f} m",
-               f"Intentional scale ({factor:.0f}×)",
-               "human-sized flowers in a 2.28 m cavern: the proportions match, the size is by design",
-               {"diameter_m": diameter, "factor": factor})
+    return Row(
+        "Capitulum diameter",
+        f"{CAPITULUM_MM[0]:g}–{CAPITULUM_MM[1]:g} mm",
+        f"{diameter:.3f} m",
+        f"Intentional scale ({factor:.0f}×)",
+        "human-sized flowers in a 2.28 m cavern: the proportions match, the size is by design",
+        {"diameter_m": diameter, "factor": factor},
+    )
 
 
 def aces_row(probe) -> Row:
@@ -175,9 +206,14 @@ def aces_row(probe) -> Row:
     expected = np.clip((rgb * (a * rgb + b)) / (rgb * (c * rgb + d) + e), 0.0, 1.0)
     error = float(np.abs(probe.aces(rgb) - expected).max())
     verdict = MATCH if error < 1e-5 else "Differs"
-    return Row("Tone-mapping coefficients", "a 2.51 · b 0.03 · c 2.43 · d 0.59 · e 0.14 (Narkowicz 2016)",
-               "identical" if verdict == MATCH else f"differs by {error:.2g}", verdict,
-               "acesToneMap against the published curve", {"max_error": error})
+    return Row(
+        "Tone-mapping coefficients",
+        "a 2.51 · b 0.03 · c 2.43 · d 0.59 · e 0.14 (Narkowicz 2016)",
+        "identical" if verdict == MATCH else f"differs by {error:.2g}",
+        verdict,
+        "acesToneMap against the published curve",
+        {"max_error": error},
+    )
 
 
 def step_row(seed: int, z: float, samples: int, defines: dict) -> Row:
@@ -185,13 +221,24 @@ def step_row(seed: int, z: float, samples: int, defines: dict) -> Row:
     report, _ = steps.run_factor(factor, samples, seed, z, 0.0, defines)
     estimated = report.estimate_claims
     provable = report.violations == 0 and estimated == 0
-    ours = (f"{report.violations} violations of {report.samples} samples"
-            + (f"; estimates set {estimated} of the claims" if estimated else "; every claim a bound"))
+    ours = f"{report.violations} violations of {report.samples} samples" + (
+        f"; estimates set {estimated} of the claims" if estimated else "; every claim a bound"
+    )
     verdict = MATCH if provable else "Approximation"
-    return Row("Sphere tracing distance lower bound", "|f(x)| ≤ d(x, f⁻¹(0)) (Hart 1996)", ours, verdict,
-               f"bloom-passage steps at factor {factor:g}, seed {seed}, z {z:g}; README has 3×10⁶ samples",
-               {"violations": report.violations, "samples": report.samples, "estimate_claims": estimated,
-                "worst_ratio": report.worst_ratio, "factor": factor})
+    return Row(
+        "Sphere tracing distance lower bound",
+        "|f(x)| ≤ d(x, f⁻¹(0)) (Hart 1996)",
+        ours,
+        verdict,
+        f"bloom-passage steps at factor {factor:g}, seed {seed}, z {z:g}; README has 3×10⁶ samples",
+        {
+            "violations": report.violations,
+            "samples": report.samples,
+            "estimate_claims": estimated,
+            "worst_ratio": report.worst_ratio,
+            "factor": factor,
+        },
+    )
 
 
 def measure(seed: int = 1, z: float = 6.0, step_samples: int = DEFAULT_STEP_SAMPLES, defines=None) -> list[Row]:
@@ -199,5 +246,12 @@ def measure(seed: int = 1, z: float = 6.0, step_samples: int = DEFAULT_STEP_SAMP
 
     defines = dict(defines or {})
     probe = Probe(seed=seed, z=z, defines=defines)
-    return [lamina_row(probe), petal_count_row(probe), scale_row(probe), expansion_row(probe),
-            floret_row(probe), aces_row(probe), step_row(seed, z, step_samples, defines)]
+    return [
+        lamina_row(probe),
+        petal_count_row(probe),
+        scale_row(probe),
+        expansion_row(probe),
+        floret_row(probe),
+        aces_row(probe),
+        step_row(seed, z, step_samples, defines),
+    ]

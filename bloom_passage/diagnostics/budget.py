@@ -42,10 +42,16 @@ class DarkBright:
     bright: QuarterFigures
 
     @classmethod
-    def of(cls, rgb: np.ndarray, dbg) -> "DarkBright":
-        split = dark_bright_split(luminance(rgb), {"transmittance": dbg.transmittance,
-                                                   "material_samples": dbg.material_samples,
-                                                   "iterations": dbg.iterations}, DARK_BRIGHT_SHARE)
+    def of(cls, rgb: np.ndarray, dbg) -> DarkBright:
+        split = dark_bright_split(
+            luminance(rgb),
+            {
+                "transmittance": dbg.transmittance,
+                "material_samples": dbg.material_samples,
+                "iterations": dbg.iterations,
+            },
+            DARK_BRIGHT_SHARE,
+        )
         return cls(QuarterFigures(**split["dark"]), QuarterFigures(**split["bright"]))
 
 
@@ -55,7 +61,7 @@ class BudgetFigures:
 
     exhausted_pixels: int
     pixels: int
-    exhausted_t09_pixels: int                  # of those, still nearly transparent (T > 0.9)
+    exhausted_t09_pixels: int  # of those, still nearly transparent (T > 0.9)
     max_capped_transmittance: float | None
     step_cap_pct: float
     mean_iterations: float
@@ -71,8 +77,8 @@ class BudgetFigures:
     max_iterations: int = 0
     mean_material_samples: float = 0.0
     mean_transmittance: float = 0.0
-    dark_bright: DarkBright | None = None      # one frame's; None for several views counted together
-    views: list["BudgetFigures"] = field(default_factory=list)
+    dark_bright: DarkBright | None = None  # one frame's; None for several views counted together
+    views: list[BudgetFigures] = field(default_factory=list)
 
     @property
     def exhausted_pct(self) -> float:
@@ -81,7 +87,7 @@ class BudgetFigures:
     def to_json(self) -> dict:
         out = {name: getattr(self, name) for name in self.__dataclass_fields__ if name != "views"}
         if self.dark_bright is None:
-            out["dark_bright"] = {}           # several views: written as an empty object, as always
+            out["dark_bright"] = {}  # several views: written as an empty object, as always
         out["exhausted_pct"] = self.exhausted_pct
         if self.views:
             out["views"] = [v.to_json() for v in self.views]
@@ -94,8 +100,8 @@ class BudgetFrame:
 
     figures: BudgetFigures
     rgb: np.ndarray
-    exhausted: np.ndarray      # (H, W) bool
-    debug: object              # renderer.DebugFrame
+    exhausted: np.ndarray  # (H, W) bool
+    debug: object  # renderer.DebugFrame
 
 
 def measure(state, defines=None, t_high: float = DEFAULT_T_HIGH, renderer=None) -> BudgetFrame:
@@ -105,16 +111,26 @@ def measure(state, defines=None, t_high: float = DEFAULT_T_HIGH, renderer=None) 
     ends = {end.name.lower(): 100.0 * float((dbg.end_reason == end).mean()) for end in END}
     capped = dbg.end_reason == END.STEP_CAP
     figures = BudgetFigures(
-        exhausted_pixels=int(exhausted.sum()), pixels=int(exhausted.size),
+        exhausted_pixels=int(exhausted.sum()),
+        pixels=int(exhausted.size),
         exhausted_t09_pixels=int((capped & (dbg.transmittance > 0.9)).sum()),
         max_capped_transmittance=float(dbg.transmittance[capped].max()) if capped.any() else None,
-        step_cap_pct=ends["step_cap"], end_pct=ends,
-        mean_iterations=float(dbg.iterations.mean()), max_iterations=int(dbg.iterations.max()),
+        step_cap_pct=ends["step_cap"],
+        end_pct=ends,
+        mean_iterations=float(dbg.iterations.mean()),
+        max_iterations=int(dbg.iterations.max()),
         mean_material_samples=float(dbg.material_samples.mean()),
         mean_evaluations=float(dbg.evaluations.mean()),
-        mean_transmittance=float(dbg.transmittance.mean()), dark_bright=DarkBright.of(rgb, dbg), t_high=t_high,
-        width=state.width, height=state.height, z=state.z, time=state.time, seed=state.seed,
-        defines=dict(renderer.defines))
+        mean_transmittance=float(dbg.transmittance.mean()),
+        dark_bright=DarkBright.of(rgb, dbg),
+        t_high=t_high,
+        width=state.width,
+        height=state.height,
+        z=state.z,
+        time=state.time,
+        seed=state.seed,
+        defines=dict(renderer.defines),
+    )
     return BudgetFrame(figures, rgb, exhausted, dbg)
 
 
@@ -143,10 +159,18 @@ def measure_views(state, zs, defines=None, t_high: float = DEFAULT_T_HIGH) -> Bu
         return sum(getattr(v, name) * v.pixels for v in views) / pixels
 
     return BudgetFigures(
-        exhausted_pixels=sum(v.exhausted_pixels for v in views), pixels=pixels,
+        exhausted_pixels=sum(v.exhausted_pixels for v in views),
+        pixels=pixels,
         exhausted_t09_pixels=sum(v.exhausted_t09_pixels for v in views),
         max_capped_transmittance=max(capped_t) if capped_t else None,
-        step_cap_pct=weighted("step_cap_pct"), mean_iterations=weighted("mean_iterations"),
-        mean_evaluations=weighted("mean_evaluations"), t_high=t_high, width=state.width,
-        height=state.height, seed=state.seed, z=[float(z) for z in zs], defines=dict(renderer.defines),
-        views=views)
+        step_cap_pct=weighted("step_cap_pct"),
+        mean_iterations=weighted("mean_iterations"),
+        mean_evaluations=weighted("mean_evaluations"),
+        t_high=t_high,
+        width=state.width,
+        height=state.height,
+        seed=state.seed,
+        z=[float(z) for z in zs],
+        defines=dict(renderer.defines),
+        views=views,
+    )

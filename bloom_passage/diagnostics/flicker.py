@@ -32,7 +32,7 @@ ARTICLE_SPEED_POP = {0.0: 0.03, 0.35: 0.94, 0.55: 3.49, ARTICLE_SPEED: 4.28}
 @dataclass
 class FlickerRun:
     result: FlickerResult
-    middle: np.ndarray | None     # luminance of the middle frame, when asked for
+    middle: np.ndarray | None  # luminance of the middle frame, when asked for
 
 
 @dataclass
@@ -48,14 +48,22 @@ class SpeedRow:
     result: FlickerResult
 
 
-def measure(state, frames: int, fps: float, defines=None, threshold: float = POP_THRESHOLD,
-            renderer=None, desc: str = "flicker", keep_frame: bool = False, pipeline: str = "raw",
-            warmup: int = 0) -> FlickerRun:
+def measure(
+    state,
+    frames: int,
+    fps: float,
+    defines=None,
+    threshold: float = POP_THRESHOLD,
+    renderer=None,
+    desc: str = "flicker",
+    keep_frame: bool = False,
+    pipeline: str = "raw",
+    warmup: int = 0,
+) -> FlickerRun:
     """Render the sequence on its fixed clock (a temporal one after `warmup` frames of
     flight) and measure it."""
 
-    images = sequence.frames(state, frames, fps, pipeline=pipeline, defines=defines, renderer=renderer,
-                             warmup=warmup)
+    images = sequence.frames(state, frames, fps, pipeline=pipeline, defines=defines, renderer=renderer, warmup=warmup)
     acc = FlickerAccumulator(threshold)
     middle = None
     for index, image in enumerate(progress(images, frames, desc, unit="frame")):
@@ -68,19 +76,33 @@ def measure(state, frames: int, fps: float, defines=None, threshold: float = POP
 
 def figures_json(result: FlickerResult, state, frames: int, fps: float, threshold: float, defines) -> dict:
     """One sequence's figures and what they were measured on, as the JSON output writes them."""
-    return {"pop_pct": result.pop_pct, "d1": result.d1, "d2": result.d2, "ratio": result.ratio,
-            "frames": frames, "width": state.width, "height": state.height, "speed": state.speed,
-            "dt": 1.0 / fps, "fps": fps, "z": state.z, "time": state.time, "seed": state.seed,
-            "threshold": threshold, "defines": dict(defines)}
+    return {
+        "pop_pct": result.pop_pct,
+        "d1": result.d1,
+        "d2": result.d2,
+        "ratio": result.ratio,
+        "frames": frames,
+        "width": state.width,
+        "height": state.height,
+        "speed": state.speed,
+        "dt": 1.0 / fps,
+        "fps": fps,
+        "z": state.z,
+        "time": state.time,
+        "seed": state.seed,
+        "threshold": threshold,
+        "defines": dict(defines),
+    }
 
 
 def dt_frames(frames_at_60: int, fps: float) -> int:
     """Frames at `fps` covering the flight time of frames_at_60 frames at 1/60 s."""
-    return int(round((frames_at_60 - 1) / 60.0 * fps)) + 1
+    return round((frames_at_60 - 1) / 60.0 * fps) + 1
 
 
-def sweep_dt(state, frames_at_60: int, defines=None, threshold: float = POP_THRESHOLD, pipeline: str = "raw",
-             warmup: int = 0) -> list[DtRow]:
+def sweep_dt(
+    state, frames_at_60: int, defines=None, threshold: float = POP_THRESHOLD, pipeline: str = "raw", warmup: int = 0
+) -> list[DtRow]:
     """The article's dt table. Every run covers the same stretch of flight (the duration of
     frames_at_60 frames at 1/60 s), so only the sampling rate changes, not the scene."""
 
@@ -88,19 +110,44 @@ def sweep_dt(state, frames_at_60: int, defines=None, threshold: float = POP_THRE
     rows = []
     for fps in SWEEP_FPS:
         frames = dt_frames(frames_at_60, fps)
-        run = measure(state, frames, fps, defines, threshold=threshold, renderer=renderer, desc=f"dt 1/{fps:g}",
-                      pipeline=pipeline, warmup=warmup)
+        run = measure(
+            state,
+            frames,
+            fps,
+            defines,
+            threshold=threshold,
+            renderer=renderer,
+            desc=f"dt 1/{fps:g}",
+            pipeline=pipeline,
+            warmup=warmup,
+        )
         rows.append(DtRow(fps, frames, run.result))
     return rows
 
 
-def sweep_speed(state, frames: int, fps: float, defines=None, threshold: float = POP_THRESHOLD,
-                pipeline: str = "raw", warmup: int = 0) -> list[SpeedRow]:
+def sweep_speed(
+    state,
+    frames: int,
+    fps: float,
+    defines=None,
+    threshold: float = POP_THRESHOLD,
+    pipeline: str = "raw",
+    warmup: int = 0,
+) -> list[SpeedRow]:
 
     renderer = Renderer(defines=dict(defines or {})) if pipeline == "raw" else None
     rows = []
     for speed in SWEEP_SPEEDS:
-        run = measure(replace(state, speed=speed), frames, fps, defines, threshold=threshold,
-                      renderer=renderer, desc=f"speed {speed:g}", pipeline=pipeline, warmup=warmup)
+        run = measure(
+            replace(state, speed=speed),
+            frames,
+            fps,
+            defines,
+            threshold=threshold,
+            renderer=renderer,
+            desc=f"speed {speed:g}",
+            pipeline=pipeline,
+            warmup=warmup,
+        )
         rows.append(SpeedRow(speed, run.result))
     return rows

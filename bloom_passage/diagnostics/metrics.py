@@ -7,14 +7,14 @@ frames or probe the points and hand them here.
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
-from typing import Iterable, Mapping
 
 import numpy as np
 
 # SPEC §10: a pixel "pops" when |L(k+1) - 2 L(k) + L(k-1)| exceeds 12 on 0-255 luminance.
 POP_THRESHOLD = 12.0
-MIN_FRAMES = 3                # popPct needs a second difference: three frames at least
+MIN_FRAMES = 3  # popPct needs a second difference: three frames at least
 
 
 def check_frames(frames: int, option: str = "--frames") -> int:
@@ -27,11 +27,11 @@ def check_frames(frames: int, option: str = "--frames") -> int:
 # ---------------------------------------------------------------------------- flicker
 @dataclass
 class FlickerResult:
-    pop_pct: float          # share of (pixel, interior frame) pairs with |d2| > threshold, %
-    d1: float               # mean |L(k) - L(k-1)| over all pixels and frame pairs
-    d2: float               # mean |L(k+1) - 2 L(k) + L(k-1)| over all pixels and triples
+    pop_pct: float  # share of (pixel, interior frame) pairs with |d2| > threshold, %
+    d1: float  # mean |L(k) - L(k-1)| over all pixels and frame pairs
+    d2: float  # mean |L(k+1) - 2 L(k) + L(k-1)| over all pixels and triples
     frames: int
-    pop_share: np.ndarray   # (H, W): per pixel, the share of triples that popped (0..1)
+    pop_share: np.ndarray  # (H, W): per pixel, the share of triples that popped (0..1)
 
     @property
     def ratio(self) -> float:
@@ -74,11 +74,13 @@ class FlickerAccumulator:
         triples = self._frames - 2
         pixels = self._prev.size
         pops = self._pops
-        return FlickerResult(pop_pct=100.0 * float(pops.sum()) / (triples * pixels),
-                             d1=self._d1_sum / self._d1_count,
-                             d2=self._d2_sum / (triples * pixels),
-                             frames=self._frames,
-                             pop_share=pops / triples)
+        return FlickerResult(
+            pop_pct=100.0 * float(pops.sum()) / (triples * pixels),
+            d1=self._d1_sum / self._d1_count,
+            d2=self._d2_sum / (triples * pixels),
+            frames=self._frames,
+            pop_share=pops / triples,
+        )
 
 
 def flicker_metrics(frames: Iterable[np.ndarray], threshold: float = POP_THRESHOLD) -> FlickerResult:
@@ -102,8 +104,8 @@ def first_material_index(material: np.ndarray) -> np.ndarray:
 class StepViolations:
     samples: int
     violations: int
-    worst_ratio: float | None    # smallest (distance to material / claimed step); None if clean
-    ratios: np.ndarray           # per violating sample
+    worst_ratio: float | None  # smallest (distance to material / claimed step); None if clean
+    ratios: np.ndarray  # per violating sample
 
     @property
     def violation_pct(self) -> float:
@@ -117,8 +119,7 @@ def step_violations(first_index: np.ndarray, substeps: int) -> StepViolations:
     hit = first_index > 0
     ratios = first_index[hit] / float(substeps)
     worst = float(ratios.min()) if ratios.size else None
-    return StepViolations(samples=int(first_index.size), violations=int(hit.sum()),
-                          worst_ratio=worst, ratios=ratios)
+    return StepViolations(samples=int(first_index.size), violations=int(hit.sum()), worst_ratio=worst, ratios=ratios)
 
 
 def breakdown(labels: np.ndarray, names: tuple[str, ...], mask: np.ndarray | None = None) -> dict[str, int]:
@@ -131,8 +132,7 @@ def breakdown(labels: np.ndarray, names: tuple[str, ...], mask: np.ndarray | Non
 
 
 # ---------------------------------------------------------------------------- march budget
-def exhausted_mask(end_reason: np.ndarray, transmittance: np.ndarray, step_cap_code: int,
-                   t_high: float) -> np.ndarray:
+def exhausted_mask(end_reason: np.ndarray, transmittance: np.ndarray, step_cap_code: int, t_high: float) -> np.ndarray:
     """Rays that ran out of iterations while still mostly transparent: they show background
     instead of whatever lay further on (the article's 17.21% before the fix)."""
     return (np.asarray(end_reason) == step_cap_code) & (np.asarray(transmittance) > t_high)
@@ -145,7 +145,7 @@ def dark_bright_split(lum: np.ndarray, stats: Mapping[str, np.ndarray], share: f
     if not 0.0 < share <= 0.5:
         raise ValueError(f"share must be in (0, 0.5], got {share}")
     flat = np.asarray(lum, dtype=np.float64).ravel()
-    count = max(1, int(round(share * flat.size)))
+    count = max(1, round(share * flat.size))
     order = np.argsort(flat, kind="stable")
     groups = {"dark": order[:count], "bright": order[-count:]}
     out = {}
@@ -182,10 +182,10 @@ def second_differences(frames: np.ndarray) -> np.ndarray:
 
 @dataclass
 class FilmComparison:
-    excess_pct: float          # share of (pixel, triple) where |d2(seq) - d2(film)| > threshold, %
-    excess_share: np.ndarray   # (H, W): per pixel, the share of triples with an excess pop
-    psnr: np.ndarray           # per frame, luminance, dB
-    ssim: np.ndarray           # per frame, luminance
+    excess_pct: float  # share of (pixel, triple) where |d2(seq) - d2(film)| > threshold, %
+    excess_share: np.ndarray  # (H, W): per pixel, the share of triples with an excess pop
+    psnr: np.ndarray  # per frame, luminance, dB
+    ssim: np.ndarray  # per frame, luminance
 
     @property
     def psnr_mean(self) -> float:
@@ -215,7 +215,8 @@ def compare_with_film(sequence: np.ndarray, film: np.ndarray, threshold: float =
     if sequence.shape != film.shape or sequence.shape[0] < 3:
         raise ValueError(f"need two stacks of the same shape with 3+ frames, got {sequence.shape} and {film.shape}")
     excess = np.abs(second_differences(sequence) - second_differences(film)) > threshold
-    psnr = np.array([peak_signal_noise_ratio(f, s, data_range=255) if np.any(f != s) else np.inf
-                     for f, s in zip(film, sequence)])
+    psnr = np.array(
+        [peak_signal_noise_ratio(f, s, data_range=255) if np.any(f != s) else np.inf for f, s in zip(film, sequence)]
+    )
     ssim = np.array([structural_similarity(f, s, data_range=255) for f, s in zip(film, sequence)])
     return FilmComparison(100.0 * float(excess.mean()), excess.mean(axis=0), psnr, ssim)

@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import parallel, settings
-from ..probe import owners, Probe, terms
+from ..probe import Probe, owners, terms
 from ..progress import progress
 from .metrics import breakdown, first_material_index, step_violations
 
@@ -45,9 +45,9 @@ STRATA = ("head", "stem", "wall", "air")
 class StepSamples:
     """Sample points and their test directions: fixed across step factors for paired runs."""
 
-    points: np.ndarray      # (N, 3)
+    points: np.ndarray  # (N, 3)
     directions: np.ndarray  # (N, 3) unit
-    stratum: np.ndarray     # (N,) index into STRATA
+    stratum: np.ndarray  # (N,) index into STRATA
 
 
 def _unit_vectors(rng, n):
@@ -75,14 +75,14 @@ def _candidates(probe, stratum: str, n: int, z_lo: float, z_hi: float, cells: di
         e1, e2 = _perpendicular_basis(c - a)
         along = rng.random(n)[:, None]
         angle = rng.random(n) * 2.0 * math.pi
-        radius = 0.12 * rng.random(n)     # up to a few stem radii off the axis
+        radius = 0.12 * rng.random(n)  # up to a few stem radii off the axis
         offset = (np.cos(angle)[:, None] * e1 + np.sin(angle)[:, None] * e2) * radius[:, None]
         return a + along * (c - a) + offset
     z = rng.uniform(z_lo, z_hi, n)
-    centre = probe.camera(z)["origin"]        # the camera path is the cavern's centre line C(z)
+    centre = probe.camera(z)["origin"]  # the camera path is the cavern's centre line C(z)
     angle = rng.random(n) * 2.0 * math.pi
     if stratum == "wall":
-        radius = rng.uniform(1.5, 2.9, n)     # R(z, theta) spans about 1.8..2.75, plus wallEdge
+        radius = rng.uniform(1.5, 2.9, n)  # R(z, theta) spans about 1.8..2.75, plus wallEdge
     else:
         radius = 2.3 * np.sqrt(rng.random(n))
     return np.column_stack([centre[:, 0] + radius * np.cos(angle), centre[:, 1] + radius * np.sin(angle), z])
@@ -100,7 +100,7 @@ def sample_points(probe, samples: int, z: float, rng, depth: float = 11.0) -> St
     points, labels = [], []
     for index, (stratum, quota) in enumerate(zip(STRATA, quotas)):
         kept = np.zeros((0, 3))
-        for _ in range(50):                   # bounded: rejection keeps a healthy share each round
+        for _ in range(50):  # bounded: rejection keeps a healthy share each round
             if len(kept) >= quota:
                 break
             cand = _candidates(probe, stratum, max(2 * (quota - len(kept)), 64), z_lo, z_hi, cells, rng)
@@ -111,8 +111,7 @@ def sample_points(probe, samples: int, z: float, rng, depth: float = 11.0) -> St
         points.append(kept[:quota])
         labels.append(np.full(quota, index))
     points = np.vstack(points)
-    return StepSamples(points=points, directions=_unit_vectors(rng, len(points)),
-                       stratum=np.concatenate(labels))
+    return StepSamples(points=points, directions=_unit_vectors(rng, len(points)), stratum=np.concatenate(labels))
 
 
 def _first_material(probe, points, directions, length, chunk, desc):
@@ -151,7 +150,7 @@ class StepReport:
     tunnel_pct: float
     by_material: dict[str, int]
     by_owner: dict[str, int]
-    estimate_claims: int         # samples whose claim an estimate set (not a bound)
+    estimate_claims: int  # samples whose claim an estimate set (not a bound)
     min_step_violations: int
     min_step_by_material: dict[str, int]
     min_step_share: float
@@ -225,28 +224,47 @@ def measure(probe, s: StepSamples, chunk: int = 16384, desc: str = "steps") -> S
     for index, name in enumerate(STRATA):
         mask = s.stratum == index
         count = max(int(mask.sum()), 1)
-        by_stratum[name] = {"samples": int(mask.sum()), "violations": int((violating & mask).sum()),
-                            "violation_pct": 100.0 * float((violating & mask).sum()) / count,
-                            "min_step_pct": 100.0 * float((min_step_hit & mask).sum()) / count}
+        by_stratum[name] = {
+            "samples": int(mask.sum()),
+            "violations": int((violating & mask).sum()),
+            "violation_pct": 100.0 * float((violating & mask).sum()) / count,
+            "min_step_pct": 100.0 * float((min_step_hit & mask).sum()) / count,
+        }
     worst = None
     if summary.violations:
         i = int(np.flatnonzero(violating)[np.argmin(first[violating])])
-        worst = {"point": s.points[i], "direction": s.directions[i], "claimed": claimed[i], "step": step[i],
-                 "d_macro": float(at["d_macro"][i]), "owner": owner_names[owner[i]],
-                 "material": term_names[term[i]], "ratio": first[i] / SUBSTEPS}
+        worst = {
+            "point": s.points[i],
+            "direction": s.directions[i],
+            "claimed": claimed[i],
+            "step": step[i],
+            "d_macro": float(at["d_macro"][i]),
+            "owner": owner_names[owner[i]],
+            "material": term_names[term[i]],
+            "ratio": first[i] / SUBSTEPS,
+        }
     return StepReport(
-        samples=summary.samples, violations=summary.violations, worst_ratio=summary.worst_ratio,
+        samples=summary.samples,
+        violations=summary.violations,
+        worst_ratio=summary.worst_ratio,
         median_ratio=float(np.median(summary.ratios)) if summary.violations else None,
         tunnel_pct=100.0 * int((violating & end_empty).sum()) / max(n, 1),
-        by_material=breakdown(term, term_names, violating), by_owner=breakdown(owner, owner_names, violating),
-        estimate_claims=int(estimated.sum()), min_step_violations=int(min_step_hit.sum()),
+        by_material=breakdown(term, term_names, violating),
+        by_owner=breakdown(owner, owner_names, violating),
+        estimate_claims=int(estimated.sum()),
+        min_step_violations=int(min_step_hit.sum()),
         min_step_by_material=breakdown(floor_term, term_names, min_step_hit),
-        min_step_share=float(floor.mean()), mean_claimed=float(claimed.mean()), mean_step=float(step.mean()),
-        by_stratum=by_stratum, worst=worst)
+        min_step_share=float(floor.mean()),
+        mean_claimed=float(claimed.mean()),
+        mean_step=float(step.mean()),
+        by_stratum=by_stratum,
+        worst=worst,
+    )
 
 
-def run_factor(factor: float, samples: int, seed: int, z: float, time: float, defines=None,
-               points: StepSamples | None = None) -> tuple[StepReport, StepSamples]:
+def run_factor(
+    factor: float, samples: int, seed: int, z: float, time: float, defines=None, points: StepSamples | None = None
+) -> tuple[StepReport, StepSamples]:
     """The step test at one factor; pass the points of an earlier run to compare factors
     on the same points and directions."""
 
@@ -305,22 +323,28 @@ def steps_task(task: StepsTask) -> StepReport:
     return run_factor(task.factor, task.samples, task.seed, task.z, task.time, dict(task.defines))[0]
 
 
-def run_many(factor: float, samples: int, seeds, zs, time: float, defines=None, runner=None,
-             on_run=None) -> StepRuns:
+def run_many(factor: float, samples: int, seeds, zs, time: float, defines=None, runner=None, on_run=None) -> StepRuns:
     """The step test at one factor for every (seed, z): each run its own points; the counts
     summed. runner: a parallel backend (parallel.py) for the runs, a task each (default:
     here, one after another); on_run(report) is called as each run's report arrives, in order."""
-    tasks = [StepsTask(f"steps at seed {seed}, z {z:g}", factor, samples, seed, z, time,
-                       tuple(sorted(dict(defines or {}).items())))
-             for seed in seeds for z in zs]
+    tasks = [
+        StepsTask(
+            f"steps at seed {seed}, z {z:g}", factor, samples, seed, z, time, tuple(sorted(dict(defines or {}).items()))
+        )
+        for seed in seeds
+        for z in zs
+    ]
     runs = []
     for report in (runner or parallel.InProcess()).map(steps_task, tasks):
         if on_run is not None:
             on_run(report)
         runs.append(report)
-    total = StepTotals(samples=sum(r.samples for r in runs), violations=sum(r.violations for r in runs),
-                       estimate_claims=sum(r.estimate_claims for r in runs),
-                       min_step_violations=sum(r.min_step_violations for r in runs),
-                       by_material={k: sum(r.by_material[k] for r in runs) for k in runs[0].by_material},
-                       worst_ratio=min((r.worst_ratio for r in runs if r.worst_ratio is not None), default=None))
+    total = StepTotals(
+        samples=sum(r.samples for r in runs),
+        violations=sum(r.violations for r in runs),
+        estimate_claims=sum(r.estimate_claims for r in runs),
+        min_step_violations=sum(r.min_step_violations for r in runs),
+        by_material={k: sum(r.by_material[k] for r in runs) for k in runs[0].by_material},
+        worst_ratio=min((r.worst_ratio for r in runs if r.worst_ratio is not None), default=None),
+    )
     return StepRuns(factor, list(seeds), list(zs), time, samples, dict(defines or {}), total, runs)

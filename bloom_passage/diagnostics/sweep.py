@@ -32,7 +32,7 @@ def fixed_march(length: float) -> dict:
     """A uniform march of `length` steps whose cap lets it reach BP_MAX_DIST, ending rays at the
     article's T < 0.012 (the coarse interior off): a reference converges to the integral, not
     to the default's earlier end (T < 0.05; 51-55 dB apart at 64x36)."""
-    cap = int(math.ceil(build_settings.value("BP_MAX_DIST") / length)) + 2
+    cap = math.ceil(build_settings.value("BP_MAX_DIST") / length) + 2
     return {"BP_FIXED_STEP": float(length), "BP_MAX_STEPS": cap, "BP_COARSE_INTERIOR": 0}
 
 
@@ -44,15 +44,19 @@ REFERENCE_STEP = 0.005
 REFERENCE_CHECK_STEP = 0.0025
 # The label of each of the march's additions switched off alone (settings.glsl's "addition"s).
 ESTIMATES_LABEL = "estimated head steps"
-VARIANT_LABELS = {"BP_EXACT_BOUNDS": "exact bounds off", "BP_FOG_CONE": "fog cone off",
-                  "BP_BLOOM_HEAD_BOUND": "fixed head bound", "BP_CONE_THIN_GUARD": "thin guard off",
-                  "BP_COARSE_INTERIOR": "article's interior steps"}
+VARIANT_LABELS = {
+    "BP_EXACT_BOUNDS": "exact bounds off",
+    "BP_FOG_CONE": "fog cone off",
+    "BP_BLOOM_HEAD_BOUND": "fixed head bound",
+    "BP_CONE_THIN_GUARD": "thin guard off",
+    "BP_COARSE_INTERIOR": "article's interior steps",
+}
 
 
 @dataclass
 class Setting:
     label: str
-    family: str            # default, factor, cap, min_step, combined, variant, estimates, article, fixed
+    family: str  # default, factor, cap, min_step, combined, variant, estimates, article, fixed
     defines: dict = field(default_factory=dict)
 
     def value(self, name: str):
@@ -69,7 +73,7 @@ class ViewSet:
 
     renderer: object
     images: list[np.ndarray]
-    evaluations: float       # mean field evaluations per pixel
+    evaluations: float  # mean field evaluations per pixel
     iterations: float
     exhausted_pct: float
 
@@ -110,18 +114,21 @@ class SweepResult:
 
 def settings(quick: bool = False) -> list[Setting]:
     if quick:
-        return [Setting("default", "default"),
-                Setting("factor 0.85", "factor", {"BP_STEP_FACTOR": 0.85}),
-                Setting("cap 48", "cap", {"BP_MAX_STEPS": 48}),
-                fixed_step(0.16)]
+        return [
+            Setting("default", "default"),
+            Setting("factor 0.85", "factor", {"BP_STEP_FACTOR": 0.85}),
+            Setting("cap 48", "cap", {"BP_MAX_STEPS": 48}),
+            fixed_step(0.16),
+        ]
     out = [Setting("default", "default")]
     out += [Setting(f"factor {f:g}", "factor", {"BP_STEP_FACTOR": f}) for f in (0.45, 0.75, 0.85, 1.0)]
     out += [Setting(f"cap {c}", "cap", {"BP_MAX_STEPS": c}) for c in (32, 48, 64, 96, 192)]
     out += [Setting(f"min step {m:g}", "min_step", {"BP_MIN_STEP": m}) for m in (0.0035, 0.014, 0.028)]
-    out += [Setting("factor 0.85 cap 96", "combined", {"BP_STEP_FACTOR": 0.85, "BP_MAX_STEPS": 96}),
-            Setting("factor 0.85 min 0.014", "combined", {"BP_STEP_FACTOR": 0.85, "BP_MIN_STEP": 0.014}),
-            Setting("factor 0.3 min 0.002", "combined", {"BP_STEP_FACTOR": 0.3, "BP_MIN_STEP": 0.002,
-                                                         "BP_MAX_STEPS": 512})]
+    out += [
+        Setting("factor 0.85 cap 96", "combined", {"BP_STEP_FACTOR": 0.85, "BP_MAX_STEPS": 96}),
+        Setting("factor 0.85 min 0.014", "combined", {"BP_STEP_FACTOR": 0.85, "BP_MIN_STEP": 0.014}),
+        Setting("factor 0.3 min 0.002", "combined", {"BP_STEP_FACTOR": 0.3, "BP_MIN_STEP": 0.002, "BP_MAX_STEPS": 512}),
+    ]
     # The march's additions to the article's (docs/march.md), off one at a time, then all
     # off: the article's march.
     out += [Setting(VARIANT_LABELS[name], "variant", {name: 0}) for name in build_settings.additions()]
@@ -142,12 +149,12 @@ def render_views(defines: dict, states, warm: bool = True) -> ViewSet:
         images.append(rgb)
         evaluations.append(float(dbg.evaluations.mean()))
         iterations.append(float(dbg.iterations.mean()))
-        exhausted.append(100.0 * float(exhausted_mask(dbg.end_reason, dbg.transmittance, END.STEP_CAP,
-                                                      DEFAULT_T_HIGH).mean()))
+        exhausted.append(
+            100.0 * float(exhausted_mask(dbg.end_reason, dbg.transmittance, END.STEP_CAP, DEFAULT_T_HIGH).mean())
+        )
         if warm:
-            renderer.render(state)        # compile the plain program outside any clock
-    return ViewSet(renderer, images, float(np.mean(evaluations)), float(np.mean(iterations)),
-                   float(np.mean(exhausted)))
+            renderer.render(state)  # compile the plain program outside any clock
+    return ViewSet(renderer, images, float(np.mean(evaluations)), float(np.mean(iterations)), float(np.mean(exhausted)))
 
 
 def time_renders(renderers, states, repeats: int, show_progress: bool = True) -> list[float]:
@@ -155,7 +162,7 @@ def time_renders(renderers, states, repeats: int, show_progress: bool = True) ->
     setting in turn, so a busy spell on the machine lands on all of them alike."""
     times = [[[] for _ in states] for _ in renderers]
     passes = range(repeats)
-    for _ in (progress(passes, repeats, "sweep timing", unit="pass", stages=True) if show_progress else passes):
+    for _ in progress(passes, repeats, "sweep timing", unit="pass", stages=True) if show_progress else passes:
         for r, renderer in enumerate(renderers):
             for v, state in enumerate(states):
                 start = time.perf_counter()
@@ -173,8 +180,9 @@ def image_error(images, references) -> tuple[float, float]:
     a = np.stack(images)
     b = np.stack(references)
     psnr = float(peak_signal_noise_ratio(b, a, data_range=255)) if np.any(a != b) else float("inf")
-    ssim = float(np.mean([structural_similarity(r, i, channel_axis=2, data_range=255)
-                          for i, r in zip(images, references)]))
+    ssim = float(
+        np.mean([structural_similarity(r, i, channel_axis=2, data_range=255) for i, r in zip(images, references)])
+    )
     return psnr, ssim
 
 
@@ -211,14 +219,14 @@ def _views_on(runner, states, rows: list[Setting], repeats: int, check_reference
     """The reference, the check (if asked) and every setting as tasks on `runner`, in order."""
     tasks = [ViewsTask("reference", tuple(sorted(fixed_march(REFERENCE_STEP).items())), tuple(states), False)]
     if check_reference:
-        tasks.append(ViewsTask("reference check", tuple(sorted(fixed_march(REFERENCE_CHECK_STEP).items())),
-                               tuple(states), False))
+        tasks.append(
+            ViewsTask("reference check", tuple(sorted(fixed_march(REFERENCE_CHECK_STEP).items())), tuple(states), False)
+        )
     tasks += [ViewsTask(s.label, tuple(sorted(s.defines.items())), tuple(states), True, repeats) for s in rows]
     return iter(runner.map(views_task, tasks, desc="sweep", unit="setting"))
 
 
-def run_sweep(states, rows: list[Setting], repeats: int = 5, check_reference: bool = False,
-              runner=None) -> SweepResult:
+def run_sweep(states, rows: list[Setting], repeats: int = 5, check_reference: bool = False, runner=None) -> SweepResult:
     """Every setting over the views against the reference. runner: a parallel backend
     (parallel.py) renders each setting as a task, timed on its worker (the figures other than
     ms are the serial run's); without it, the renders run here and the timing passes go
@@ -227,14 +235,21 @@ def run_sweep(states, rows: list[Setting], repeats: int = 5, check_reference: bo
         return _run_sweep_tasks(states, rows, repeats, check_reference, runner)
     stage_line(f"sweep: the reference (uniform {REFERENCE_STEP * 1000:g} mm march), {len(states)} views")
     reference = render_views(fixed_march(REFERENCE_STEP), states, warm=False)
-    result = SweepResult(reference={"defines": fixed_march(REFERENCE_STEP), "evaluations": reference.evaluations},
-                         rows=[], images={"reference": reference.images})
+    result = SweepResult(
+        reference={"defines": fixed_march(REFERENCE_STEP), "evaluations": reference.evaluations},
+        rows=[],
+        images={"reference": reference.images},
+    )
     if check_reference:
         stage_line(f"sweep: the reference check (uniform {REFERENCE_CHECK_STEP * 1000:g} mm march)")
         check = render_views(fixed_march(REFERENCE_CHECK_STEP), states, warm=False)
         psnr, ssim = image_error(reference.images, check.images)
-        result.reference_check = {"defines": fixed_march(REFERENCE_CHECK_STEP), "evaluations": check.evaluations,
-                                  "psnr": psnr, "ssim": ssim}
+        result.reference_check = {
+            "defines": fixed_march(REFERENCE_CHECK_STEP),
+            "evaluations": check.evaluations,
+            "psnr": psnr,
+            "ssim": ssim,
+        }
     renderers = []
     for setting in progress(rows, len(rows), "sweep", unit="setting", stages=True, label=lambda s: s.label):
         views = render_views(setting.defines, states)
@@ -252,23 +267,38 @@ def run_sweep(states, rows: list[Setting], repeats: int = 5, check_reference: bo
 def _row(setting: Setting, views, reference_images) -> SweepRow:
     psnr, ssim = image_error(views.images, reference_images)
     return SweepRow(
-        label=setting.label, family=setting.family, step_factor=setting.value("BP_STEP_FACTOR"),
-        max_steps=setting.value("BP_MAX_STEPS"), min_step=setting.value("BP_MIN_STEP"),
-        fixed_step=setting.value("BP_FIXED_STEP"), evaluations=views.evaluations,
-        iterations=views.iterations, psnr=psnr, ssim=ssim, exhausted_pct=views.exhausted_pct,
-        defines=build_settings.resolve(setting.defines))
+        label=setting.label,
+        family=setting.family,
+        step_factor=setting.value("BP_STEP_FACTOR"),
+        max_steps=setting.value("BP_MAX_STEPS"),
+        min_step=setting.value("BP_MIN_STEP"),
+        fixed_step=setting.value("BP_FIXED_STEP"),
+        evaluations=views.evaluations,
+        iterations=views.iterations,
+        psnr=psnr,
+        ssim=ssim,
+        exhausted_pct=views.exhausted_pct,
+        defines=build_settings.resolve(setting.defines),
+    )
 
 
 def _run_sweep_tasks(states, rows: list[Setting], repeats: int, check_reference: bool, runner) -> SweepResult:
     figures = _views_on(runner, states, rows, repeats, check_reference)
     reference = next(figures)
-    result = SweepResult(reference={"defines": fixed_march(REFERENCE_STEP), "evaluations": reference.evaluations},
-                         rows=[], images={"reference": reference.images})
+    result = SweepResult(
+        reference={"defines": fixed_march(REFERENCE_STEP), "evaluations": reference.evaluations},
+        rows=[],
+        images={"reference": reference.images},
+    )
     if check_reference:
         check = next(figures)
         psnr, ssim = image_error(reference.images, check.images)
-        result.reference_check = {"defines": fixed_march(REFERENCE_CHECK_STEP), "evaluations": check.evaluations,
-                                  "psnr": psnr, "ssim": ssim}
+        result.reference_check = {
+            "defines": fixed_march(REFERENCE_CHECK_STEP),
+            "evaluations": check.evaluations,
+            "psnr": psnr,
+            "ssim": ssim,
+        }
     for setting, views in zip(rows, figures):
         if setting.family == "default":
             result.images["default"] = views.images
@@ -283,16 +313,30 @@ def _run_sweep_tasks(states, rows: list[Setting], repeats: int, check_reference:
 def _with_front(result: SweepResult) -> SweepResult:
     """Marks the adaptive settings on the cost/error front."""
     adaptive = [i for i, r in enumerate(result.rows) if r.family != "fixed"]
-    front = pareto_front(np.array([result.rows[i].evaluations for i in adaptive]),
-                         np.array([-result.rows[i].psnr for i in adaptive]))
+    front = pareto_front(
+        np.array([result.rows[i].evaluations for i in adaptive]), np.array([-result.rows[i].psnr for i in adaptive])
+    )
     on_front = {adaptive[i] for i in front}
     for i, row in enumerate(result.rows):
         row.on_front = i in on_front
     return result
 
 
-CSV_FIELDS = ("label", "family", "step_factor", "max_steps", "min_step", "fixed_step", "evaluations",
-              "iterations", "ms", "psnr", "ssim", "exhausted_pct", "on_front")
+CSV_FIELDS = (
+    "label",
+    "family",
+    "step_factor",
+    "max_steps",
+    "min_step",
+    "fixed_step",
+    "evaluations",
+    "iterations",
+    "ms",
+    "psnr",
+    "ssim",
+    "exhausted_pct",
+    "on_front",
+)
 
 
 def write_csv(path: Path, rows: list[SweepRow]) -> Path:

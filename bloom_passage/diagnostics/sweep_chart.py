@@ -11,7 +11,6 @@ import numpy as np
 
 from .sweep import SweepResult, SweepRow
 
-
 FAMILY_STYLE = {  # family: (colour, legend name)
     "factor": ("tab:blue", "step factor (0.60 default; it scales estimates only)"),
     "cap": ("tab:orange", "step cap (128 default)"),
@@ -22,8 +21,13 @@ FAMILY_STYLE = {  # family: (colour, legend name)
     "article": ("tab:pink", "article's march (every addition off)"),
     "fixed": ("tab:red", "uniform fixed step"),
 }
-VARIANT_MARKERS = {"BP_EXACT_BOUNDS": "v", "BP_FOG_CONE": "^", "BP_BLOOM_HEAD_BOUND": "D",
-                   "BP_CONE_THIN_GUARD": "X", "BP_COARSE_INTERIOR": "s"}
+VARIANT_MARKERS = {
+    "BP_EXACT_BOUNDS": "v",
+    "BP_FOG_CONE": "^",
+    "BP_BLOOM_HEAD_BOUND": "D",
+    "BP_CONE_THIN_GUARD": "X",
+    "BP_COARSE_INTERIOR": "s",
+}
 
 
 def _short_label(row: SweepRow) -> str:
@@ -43,10 +47,13 @@ def _place_labels(ax, points, texts, colours, fontsize=7.0):
     renderer = fig.canvas.get_renderer()
     xy = ax.transData.transform(np.asarray(points, dtype=np.float64))
     taken = [(x - 4, y - 4, x + 4, y + 4) for x, y in xy]
-    offsets = [(r * math.cos(a), r * math.sin(a)) for r in (9, 16, 24, 34, 46)
-               for a in np.radians([30, -30, 150, -150, 90, -90, 0, 180, 60, -60, 120, -120])]
+    offsets = [
+        (r * math.cos(a), r * math.sin(a))
+        for r in (9, 16, 24, 34, 46)
+        for a in np.radians([30, -30, 150, -150, 90, -90, 0, 180, 60, -60, 120, -120])
+    ]
     for (x, y), text, colour in zip(xy, texts, colours):
-        probe = fig.text(0.5, 0.5, text, fontsize=fontsize)    # measured in figure space
+        probe = fig.text(0.5, 0.5, text, fontsize=fontsize)  # measured in figure space
         bb = probe.get_window_extent(renderer)
         probe.remove()
         w, h = bb.width, bb.height
@@ -60,11 +67,19 @@ def _place_labels(ax, points, texts, colours, fontsize=7.0):
                 taken.append(box)
                 break
         dx, dy = choice
-        ax.annotate(text, ax.transData.inverted().transform((x, y)), xytext=(dx * 72 / fig.dpi, dy * 72 / fig.dpi),
-                    textcoords="offset points", fontsize=fontsize, color=colour,
-                    ha="left" if dx >= 0 else "right", va="center",
-                    arrowprops=dict(arrowstyle="-", color=colour, lw=0.5, alpha=0.6,
-                                    shrinkA=0, shrinkB=2) if math.hypot(dx, dy) > 12 else None)
+        ax.annotate(
+            text,
+            ax.transData.inverted().transform((x, y)),
+            xytext=(dx * 72 / fig.dpi, dy * 72 / fig.dpi),
+            textcoords="offset points",
+            fontsize=fontsize,
+            color=colour,
+            ha="left" if dx >= 0 else "right",
+            va="center",
+            arrowprops=dict(arrowstyle="-", color=colour, lw=0.5, alpha=0.6, shrinkA=0, shrinkB=2)
+            if math.hypot(dx, dy) > 12
+            else None,
+        )
 
 
 def plot(path: Path, result: SweepResult, title: str) -> Path:
@@ -77,10 +92,12 @@ def plot(path: Path, result: SweepResult, title: str) -> Path:
     rows = result.rows
     default = next(r for r in rows if r.family == "default")
     fig, axes = plt.subplots(2, 2, figsize=(15, 10.5))
-    panels = ((axes[0, 0], "psnr", "PSNR to reference (dB)", "all settings", False),
-              (axes[0, 1], "psnr", "PSNR to reference (dB)", "adaptive settings only (zoom), each labelled", True),
-              (axes[1, 0], "ssim", "SSIM to reference", "all settings", False),
-              (axes[1, 1], "ms", "ms per frame (median, this machine only)", "all settings", False))
+    panels = (
+        (axes[0, 0], "psnr", "PSNR to reference (dB)", "all settings", False),
+        (axes[0, 1], "psnr", "PSNR to reference (dB)", "adaptive settings only (zoom), each labelled", True),
+        (axes[1, 0], "ssim", "SSIM to reference", "all settings", False),
+        (axes[1, 1], "ms", "ms per frame (median, this machine only)", "all settings", False),
+    )
     labels_to_place = []
     for ax, key, ylabel, subtitle, zoom in panels:
         for family, (colour, name) in FAMILY_STYLE.items():
@@ -88,24 +105,69 @@ def plot(path: Path, result: SweepResult, title: str) -> Path:
             if not pts or (zoom and family == "fixed"):
                 continue
             if family == "fixed":
-                ax.plot([r.evaluations for r in pts], [getattr(r, key) for r in pts], "-s", color=colour,
-                        label=name, ms=5, alpha=0.85)
+                ax.plot(
+                    [r.evaluations for r in pts],
+                    [getattr(r, key) for r in pts],
+                    "-s",
+                    color=colour,
+                    label=name,
+                    ms=5,
+                    alpha=0.85,
+                )
             elif family == "variant":
                 for r in pts:
-                    ax.plot([r.evaluations], [getattr(r, key)], VARIANT_MARKERS.get(next(iter(r.defines), ""), "o"), color=colour,
-                            ms=7, alpha=0.9, label=r.label)
+                    ax.plot(
+                        [r.evaluations],
+                        [getattr(r, key)],
+                        VARIANT_MARKERS.get(next(iter(r.defines), ""), "o"),
+                        color=colour,
+                        ms=7,
+                        alpha=0.9,
+                        label=r.label,
+                    )
             elif family == "article":
-                ax.plot([r.evaluations for r in pts], [getattr(r, key) for r in pts], "P", color=colour, ms=10,
-                        mec="black", mew=0.6, label=name)
+                ax.plot(
+                    [r.evaluations for r in pts],
+                    [getattr(r, key) for r in pts],
+                    "P",
+                    color=colour,
+                    ms=10,
+                    mec="black",
+                    mew=0.6,
+                    label=name,
+                )
             else:
-                ax.plot([r.evaluations for r in pts], [getattr(r, key) for r in pts], "o", color=colour,
-                        label=name, ms=5, alpha=0.85)
+                ax.plot(
+                    [r.evaluations for r in pts],
+                    [getattr(r, key) for r in pts],
+                    "o",
+                    color=colour,
+                    label=name,
+                    ms=5,
+                    alpha=0.85,
+                )
         front = sorted((r for r in rows if r.on_front), key=lambda r: r.evaluations)
         if key != "ms" and front:
-            ax.plot([r.evaluations for r in front], [getattr(r, key) for r in front], "--", color="grey",
-                    lw=1, label="adaptive front", zorder=1)
-        ax.plot([default.evaluations], [getattr(default, key)], "*", color="gold", mec="black", mew=1.0, ms=20,
-                label="default (bounds in full, 128, 7 mm, every addition on)", zorder=5)
+            ax.plot(
+                [r.evaluations for r in front],
+                [getattr(r, key) for r in front],
+                "--",
+                color="grey",
+                lw=1,
+                label="adaptive front",
+                zorder=1,
+            )
+        ax.plot(
+            [default.evaluations],
+            [getattr(default, key)],
+            "*",
+            color="gold",
+            mec="black",
+            mew=1.0,
+            ms=20,
+            label="default (bounds in full, 128, 7 mm, every addition on)",
+            zorder=5,
+        )
         labelled = [r for r in rows if r.family != "default" and (not zoom or r.family != "fixed")]
         if zoom:
             labelled = [r for r in labelled if r.family != "fixed"]
@@ -128,7 +190,7 @@ def plot(path: Path, result: SweepResult, title: str) -> Path:
         if zoom:
             xs = [p[0] for p in pts]
             ys = [p[1] for p in pts]
-            ax.set_xlim(min(xs) / 1.15, max(xs) * 1.3)     # room for the rightmost labels
+            ax.set_xlim(min(xs) / 1.15, max(xs) * 1.3)  # room for the rightmost labels
             pad = 0.10 * (max(ys) - min(ys) or 1.0)
             ax.set_ylim(min(ys) - pad, max(ys) + pad)
         # Settings that land on the same point (a cap the rays never reach) share one label.
@@ -139,16 +201,22 @@ def plot(path: Path, result: SweepResult, title: str) -> Path:
                 merged[key_xy][1].append(text)
             else:
                 merged[key_xy] = (point, [text], colour)
-        labels_to_place.append((ax, [m[0] for m in merged.values()], [" = ".join(m[1]) for m in merged.values()],
-                                [m[2] for m in merged.values()]))
+        labels_to_place.append(
+            (
+                ax,
+                [m[0] for m in merged.values()],
+                [" = ".join(m[1]) for m in merged.values()],
+                [m[2] for m in merged.values()],
+            )
+        )
     handles, labels = axes[0, 0].get_legend_handles_labels()
     seen = {}
-    for h, l in zip(handles, labels):
-        seen.setdefault(l, h)
+    for handle, label in zip(handles, labels):
+        seen.setdefault(label, handle)
     fig.legend(seen.values(), seen.keys(), fontsize=9, loc="lower center", ncol=4, frameon=False)
     fig.suptitle(title, fontsize=11)
     fig.tight_layout(rect=(0.0, 0.075, 1.0, 1.0))
-    for ax, pts, texts, colours in labels_to_place:    # after the layout: placement is in pixels
+    for ax, pts, texts, colours in labels_to_place:  # after the layout: placement is in pixels
         _place_labels(ax, pts, texts, colours)
     fig.savefig(path, dpi=100)
     plt.close(fig)

@@ -28,18 +28,67 @@ Every public name of the modules is importable from here.
 from .devices import choose_device, egl_devices
 from .in_process import InProcess, TaskProgress
 from .measure import luminance_psnr, seam_psnr, transfer_seconds
-from .ray_backend import (ACTOR_RESTARTS, FORWARDED_ENV, IN_FLIGHT, PROBE_SECONDS, TASK_RETRIES, RayBackend,
-                          RayStats)
-from .ray_worker import RAY_EXTRA, RayMissing, WorkerError, import_ray, local_runtime_env, ray_available, ray_installed
-from .ray_worker import _relabelled  # noqa: F401 - the tests relabel an error as a task's
+from .ray_backend import ACTOR_RESTARTS, FORWARDED_ENV, IN_FLIGHT, PROBE_SECONDS, TASK_RETRIES, RayBackend, RayStats
+from .ray_worker import (
+    RAY_EXTRA,
+    RayMissing,
+    WorkerError,
+    _relabelled,  # noqa: F401 - the tests relabel an error as a task's
+    import_ray,
+    local_runtime_env,
+    ray_available,
+    ray_installed,
+)
 from .sequences import backend, film_frames, frames
-from .tasks import (CHUNK_FRAMES, SEAM_WARMUP, FilmFrame, RawFrame, TemporalChunk, film_frame, plan_chunks,
-                    raw_frame, temporal_chunk)
+from .tasks import (
+    CHUNK_FRAMES,
+    SEAM_WARMUP,
+    FilmFrame,
+    RawFrame,
+    TemporalChunk,
+    film_frame,
+    plan_chunks,
+    raw_frame,
+    temporal_chunk,
+)
 from .worker_state import code_digest, define_items, pipeline_for, renderer_for
 
-__all__ = ["ACTOR_RESTARTS", "CHUNK_FRAMES", "FORWARDED_ENV", "IN_FLIGHT", "PROBE_SECONDS", "RAY_EXTRA",
-           "SEAM_WARMUP", "TASK_RETRIES", "FilmFrame", "InProcess", "RawFrame", "RayBackend", "RayMissing",
-           "RayStats", "TaskProgress", "TemporalChunk", "WorkerError", "backend", "choose_device", "code_digest",
-           "define_items", "egl_devices", "film_frame", "film_frames", "frames", "import_ray", "local_runtime_env",
-           "luminance_psnr", "pipeline_for", "plan_chunks", "ray_available", "ray_installed", "raw_frame",
-           "renderer_for", "seam_psnr", "temporal_chunk", "transfer_seconds"]
+__all__ = [
+    "ACTOR_RESTARTS",
+    "CHUNK_FRAMES",
+    "FORWARDED_ENV",
+    "IN_FLIGHT",
+    "PROBE_SECONDS",
+    "RAY_EXTRA",
+    "SEAM_WARMUP",
+    "TASK_RETRIES",
+    "FilmFrame",
+    "InProcess",
+    "RawFrame",
+    "RayBackend",
+    "RayMissing",
+    "RayStats",
+    "TaskProgress",
+    "TemporalChunk",
+    "WorkerError",
+    "backend",
+    "choose_device",
+    "code_digest",
+    "define_items",
+    "egl_devices",
+    "film_frame",
+    "film_frames",
+    "frames",
+    "import_ray",
+    "local_runtime_env",
+    "luminance_psnr",
+    "pipeline_for",
+    "plan_chunks",
+    "raw_frame",
+    "ray_available",
+    "ray_installed",
+    "renderer_for",
+    "seam_psnr",
+    "temporal_chunk",
+    "transfer_seconds",
+]

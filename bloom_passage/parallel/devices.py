@@ -23,14 +23,18 @@ def egl_devices() -> list[int | None]:
     query_address = lookup(b"eglQueryDevicesEXT")
     if not query_address:
         return []
-    query = ctypes.CFUNCTYPE(ctypes.c_uint, ctypes.c_int, ctypes.POINTER(ctypes.c_void_p),
-                             ctypes.POINTER(ctypes.c_int))(query_address)
+    query = ctypes.CFUNCTYPE(
+        ctypes.c_uint, ctypes.c_int, ctypes.POINTER(ctypes.c_void_p), ctypes.POINTER(ctypes.c_int)
+    )(query_address)
     devices, found = (ctypes.c_void_p * 32)(), ctypes.c_int(0)
     if not query(32, devices, ctypes.byref(found)):
         return []
     attrib_address = lookup(b"eglQueryDeviceAttribEXT")
-    attrib = (ctypes.CFUNCTYPE(ctypes.c_uint, ctypes.c_void_p, ctypes.c_int, ctypes.POINTER(ctypes.c_ssize_t))
-              (attrib_address) if attrib_address else None)
+    attrib = (
+        ctypes.CFUNCTYPE(ctypes.c_uint, ctypes.c_void_p, ctypes.c_int, ctypes.POINTER(ctypes.c_ssize_t))(attrib_address)
+        if attrib_address
+        else None
+    )
     out = []
     for i in range(found.value):
         value = ctypes.c_ssize_t(-1)

@@ -4,7 +4,7 @@ any order (the Ray backend's). Uses progress.progress."""
 
 from __future__ import annotations
 
-from typing import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 
 from ..progress import progress
 
@@ -15,8 +15,15 @@ class InProcess:
     name = "in-process"
     workers = 1
 
-    def map(self, kernel: Callable, tasks: Iterable, *, desc: str | None = None, unit: str = "task",
-            window: int | None = None) -> Iterator:
+    def map(
+        self,
+        kernel: Callable,
+        tasks: Iterable,
+        *,
+        desc: str | None = None,
+        unit: str = "task",
+        window: int | None = None,
+    ) -> Iterator:
         """kernel(task) for each task, in order, here (window: the Ray backend's; one here)."""
         tasks = list(tasks)
         items = (kernel(task) for task in tasks)
@@ -48,7 +55,7 @@ class TaskProgress:
             next(self._iterator)
             self._count += 1
         if self._count == self._total:
-            next(self._iterator, None)        # the end: a last line or the bar closed
+            next(self._iterator, None)  # the end: a last line or the bar closed
             self._iterator = None
 
     def close(self) -> None:

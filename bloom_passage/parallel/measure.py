@@ -20,8 +20,16 @@ from .tasks import FilmFrame, TemporalChunk, film_frame, temporal_chunk
 from .worker_state import define_items
 
 
-def seam_psnr(state: FrameState, start: int, fps: float, warmup: int, *, pipeline: str = sequence.DEFAULT_PIPELINE,
-              defines=None, serial: np.ndarray | None = None) -> float:
+def seam_psnr(
+    state: FrameState,
+    start: int,
+    fps: float,
+    warmup: int,
+    *,
+    pipeline: str = sequence.DEFAULT_PIPELINE,
+    defines=None,
+    serial: np.ndarray | None = None,
+) -> float:
     """Luminance PSNR (dB) of a temporal chunk's first frame (frame `start`, after `warmup`
     frames of its own) against frame `start` of the serial flight (given, or rendered here):
     how visible the seam between two chunks is. inf when they are equal."""
@@ -36,7 +44,7 @@ def luminance_psnr(image: np.ndarray, reference: np.ndarray) -> float:
     from ..renderer import luminance
 
     error = np.mean((luminance(image) - luminance(reference)) ** 2)
-    return float("inf") if error == 0 else float(10.0 * np.log10(255.0 ** 2 / error))
+    return float("inf") if error == 0 else float(10.0 * np.log10(255.0**2 / error))
 
 
 def _echo(image: np.ndarray) -> np.ndarray:
@@ -48,7 +56,7 @@ def transfer_seconds(runner: RayBackend, width: int = 1280, height: int = 720, r
     (two transfers of width x height x 3 bytes): the per-frame cost of the seam."""
     frame = np.zeros((height, width, 3), np.uint8)
     actor = runner.actors[0]
-    runner.ray.get(actor.run.remote(_echo, frame))            # warm
+    runner.ray.get(actor.run.remote(_echo, frame))  # warm
     times = []
     for _ in range(repeats):
         began = time.perf_counter()
@@ -74,20 +82,30 @@ def main(argv=None) -> int:
     if "seam" not in args.skip:
         serial = list(sequence.frames(state, args.seam_start + 1, fps))[args.seam_start]
         for warmup in (0, 4, 8, 16, 32):
-            print(f"seam: {args.width}x{args.height}, frame {args.seam_start}, warm-up {warmup:2d}: "
-                  f"luminance PSNR {seam_psnr(state, args.seam_start, fps, warmup, serial=serial):.2f} dB", flush=True)
+            print(
+                f"seam: {args.width}x{args.height}, frame {args.seam_start}, warm-up {warmup:2d}: "
+                f"luminance PSNR {seam_psnr(state, args.seam_start, fps, warmup, serial=serial):.2f} dB",
+                flush=True,
+            )
     if "film" in args.skip and "transfer" in args.skip:
         return 0
 
     def timed(runner, name: str) -> None:
         # every worker compiles (and renders one frame) outside the clock
-        list(runner.map(film_frame, [FilmFrame(state, 0, fps, defines=define_items(sequence.film_settings().defines))]
-                        * runner.workers))
+        list(
+            runner.map(
+                film_frame,
+                [FilmFrame(state, 0, fps, defines=define_items(sequence.film_settings().defines))] * runner.workers,
+            )
+        )
         began = time.perf_counter()
         list(film_frames(runner, state, args.frames, fps))
         seconds = time.perf_counter() - began
-        print(f"film {args.width}x{args.height}, {args.frames} frames, {name}: {seconds:.1f} s "
-              f"({args.frames / seconds:.3f} frames/s)", flush=True)
+        print(
+            f"film {args.width}x{args.height}, {args.frames} frames, {name}: {seconds:.1f} s "
+            f"({args.frames / seconds:.3f} frames/s)",
+            flush=True,
+        )
 
     if "film" not in args.skip:
         timed(InProcess(), "in-process")
@@ -95,8 +113,11 @@ def main(argv=None) -> int:
         with RayBackend("auto", workers) as runner:
             if "transfer" not in args.skip and workers == 1:
                 for w, h in ((320, 180), (1280, 720), (1920, 1080)):
-                    print(f"transfer: {w}x{h} frame to a worker and back, median "
-                          f"{1000 * transfer_seconds(runner, w, h):.1f} ms", flush=True)
+                    print(
+                        f"transfer: {w}x{h} frame to a worker and back, median "
+                        f"{1000 * transfer_seconds(runner, w, h):.1f} ms",
+                        flush=True,
+                    )
             if "film" not in args.skip:
                 timed(runner, f"{workers} Ray worker(s)")
     return 0

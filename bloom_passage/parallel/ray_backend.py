@@ -14,20 +14,20 @@ from __future__ import annotations
 
 import os
 from collections import deque
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
-from typing import Callable, Iterable, Iterator
 
 from .in_process import TaskProgress
 from .ray_worker import WorkerError, _cause, _relabelled, _Worker, import_ray, local_runtime_env
 from .worker_state import code_digest
 
-IN_FLIGHT = 2            # tasks queued per actor: one rendering, one waiting (hides the result's transfer)
-TASK_RETRIES = 3         # times a task is submitted again after its worker died, before the run fails
-ACTOR_RESTARTS = 2       # Ray restarts a dead actor this often (max_restarts) before it is gone
+IN_FLIGHT = 2  # tasks queued per actor: one rendering, one waiting (hides the result's transfer)
+TASK_RETRIES = 3  # times a task is submitted again after its worker died, before the run fails
+ACTOR_RESTARTS = 2  # Ray restarts a dead actor this often (max_restarts) before it is gone
 # Environment a worker takes from the driver: the shader folder and the cache location must be
 # the driver's, or its frames would not be (the shaders are checked anyway: code_digest).
 FORWARDED_ENV = ("BLOOM_PASSAGE_SHADER_DIR", "BLOOM_PASSAGE_CACHE", "LP_NUM_THREADS")
-PROBE_SECONDS = 5.0      # how long a cluster's address may take to answer before --ray gives up
+PROBE_SECONDS = 5.0  # how long a cluster's address may take to answer before --ray gives up
 
 
 def _label(task, index: int) -> str:
@@ -38,8 +38,8 @@ def _label(task, index: int) -> str:
 class RayStats:
     submitted: int = 0
     retried: int = 0
-    retried_tasks: list = field(default_factory=list)    # indices submitted again (a worker died)
-    max_buffered: int = 0          # most results held at once, done or in flight, not yet handed on
+    retried_tasks: list = field(default_factory=list)  # indices submitted again (a worker died)
+    max_buffered: int = 0  # most results held at once, done or in flight, not yet handed on
     workers: list = field(default_factory=list)
 
 
@@ -52,8 +52,15 @@ class RayBackend:
 
     name = "ray"
 
-    def __init__(self, address: str = "auto", workers: int | None = None, *, window: int | None = None,
-                 env: dict | None = None, num_cpus: float = 1.0):
+    def __init__(
+        self,
+        address: str = "auto",
+        workers: int | None = None,
+        *,
+        window: int | None = None,
+        env: dict | None = None,
+        num_cpus: float = 1.0,
+    ):
         self.ray = import_ray()
         self._started = False
         if not self.ray.is_initialized():
@@ -82,8 +89,9 @@ class RayBackend:
         # The runtime_env puts this copy of the package first on the workers' path: on this
         # machine the workers import it even from a checkout; elsewhere the path is absent and
         # the installed package is used (code_digest checks it is the same).
-        options = dict(logging_level=logging.WARNING, include_dashboard=False, log_to_driver=True,
-                       runtime_env=local_runtime_env())
+        options = dict(
+            logging_level=logging.WARNING, include_dashboard=False, log_to_driver=True, runtime_env=local_runtime_env()
+        )
         if address == "auto":
             try:
                 ray.init(address="auto", **options)
@@ -94,8 +102,9 @@ class RayBackend:
             try:
                 ray.init(address=address, **options)
             except (ConnectionError, ValueError, RuntimeError) as exc:
-                raise WorkerError(f"--ray {address}: cannot reach a Ray cluster there ({str(exc).splitlines()[0]})") \
-                    from None
+                raise WorkerError(
+                    f"--ray {address}: cannot reach a Ray cluster there ({str(exc).splitlines()[0]})"
+                ) from None
         self._started = True
 
     def _spawn(self, rank: int):
@@ -119,9 +128,11 @@ class RayBackend:
                 cause = _cause(exc)
                 raise _relabelled(cause, f"worker {rank}") from None
             if info["digest"] != expected:
-                raise WorkerError(f"worker {rank} on {info['host']} has other shaders or code than this machine "
-                                  f"(digest {info['digest']} against {expected}): install the same bloom-passage "
-                                  "there")
+                raise WorkerError(
+                    f"worker {rank} on {info['host']} has other shaders or code than this machine "
+                    f"(digest {info['digest']} against {expected}): install the same bloom-passage "
+                    "there"
+                )
             self.stats.workers.append(info)
 
     def describe(self) -> str:
@@ -129,19 +140,26 @@ class RayBackend:
         gl = sorted({w["gl"] for w in self.stats.workers})
         return f"{self.workers} Ray worker(s) on {', '.join(hosts)} ({'; '.join(gl)})"
 
-    def map(self, kernel: Callable, tasks: Iterable, *, desc: str | None = None, unit: str = "task",
-            window: int | None = None) -> Iterator:
+    def map(
+        self,
+        kernel: Callable,
+        tasks: Iterable,
+        *,
+        desc: str | None = None,
+        unit: str = "task",
+        window: int | None = None,
+    ) -> Iterator:
         """kernel(task) for each task, in task order, computed on the actors. At most
         `window` (default self.window) results are submitted and not yet handed on: the
         reorder buffer's bound. The progress (desc) counts tasks as they finish, in any order."""
         ray = self.ray
         window = max(1, window or self.window)
         tasks = list(tasks)
-        pending = deque(range(len(tasks)))        # not yet submitted (or to submit again)
+        pending = deque(range(len(tasks)))  # not yet submitted (or to submit again)
         tries = [0] * len(tasks)
-        running: dict = {}                        # future -> (index, actor)
+        running: dict = {}  # future -> (index, actor)
         load = {id(a): 0 for a in self.actors}
-        done: dict[int, object] = {}              # the reorder buffer
+        done: dict[int, object] = {}  # the reorder buffer
         next_out = 0
         finished = 0
         bar = TaskProgress(len(tasks), desc, unit)
@@ -169,17 +187,22 @@ class RayBackend:
                         result = ray.get(future)
                     except ray.exceptions.RayTaskError as exc:
                         raise _relabelled(_cause(exc), _label(tasks[index], index)) from None
-                    except (ray.exceptions.RayActorError, ray.exceptions.WorkerCrashedError,
-                            ray.exceptions.ObjectLostError) as exc:
+                    except (
+                        ray.exceptions.RayActorError,
+                        ray.exceptions.WorkerCrashedError,
+                        ray.exceptions.ObjectLostError,
+                    ) as exc:
                         tries[index] += 1
                         if tries[index] > TASK_RETRIES:
-                            raise WorkerError(f"{_label(tasks[index], index)}: its worker died {tries[index]} times "
-                                              f"({type(exc).__name__})") from None
+                            raise WorkerError(
+                                f"{_label(tasks[index], index)}: its worker died {tries[index]} times "
+                                f"({type(exc).__name__})"
+                            ) from None
                         self.stats.retried += 1
                         self.stats.retried_tasks.append(index)
                         pending.appendleft(index)
                         continue
-                    if index >= next_out and index not in done:      # once, whatever was retried
+                    if index >= next_out and index not in done:  # once, whatever was retried
                         done[index] = result
                         finished += 1
                         bar.update(finished)
@@ -228,5 +251,6 @@ def _probe(address: str) -> None:
     try:
         socket.create_connection((host.strip("[]"), int(port)), timeout=PROBE_SECONDS).close()
     except (OSError, ValueError) as exc:
-        raise WorkerError(f"--ray {address}: no Ray cluster answers there ({getattr(exc, 'strerror', None) or exc})") \
-            from None
+        raise WorkerError(
+            f"--ray {address}: no Ray cluster answers there ({getattr(exc, 'strerror', None) or exc})"
+        ) from None

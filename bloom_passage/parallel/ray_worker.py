@@ -9,7 +9,7 @@ Uses devices (the worker's EGL device), worker_state (code_digest) and gl.render
 from __future__ import annotations
 
 import os
-from typing import Callable
+from collections.abc import Callable
 
 from .devices import choose_device, egl_devices
 from .worker_state import PACKAGE_DIR, code_digest
@@ -71,7 +71,7 @@ class _Worker:
         ids = ray.get_gpu_ids()
         self.device = choose_device(rank, ids, egl_devices())
         if self.device is not None:
-            os.environ["GLCONTEXT_DEVICE_INDEX"] = str(self.device)     # glcontext's EGL device_index
+            os.environ["GLCONTEXT_DEVICE_INDEX"] = str(self.device)  # glcontext's EGL device_index
 
     def hello(self) -> dict:
         """Who this worker is; makes its GL context (an error here is the worker's, one line)."""
@@ -79,8 +79,13 @@ class _Worker:
 
         from ..gl import renderer_string
 
-        return {"pid": os.getpid(), "host": socket.gethostname(), "device": self.device,
-                "gl": renderer_string(), "digest": code_digest()}
+        return {
+            "pid": os.getpid(),
+            "host": socket.gethostname(),
+            "device": self.device,
+            "gl": renderer_string(),
+            "digest": code_digest(),
+        }
 
     def run(self, kernel: Callable, task):
         return kernel(task)

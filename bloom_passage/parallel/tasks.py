@@ -9,6 +9,7 @@ process's compiled Renderer and Pipeline)."""
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -18,8 +19,8 @@ from .. import sequence
 from ..state import FrameState
 from .worker_state import pipeline_for, renderer_for
 
-SEAM_WARMUP = 16         # frames a temporal chunk flies before its first frame (sequence.WARMUP_FRAMES)
-CHUNK_FRAMES = 48        # at most this many frames per temporal chunk (16 warm-up frames: 1/3 extra work)
+SEAM_WARMUP = 16  # frames a temporal chunk flies before its first frame (sequence.WARMUP_FRAMES)
+CHUNK_FRAMES = 48  # at most this many frames per temporal chunk (16 warm-up frames: 1/3 extra work)
 
 
 @dataclass(frozen=True)
@@ -40,8 +41,15 @@ class FilmFrame:
 
 
 def film_frame(task: FilmFrame) -> np.ndarray:
-    return sequence.film_frame(renderer_for(task.defines), task.state, task.k, task.fps, instants=task.instants,
-                               supersample=task.supersample, shutter_angle=task.shutter_angle)
+    return sequence.film_frame(
+        renderer_for(task.defines),
+        task.state,
+        task.k,
+        task.fps,
+        instants=task.instants,
+        supersample=task.supersample,
+        shutter_angle=task.shutter_angle,
+    )
 
 
 @dataclass(frozen=True)
@@ -95,13 +103,16 @@ def temporal_chunk(task: TemporalChunk) -> np.ndarray:
     return np.stack(out)
 
 
-def plan_chunks(count: int, workers: int, warmup: int = SEAM_WARMUP,
-                chunk_frames: int = CHUNK_FRAMES) -> list[tuple[int, int, int]]:
+def plan_chunks(
+    count: int, workers: int, warmup: int = SEAM_WARMUP, chunk_frames: int = CHUNK_FRAMES
+) -> list[tuple[int, int, int]]:
     """(start, count, warmup) of contiguous chunks covering frames 0..count-1: at least one
     per worker (when there are frames enough), none longer than chunk_frames, as even as
     possible; a chunk warms min(warmup, start) frames (chunk 0 none: it is the serial run's)."""
     if count < 1 or workers < 1 or chunk_frames < 1:
-        raise ValueError(f"plan_chunks needs count, workers and chunk_frames >= 1, got {count}, {workers}, {chunk_frames}")
+        raise ValueError(
+            f"plan_chunks needs count, workers and chunk_frames >= 1, got {count}, {workers}, {chunk_frames}"
+        )
     chunks = min(count, max(workers, math.ceil(count / chunk_frames)))
     edges = [round(i * count / chunks) for i in range(chunks + 1)]
-    return [(a, b - a, min(warmup, a)) for a, b in zip(edges, edges[1:])]
+    return [(a, b - a, min(warmup, a)) for a, b in itertools.pairwise(edges)]

@@ -12,7 +12,7 @@ import functools
 import hashlib
 from pathlib import Path
 
-PACKAGE_DIR = Path(__file__).resolve().parent.parent     # bloom_passage/: its Python files are in the digest
+PACKAGE_DIR = Path(__file__).resolve().parent.parent  # bloom_passage/: its Python files are in the digest
 
 
 def define_items(defines) -> tuple:
@@ -44,8 +44,9 @@ def pipeline_for(name: str, defines=None, shutter_angle: float | None = None):
     """This process's Pipeline of that name and defines (its history reset by the caller)."""
     from ..pipeline import DEFAULT_SHUTTER_ANGLE
 
-    return _pipeline(name, define_items(defines),
-                     DEFAULT_SHUTTER_ANGLE if shutter_angle is None else float(shutter_angle))
+    return _pipeline(
+        name, define_items(defines), DEFAULT_SHUTTER_ANGLE if shutter_angle is None else float(shutter_angle)
+    )
 
 
 def code_digest() -> str:

@@ -27,14 +27,50 @@ Every public name of the modules is importable from here.
 
 from .command import register, run_serve
 from .handler import CONTENT_TYPES, LOG_LINE_LENGTH, MAX_TARGET_LENGTH, NO_CACHE, BloomRequestHandler
-from .listener import (HEADER_TIMEOUT_SECONDS, IDLE_TIMEOUT_SECONDS, MAX_CONNECTIONS, BloomServer, address_family,
-                       make_server)
-from .live_reload import (EVENTS_PATH, KEEPALIVE_SECONDS, LIVE_RELOAD_HEADER, MAX_EVENT_STREAMS, POLL_SECONDS,
-                          FolderWatcher, write_events)
+from .listener import (
+    HEADER_TIMEOUT_SECONDS,
+    IDLE_TIMEOUT_SECONDS,
+    MAX_CONNECTIONS,
+    BloomServer,
+    address_family,
+    make_server,
+)
+from .live_reload import (
+    EVENTS_PATH,
+    KEEPALIVE_SECONDS,
+    LIVE_RELOAD_HEADER,
+    MAX_EVENT_STREAMS,
+    POLL_SECONDS,
+    FolderWatcher,
+    write_events,
+)
 from .request_checks import LOOPBACK_NAMES, SHADER_PREFIX, RefusedPath, host_is_allowed, request_path, resolve_request
 
-__all__ = ["CONTENT_TYPES", "EVENTS_PATH", "HEADER_TIMEOUT_SECONDS", "IDLE_TIMEOUT_SECONDS", "KEEPALIVE_SECONDS",
-           "LIVE_RELOAD_HEADER", "LOG_LINE_LENGTH", "LOOPBACK_NAMES", "MAX_CONNECTIONS", "MAX_EVENT_STREAMS",
-           "MAX_TARGET_LENGTH", "NO_CACHE", "POLL_SECONDS", "SHADER_PREFIX", "BloomRequestHandler", "BloomServer",
-           "FolderWatcher", "RefusedPath", "address_family", "host_is_allowed", "make_server", "register",
-           "request_path", "resolve_request", "run_serve", "write_events"]
+__all__ = [
+    "CONTENT_TYPES",
+    "EVENTS_PATH",
+    "HEADER_TIMEOUT_SECONDS",
+    "IDLE_TIMEOUT_SECONDS",
+    "KEEPALIVE_SECONDS",
+    "LIVE_RELOAD_HEADER",
+    "LOG_LINE_LENGTH",
+    "LOOPBACK_NAMES",
+    "MAX_CONNECTIONS",
+    "MAX_EVENT_STREAMS",
+    "MAX_TARGET_LENGTH",
+    "NO_CACHE",
+    "POLL_SECONDS",
+    "SHADER_PREFIX",
+    "BloomRequestHandler",
+    "BloomServer",
+    "FolderWatcher",
+    "RefusedPath",
+    "address_family",
+    "host_is_allowed",
+    "make_server",
+    "register",
+    "request_path",
+    "resolve_request",
+    "run_serve",
+    "write_events",
+]

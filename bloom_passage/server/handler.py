@@ -33,8 +33,8 @@ CONTENT_TYPES = {
     ".svg": "image/svg+xml",
 }
 NO_CACHE = "no-store, no-cache, must-revalidate, max-age=0"
-MAX_TARGET_LENGTH = 8192     # bytes of request target; longer is 414 (browsers send far less)
-LOG_LINE_LENGTH = 200        # a --verbose log line quotes at most this much of a request
+MAX_TARGET_LENGTH = 8192  # bytes of request target; longer is 414 (browsers send far less)
+LOG_LINE_LENGTH = 200  # a --verbose log line quotes at most this much of a request
 
 
 class _DeadlineReader(io.RawIOBase):
@@ -44,7 +44,7 @@ class _DeadlineReader(io.RawIOBase):
     def __init__(self, sock: socket.socket, idle_timeout: float):
         self._sock = sock
         self._idle = idle_timeout
-        self.deadline: float | None = None      # time.monotonic() by which the reads must end
+        self.deadline: float | None = None  # time.monotonic() by which the reads must end
 
     def readable(self) -> bool:
         return True
@@ -65,7 +65,7 @@ class BloomRequestHandler(BaseHTTPRequestHandler):
     protocol_version = "HTTP/1.1"
 
     def setup(self):
-        self.timeout = self.server.idle_timeout     # StreamRequestHandler sets it on the socket
+        self.timeout = self.server.idle_timeout  # StreamRequestHandler sets it on the socket
         super().setup()
         self._reader = _DeadlineReader(self.connection, self.server.idle_timeout)
         self.rfile = io.BufferedReader(self._reader)
@@ -83,15 +83,18 @@ class BloomRequestHandler(BaseHTTPRequestHandler):
         if not super().parse_request():
             return False
         self._reader.deadline = None
-        self.connection.settimeout(self.server.idle_timeout)   # the answer's writes: the idle timeout again
+        self.connection.settimeout(self.server.idle_timeout)  # the answer's writes: the idle timeout again
         if len(self.path) > MAX_TARGET_LENGTH:
-            self.close_connection = True        # one log line (send_error would add a second)
-            self._send_text(HTTPStatus.REQUEST_URI_TOO_LONG, f"the request target is over "
-                            f"{MAX_TARGET_LENGTH} bytes", self.command == "HEAD")
+            self.close_connection = True  # one log line (send_error would add a second)
+            self._send_text(
+                HTTPStatus.REQUEST_URI_TOO_LONG,
+                f"the request target is over {MAX_TARGET_LENGTH} bytes",
+                self.command == "HEAD",
+            )
             return False
         return True
 
-    def log_message(self, format, *args):  # noqa: A002 - http.server API
+    def log_message(self, format, *args):
         if self.server.verbose:
             text = (format % args).replace("\n", " ")
             if len(text) > LOG_LINE_LENGTH:
@@ -108,7 +111,7 @@ class BloomRequestHandler(BaseHTTPRequestHandler):
         self.send_header("Expires", "0")
         self.send_header("X-Content-Type-Options", "nosniff")
         if self.server.watcher is not None:
-            self.send_header(LIVE_RELOAD_HEADER, EVENTS_PATH)   # the page opens the stream only then
+            self.send_header(LIVE_RELOAD_HEADER, EVENTS_PATH)  # the page opens the stream only then
         self.end_headers()
 
     def _send_text(self, status: HTTPStatus, text: str, head: bool) -> None:
@@ -121,8 +124,11 @@ class BloomRequestHandler(BaseHTTPRequestHandler):
         host = self.headers.get("Host")
         if not host_is_allowed(host, self.server.host_names):
             # DNS rebinding: a page on evil.example whose name now points here.
-            self._send_text(HTTPStatus.FORBIDDEN, f"this server answers only to loopback names and IP "
-                                                  f"addresses, not Host {host!r}", head)
+            self._send_text(
+                HTTPStatus.FORBIDDEN,
+                f"this server answers only to loopback names and IP addresses, not Host {host!r}",
+                head,
+            )
             return
         if self.path.split("?", 1)[0] == EVENTS_PATH:
             self._stream_events(head)
@@ -157,8 +163,9 @@ class BloomRequestHandler(BaseHTTPRequestHandler):
             self._send_event_headers()
             return
         if not self.server.event_streams.acquire(blocking=False):
-            self._send_text(HTTPStatus.SERVICE_UNAVAILABLE,
-                            f"more than {MAX_EVENT_STREAMS} pages hold live-reload streams", head)
+            self._send_text(
+                HTTPStatus.SERVICE_UNAVAILABLE, f"more than {MAX_EVENT_STREAMS} pages hold live-reload streams", head
+            )
             return
         try:
             self._send_event_headers()
@@ -174,8 +181,8 @@ class BloomRequestHandler(BaseHTTPRequestHandler):
         self.end_headers()
         self.close_connection = True
 
-    def do_GET(self):  # noqa: N802 - http.server API
+    def do_GET(self):
         self._serve(head=False)
 
-    def do_HEAD(self):  # noqa: N802 - http.server API
+    def do_HEAD(self):
         self._serve(head=True)

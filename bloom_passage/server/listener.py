@@ -25,17 +25,18 @@ from .live_reload import MAX_EVENT_STREAMS, FolderWatcher
 
 IDLE_TIMEOUT_SECONDS = 10.0  # a connection silent this long is closed (a browser reconnects)
 HEADER_TIMEOUT_SECONDS = 10.0  # a request line and headers not all in by then: closed (slowloris)
-MAX_CONNECTIONS = 128        # handler threads at once; 3000 idle sockets once cost 3003 threads
+MAX_CONNECTIONS = 128  # handler threads at once; 3000 idle sockets once cost 3003 threads
 
 
 def address_family(host: str, port: int) -> socket.AddressFamily:
     """IPv4 where the host has an IPv4 address (localhost stays 127.0.0.1), else IPv6
     (::1, ::, a v6-only name)."""
     try:
-        families = {info[0] for info in socket.getaddrinfo(host, port, type=socket.SOCK_STREAM,
-                                                            flags=socket.AI_PASSIVE)}
+        families = {
+            info[0] for info in socket.getaddrinfo(host, port, type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)
+        }
     except (socket.gaierror, UnicodeError):
-        return socket.AF_INET                      # binding reports the real problem
+        return socket.AF_INET  # binding reports the real problem
     if socket.AF_INET in families or socket.AF_INET6 not in families:
         return socket.AF_INET
     return socket.AF_INET6
@@ -43,12 +44,20 @@ def address_family(host: str, port: int) -> socket.AddressFamily:
 
 class BloomServer(ThreadingHTTPServer):
     daemon_threads = True
-    request_queue_size = 256          # 200 simultaneous connections must not be refused
+    request_queue_size = 256  # 200 simultaneous connections must not be refused
     allow_reuse_address = True
 
-    def __init__(self, address, web_root: Path, shader_root: Path, live_reload: bool = True,
-                 verbose: bool = False, idle_timeout: float = IDLE_TIMEOUT_SECONDS,
-                 header_timeout: float = HEADER_TIMEOUT_SECONDS, max_connections: int = MAX_CONNECTIONS):
+    def __init__(
+        self,
+        address,
+        web_root: Path,
+        shader_root: Path,
+        live_reload: bool = True,
+        verbose: bool = False,
+        idle_timeout: float = IDLE_TIMEOUT_SECONDS,
+        header_timeout: float = HEADER_TIMEOUT_SECONDS,
+        max_connections: int = MAX_CONNECTIONS,
+    ):
         self.web_root = Path(web_root)
         self.shader_root = Path(shader_root)
         self.verbose = verbose
@@ -59,7 +68,7 @@ class BloomServer(ThreadingHTTPServer):
         self.host_names = (str(address[0]).strip("[]").lower(),)
         self.event_streams = threading.BoundedSemaphore(MAX_EVENT_STREAMS)
         self._slots = threading.BoundedSemaphore(max_connections)
-        self._slot_holders: set = set()          # requests that hold a slot
+        self._slot_holders: set = set()  # requests that hold a slot
         self._slot_lock = threading.Lock()
         self._closing = threading.Event()
         super().__init__(address, BloomRequestHandler)
@@ -136,10 +145,22 @@ class BloomServer(ThreadingHTTPServer):
         super().server_close()
 
 
-def make_server(host: str = "127.0.0.1", port: int = 8000, web_root: Path | None = None,
-                shader_root: Path | None = None, live_reload: bool = True,
-                verbose: bool = False, **limits) -> BloomServer:
+def make_server(
+    host: str = "127.0.0.1",
+    port: int = 8000,
+    web_root: Path | None = None,
+    shader_root: Path | None = None,
+    live_reload: bool = True,
+    verbose: bool = False,
+    **limits,
+) -> BloomServer:
     """A bound server (not yet serving); port 0 picks a free port (see .url). limits:
     idle_timeout, header_timeout, max_connections (BloomServer)."""
-    return BloomServer((host, port), web_root or web_dir(), shader_root or shader_dir(),
-                       live_reload=live_reload, verbose=verbose, **limits)
+    return BloomServer(
+        (host, port),
+        web_root or web_dir(),
+        shader_root or shader_dir(),
+        live_reload=live_reload,
+        verbose=verbose,
+        **limits,
+    )

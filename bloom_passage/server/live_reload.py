@@ -15,9 +15,9 @@ from pathlib import Path
 
 EVENTS_PATH = "/__bloom/events"
 LIVE_RELOAD_HEADER = "X-Bloom-Live-Reload"
-POLL_SECONDS = 0.25          # a saved file shows in the page within about this
-KEEPALIVE_SECONDS = 15.0     # SSE comment so idle proxies and the browser keep the stream
-MAX_EVENT_STREAMS = 32       # open pages with live reload; each holds one connection
+POLL_SECONDS = 0.25  # a saved file shows in the page within about this
+KEEPALIVE_SECONDS = 15.0  # SSE comment so idle proxies and the browser keep the stream
+MAX_EVENT_STREAMS = 32  # open pages with live reload; each holds one connection
 
 
 class FolderWatcher:
@@ -42,10 +42,10 @@ class FolderWatcher:
                     stat = path.stat()
                     prints[str(path.relative_to(folder))] = (stat.st_mtime_ns, stat.st_size)
             except OSError:
-                continue                               # removed while we looked
+                continue  # removed while we looked
         return prints
 
-    def start(self) -> "FolderWatcher":
+    def start(self) -> FolderWatcher:
         self._thread.start()
         return self
 
@@ -64,8 +64,7 @@ class FolderWatcher:
                 current = self._fingerprint(folder)
                 previous = self._fingerprints[name]
                 if current != previous:
-                    changed = sorted(k for k in current.keys() | previous.keys()
-                                     if current.get(k) != previous.get(k))
+                    changed = sorted(k for k in current.keys() | previous.keys() if current.get(k) != previous.get(k))
                     self._fingerprints[name] = current
                     with self._condition:
                         self.version += 1
@@ -98,4 +97,4 @@ def write_events(wfile, watcher: FolderWatcher) -> None:
                 wfile.write(b": keep-alive\n\n")
             wfile.flush()
     except OSError:
-        pass            # the page went away, or stopped reading for the idle timeout
+        pass  # the page went away, or stopped reading for the idle timeout

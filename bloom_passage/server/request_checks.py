@@ -25,8 +25,8 @@ def host_is_allowed(header: str | None, extra_names: tuple[str, ...] = ()) -> bo
     if header is None:
         return True
     text = header.strip().lower()
-    if text.startswith("["):                                  # [v6]:port
-        name = text[1:text.find("]")] if "]" in text else ""
+    if text.startswith("["):  # [v6]:port
+        name = text[1 : text.find("]")] if "]" in text else ""
     elif text.count(":") == 1:
         name = text.rsplit(":", 1)[0]
     else:
@@ -74,15 +74,15 @@ def resolve_request(target: str, web_root: Path, shader_root: Path) -> Path | No
     if any(segment in ("..", ".") for segment in segments):
         raise RefusedPath("dot segment in path")
     if decoded.startswith(SHADER_PREFIX):
-        root, relative = shader_root, decoded[len(SHADER_PREFIX):]
+        root, relative = shader_root, decoded[len(SHADER_PREFIX) :]
     else:
         root, relative = web_root, decoded[1:]
     if relative == "" and root is web_root:
         relative = "index.html"
     if relative == "" or relative.endswith("/"):
-        return None                                   # no directory listings
+        return None  # no directory listings
     if any(segment.startswith(".") for segment in relative.split("/")):
-        return None                                   # no dotfiles (.git, editor swap files)
+        return None  # no dotfiles (.git, editor swap files)
     try:
         root = root.resolve()
         candidate = (root / relative).resolve()
@@ -91,5 +91,5 @@ def resolve_request(target: str, web_root: Path, shader_root: Path) -> Path | No
         if not candidate.is_file():
             return None
     except OSError:
-        return None              # a name the OS cannot open (ENAMETOOLONG, ELOOP, EACCES): no such file
+        return None  # a name the OS cannot open (ENAMETOOLONG, ELOOP, EACCES): no such file
     return candidate

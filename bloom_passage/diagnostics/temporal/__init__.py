@@ -3,13 +3,50 @@
 methods and their stacks (methods), the still camera (still), the chart and strip
 (pictures); their public names are importable from here."""
 
-from .methods import (ARTICLE_POP_PCT, ARTICLE_SPEED, ARTICLE_STILL_POP_PCT, DEFAULT_WARMUP, METHODS, SLOW_SPEED,
-                      FilmConvergence, Method, MethodRow, TemporalResult, evaluations_per_pixel, film_convergence,
-                      film_stack, luminance_stack, march_defines, method_stack, run_methods)
+from .methods import (
+    ARTICLE_POP_PCT,
+    ARTICLE_SPEED,
+    ARTICLE_STILL_POP_PCT,
+    DEFAULT_WARMUP,
+    METHODS,
+    SLOW_SPEED,
+    FilmConvergence,
+    Method,
+    MethodRow,
+    TemporalResult,
+    evaluations_per_pixel,
+    film_convergence,
+    film_stack,
+    luminance_stack,
+    march_defines,
+    method_stack,
+    run_methods,
+)
 from .pictures import chart, strip
 from .still import StillResult, converged_reference, jitter_mean, run_still
 
-__all__ = ["ARTICLE_POP_PCT", "ARTICLE_SPEED", "ARTICLE_STILL_POP_PCT", "DEFAULT_WARMUP", "METHODS", "SLOW_SPEED",
-           "FilmConvergence", "Method", "MethodRow", "StillResult", "TemporalResult", "chart", "converged_reference",
-           "evaluations_per_pixel", "film_convergence", "film_stack", "jitter_mean", "luminance_stack",
-           "march_defines", "method_stack", "run_methods", "run_still", "strip"]
+__all__ = [
+    "ARTICLE_POP_PCT",
+    "ARTICLE_SPEED",
+    "ARTICLE_STILL_POP_PCT",
+    "DEFAULT_WARMUP",
+    "METHODS",
+    "SLOW_SPEED",
+    "FilmConvergence",
+    "Method",
+    "MethodRow",
+    "StillResult",
+    "TemporalResult",
+    "chart",
+    "converged_reference",
+    "evaluations_per_pixel",
+    "film_convergence",
+    "film_stack",
+    "jitter_mean",
+    "luminance_stack",
+    "march_defines",
+    "method_stack",
+    "run_methods",
+    "run_still",
+    "strip",
+]

@@ -22,20 +22,20 @@ from ...settings import article_march, value
 from ...state import DEFAULT_SPEED
 from ..metrics import compare_with_film, flicker_metrics
 
-ARTICLE_SPEED = DEFAULT_SPEED     # the article's flight speed is the page's (manifest constants)
-SLOW_SPEED = 0.35            # the article's "slower camera" fallback
-DEFAULT_WARMUP = sequence.WARMUP_FRAMES      # frames of flight before the measured ones
-ARTICLE_POP_PCT = 4.22       # 765x595, speed 0.82, dt 1/60
+ARTICLE_SPEED = DEFAULT_SPEED  # the article's flight speed is the page's (manifest constants)
+SLOW_SPEED = 0.35  # the article's "slower camera" fallback
+DEFAULT_WARMUP = sequence.WARMUP_FRAMES  # frames of flight before the measured ones
+ARTICLE_POP_PCT = 4.22  # 765x595, speed 0.82, dt 1/60
 ARTICLE_STILL_POP_PCT = 0.03
 
 
 @dataclass(frozen=True)
 class Method:
     label: str
-    pipeline: str                    # "film", or a pipeline of the manifest
+    pipeline: str  # "film", or a pipeline of the manifest
     defines: dict = field(default_factory=dict)
-    speed: float | None = None       # None: the state's speed
-    article: bool = False            # the article's march: every addition of settings.glsl off
+    speed: float | None = None  # None: the state's speed
+    article: bool = False  # the article's march: every addition of settings.glsl off
 
     def build_defines(self) -> dict:
         """The method's defines (the article's march read from settings.glsl when it is run)."""
@@ -60,20 +60,40 @@ METHODS = (
 )
 
 
-def _film_key(state, frames: int, fps: float, instants: int, supersample: int, shutter_angle: float,
-              defines: dict) -> str:
+def _film_key(
+    state, frames: int, fps: float, instants: int, supersample: int, shutter_angle: float, defines: dict
+) -> str:
 
     _, fragment = assemble_program("render", defines)
-    payload = json.dumps({"shader": hashlib.sha256(fragment.text.encode()).hexdigest(), "state": repr(state),
-                          "frames": frames, "fps": fps, "instants": instants, "supersample": supersample,
-                          "offsets": sequence.film_offsets(instants).round(9).tolist(),
-                          "shutter": shutter_angle}, sort_keys=True)
+    payload = json.dumps(
+        {
+            "shader": hashlib.sha256(fragment.text.encode()).hexdigest(),
+            "state": repr(state),
+            "frames": frames,
+            "fps": fps,
+            "instants": instants,
+            "supersample": supersample,
+            "offsets": sequence.film_offsets(instants).round(9).tolist(),
+            "shutter": shutter_angle,
+        },
+        sort_keys=True,
+    )
     return hashlib.sha256(payload.encode()).hexdigest()[:24]
 
 
-def film_stack(state, frames: int, fps: float, *, instants: int = sequence.FILM_INSTANTS,
-               supersample: int = sequence.FILM_SUPERSAMPLE, shutter_angle: float = sequence.FILM_SHUTTER_ANGLE,
-               defines=None, cache: bool = True, desc: str = "film", runner=None) -> np.ndarray:
+def film_stack(
+    state,
+    frames: int,
+    fps: float,
+    *,
+    instants: int = sequence.FILM_INSTANTS,
+    supersample: int = sequence.FILM_SUPERSAMPLE,
+    shutter_angle: float = sequence.FILM_SHUTTER_ANGLE,
+    defines=None,
+    cache: bool = True,
+    desc: str = "film",
+    runner=None,
+) -> np.ndarray:
     """(frames, H, W, 3) uint8 film of the flight from `state` (sequence.film_frames, with the
     film's settings: the prefilter off), cached on disk by the shader text and every input
     (bloom_passage.cache); runner: a parallel backend (parallel.py) renders it, a task per
@@ -90,8 +110,15 @@ def film_stack(state, frames: int, fps: float, *, instants: int = sequence.FILM_
     return cached("film", key, render, shape=(frames, state.height, state.width, 3), dtype=np.uint8, enabled=cache)
 
 
-def method_stack(method: Method, state, frames: int, fps: float, warmup: int = DEFAULT_WARMUP,
-                 shutter_angle: float = sequence.FILM_SHUTTER_ANGLE, extra_defines=None) -> tuple[np.ndarray, float]:
+def method_stack(
+    method: Method,
+    state,
+    frames: int,
+    fps: float,
+    warmup: int = DEFAULT_WARMUP,
+    shutter_angle: float = sequence.FILM_SHUTTER_ANGLE,
+    extra_defines=None,
+) -> tuple[np.ndarray, float]:
     """(frames, H, W, 3) uint8 and the median ms per measured frame of a pipeline's sequence."""
 
     defines = {**(extra_defines or {}), **method.build_defines()}
@@ -175,8 +202,8 @@ class TemporalResult:
     warmup: int
     film: sequence.FilmSettings
     convergence: FilmConvergence | None = None
-    stacks: dict = field(default_factory=dict, repr=False)         # label -> (F, H, W, 3)
-    excess_maps: dict = field(default_factory=dict, repr=False)    # label -> (H, W)
+    stacks: dict = field(default_factory=dict, repr=False)  # label -> (F, H, W, 3)
+    excess_maps: dict = field(default_factory=dict, repr=False)  # label -> (H, W)
 
     def row(self, label: str) -> MethodRow:
         return next(r for r in self.rows if r.label == label)
@@ -190,10 +217,22 @@ def luminance_stack(stack: np.ndarray) -> np.ndarray:
     return np.stack([luminance(f) for f in stack])
 
 
-def run_methods(state, frames: int, fps: float, methods=METHODS, *, warmup: int = DEFAULT_WARMUP,
-                instants: int = sequence.FILM_INSTANTS, supersample: int = sequence.FILM_SUPERSAMPLE,
-                shutter_angle: float = sequence.FILM_SHUTTER_ANGLE, defines=None, cache: bool = True,
-                cost: bool = True, convergence: bool = False, runner=None) -> TemporalResult:
+def run_methods(
+    state,
+    frames: int,
+    fps: float,
+    methods=METHODS,
+    *,
+    warmup: int = DEFAULT_WARMUP,
+    instants: int = sequence.FILM_INSTANTS,
+    supersample: int = sequence.FILM_SUPERSAMPLE,
+    shutter_angle: float = sequence.FILM_SHUTTER_ANGLE,
+    defines=None,
+    cache: bool = True,
+    cost: bool = True,
+    convergence: bool = False,
+    runner=None,
+) -> TemporalResult:
     """Every method against the film; runner: a parallel backend for the film and its
     convergence frame (tasks; the pipelines' own sequences render here, timed)."""
     defines = dict(defines or {})
@@ -204,10 +243,18 @@ def run_methods(state, frames: int, fps: float, methods=METHODS, *, warmup: int 
     def film_for(speed: float) -> np.ndarray:
         if speed not in films:
             # The film is the raw march (no prefilter: a film integrates the point samples).
-            films[speed] = film_stack(replace(state, speed=speed), frames, fps, instants=instants,
-                                      supersample=supersample, shutter_angle=shutter_angle,
-                                      defines={**defines, "BP_PREFILTER": 0}, cache=cache,
-                                      desc=f"film at {speed:g} m/s", runner=runner)
+            films[speed] = film_stack(
+                replace(state, speed=speed),
+                frames,
+                fps,
+                instants=instants,
+                supersample=supersample,
+                shutter_angle=shutter_angle,
+                defines={**defines, "BP_PREFILTER": 0},
+                cache=cache,
+                desc=f"film at {speed:g} m/s",
+                runner=runner,
+            )
         return films[speed]
 
     for method in methods:
@@ -233,24 +280,58 @@ def run_methods(state, frames: int, fps: float, methods=METHODS, *, warmup: int 
             # per displayed pixel: an upsampled march draws one pixel in N^2 each frame
             evaluations = marches[key] / rays_per_pixel_inverse({**defines, **method.build_defines()}, method.pipeline)
         result.stacks[method.label] = stack
-        rows.append(MethodRow(
-            method.label, method.pipeline, method.build_defines(), speed, pops,
-            comparison.excess_pct if comparison else None, comparison.psnr_mean if comparison else None,
-            comparison.psnr_worst if comparison else None, comparison.ssim_mean if comparison else None,
-            comparison.ssim_worst if comparison else None, evaluations, ms))
+        rows.append(
+            MethodRow(
+                method.label,
+                method.pipeline,
+                method.build_defines(),
+                speed,
+                pops,
+                comparison.excess_pct if comparison else None,
+                comparison.psnr_mean if comparison else None,
+                comparison.psnr_worst if comparison else None,
+                comparison.ssim_mean if comparison else None,
+                comparison.ssim_worst if comparison else None,
+                evaluations,
+                ms,
+            )
+        )
     result.rows = rows
     if convergence:
         frame = frames // 2
-        result.convergence = FilmConvergence(frame, 2 * instants, 2 * supersample, film_convergence(
-            state, fps, frame, instants=instants, supersample=supersample, shutter_angle=shutter_angle,
-            defines=defines, cache=cache, film=film_for(state.speed)[frame], runner=runner))
+        result.convergence = FilmConvergence(
+            frame,
+            2 * instants,
+            2 * supersample,
+            film_convergence(
+                state,
+                fps,
+                frame,
+                instants=instants,
+                supersample=supersample,
+                shutter_angle=shutter_angle,
+                defines=defines,
+                cache=cache,
+                film=film_for(state.speed)[frame],
+                runner=runner,
+            ),
+        )
     return result
 
 
-def film_convergence(state, fps: float, frame: int, *, instants: int = sequence.FILM_INSTANTS,
-                     supersample: int = sequence.FILM_SUPERSAMPLE,
-                     shutter_angle: float = sequence.FILM_SHUTTER_ANGLE, defines=None,
-                     cache: bool = True, film: np.ndarray | None = None, runner=None) -> float:
+def film_convergence(
+    state,
+    fps: float,
+    frame: int,
+    *,
+    instants: int = sequence.FILM_INSTANTS,
+    supersample: int = sequence.FILM_SUPERSAMPLE,
+    shutter_angle: float = sequence.FILM_SHUTTER_ANGLE,
+    defines=None,
+    cache: bool = True,
+    film: np.ndarray | None = None,
+    runner=None,
+) -> float:
     """Luminance PSNR (dB) between frame `frame` of the film (given, or rendered) and the
     same frame with twice the instants and twice the samples per axis: how far the film is
     from its own limit."""
@@ -258,19 +339,37 @@ def film_convergence(state, fps: float, frame: int, *, instants: int = sequence.
 
     defines = {**dict(defines or {}), "BP_PREFILTER": 0}
     if film is None:
-        film = film_stack(state, frame + 1, fps, instants=instants, supersample=supersample,
-                          shutter_angle=shutter_angle, defines=defines, cache=cache, runner=runner)[frame]
+        film = film_stack(
+            state,
+            frame + 1,
+            fps,
+            instants=instants,
+            supersample=supersample,
+            shutter_angle=shutter_angle,
+            defines=defines,
+            cache=cache,
+            runner=runner,
+        )[frame]
     key = _film_key(state, frame, fps, 2 * instants, 2 * supersample, shutter_angle, defines)
 
     def render_doubled() -> np.ndarray:
         if runner is not None:
-            task = parallel.FilmFrame(state, frame, fps, 2 * instants, 2 * supersample, shutter_angle,
-                                      tuple(sorted(defines.items())))
+            task = parallel.FilmFrame(
+                state, frame, fps, 2 * instants, 2 * supersample, shutter_angle, tuple(sorted(defines.items()))
+            )
             return next(iter(runner.map(parallel.film_frame, [task])))
-        return sequence.film_frame(Renderer(defines=defines), state, frame, fps, instants=2 * instants,
-                                   supersample=2 * supersample, shutter_angle=shutter_angle)
+        return sequence.film_frame(
+            Renderer(defines=defines),
+            state,
+            frame,
+            fps,
+            instants=2 * instants,
+            supersample=2 * supersample,
+            shutter_angle=shutter_angle,
+        )
 
-    doubled = cached("film", f"{key}-doubled", render_doubled, shape=(state.height, state.width, 3),
-                     dtype=np.uint8, enabled=cache)
+    doubled = cached(
+        "film", f"{key}-doubled", render_doubled, shape=(state.height, state.width, 3), dtype=np.uint8, enabled=cache
+    )
     lum = luminance_stack(np.stack([film, doubled]))
     return float(peak_signal_noise_ratio(lum[1], lum[0], data_range=255))

@@ -12,6 +12,7 @@ from ...renderer import luminance
 from ..common import overlay
 from .methods import TemporalResult
 
+
 def chart(path: Path, result: TemporalResult, title: str) -> Path:
     """Left: PSNR to the film against excess pops, a point per method. Right: the same PSNR
     against the cost, field evaluations per displayed pixel (machine-independent; the
@@ -26,15 +27,27 @@ def chart(path: Path, result: TemporalResult, title: str) -> Path:
     for row in result.rows:
         if row.excess_pct is None:
             continue
-        marker = ("*" if row.label == "default" else "D" if row.label == "article's march"
-                  else "s" if row.pipeline == "raw" else "o")
+        marker = (
+            "*"
+            if row.label == "default"
+            else "D"
+            if row.label == "article's march"
+            else "s"
+            if row.pipeline == "raw"
+            else "o"
+        )
         size = 16 if marker == "*" else 9
         ax.plot([row.excess_pct], [row.psnr_mean], marker, ms=size, mec="black", label=row.label)
         ax.annotate(row.label, (row.excess_pct, row.psnr_mean), xytext=(7, 5), textcoords="offset points", fontsize=8)
         if row.evaluations is not None:
             cost.plot([row.evaluations], [row.psnr_mean], marker, ms=size, mec="black")
-            cost.annotate(f"{row.label} ({row.excess_pct:.2f}%)", (row.evaluations, row.psnr_mean), xytext=(7, 5),
-                          textcoords="offset points", fontsize=8)
+            cost.annotate(
+                f"{row.label} ({row.excess_pct:.2f}%)",
+                (row.evaluations, row.psnr_mean),
+                xytext=(7, 5),
+                textcoords="offset points",
+                fontsize=8,
+            )
     ax.set_xlabel("excess pops against the film (% of pixel-frame triples)")
     ax.set_ylabel("luminance PSNR to the film (dB, mean over frames)")
     ax.set_xlim(left=0)
@@ -62,6 +75,6 @@ def strip(result: TemporalResult, labels=("film", "raw", "default"), frame: int 
         lum = luminance(result.stacks[label][frame])
         bottom.append(overlay(lum, result.excess_maps.get(label, np.zeros_like(lum)) * 4.0))
     gap_v = np.full((top[0].shape[0], 2, 3), 255, np.uint8)
-    rows = [np.concatenate(sum(([img, gap_v] for img in images), [])[:-1], axis=1) for images in (top, bottom)]
+    rows = [np.concatenate([part for img in images for part in (img, gap_v)][:-1], axis=1) for images in (top, bottom)]
     gap_h = np.full((2, rows[0].shape[1], 3), 255, np.uint8)
     return np.concatenate([rows[0], gap_h, rows[1]], axis=0)

@@ -18,17 +18,18 @@ from ..metrics import flicker_metrics
 from ..sweep import fixed_march
 from .methods import Method, _film_key, luminance_stack, method_stack
 
+
 @dataclass
 class StillResult:
-    psnr: list[float]              # accumulated frame k (1-based) against the converged reference
-    single_frame_psnr: float       # one raw frame (no jitter) against the same reference
-    march_ceiling_psnr: float      # the flight's adaptive march over the same jitter positions, no history
+    psnr: list[float]  # accumulated frame k (1-based) against the converged reference
+    single_frame_psnr: float  # one raw frame (no jitter) against the same reference
+    march_ceiling_psnr: float  # the flight's adaptive march over the same jitter positions, no history
     reference: dict
     width: int
     height: int
     z: float
     seed: int
-    pop_pct: float                 # popPct of the held camera with the wind still blowing
+    pop_pct: float  # popPct of the held camera with the wind still blowing
 
 
 def jitter_mean(state, frames: int, defines: dict) -> np.ndarray:
@@ -51,19 +52,28 @@ def converged_reference(state, frames: int = STILL_FRAMES, step: float = 0.005, 
 
     defines = {**fixed_march(step), "BP_PREFILTER": 0}
     key = hashlib.sha256(f"{_film_key(state, frames, 0.0, 0, 0, 0.0, defines)}-still".encode()).hexdigest()[:24]
-    return cached("still", key, lambda: jitter_mean(state, frames, defines), shape=(state.height, state.width, 3),
-                  dtype=np.float64, enabled=cache)
+    return cached(
+        "still",
+        key,
+        lambda: jitter_mean(state, frames, defines),
+        shape=(state.height, state.width, 3),
+        dtype=np.float64,
+        enabled=cache,
+    )
 
 
-def run_still(state, frames: int = STILL_FRAMES, defines=None, cache: bool = True,
-              flicker_frames: int = 24) -> StillResult:
+def run_still(
+    state, frames: int = STILL_FRAMES, defines=None, cache: bool = True, flicker_frames: int = 24
+) -> StillResult:
     from skimage.metrics import peak_signal_noise_ratio
 
     held = replace(state, speed=0.0)
     reference = converged_reference(held, frames, cache=cache)
     pipeline = Pipeline("temporal", defines)
-    psnr = [float(peak_signal_noise_ratio(reference, image.astype(np.float64), data_range=255))
-            for image in progress(still_frames(pipeline, held, frames), frames, "still")]
+    psnr = [
+        float(peak_signal_noise_ratio(reference, image.astype(np.float64), data_range=255))
+        for image in progress(still_frames(pipeline, held, frames), frames, "still")
+    ]
     single = Renderer(defines=defines).render(held).astype(np.float64)
     # What a perfect accumulation of the flight's adaptive march could reach: its mean over
     # the same sub-pixel positions (the film's march, integrated over the pixel) against the
@@ -71,7 +81,14 @@ def run_still(state, frames: int = STILL_FRAMES, defines=None, cache: bool = Tru
     ceiling = jitter_mean(held, frames, {**dict(defines or {}), "BP_PREFILTER": 0, "BP_TAA_HELD_STEP": 1.0})
     # The still camera's popPct: camera held, wind blowing (the article's 0.03%), after warm-up.
     stack, _ = method_stack(Method("default", "temporal", dict(defines or {})), held, flicker_frames, 60.0)
-    return StillResult(psnr, float(peak_signal_noise_ratio(reference, single, data_range=255)),
-                       float(peak_signal_noise_ratio(reference, ceiling, data_range=255)),
-                       {"step": 0.005, "jitter_frames": frames}, state.width, state.height, state.z, state.seed,
-                       flicker_metrics(luminance_stack(stack)).pop_pct)
+    return StillResult(
+        psnr,
+        float(peak_signal_noise_ratio(reference, single, data_range=255)),
+        float(peak_signal_noise_ratio(reference, ceiling, data_range=255)),
+        {"step": 0.005, "jitter_frames": frames},
+        state.width,
+        state.height,
+        state.z,
+        state.seed,
+        flicker_metrics(luminance_stack(stack)).pop_pct,
+    )
