@@ -157,3 +157,37 @@ def test_pareto_front():
     error = np.array([5, 2, 6, 1, 9])
     # (15, 6) is beaten by (10, 5); every other point is best at its cost.
     assert pareto_front(cost, error).tolist() == [4, 0, 1, 3]
+
+
+def test_flip_is_zero_for_identical_frames_and_grows_with_the_difference():
+    from bloom_passage.diagnostics.metrics import flip_figures
+
+    rng = np.random.default_rng(5)
+    frame = rng.integers(0, 256, (H, W, 3), dtype=np.uint8)
+    assert flip_figures(frame, frame).mean == 0.0
+    errors = []
+    for noise in (4, 16, 64):
+        noisy = np.clip(frame.astype(int) + rng.integers(-noise, noise + 1, frame.shape), 0, 255).astype(np.uint8)
+        errors.append(flip_figures(frame, noisy).mean)
+    assert 0.0 < errors[0] < errors[1] < errors[2] < 1.0
+    black, white = np.zeros((H, W, 3), np.uint8), np.full((H, W, 3), 255, np.uint8)
+    assert flip_figures(black, white).mean > 0.9  # the largest difference there is
+
+
+def test_flip_of_a_moved_edge_sits_on_the_edge_and_its_percentile_sees_it():
+    # A white half-plane moved by two columns: the error is on those columns only, so the
+    # mean is small and the 95th percentile (the two columns are 5% of the 40) is not.
+    from bloom_passage.diagnostics.metrics import flip_figures, flip_map
+
+    a = np.zeros((H, W, 3), np.uint8)
+    a[:, :20] = 255
+    b = np.zeros_like(a)
+    b[:, :22] = 255
+    error = flip_map(a, b)
+    columns = error.mean(axis=0)
+    assert columns[20:22].min() > 0.5 and columns[:15].max() < 0.05 and columns[28:].max() < 0.05
+    figures = flip_figures(np.stack([a, a]), np.stack([a, b]))
+    assert figures.per_frame[0] == 0.0 < figures.per_frame[1]
+    assert figures.percentile > 3 * figures.mean
+    with pytest.raises(ValueError, match="one shape"):
+        flip_figures(a, b[:, :10])

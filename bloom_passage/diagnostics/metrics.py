@@ -220,3 +220,41 @@ def compare_with_film(sequence: np.ndarray, film: np.ndarray, threshold: float =
     )
     ssim = np.array([structural_similarity(f, s, data_range=255) for f, s in zip(film, sequence)])
     return FilmComparison(100.0 * float(excess.mean()), excess.mean(axis=0), psnr, ssim)
+
+
+# ---------------------------------------------------------------------------- perceptual error (FLIP)
+# NVIDIA's FLIP (flip-evaluator): the per-pixel error a viewer would see flipping between two
+# images, 0 (identical) to 1, at FLIP's default 67 pixels per degree (a 0.7 m wide 4K screen
+# seen from 0.7 m). LDR: the frames are sRGB display values, as the page shows them.
+FLIP_PERCENTILE = 95.0  # the high percentile reported beside the mean (wgpu gates on one)
+
+
+def flip_map(reference: np.ndarray, test: np.ndarray) -> np.ndarray:
+    """(H, W) float32 FLIP error of an 8-bit RGB frame against its reference (0..1)."""
+    import flip_evaluator
+
+    reference, test = np.asarray(reference), np.asarray(test)
+    if reference.shape != test.shape or reference.ndim != 3 or reference.shape[2] != 3:
+        raise ValueError(f"FLIP needs two RGB frames of one shape, got {reference.shape} and {test.shape}")
+    error, _, _ = flip_evaluator.evaluate(
+        (reference.astype(np.float32) / 255.0), (test.astype(np.float32) / 255.0), "LDR", applyMagma=False
+    )
+    return np.asarray(error, dtype=np.float32).reshape(reference.shape[:2])
+
+
+@dataclass
+class FlipFigures:
+    mean: float  # mean FLIP over every pixel of every frame
+    percentile: float  # FLIP_PERCENTILE-th percentile over the same pixels
+    per_frame: np.ndarray  # (F,) each frame's mean
+
+
+def flip_figures(reference: np.ndarray, test: np.ndarray, percentile: float = FLIP_PERCENTILE) -> FlipFigures:
+    """FLIP of an (F, H, W, 3) 8-bit stack against its reference stack (or of one frame)."""
+    reference, test = np.asarray(reference), np.asarray(test)
+    if reference.ndim == 3:
+        reference, test = reference[None], test[None]
+    if reference.shape != test.shape:
+        raise ValueError(f"FLIP needs two stacks of one shape, got {reference.shape} and {test.shape}")
+    maps = np.stack([flip_map(r, t) for r, t in zip(reference, test)])
+    return FlipFigures(float(maps.mean()), float(np.percentile(maps, percentile)), maps.mean(axis=(1, 2)))
