@@ -30,7 +30,7 @@ from .cliutil import (
     state_from_args,
     warmup_from_args,
 )
-from .commands import botany, budget, flicker, steps, sweep, temporal
+from .commands import botany, budget, check, flicker, steps, sweep, temporal
 from .gl import GLUnavailable
 from .images import save_png
 from .progress import progress
@@ -38,7 +38,7 @@ from .renderer import Renderer
 from .resources import ShaderFolderError
 
 # Subcommands that live in their own modules; each has register(subparsers) and sets `func`.
-MODULE_COMMANDS = (server, video, flicker, temporal, steps, budget, sweep, botany)
+MODULE_COMMANDS = (server, video, flicker, temporal, steps, budget, sweep, botany, check)
 DEFAULT_OUT = "frame.png"
 
 

@@ -27,6 +27,15 @@ def _locate(name: str) -> Path:
     raise ShaderFolderError(f"bloom_passage: cannot find the '{name}' folder next to {_PACKAGE}")
 
 
+def packaged_file(name: str) -> Path:
+    """A file the package ships from the repository's top (check.toml): inside the package
+    in a wheel, at the top in a checkout."""
+    for candidate in (_PACKAGE / name, _PACKAGE.parent / name):
+        if candidate.is_file():
+            return candidate
+    raise ShaderFolderError(f"bloom_passage: cannot find '{name}' next to {_PACKAGE}")
+
+
 def shader_dir() -> Path:
     """The GLSL folder; BLOOM_PASSAGE_SHADER_DIR points it at a working copy to try edits."""
     override = os.environ.get("BLOOM_PASSAGE_SHADER_DIR")

@@ -30,6 +30,7 @@ CORE = {
     "cache",
     "query",
     "parallel",
+    "trees",
 }
 # The CLI's top, what no layer below imports (commands/: a diagnostic's subcommand a module).
 COMMANDS = {"cli", "video", "server", "__main__", "chromium", "commands"}
@@ -74,8 +75,12 @@ def _imports() -> dict[str, set[str]]:
     return found
 
 
+# The measurements' layer: the diagnostics, and the render gate built on them (check/).
+DIAGNOSTICS = {"diagnostics", "check"}
+
+
 def _layer(name: str) -> str:
-    if name.split(".")[0] == "diagnostics":
+    if name.split(".")[0] in DIAGNOSTICS:
         return "diagnostics"
     if name.split(".")[0] in CORE:
         return "core"

@@ -28,7 +28,6 @@ import shutil
 import statistics
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -47,6 +46,7 @@ from bloom_passage.diagnostics import budget
 from bloom_passage.gl import renderer_string
 from bloom_passage.renderer import Renderer
 from bloom_passage.state import DEFAULT_SPEED, FrameState
+from bloom_passage.trees import commit_tree
 
 POSITIONS = (0.0, 6.0, 15.0, 31.0, 52.0, 77.0)
 
@@ -216,18 +216,12 @@ class _Worker:
 
 
 def _commit_tree(commit: str, parser) -> tuple[str, Path]:
-    found = subprocess.run(
-        ["git", "-C", str(ROOT), "rev-parse", "--verify", "--quiet", f"{commit}^{{commit}}"],
-        capture_output=True,
-        text=True,
-    )
-    if found.returncode != 0:
-        parser.error(f"--baseline: {commit!r} is not a commit of {ROOT}")
-    sha = found.stdout.strip()
-    folder = Path(tempfile.mkdtemp(prefix=f"bloom-baseline-{sha[:7]}-"))
-    archive = subprocess.run(["git", "-C", str(ROOT), "archive", "--format=tar", sha], capture_output=True, check=True)
-    subprocess.run(["tar", "-x", "-C", str(folder)], input=archive.stdout, check=True)
-    return sha, folder
+    """COMMIT's whole tree beside this one (bloom_passage.trees.commit_tree); a bad ref is
+    the parser's one-line error."""
+    try:
+        return commit_tree(commit, ROOT)
+    except ValueError as exc:
+        parser.error(str(exc))
 
 
 def _describe_this_tree() -> str:
