@@ -1,11 +1,15 @@
 """The documents hold what they claim, without pinning their prose: README stays a short
 user's guide that holds the two commands, every command in README and docs/*.md still
 parses, every "SPEC §n" cited in the repository resolves to a section of docs/design.md,
-every relative link and image exists, and the figures a short run can reproduce are the
-ones their commands print (issue 9 item 18). The longer tables (the dt sweep, steps, sweep,
-benchmark, temporal) were re-run by hand with the command above each; timings are one
-machine's only."""
+every relative link and image exists, every file named exists, no document cites a
+tracker's number, one figure stands for each fact where that can be checked (a table gives
+each quantity once, README's speed table one run of each tool as "now", the test tiers one
+collection), and the figures a short run can reproduce are the ones their commands print.
+The longer tables (the dt sweep, steps, sweep, benchmark, temporal) were re-run by hand with
+the command above each; timings are one machine's only."""
 
+import fnmatch
+import os
 import re
 import shlex
 from pathlib import Path
@@ -17,13 +21,15 @@ from bloom_passage.settings import resolve
 
 ROOT = Path(__file__).resolve().parent.parent
 README_PATH = ROOT / "README.md"
+CHANGELOG_PATH = ROOT / "CHANGELOG.md"
 DESIGN_PATH = ROOT / "docs" / "design.md"
-DOCUMENTS = [README_PATH, *sorted((ROOT / "docs").glob("*.md"))]
+TESTING_PATH = ROOT / "docs" / "testing.md"
+DOCUMENTS = [README_PATH, CHANGELOG_PATH, *sorted((ROOT / "docs").glob("*.md"))]
 TEXTS = {path: path.read_text(encoding="utf-8") for path in DOCUMENTS}
 README = TEXTS[README_PATH]
 ARTICLE = re.search(r'ARTICLE="([^"]+)"', "\n".join(TEXTS.values())).group(1)
 
-README_MAX_LINES = 300  # issue 18: a user's guide, the notebook lives in docs/
+README_MAX_LINES = 300  # a user's guide: the topics live in docs/, the history in CHANGELOG.md
 SETUP = "python3 -m venv .venv && . .venv/bin/activate && pip install -e '.[test]'"
 DEMO = "bloom-passage serve"
 TESTS = "python -m pytest -q"
@@ -87,8 +93,8 @@ def test_readme_is_a_short_guide():
 
 
 def test_readme_holds_the_two_commands():
-    """One install that serves both (issue 20 item 11: a venv, and the test command must not
-    replace the demo's install), the demo, and the test command .ci/run runs."""
+    """One install that serves both (a venv, and the test command must not replace the
+    demo's install), the demo, and the test command .ci/run runs."""
     lines = _shell_lines(README)
     for command in (SETUP, DEMO, TESTS):
         assert command in lines, command
@@ -115,16 +121,23 @@ SPEC_CITATION = re.compile(r"SPEC (§\d+(?:\.\d+)?(?:\s*(?:[-–,]|and)\s*§\d+(
 SOURCES = ("bloom_passage", "shaders", "web", "tests", "tools", "docs", ".ci")
 
 
-def _cited_sections() -> dict[str, set[str]]:
-    cited: dict[str, set[str]] = {}
-    paths = [README_PATH] + [p for folder in SOURCES for p in (ROOT / folder).rglob("*") if p.is_file()]
+def _source_texts(folders=SOURCES, files=("README.md",), skip_self=True):
+    """(path, text) of every UTF-8 text file in `folders` and of the top-level `files`."""
+    paths = [ROOT / name for name in files] + [
+        p for folder in folders for p in (ROOT / folder).rglob("*") if p.is_file()
+    ]
     for path in paths:
-        if path == Path(__file__).resolve() or path.suffix in (".png", ".gif", ".npy", ".pyc"):
+        if (skip_self and path == Path(__file__).resolve()) or path.suffix in (".png", ".gif", ".npy", ".pyc"):
             continue
         try:
-            text = path.read_text(encoding="utf-8")
+            yield path, path.read_text(encoding="utf-8")
         except UnicodeDecodeError:
             continue
+
+
+def _cited_sections() -> dict[str, set[str]]:
+    cited: dict[str, set[str]] = {}
+    for path, text in _source_texts():
         for match in SPEC_CITATION.finditer(text):
             for number in re.findall(r"§(\d+(?:\.\d+)?)", match.group(1)):
                 cited.setdefault(number, set()).add(str(path.relative_to(ROOT)))
@@ -251,3 +264,158 @@ def test_every_path_named_exists(document):
     named = set(REPO_PATH.findall(TEXTS[document]))
     missing = sorted(p for p in named if not (any(ROOT.glob(p)) if "*" in p else (ROOT / p).exists()))
     assert not missing, f"{document.name} names {missing}"
+
+
+# Names that are not this repository's files: the article's own shader files, which
+# docs/design.md §0 names as what this repository split by job.
+NOT_OURS = {"quad.vert", "flower-model.glsl"}
+# A file named in backticks without its folder, or with part of its path: `server.py`,
+# `render.frag`, `diagnostics/sweep.py`, `test_settings*.py`. (REPO_PATH's names, which
+# start at a top folder, are checked from the root above.)
+FILE_NAME = re.compile(r"`((?:[\w*-][\w.*-]*/)*[\w*-][\w.*-]*\.(?:py|glsl|frag|vert|js|mjs|md|json))`")
+SKIPPED_FOLDERS = {".git", ".venv", "__pycache__", "node_modules", "test-artifacts", "build", "dist"}
+
+
+def _repository_files() -> list[str]:
+    """Every file of the working tree, as a path from the root (environments and caches left out)."""
+    found = []
+    for folder, subfolders, names in os.walk(ROOT):
+        subfolders[:] = [s for s in subfolders if s not in SKIPPED_FOLDERS and not s.endswith(".egg-info")]
+        found += [str((Path(folder) / name).relative_to(ROOT)) for name in names]
+    return found
+
+
+def _names_a_file(name: str, files: list[str]) -> bool:
+    """`name` is a file's name (`server.py`) or the end of its path (`server/handler.py`),
+    with shell wildcards allowed."""
+    return any(fnmatch.fnmatchcase(path, name) or fnmatch.fnmatchcase(path, f"*/{name}") for path in files)
+
+
+@pytest.mark.parametrize("document", DOCUMENTS, ids=lambda p: str(p.relative_to(ROOT)))
+def test_every_file_named_without_its_folder_exists(document):
+    """A bare `name.py` in the prose is a file somewhere in the repository: `server.py`,
+    after server.py became the server/ package, is a stale pointer."""
+    files = _repository_files()
+    prose = re.sub(r"```.*?```", "", TEXTS[document], flags=re.S)
+    named = {name for name in FILE_NAME.findall(prose) if not REPO_PATH.fullmatch(f"`{name}`")} - NOT_OURS
+    missing = sorted(name for name in named if not _names_a_file(name, files))
+    assert not missing, f"{document.name} names files that are nowhere in the repository: {missing}"
+
+
+# A tracker's number ("issue" and a number) points at a thread a reader of the repository
+# cannot see: say what the thing is, or name the commit. The same pattern as
+# `grep -rniE "issue[ -]?[0-9]" bloom_passage shaders web tests docs tools .ci README.md`.
+TRACKER_NUMBER = re.compile(r"issue[ -]?[0-9]", re.I)
+TRACKER_FILES = ("README.md", "CHANGELOG.md", "LICENSE", "pyproject.toml")
+
+
+def test_no_tracker_numbers():
+    hits = [
+        f"{path.relative_to(ROOT)}:{number}: {line.strip()[:100]}"
+        for path, text in _source_texts(files=TRACKER_FILES, skip_self=False)
+        for number, line in enumerate(text.splitlines(), 1)
+        if TRACKER_NUMBER.search(line)
+    ]
+    assert not hits, "tracker numbers a reader cannot follow:\n" + "\n".join(hits)
+
+
+def _tables(text: str) -> list[list[list[str]]]:
+    """Each Markdown table of a document (a header row, then a separator row), as its rows of
+    cells: the header first, the separator left out. Code blocks are not tables."""
+    tables, block = [], []
+    for line in re.sub(r"```.*?```", "", text, flags=re.S).splitlines() + [""]:
+        if line.startswith("|"):
+            block.append([cell.strip() for cell in re.split(r"(?<!\\)\|", line.strip())[1:-1]])
+            continue
+        if len(block) > 1 and all(re.fullmatch(r":?-+:?", cell) for cell in block[1]):
+            tables.append([block[0], *block[2:]])
+        block = []
+    return tables
+
+
+def _label(cell: str) -> str:
+    return cell.strip("* ")
+
+
+@pytest.mark.parametrize("document", DOCUMENTS, ids=lambda p: str(p.relative_to(ROOT)))
+def test_each_table_gives_a_quantity_once(document):
+    """A table's rows are its quantities and its columns its cases: two rows of one label, or
+    two columns of one heading, would give one quantity twice."""
+    repeated = []
+    for table in _tables(TEXTS[document]):
+        header, labels = table[0], [_label(row[0]) for row in table[1:] if row and _label(row[0])]
+        repeated += [f"row {label!r}" for label in sorted(set(labels)) if labels.count(label) > 1]
+        repeated += [f"column {h!r}" for h in sorted(set(header)) if h and header.count(h) > 1]
+    assert not repeated, f"{document.name}: {repeated}"
+
+
+def _speed_table() -> list[list[str]]:
+    section = re.search(r"^## Speed\n(.*?)(?=^## )", README, re.S | re.M)
+    assert section, "README.md has no ## Speed section"
+    tables = _tables(section.group(1))
+    assert tables, "README's Speed section has no table"
+    return tables[0]
+
+
+# What a row of README's speed table was measured with: a tool of tools/, or the page's bench.
+SPEED_TOOL = re.compile(r"tools/\w+\.py|\?bench=1")
+
+
+def test_speed_table_shows_one_run_of_each_tool_as_now():
+    """README's speed table gives today's figures from one run of each tool: a second run of
+    the same tool (the raw frame against another earlier commit) gives its ratio, not a second
+    "now" figure for the same frame. Each row names its command whole, or is "the same run"
+    as the row above it."""
+    header, *rows = _speed_table()
+    now, command = header.index("now"), header.index("command")
+    runs: dict[str, set[str]] = {}
+    previous = None
+    for row in rows:
+        run = previous if row[command].startswith("the same run") else row[command]
+        tools = SPEED_TOOL.findall(run or "")
+        assert len(tools) == 1, f"speed row {row[0]!r}: its command must name one tool whole, not {run!r}"
+        if re.search(r"\d", row[now]):
+            runs.setdefault(tools[0], set()).add(run)
+        previous = run
+    twice = {tool: sorted(commands) for tool, commands in runs.items() if len(commands) > 1}
+    assert not twice, f"README's speed table shows two runs of one tool as now: {twice}"
+
+
+def _tier_counts() -> dict[str, int]:
+    """The tests each tier of docs/testing.md's tier table holds, by its command."""
+    for header, *rows in _tables(TEXTS[TESTING_PATH]):
+        if "tests" in header:
+            column = header.index("tests")
+            return {row[0].strip("`"): int(row[column].replace(",", "")) for row in rows}
+    raise AssertionError("docs/testing.md has no tier table with a 'tests' column")
+
+
+def test_the_tiers_counts_are_one_collection():
+    """The tiers partition the suite (`-m slow` and `-m "not slow"`), so counts of one
+    collection add up; counts from two runs, written side by side, need not."""
+    counts = _tier_counts()
+    whole, fast, slow = counts[TESTS], counts[f'{TESTS} -m "not slow"'], counts[f"{TESTS} -m slow"]
+    assert fast + slow == whole, f"docs/testing.md: {fast:,} + {slow:,} tests is not the {whole:,} of the whole suite"
+    elsewhere = {
+        f"{path.name}: {m.group(0)}"
+        for path, text in TEXTS.items()
+        if path != CHANGELOG_PATH
+        for m in re.finditer(r"\b(\d{1,3}(?:,\d{3})+) tests\b", text)
+        if int(m.group(1).replace(",", "")) != whole
+    }
+    assert not elsewhere, f"a count of the suite other than the tier table's {whole:,}: {sorted(elsewhere)}"
+
+
+# A short commit hash: seven or more hex digits, with a digit and a letter among them.
+COMMIT = re.compile(r"\b(?=[0-9a-f]*[0-9])(?=[0-9a-f]*[a-f])[0-9a-f]{7,40}\b")
+
+
+@pytest.mark.parametrize(
+    "document", [d for d in DOCUMENTS if d != CHANGELOG_PATH], ids=lambda p: str(p.relative_to(ROOT))
+)
+def test_no_section_is_a_commits(document):
+    """A reference's sections are today's: a heading that names a commit ("In detail (...)")
+    holds that commit's figures, which belong in CHANGELOG.md."""
+    headings = re.findall(r"^#{1,6} (.+)$", re.sub(r"```.*?```", "", TEXTS[document], flags=re.S), re.M)
+    dated = [h for h in headings if COMMIT.search(h)]
+    assert not dated, f"{document.name}: headings that name a commit: {dated}"
