@@ -17,6 +17,7 @@ from ..diagnostics.metrics import flip_map
 from ..images import save_png
 from .decide import Verdict
 from .run import CheckResult
+from .suite import MEASURES
 
 
 def _value(verdict: Verdict, value: float | None) -> str:
@@ -33,27 +34,39 @@ def _value(verdict: Verdict, value: float | None) -> str:
     return f"{value:.2f}"
 
 
-def _change(verdict: Verdict) -> str:
-    """The worsening as the reader reads a change: + is worse, in the measure's unit."""
-    if verdict.change is None:
+def _signed(verdict: Verdict, worsening: float | None) -> str:
+    """A worsening shown as the change a reader expects: candidate minus baseline (or its
+    relative change), so a PSNR that fell reads negative."""
+    if worsening is None:
         return "-"
-    if not math.isfinite(verdict.change):
-        return "+inf"
+    if not math.isfinite(worsening):
+        return "+inf" if worsening > 0 else "-inf"
+    delta = -worsening if MEASURES[verdict.measure].worse == "lower" else worsening
     if verdict.measure == "violations":
-        return f"{verdict.change:+.0f}"
+        return f"{delta:+.0f}"
+    if verdict.measure == "ms":
+        return f"x{1 + delta:.3f}"
     if verdict.change_unit == "relative":
-        return f"{100 * verdict.change:+.1f}%"
+        return f"{100 * delta:+.1f}%"
     unit = {"%": " points"}.get(verdict.change_unit, f" {verdict.change_unit}" if verdict.change_unit else "")
-    return f"{verdict.change:+.3f}{unit}"
+    return f"{delta:+.3f}{unit}"
+
+
+def _change(verdict: Verdict) -> str:
+    return _signed(verdict, verdict.change)
 
 
 def _tolerance(verdict: Verdict) -> str:
+    """The worst change that still passes, in the table's sign."""
     if verdict.measure == "violations":
-        return f"any > {verdict.tolerance:g}"
+        return f"> {verdict.tolerance:g} fails"
+    if verdict.measure == "ms":
+        return f"x{1 + verdict.tolerance:g}"
+    sign = "-" if MEASURES[verdict.measure].worse == "lower" else "+"
     if verdict.change_unit == "relative":
-        return f"+{100 * verdict.tolerance:g}%"
+        return f"{sign}{100 * verdict.tolerance:g}%"
     unit = {"%": " points"}.get(verdict.change_unit, f" {verdict.change_unit}" if verdict.change_unit else "")
-    return f"+{verdict.tolerance:g}{unit}"
+    return f"{sign}{verdict.tolerance:g}{unit}"
 
 
 def _p(verdict: Verdict) -> str:
@@ -64,7 +77,8 @@ def _p(verdict: Verdict) -> str:
     )
 
 
-COLUMNS = ("measure", "baseline", "candidate", "change (+ is worse)", "tolerance", "p", "verdict")
+COLUMNS = ("measure", "baseline", "candidate", "change", "tolerance", "p", "verdict")
+SHOWN_VIEWS = 3  # views named on a regression's line (the worst first)
 
 
 def rows(result: CheckResult) -> list[tuple[str, ...]]:
@@ -75,31 +89,22 @@ def rows(result: CheckResult) -> list[tuple[str, ...]]:
 
 
 def regression_lines(result: CheckResult) -> list[str]:
-    """One line a regression: the measure, by how much over the views, and where it shows."""
+    """One line a regression: the measure, by how much over the views, and where it shows
+    most (the report and --json have every view)."""
     lines = []
     for v in result.regressions:
-        shown = ", ".join(f"{w.view} ({_change(_single(v, w.change))})" for w in v.shown_views()) or "no single view"
-        extra = f", {v.note}" if v.measure == "ms" and v.note else ""
+        shown = sorted(v.shown_views(), key=lambda w: -w.change)
+        where = ", ".join(f"{w.view} ({_signed(v, w.change)})" for w in shown[:SHOWN_VIEWS])
+        if len(shown) > SHOWN_VIEWS:
+            where += f" and {len(shown) - SHOWN_VIEWS} more"
+        if v.measure == "ms":
+            lines.append(f"REGRESSION {v.label}: {_change(v)} (tolerance {_tolerance(v)}, p {_p(v)}; {v.note})")
+            continue
         lines.append(
-            f"REGRESSION {v.label}: {_change(v)} over {len(v.views) or 'the timed'} views "
-            f"(tolerance {_tolerance(v)}, p {_p(v)}{extra}); shown at: {shown}"
+            f"REGRESSION {v.label}: {_change(v)} over {len(v.views)} views (tolerance {_tolerance(v)}, "
+            f"p {_p(v)}); most at {where or 'no single view'}"
         )
     return lines
-
-
-def _single(verdict: Verdict, change: float) -> Verdict:
-    return Verdict(
-        verdict.measure,
-        verdict.label,
-        verdict.unit,
-        verdict.change_unit,
-        verdict.tolerance,
-        verdict.gate,
-        None,
-        None,
-        change,
-        None,
-    )
 
 
 def verdict_line(result: CheckResult) -> str:
@@ -231,6 +236,7 @@ tr.regression td {{ background: #fde7ea; font-weight: 600; }}
 figcaption {{ font-size: 12px; color: #555; }}
 .swap {{ cursor: crosshair; }}
 .hint {{ color: #555; font-size: 13px; }}
+.here {{ color: #b00020; font-weight: 600; margin: 0 0 6px 0; }}
 </style></head><body>
 <h1 class="{css}">{verdict}</h1>
 <p>Candidate <code>{cand_digest}</code> ({cand_shaders}) against {base_label} <code>{base_digest}</code>;
@@ -274,7 +280,7 @@ def write_html(result: CheckResult, folder: Path) -> Path:
     for index, (view, pictures) in enumerate(zip(result.views, result.pictures)):
         middle = len(pictures.candidate) // 2
         cand = pictures.candidate[middle]
-        width = max(480, view.width)
+        width = max(288, view.width)  # whole-pixel enlargement: four pictures fit across
         save_png(upscale(cand, width), folder / f"view{index}-candidate.png")
         figures = [
             f'<figure><img class="swap" src="view{index}-candidate.png" '
@@ -303,10 +309,10 @@ def write_html(result: CheckResult, folder: Path) -> Path:
             f"</figcaption></figure>"
         )
         shown = [v.label for v in result.verdicts for w in v.views if w.view == view.label and w.shown and v.regression]
-        note = f" <b>Regressions here: {html.escape(', '.join(shown))}</b>" if shown else ""
+        note = f'<p class="here">Regressions shown here: {html.escape(", ".join(shown))}</p>' if shown else ""
         blocks.append(
-            f'<div class="view"><h3>{html.escape(view.label)}, frame {middle} of the default pipeline'
-            f"{note}</h3>{''.join(figures)}</div>"
+            f'<div class="view"><h3>{html.escape(view.label)}, frame {middle} of the default pipeline</h3>'
+            f"{note}{''.join(figures)}</div>"
         )
     table_rows = []
     for verdict, row in zip(result.verdicts, rows(result)):

@@ -1,10 +1,15 @@
-"""The check, from trees to verdicts: each tree's worker measures every view of the suite (the
-baseline's figures read from the accepted file or the cache when they are there), the two
-trees' displayed frames are timed interleaved in one run, and every measure is decided
-(decide.py). No CLI here: commands/check.py reads the options and writes the reports."""
+"""The check, from trees to verdicts. Every view of the suite is a task for each tree
+(ViewTask: measure its figures and frames, or only the default pipeline's frames where the
+accepted file holds the figures), run by a parallel backend (bloom_passage.parallel: here, one
+task after another, or spread over Ray workers with --ray); a task's kernel hands it to that
+tree's worker process (session.TreeWorker, one per tree and process). The baseline's figures
+come from the accepted file or the cache when they are there. The two trees' displayed frames
+are then timed here, interleaved in one run, and every measure is decided (decide.py). No CLI
+here: commands/check.py reads the options and writes the reports."""
 
 from __future__ import annotations
 
+import atexit
 import hashlib
 import json
 import os
@@ -19,10 +24,11 @@ import numpy as np
 
 from .. import cache
 from ..diagnostics.metrics import flip_map
+from ..trees import shader_digest
 from .baseline import Accepted, view_key
 from .decide import Verdict, decide, timing_measure, view_measure
 from .session import TreeWorker
-from .suite import MEASURES, PICTURE_CHANGE, Suite, View
+from .suite import MEASURES, PICTURE_CHANGE, Run, Suite, View
 from .views import ViewFigures
 
 CACHE_KIND = "check"
@@ -39,6 +45,101 @@ class Baseline:
     accepted: Accepted | None = None
 
 
+# ---------------------------------------------------------------------------- tasks and their kernel
+_WORKERS: dict[tuple[str, str], TreeWorker] = {}  # (tree, shader digest) -> this process's worker
+_SCRATCH: list[Path] = []
+
+
+def _close_workers() -> None:
+    for worker in _WORKERS.values():
+        worker.close()
+    _WORKERS.clear()
+    for folder in _SCRATCH:
+        shutil.rmtree(folder, ignore_errors=True)
+    _SCRATCH.clear()
+
+
+atexit.register(_close_workers)
+
+
+def folder_files(folder: Path) -> tuple[tuple[str, str], ...]:
+    """A shader folder's files as text, for a worker on another machine (--ray)."""
+    return tuple(
+        (p.name, p.read_text(encoding="utf-8"))
+        for p in sorted(Path(folder).iterdir())
+        if p.is_file() and not p.name.startswith(".")
+    )
+
+
+def _scratch() -> Path:
+    if not _SCRATCH:
+        _SCRATCH.append(Path(tempfile.mkdtemp(prefix="bloom-check-")))
+    return _SCRATCH[0]
+
+
+def tree_worker(name: str, shaders: str, digest: str, files: tuple = ()) -> TreeWorker:
+    """This process's worker for tree `name` (two trees of one digest get one each, so that
+    both are timed alike) from its folder here, or (files given and the folder not here with
+    that digest) from the files written to a scratch folder first."""
+    if (name, digest) not in _WORKERS:
+        folder = Path(shaders)
+        if files and not (folder.is_dir() and shader_digest(folder) == digest):
+            folder = _scratch() / f"shaders-{digest[:16]}"
+            folder.mkdir(parents=True, exist_ok=True)
+            for file, text in files:
+                (folder / file).write_text(text, encoding="utf-8")
+        _WORKERS[name, digest] = TreeWorker(name, folder)
+    return _WORKERS[name, digest]
+
+
+@dataclass(frozen=True)
+class ViewTask:
+    """One tree's work on one view: "measure" (figures and frames) or "frames" (the default
+    pipeline's frames only)."""
+
+    tree: str
+    shaders: str
+    digest: str
+    view: tuple
+    run: tuple
+    op: str = "measure"
+    cache: bool = True
+    files: tuple = ()
+
+    @property
+    def label(self) -> str:
+        return f"{self.tree}, {View(**dict(self.view)).label}"
+
+
+def view_task(task: ViewTask) -> dict:
+    """The kernel: the task done by its tree's worker; {"renderer", "figures" (measure only),
+    "frames": {name: array}}."""
+    worker = tree_worker(task.tree, task.shaders, task.digest, task.files)
+    out = _scratch() / f"{task.tree}-{os.getpid()}-{hashlib.sha1(repr(task.view).encode()).hexdigest()[:12]}.npz"
+    request = {"view": dict(task.view), "run": dict(task.run), "out": str(out)}
+    answer = worker.ask(op=task.op, cache=task.cache, **request)
+    with np.load(out) as data:
+        frames = {name: data[name] for name in data.files}
+    out.unlink(missing_ok=True)
+    return {"renderer": worker.hello["renderer"], "figures": answer if task.op == "measure" else None, "frames": frames}
+
+
+def _task(
+    tree: str, shaders: Path, digest: str, view: View, run: Run, op: str, use_cache: bool, remote: bool
+) -> ViewTask:
+    return ViewTask(
+        tree,
+        str(shaders),
+        digest,
+        tuple(sorted(view.key().items())),
+        tuple(sorted(asdict(run).items())),
+        op,
+        use_cache,
+        folder_files(shaders) if remote else (),
+    )
+
+
+# ---------------------------------------------------------------------------- results
 @dataclass
 class ViewPictures:
     """A view's frames for the report: each tree's default frames (None where the baseline
@@ -90,6 +191,7 @@ class CheckResult:
         }
 
 
+# ---------------------------------------------------------------------------- the baseline's cache
 def _cache_key(digest: str, suite: Suite, renderer: str, view: View, what: str) -> str:
     payload = {"digest": digest, "suite": suite.digest(), "renderer": renderer, "view": view.key(), "what": what}
     return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:24]
@@ -100,20 +202,20 @@ def _cache_paths(key: str) -> tuple[Path, Path]:
     return folder / f"{key}.json", folder / f"{key}.npz"
 
 
-def _store(key: str, figures: dict | None, npz: Path) -> None:
-    """Keep a baseline view's figures and frames in the cache (renamed into place, whole)."""
+def _store(key: str, figures: dict | None, frames: dict) -> None:
+    """Keep a baseline view's figures and frames in the cache (each renamed into place, whole)."""
     json_path, npz_path = _cache_paths(key)
     try:
         json_path.parent.mkdir(parents=True, exist_ok=True)
-        part = npz_path.with_name(f".{npz_path.name}.{os.getpid()}.part")
-        shutil.copyfile(npz, part)
+        part = npz_path.with_name(f".{key}.{os.getpid()}.part.npz")
+        np.savez(part, **frames)
         os.replace(part, npz_path)
         if figures is not None:
-            part = json_path.with_name(f".{json_path.name}.{os.getpid()}.part")
+            part = json_path.with_name(f".{key}.{os.getpid()}.part")
             part.write_text(json.dumps(figures))
             os.replace(part, json_path)
     except OSError as exc:
-        cache.warn(f"{json_path.parent}: check figures not stored ({exc.strerror or exc})")
+        cache.warn(f"{json_path.parent}: the check's baseline figures not stored ({exc.strerror or exc})")
 
 
 def _load(key: str, want_figures: bool) -> tuple[dict | None, dict | None]:
@@ -123,15 +225,11 @@ def _load(key: str, want_figures: bool) -> tuple[dict | None, dict | None]:
         with np.load(npz_path) as data:
             frames = {name: data[name] for name in data.files}
         return figures, frames
-    except (OSError, ValueError, KeyError):
+    except (OSError, ValueError, KeyError, EOFError):
         return None, None
 
 
-def _frames_of(npz: Path) -> dict:
-    with np.load(npz) as data:
-        return {name: data[name] for name in data.files}
-
-
+# ---------------------------------------------------------------------------- the run
 def picture_change(base: np.ndarray, cand: np.ndarray) -> tuple[float, list[float]]:
     """Mean FLIP between the two trees' frames, and each frame's."""
     maps = np.stack([flip_map(b, c) for b, c in zip(base, cand)])
@@ -140,10 +238,9 @@ def picture_change(base: np.ndarray, cand: np.ndarray) -> tuple[float, list[floa
 
 def _timing(suite: Suite, workers: list[TreeWorker]) -> dict[str, list[float]]:
     """Each tree's default pipeline over the timing states, frame k of every tree in turn (the
-    order alternating frame to frame, so neither tree always draws first); frame 0 compiles."""
+    order alternating frame to frame, so neither tree always draws first); frame -1 compiles
+    and is not counted."""
     states = [asdict(s) for s in suite.timing_states()]
-    if not states:
-        return {}
     for worker in workers:
         worker.ask(op="timing", states=states, fps=suite.run.fps)
     seconds = {worker.name: [] for worker in workers}
@@ -164,139 +261,115 @@ def run_check(
     *,
     quick: bool = False,
     use_cache: bool = True,
+    runner=None,
     say: Callable[[str], None] = lambda line: None,
 ) -> CheckResult:
+    """Measure and decide. runner: a parallel backend (bloom_passage.parallel.backend: Ray
+    with --ray); None runs every task here."""
+    from ..parallel import InProcess
+
     began = time.monotonic()
-    scratch = Path(tempfile.mkdtemp(prefix="bloom-check-"))
-    workers: list[TreeWorker] = []
+    runner = runner or InProcess()
+    remote = not isinstance(runner, InProcess)
+    views, run = list(suite.views), suite.run
+    cand_digest = shader_digest(candidate)
+    base_digest = (
+        shader_digest(baseline.shaders)
+        if baseline.shaders is not None
+        else (baseline.accepted.shader_digest if baseline.accepted else "")
+    )
     try:
-        cand = TreeWorker("candidate", candidate)
-        workers.append(cand)
-        renderer = cand.hello["renderer"]
-        base = TreeWorker("baseline", baseline.shaders) if baseline.shaders is not None else None
-        if base is not None:
-            workers.append(base)
-        base_digest = base.hello["digest"] if base else (baseline.accepted.shader_digest if baseline.accepted else "")
+        say(f"check: the candidate, {len(views)} views" + (f" on {runner.workers} Ray workers" if remote else ""))
+        cand_results = list(
+            runner.map(
+                view_task,
+                [_task("candidate", candidate, cand_digest, v, run, "measure", use_cache, remote) for v in views],
+                desc="check: candidate" if remote else None,
+                unit="view",
+            )
+        )
+        renderer = cand_results[0]["renderer"]
         stored = baseline.accepted.figures_for(renderer, suite.digest()) if baseline.accepted else None
-        if stored is not None and baseline.accepted.shader_digest != base_digest and base is not None:
+        if stored is not None and baseline.shaders is not None and baseline.accepted.shader_digest != base_digest:
             stored = None  # the file's figures are of other shaders than the tree found
         caching = use_cache and cache.usable()
-        source = "accepted file" if stored else "measured"
-        views = list(suite.views)
-        base_figures, cand_figures, pictures = [], [], []
+        base_figures: list[ViewFigures | None] = [None] * len(views)
+        base_frames: list[dict | None] = [None] * len(views)
+        needed, sources = [], set()
         for index, view in enumerate(views):
-            say(f"check: view {index + 1}/{len(views)} ({view.label}): candidate")
-            out = scratch / f"candidate-{index}.npz"
-            cand_figures.append(
-                ViewFigures.from_json(
-                    cand.ask(op="measure", view=view.key(), run=asdict(suite.run), out=str(out), cache=use_cache)
-                )
-            )
-            cand_frames = _frames_of(out)
-            base_frames = None
             if stored is not None and view_key(view.key()) in stored:
-                figures = ViewFigures.from_json(stored[view_key(view.key())])
-                if base is not None:
-                    key = _cache_key(base_digest, suite, renderer, view, "frames")
-                    _, base_frames = _load(key, False) if caching else (None, None)
-                    if base_frames is None:
-                        say(f"check: view {index + 1}/{len(views)}: the accepted baseline's frames")
-                        out = scratch / f"baseline-{index}.npz"
-                        base.ask(op="frames", view=view.key(), run=asdict(suite.run), out=str(out))
-                        base_frames = _frames_of(out)
-                        if caching:
-                            _store(key, None, out)
-            elif base is not None:
-                key = _cache_key(base_digest, suite, renderer, view, "measure")
-                loaded, base_frames = _load(key, True) if caching else (None, None)
-                if loaded is None:
-                    say(f"check: view {index + 1}/{len(views)}: baseline")
-                    out = scratch / f"baseline-{index}.npz"
-                    loaded = base.ask(
-                        op="measure", view=view.key(), run=asdict(suite.run), out=str(out), cache=use_cache
-                    )
-                    base_frames = _frames_of(out)
-                    if caching:
-                        _store(key, loaded, out)
-                elif source == "measured":
-                    source = "cache"
-                figures = ViewFigures.from_json(loaded)
+                base_figures[index] = ViewFigures.from_json(stored[view_key(view.key())])
+                sources.add("accepted file")
+                what = "frames"
             else:
-                raise ValueError(
-                    f"the accepted baseline has no figures for view {view.label} on this renderer "
-                    f"({renderer}), and its commit {baseline.sha or '?'} could not be found to measure"
-                )
-            base_figures.append(figures)
-            if base_frames is not None:
-                change, series = picture_change(base_frames["default"], cand_frames["default"])
-                figures.figures[PICTURE_CHANGE], figures.series[PICTURE_CHANGE] = 0.0, [0.0] * len(series)
-                cand_figures[-1].figures[PICTURE_CHANGE] = change
-                cand_figures[-1].series[PICTURE_CHANGE] = series
+                what = "measure"
+            if baseline.shaders is None:
+                if base_figures[index] is None:
+                    raise ValueError(
+                        f"the accepted baseline has no figures for view {view.label} on this renderer "
+                        f"({renderer}), and its commit {baseline.sha or '?'} is not here to measure"
+                    )
+                continue
+            key = _cache_key(base_digest, suite, renderer, view, what)
+            figures, frames = _load(key, what == "measure") if caching else (None, None)
+            if frames is not None:
+                base_frames[index] = frames
+                if what == "measure":
+                    base_figures[index] = ViewFigures.from_json(figures)
+                    sources.add("cache")
+            else:
+                needed.append((index, key, what))
+        if needed:
+            say(f"check: the baseline, {len(needed)} views")
+            tasks = [
+                _task("baseline", baseline.shaders, base_digest, views[i], run, what, use_cache, remote)
+                for i, _, what in needed
+            ]
+            for (index, key, what), result in zip(
+                needed, runner.map(view_task, tasks, desc="check: baseline" if remote else None, unit="view")
+            ):
+                base_frames[index] = result["frames"]
+                if what == "measure":
+                    base_figures[index] = ViewFigures.from_json(result["figures"])
+                    sources.add("measured")
+                if caching:
+                    _store(key, result["figures"], result["frames"])
+        cand_figures = [ViewFigures.from_json(r["figures"]) for r in cand_results]
+        pictures = []
+        for index, (result, frames) in enumerate(zip(cand_results, base_frames)):
+            if frames is not None:
+                change, series = picture_change(frames["default"], result["frames"]["default"])
+                base_figures[index].figures[PICTURE_CHANGE] = 0.0
+                base_figures[index].series[PICTURE_CHANGE] = [0.0] * len(series)
+                cand_figures[index].figures[PICTURE_CHANGE] = change
+                cand_figures[index].series[PICTURE_CHANGE] = series
             pictures.append(
                 ViewPictures(
-                    cand_frames["default"],
-                    None if base_frames is None else base_frames["default"],
-                    cand_frames["raw_middle"],
-                    cand_frames["film_middle"],
+                    result["frames"]["default"],
+                    None if frames is None else frames["default"],
+                    result["frames"]["raw_middle"],
+                    result["frames"]["film_middle"],
                 )
             )
         timing = {}
-        if base is not None and suite.timing.views:
-            say(
-                f"check: timing {len(suite.timing_states())} views x {suite.timing.frames} frames, both trees "
-                "interleaved"
-            )
-            timing = _timing(suite, [base, cand])
-        verdicts = []
-        labels = [v.label for v in views]
-        for name, measure in MEASURES.items():
-            tolerance = suite.tolerances[name]
-            if measure.timing:
-                verdicts.append(
-                    timing_measure(measure, tolerance, timing.get("baseline", []), timing.get("candidate", []))
-                )
-                continue
-            have = [i for i in range(len(views)) if name in base_figures[i].figures and name in cand_figures[i].figures]
-            if not have:
-                verdicts.append(
-                    Verdict(
-                        name,
-                        measure.label,
-                        measure.unit,
-                        measure.unit,
-                        tolerance.tolerance,
-                        tolerance.gate,
-                        None,
-                        None,
-                        None,
-                        None,
-                        note="needs the baseline's frames (render it with --baseline REF)",
-                    )
-                )
-                continue
-            verdicts.append(
-                view_measure(
-                    measure,
-                    tolerance,
-                    [labels[i] for i in have],
-                    [base_figures[i].figures for i in have],
-                    [cand_figures[i].figures for i in have],
-                    [base_figures[i].series for i in have],
-                    [cand_figures[i].series for i in have],
-                    suite.run.significance,
-                )
-            )
-        decide(verdicts, suite.run.significance)
+        if baseline.shaders is not None and suite.timing.views:
+            say(f"check: timing, {suite.timing.views} views x {suite.timing.frames} frames, both trees interleaved")
+            workers = [
+                tree_worker("baseline", str(baseline.shaders), base_digest),
+                tree_worker("candidate", str(candidate), cand_digest),
+            ]
+            timing = _timing(suite, workers)
+        verdicts = _verdicts(suite, views, base_figures, cand_figures, timing)
         return CheckResult(
             suite,
             quick,
-            {"shaders": str(candidate), "digest": cand.hello["digest"], "renderer": renderer},
+            {"shaders": str(candidate), "digest": cand_digest, "renderer": renderer},
             {
                 "label": baseline.label,
                 "shaders": str(baseline.shaders) if baseline.shaders else None,
                 "commit": baseline.sha,
                 "digest": base_digest,
-                "figures": source,
+                "figures": " and ".join(sorted(sources)),
             },
             views,
             base_figures,
@@ -307,6 +380,44 @@ def run_check(
             time.monotonic() - began,
         )
     finally:
-        for worker in workers:
-            worker.close()
-        shutil.rmtree(scratch, ignore_errors=True)
+        _close_workers()
+
+
+def _verdicts(suite: Suite, views: list[View], base_figures, cand_figures, timing: dict) -> list[Verdict]:
+    verdicts, labels = [], [v.label for v in views]
+    for name, measure in MEASURES.items():
+        tolerance = suite.tolerances[name]
+        if measure.timing:
+            verdicts.append(timing_measure(measure, tolerance, timing.get("baseline", []), timing.get("candidate", [])))
+            continue
+        have = [i for i in range(len(views)) if name in base_figures[i].figures and name in cand_figures[i].figures]
+        if not have:
+            verdicts.append(
+                Verdict(
+                    name,
+                    measure.label,
+                    measure.unit,
+                    measure.unit,
+                    tolerance.tolerance,
+                    tolerance.gate,
+                    None,
+                    None,
+                    None,
+                    None,
+                    note="needs the baseline's frames (its tree was not found)",
+                )
+            )
+            continue
+        verdicts.append(
+            view_measure(
+                measure,
+                tolerance,
+                [labels[i] for i in have],
+                [base_figures[i].figures for i in have],
+                [cand_figures[i].figures for i in have],
+                [base_figures[i].series for i in have],
+                [cand_figures[i].series for i in have],
+                suite.run.significance,
+            )
+        )
+    return decide(verdicts, suite.run.significance)

@@ -22,7 +22,14 @@ from ..check.baseline import BASELINE_FILE, Accepted, load_accepted, view_key, w
 from ..check.report import markdown, regression_lines, terminal_table, verdict_line, write_html
 from ..check.run import Baseline, run_check
 from ..check.suite import default_suite_path, load_suite
-from ..cliutil import add_verbose_argument, json_path, output_file, output_folder
+from ..cliutil import (
+    add_cluster_arguments,
+    add_verbose_argument,
+    backend_from_args,
+    json_path,
+    output_file,
+    output_folder,
+)
 from ..diagnostics.common import write_json
 from ..resources import shader_dir
 from ..trees import committed_shaders, head_shaders_digest, repository_root, shader_digest, shader_folder
@@ -111,7 +118,10 @@ def run(args) -> int:
     baseline, accepted_path = _baseline(args, root)
     chosen = suite.quick() if args.quick else suite
     say = (lambda line: sys.stderr.write(line + "\n")) if not args.quiet else (lambda line: None)
-    result = run_check(chosen, candidate, baseline, quick=args.quick, use_cache=not args.no_cache, say=say)
+    with backend_from_args(args) as runner:
+        result = run_check(
+            chosen, candidate, baseline, quick=args.quick, use_cache=not args.no_cache, runner=runner, say=say
+        )
     out = sys.stderr if args.json == "-" else sys.stdout  # --json -: stdout holds the JSON alone
     print(terminal_table(result), file=out)
     for line in regression_lines(result):
@@ -188,5 +198,6 @@ def register(sub) -> None:
         metavar="DIR",
         help="an HTML report (index.html and its images), opened from the file system",
     )
+    add_cluster_arguments(p, "views (a task each; the timing runs here, interleaved)")
     add_verbose_argument(p)
     p.set_defaults(func=run)
