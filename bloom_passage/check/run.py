@@ -269,6 +269,8 @@ def run_check(
     from ..parallel import InProcess
 
     began = time.monotonic()
+    desc = (lambda what: f"check: {what}") if say is not None else (lambda what: None)
+    say = say or (lambda line: None)
     runner = runner or InProcess()
     remote = not isinstance(runner, InProcess)
     views, run = list(suite.views), suite.run
@@ -284,7 +286,7 @@ def run_check(
             runner.map(
                 view_task,
                 [_task("candidate", candidate, cand_digest, v, run, "measure", use_cache, remote) for v in views],
-                desc="check: candidate" if remote else None,
+                desc=desc("candidate"),
                 unit="view",
             )
         )
@@ -326,7 +328,7 @@ def run_check(
                 for i, _, what in needed
             ]
             for (index, key, what), result in zip(
-                needed, runner.map(view_task, tasks, desc="check: baseline" if remote else None, unit="view")
+                needed, runner.map(view_task, tasks, desc=desc("baseline"), unit="view")
             ):
                 base_frames[index] = result["frames"]
                 if what == "measure":
@@ -353,7 +355,7 @@ def run_check(
             )
         timing = {}
         if baseline.shaders is not None and suite.timing.views:
-            say(f"check: timing, {suite.timing.views} views x {suite.timing.frames} frames, both trees interleaved")
+            say(f"check: timing, {suite.timing.views} view(s) x {suite.timing.frames} frames, both trees interleaved")
             workers = [
                 tree_worker("baseline", str(baseline.shaders), base_digest),
                 tree_worker("candidate", str(candidate), cand_digest),

@@ -117,7 +117,9 @@ def run(args) -> int:
     candidate = shader_dir()
     baseline, accepted_path = _baseline(args, root)
     chosen = suite.quick() if args.quick else suite
-    say = (lambda line: sys.stderr.write(line + "\n")) if not args.quiet else (lambda line: None)
+    if not chosen.views:
+        raise ValueError(f"--quick: {suite_path} marks no [[view]] quick = true")
+    say = None if args.quiet else (lambda line: sys.stderr.write(line + "\n"))
     with backend_from_args(args) as runner:
         result = run_check(
             chosen, candidate, baseline, quick=args.quick, use_cache=not args.no_cache, runner=runner, say=say
