@@ -30,9 +30,10 @@ from .cliutil import (
     state_from_args,
     warmup_from_args,
 )
+from .cliutil.outputs import STDOUT_OPTION
 from .commands import botany, budget, flicker, steps, sweep, temporal
 from .gl import GLUnavailable
-from .images import save_png
+from .images import data_on_stdout, save_png
 from .progress import progress
 from .renderer import Renderer
 from .resources import ShaderFolderError
@@ -184,7 +185,8 @@ def main(argv: list[str] | None = None) -> int:
     name = f"bloom-passage {args.command}"
     verbose = getattr(args, "verbose", False)
     try:
-        return args.func(args)
+        with data_on_stdout(getattr(args, STDOUT_OPTION, None) is not None):  # `--json -`: stdout is the JSON's
+            return args.func(args)
     except KeyboardInterrupt:
         sys.stderr.write(f"{name}: interrupted\n")
         return 130

@@ -12,14 +12,17 @@ Formats, chosen by the extension of --out:
          would need the whole film first), ordered dither (stable from frame to frame)
 
 Frames are streamed to ffmpeg (imageio-ffmpeg's writer, one frame sent at a time) into a
-temporary file beside the output, renamed when the encoder has finished: an error or Ctrl-C
-leaves nothing under the final name. Every option is checked before the first frame is rendered.
+temporary file beside the output (a symlink's target), renamed when the encoder has finished:
+an error or Ctrl-C leaves nothing under the final name. A FIFO or a character device is
+written by ffmpeg directly, never replaced (images.destination, the rule of every output).
+Every option is checked before the first frame is rendered.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import stat
 import sys
 import tempfile
 from dataclasses import dataclass
@@ -45,6 +48,7 @@ from .cliutil import (
     refuse_with_film,
     state_from_args,
 )
+from .images import destination
 from .progress import progress
 from .state import TIME_LIMIT, FrameState
 
@@ -132,6 +136,8 @@ def plan_from_args(args) -> Plan:
         output_file(args.out)  # the same checks as every command's outputs
     except argparse.ArgumentTypeError as exc:
         raise ValueError(f"--out {out}: {exc}") from None
+    if fmt.muxer == "mp4" and stat.S_ISFIFO(os.stat(destination(out)[0]).st_mode if out.exists() else 0):
+        raise ValueError(f"--out {out} is a FIFO: an .mp4 cannot stream (its muxer seeks back); use .webm or .gif")
 
     refuse_with_film(args)
     state = state_from_args(args)
@@ -276,20 +282,22 @@ def _temporary_beside(out: Path) -> Path:
 
 
 def encode(plan: Plan, images, *, desc: str | None = "video") -> int:
-    """Stream `images` to ffmpeg into a temporary file beside plan.out, renamed to plan.out
-    once ffmpeg has finished; returns the number of frames. The file is made only once the
+    """Stream `images` to ffmpeg into a temporary file beside plan.out (a symlink's target),
+    renamed over it once ffmpeg has finished, or into a FIFO or a character device directly
+    (images.destination); returns the number of frames. The file is made only once the
     first frame exists (so a GL or shader failure touches nothing), and on any error or
     interrupt ffmpeg is killed and the temporary file removed. desc=None: no progress here
     (the images show their own)."""
     temporary = encoder = None
     written = 0
+    target, in_place = destination(plan.out)
     try:
         for image in images if desc is None else progress(images, plan.count, desc, unit="frame", percent=True):
             image = np.ascontiguousarray(_padded(image, plan.pad))
             if encoder is None:
-                temporary = _temporary_beside(plan.out)
+                temporary = None if in_place else _temporary_beside(target)
                 try:
-                    encoder = _open_encoder(temporary, plan)
+                    encoder = _open_encoder(target if in_place else temporary, plan)
                 except (OSError, RuntimeError) as exc:
                     raise _encoder_failure(plan, exc) from None
             try:
@@ -301,9 +309,11 @@ def encode(plan: Plan, images, *, desc: str | None = "video") -> int:
             raise EncoderError(f"the frame source gave {written} frames, {plan.count} were planned")
         finishing, encoder = encoder, None
         finishing.close()  # ffmpeg flushes and writes the index, we wait
+        if in_place:
+            return written
         if temporary.stat().st_size == 0:
             raise EncoderError(f"ffmpeg wrote nothing for {plan.out.name}")
-        os.replace(temporary, plan.out)
+        os.replace(temporary, target)
     finally:
         if encoder is not None:
             try:
@@ -337,7 +347,7 @@ def run(args) -> int:
         else:
             count = encode(plan, task_frames(plan, runner), desc=None)
     width, height = plan.size
-    size_kb = plan.out.stat().st_size / 1024
+    size_kb = plan.out.stat().st_size / 1024  # a FIFO or a device: 0
     quality = f", crf {plan.crf}" if plan.crf is not None else ("" if plan.loop else ", plays once")
     print(
         f"wrote {plan.out} ({plan.fmt.label}{quality}, {count} frames, {width}x{height}, {plan.fps:g} fps = "

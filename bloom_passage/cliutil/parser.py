@@ -1,11 +1,14 @@
 """The parser every subcommand uses: argparse that reports a bad value in one line and exits
-2, reading negative numbers as values; and --verbose, the one switch every command has."""
+2, reading negative numbers as values and refusing two outputs that are one file
+(outputs.check_outputs); and --verbose, the one switch every command has."""
 
 from __future__ import annotations
 
 import argparse
 import re
 import sys
+
+from .outputs import check_outputs
 
 # A command-line word that is a number, negative ones included: argparse's own pattern
 # (-1, -.5) takes `-1e5`, `-inf` and `-nan` for options ("expected one argument"), so they
@@ -20,6 +23,13 @@ class OneLineParser(argparse.ArgumentParser):
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = _NUMBER_WORD
+
+    def parse_known_args(self, args=None, namespace=None):
+        namespace, extras = super().parse_known_args(args, namespace)
+        problem = check_outputs(self, namespace)  # each parser its own options: a subcommand's outputs
+        if problem:
+            self.error(problem)
+        return namespace, extras
 
     def error(self, message):
         sys.stderr.write(f"{self.prog}: error: {message}\n")

@@ -13,11 +13,11 @@ from ..cliutil import (
     add_verbose_argument,
     backend_from_args,
     nonnegative_int,
-    output_folder,
     positive_int,
     seed_int,
     travel_coordinate,
 )
+from ..cliutil.outputs import output_folder_for
 from ..diagnostics import sweep
 from ..diagnostics.common import upscale, write_json
 from ..diagnostics.sweep import run_sweep, settings, write_csv
@@ -81,7 +81,7 @@ def register(sub) -> None:
     )
     p.add_argument(
         "--out-dir",
-        type=output_folder,
+        type=output_folder_for("sweep.csv", "sweep.json", "sweep.png", "sweep-views.png"),
         required=True,
         help="folder for sweep.csv, sweep.json and sweep.png (made when they are written)",
     )

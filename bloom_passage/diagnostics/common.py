@@ -1,4 +1,4 @@
-"""What the diagnostic commands share: JSON output (written whole, images.replacing) and
+"""What the diagnostic commands share: JSON output (written through, images.writing) and
 the pictures' helpers (enlarging, overlays, colour scales). PNG writing is the core's
 (bloom_passage/images.py)."""
 
@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..images import replacing
+from ..images import STDOUT, writing
 
 
 def _jsonable(value):
@@ -32,11 +32,11 @@ def _jsonable(value):
 
 
 def write_json(path, payload: dict) -> Path:
-    path = Path(path)
+    """The payload as JSON in `path` (images.writing: a symlink's target, a FIFO, `-` for stdout)."""
     text = json.dumps(_jsonable(payload), indent=2) + "\n"
-    with replacing(path) as part:
-        part.write_text(text)
-    return path
+    with writing(path, text=True) as handle:
+        handle.write(text)
+    return Path(path) if str(path) != STDOUT else Path("<stdout>")
 
 
 def upscale(image: np.ndarray, min_width: int = 480) -> np.ndarray:

@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import settings as build_settings
+from ..images import writing
 from ..progress import progress, stage_line
 from ..renderer import END, Renderer
 from .budget import DEFAULT_T_HIGH
@@ -340,7 +341,7 @@ CSV_FIELDS = (
 
 
 def write_csv(path: Path, rows: list[SweepRow]) -> Path:
-    with open(path, "w", newline="") as fh:
+    with writing(path, text=True) as fh:  # written through, as every output
         writer = csv.DictWriter(fh, fieldnames=CSV_FIELDS)
         writer.writeheader()
         for row in rows:

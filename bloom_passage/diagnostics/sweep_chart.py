@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..images import writing
 from .sweep import SweepResult, SweepRow
 
 FAMILY_STYLE = {  # family: (colour, legend name)
@@ -218,6 +219,7 @@ def plot(path: Path, result: SweepResult, title: str) -> Path:
     fig.tight_layout(rect=(0.0, 0.075, 1.0, 1.0))
     for ax, pts, texts, colours in labels_to_place:  # after the layout: placement is in pixels
         _place_labels(ax, pts, texts, colours)
-    fig.savefig(path, dpi=100)
+    with writing(path) as handle:  # written through, as every output
+        fig.savefig(handle, format="png", dpi=100)
     plt.close(fig)
     return path
