@@ -18,11 +18,13 @@ one line on stderr saying so. Entries are written to a unique temporary name in 
 folder and renamed over the entry (os.replace), so a reader sees the old entry or the new
 one, whole, and concurrent writers of one key do not share a file.
 
-An unusable location (a file, a folder under a file, or one we cannot write in) is found by
+An unusable location (a file, a folder under a file, one that cannot be made) is found by
 usable(), which `temporal` calls before any work: the run goes on without the cache, with one
-warning line (once per location and process). The figures are the same either way, so a
-cache problem does not stop a run; it only costs the renders again. A write that fails later
-(the disk full) is one warning too, and the array is still returned.
+warning line (once per location and process). A folder that exists but cannot be written in
+(read-only) is still read: its valid entries are served, new ones are not stored, and one
+warning line says so. The figures are the same either way, so a cache problem does not stop a
+run; it only costs the renders again. A write that fails later (the disk full) is one warning
+too, and the array is still returned.
 """
 
 from __future__ import annotations
@@ -44,7 +46,8 @@ SUFFIX = ".bpa"
 MAX_HEADER = 4096  # bytes of the JSON line; a longer one is not an entry
 DTYPES = ("uint8", "float32", "float64")
 
-_verdicts: dict[str, bool] = {}  # location -> usable, decided (and warned about) once per process
+_verdicts: dict[str, str] = {}  # location -> USABLE, READ_ONLY or UNUSABLE, decided (and warned about) once
+USABLE, READ_ONLY, UNUSABLE = "usable", "read-only", "unusable"
 
 
 def location() -> Path:
@@ -57,36 +60,45 @@ def warn(message: str) -> None:
     sys.stderr.flush()
 
 
-def _problem(root: Path) -> str | None:
-    """Why `root` cannot hold entries, or None: made if missing, then written in (a
-    temporary file, removed at once). A real write, so it answers what the OS allows."""
+def _problem(root: Path) -> tuple[str, str | None]:
+    """(USABLE, None), or what `root` can do and why not more: made if missing, then written
+    in (a temporary file, removed at once). A real write, so it answers what the OS allows;
+    a folder that cannot be written in is READ_ONLY: its entries can still be read."""
     try:
         root.mkdir(parents=True, exist_ok=True)
     except FileExistsError:
-        return "is a file, not a folder"
+        return UNUSABLE, "is a file, not a folder"
     except OSError as exc:
-        return f"cannot be made ({exc.strerror or exc})"
+        return UNUSABLE, f"cannot be made ({exc.strerror or exc})"
     if not root.is_dir():
-        return "is not a folder"
+        return UNUSABLE, "is not a folder"
     try:
         handle, name = tempfile.mkstemp(dir=root, prefix=".check-")
     except OSError as exc:
-        return f"cannot be written in ({exc.strerror or exc})"
+        return READ_ONLY, f"cannot be written in ({exc.strerror or exc})"
     os.close(handle)
     os.unlink(name)
-    return None
+    return USABLE, None
+
+
+def verdict() -> str:
+    """What the cache location can do (USABLE, READ_ONLY, UNUSABLE), decided once per location
+    in this process, with one warning line when it is not USABLE."""
+    root = location()
+    if str(root) not in _verdicts:
+        state, problem = _problem(root)
+        if state == UNUSABLE:
+            warn(f"{root} ({ENV}) {problem}; running without the cache")
+        elif state == READ_ONLY:
+            warn(f"{root} ({ENV}) {problem}; its entries are read, new ones are not stored")
+        _verdicts[str(root)] = state
+    return _verdicts[str(root)]
 
 
 def usable() -> bool:
-    """Whether the cache location can hold entries; when not, one warning line (once per
-    location in this process) and the callers run without it."""
-    root = location()
-    if str(root) not in _verdicts:
-        problem = _problem(root)
-        if problem:
-            warn(f"{root} ({ENV}) {problem}; running without the cache")
-        _verdicts[str(root)] = problem is None
-    return _verdicts[str(root)]
+    """Whether the cache location can serve entries (a read-only folder can, and only warns
+    that it stores nothing); when not, one warning line and the callers run without it."""
+    return verdict() != UNUSABLE
 
 
 def entry_path(kind: str, key: str) -> Path:
@@ -175,8 +187,8 @@ def cached(
     kind: str, key: str, make: Callable[[], np.ndarray], *, shape: tuple | None = None, dtype=None, enabled: bool = True
 ) -> np.ndarray:
     """The entry KIND/KEY if it verifies (the `shape` and `dtype` expected, when given),
-    else make()'s array, stored as that entry. enabled=False, or an unusable location
-    (usable()), calls make() alone."""
+    else make()'s array, stored as that entry (not in a read-only location). enabled=False,
+    or an unusable location (usable()), calls make() alone."""
     if not enabled or not usable():
         return make()
     path = entry_path(kind, key)
@@ -186,6 +198,8 @@ def cached(
             return array
         warn(f"{path}: {why}; rendering it again")
     array = make()
+    if verdict() == READ_ONLY:
+        return array  # said once, by verdict()
     try:
         write(path, key, array)
     except OSError as exc:

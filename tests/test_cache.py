@@ -251,32 +251,53 @@ def test_an_unusable_location_runs_without_the_cache_with_one_warning(fake_film,
     assert path.read_text() == "not a folder\n"
 
 
-def test_a_folder_we_cannot_write_in_runs_without_the_cache(fake_film, fresh_cache, monkeypatch, capsys):
-    """Read-only, simulated: the probe write in the folder fails as it would for a non-root
-    user (root writes through chmod)."""
-    fresh_cache.mkdir()
+def _refuse_writes_in(folder, monkeypatch):
+    """Read-only, simulated: a temporary file in `folder` cannot be made, as for a non-root
+    user in a read-only folder (root writes through chmod)."""
     real = cache.tempfile.mkstemp
 
     def refuse(**kwargs):
-        if os.path.realpath(kwargs.get("dir", "")).startswith(os.path.realpath(fresh_cache)):
+        if os.path.realpath(kwargs.get("dir", "")).startswith(os.path.realpath(folder)):
             raise PermissionError(13, "Permission denied")
         return real(**kwargs)
 
     monkeypatch.setattr(cache.tempfile, "mkstemp", refuse)
+
+
+def test_a_folder_we_cannot_write_in_serves_its_entries_and_stores_nothing(fake_film, fresh_cache, monkeypatch, capsys):
+    """Before: a read-only cache holding valid entries was not read at all (everything rendered
+    again, "running without the cache"). Now its entries are served, a film it lacks is
+    rendered and not stored, and one line says so."""
     assert np.array_equal(temporal.film_stack(STATE, FRAMES, 60.0), _film(STATE, FRAMES))
+    [entry] = _entries(fresh_cache)
+    capsys.readouterr()
+    monkeypatch.setattr(cache, "_verdicts", {})  # as a new process would find it
+    _refuse_writes_in(fresh_cache, monkeypatch)
+    assert np.array_equal(temporal.film_stack(STATE, FRAMES, 60.0), _film(STATE, FRAMES))
+    assert fake_film == [FRAMES]  # served from the entry, not rendered again
+    other = FrameState(width=6, height=4, z=7.0)
+    for _ in range(2):  # not stored: rendered each time, the warning said once
+        assert np.array_equal(temporal.film_stack(other, FRAMES, 60.0), _film(other, FRAMES))
+    assert fake_film == [FRAMES, FRAMES, FRAMES]
+    assert _entries(fresh_cache) == [entry]
     err = _cache_lines(capsys.readouterr().err)
-    assert len(err) == 1 and "cannot be written in (Permission denied)" in err[0], err
-    assert list(fresh_cache.iterdir()) == []
+    assert len(err) == 1, err
+    assert "cannot be written in (Permission denied); its entries are read, new ones are not stored" in err[0]
 
 
 @pytest.mark.skipif(os.geteuid() == 0, reason="root writes in a read-only folder; the test above simulates it")
-def test_a_read_only_folder_runs_without_the_cache(fresh_cache, capsys):
-    fresh_cache.mkdir()
+def test_a_read_only_folder_is_read(fresh_cache, capsys):
+    array = np.arange(12, dtype=np.uint8).reshape(3, 4)
+    cache.cached("still", "k", lambda: array)
+    cache._verdicts.clear()
     fresh_cache.chmod(0o555)
+    (fresh_cache / "still").chmod(0o555)
     try:
-        assert not cache.usable()
-        assert "cannot be written in" in capsys.readouterr().err
+        got = cache.cached("still", "k", lambda: pytest.fail("rendered again"), shape=(3, 4), dtype=np.uint8)
+        assert np.array_equal(got, array)
+        assert "its entries are read, new ones are not stored" in capsys.readouterr().err
     finally:
+        (fresh_cache / "still").chmod(0o755)
         fresh_cache.chmod(0o755)
 
 
