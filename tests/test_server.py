@@ -17,6 +17,7 @@ import threading
 import time
 import urllib.request
 from concurrent.futures import ThreadPoolExecutor
+from http import HTTPStatus
 from urllib.parse import urlsplit
 
 import pytest
@@ -489,31 +490,30 @@ def test_idle_connections_time_out_and_threads_are_capped():
         stop(server)
 
 
-def test_ctrl_c_while_a_request_thread_starts_stops_the_server(monkeypatch):
-    """A Ctrl-C that arrives while process_request waits for the new thread to start used to
-    release the connection slot twice (the thread gave it back too): the second release raised
-    ValueError, which replaced the KeyboardInterrupt and was swallowed, so the server kept
-    running (seen under load in the suite). Now the interrupt goes on up and the slot is
-    given back once."""
+def test_the_accept_loop_starts_no_thread(monkeypatch):
+    """A Ctrl-C that arrived while process_request waited for a new thread to start once
+    released a connection slot twice, and the server kept running (seen under load in the
+    suite). Now the accept loop, on the main thread where a Ctrl-C lands, only lets the
+    connection into the waiting room; handler threads start on the waiting room's thread.
+    Here a thread started from the main thread raises KeyboardInterrupt, as a Ctrl-C at that
+    moment would: none is, and the request is answered."""
     server = make_server("127.0.0.1", 0, live_reload=False, max_connections=2)
     start_thread = threading.Thread.start
 
-    def start_then_interrupt(thread):
+    def start_unless_main(thread):
+        if threading.current_thread() is threading.main_thread():
+            raise KeyboardInterrupt
         start_thread(thread)
-        thread.join(5)  # the request has been handled and its slot freed
-        raise KeyboardInterrupt
 
     client, served = socket.socketpair()
     try:
         client.sendall(b"GET /main.js HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n")
-        monkeypatch.setattr(threading.Thread, "start", start_then_interrupt)
-        with pytest.raises(KeyboardInterrupt):
-            server.process_request(served, ("127.0.0.1", 0))
-        monkeypatch.undo()
-        assert client.recv(12).endswith(b" 200")  # the request itself was answered
-        acquired = [server._slots.acquire(blocking=False) for _ in range(3)]
-        assert acquired == [True, True, False]  # both slots free, and no more than two
+        monkeypatch.setattr(threading.Thread, "start", start_unless_main)
+        server.process_request(served, ("127.0.0.1", 0))
+        client.settimeout(10)
+        assert client.recv(12).endswith(b" 200")
     finally:
+        monkeypatch.undo()
         client.close()
         server.server_close()
 
@@ -713,3 +713,129 @@ def test_slow_headers_do_not_hold_every_slot():
             thread.join(10)
         stop(server)
     assert closed_by_server == [True] * 6, closed_by_server
+
+
+# --------------------------------------------------------------------------- idle sockets
+
+
+def _get_seconds(server, path: str = "main.js", timeout: float = 5.0) -> float:
+    started = time.monotonic()
+    with urllib.request.urlopen(server.url + path, timeout=timeout) as response:
+        assert response.status == 200
+        response.read()
+    return time.monotonic() - started
+
+
+# 300 idle sockets and then a GET, with the server's own limits: measured 0.003 s on 2 cores
+# shared with other sessions (18.5 s before the waiting room: 128 threads, each held for the
+# 10 s idle timeout). Re-measure: python -m pytest -q -s tests/test_server.py -k 300_idle
+IDLE_GET_BOUND_SECONDS = 1.0  # what the page needs; over 300x the time measured
+
+
+def test_300_idle_sockets_do_not_delay_a_get():
+    server = start(make_server("127.0.0.1", 0, live_reload=False))
+    idle = []
+    try:
+        idle = [socket.create_connection(server.server_address[:2], timeout=15) for _ in range(300)]
+        time.sleep(0.3)  # all accepted, none sent a byte
+        seconds = _get_seconds(server)
+        print(f"300 idle sockets: a GET answered in {seconds:.3f} s")
+        assert seconds < IDLE_GET_BOUND_SECONDS, seconds
+        assert len(server.waiting) == 300  # they wait, each a descriptor, no thread
+        assert server._handlers._count == 1  # the GET's handler thread, the only one started
+    finally:
+        for sock in idle:
+            sock.close()
+        stop(server)
+
+
+def _keep_alive_get(sock: socket.socket, path: str = "/main.js") -> bytes:
+    """One HTTP/1.1 GET on an open connection, kept alive; the body read by its length."""
+    sock.sendall(f"GET {path} HTTP/1.1\r\nHost: localhost\r\n\r\n".encode())
+    data = b""
+    while b"\r\n\r\n" not in data:
+        data += sock.recv(65536)
+    head, _, body = data.partition(b"\r\n\r\n")
+    length = int(re.search(rb"Content-Length: (\d+)", head).group(1))
+    while len(body) < length:
+        body += sock.recv(65536)
+    assert head.startswith(b"HTTP/1.1 200") and b"Connection: close" not in head, head
+    return body
+
+
+def test_kept_alive_connections_hold_no_handler():
+    """20 connections each make a keep-alive GET and then say nothing, against 2 handlers:
+    before, each held a handler for the 10 s idle timeout and a new GET waited about 100 s.
+    Each connection still serves its next request."""
+    server = start(make_server("127.0.0.1", 0, live_reload=False, max_connections=2))
+    kept = []
+    try:
+        for _ in range(20):
+            kept.append(socket.create_connection(server.server_address[:2], timeout=5))
+            _keep_alive_get(kept[-1])
+        assert _get_seconds(server) < IDLE_GET_BOUND_SECONDS
+        assert _keep_alive_get(kept[0], "/style.css") == (web_dir() / "style.css").read_bytes()
+    finally:
+        for sock in kept:
+            sock.close()
+        stop(server)
+
+
+def test_pipelined_requests_are_answered_in_order(real_server):
+    with socket.create_connection(real_server.server_address[:2], timeout=5) as sock:
+        sock.sendall(
+            b"GET /main.js HTTP/1.1\r\nHost: localhost\r\n\r\nHEAD /style.css HTTP/1.1\r\nHost: localhost\r\n\r\n"
+        )
+        body = b""
+        while b"text/css" not in body:
+            chunk = sock.recv(65536)
+            assert chunk, body[-300:]
+            body += chunk
+    assert body.startswith(b"HTTP/1.1 200") and body.count(b"HTTP/1.1 200 OK") == 2
+
+
+def test_a_full_waiting_room_closes_the_connection_waiting_longest():
+    server = start(make_server("127.0.0.1", 0, live_reload=False, max_waiting=4))
+    address = server.server_address[:2]
+    idle = []
+    try:
+        for _ in range(4):
+            idle.append(socket.create_connection(address, timeout=5))
+            time.sleep(0.05)  # one after another: the first waits longest
+        time.sleep(0.2)
+        assert _get_seconds(server) < IDLE_GET_BOUND_SECONDS  # the GET's connection made room
+        assert idle[0].recv(1) == b""  # closed for it
+        idle[1].settimeout(0.3)
+        with pytest.raises(TimeoutError):
+            idle[1].recv(1)  # still open
+    finally:
+        for sock in idle:
+            sock.close()
+        stop(server)
+
+
+@pytest.mark.parametrize(
+    "request_bytes,status",
+    [
+        (b"GARBAGE\r\n\r\n", 400),
+        (b"GET / HTTP/2.0\r\nHost: localhost\r\n\r\n", 505),
+        (b"GET /" + b"a" * 70000 + b" HTTP/1.1\r\nHost: localhost\r\n\r\n", 414),
+        (b"GET / HTTP/1.1\r\n" + b"".join(b"X-%d: 1\r\n" % i for i in range(101)) + b"\r\n", 431),
+        (b"GET / HTTP/1.1\r\nX-Long: " + b"b" * 70000 + b"\r\n\r\n", 431),
+        (b"POST / HTTP/1.1\r\nHost: localhost\r\nContent-Length: 0\r\n\r\n", 501),
+    ],
+    ids=["bad-request-line", "bad-version", "long-request-line", "many-headers", "long-header", "post"],
+)
+def test_the_standard_refusals_are_one_text_line(real_server, request_bytes, status):
+    """Python's own refusals were HTML pages; every answer here is one text line."""
+    with socket.create_connection(real_server.server_address[:2], timeout=10) as sock:
+        sock.sendall(request_bytes)
+        data = b""
+        while chunk := sock.recv(65536):
+            data += chunk
+    head, _, body = data.partition(b"\r\n\r\n")
+    assert head.split(b"\r\n", 1)[0].startswith(b"HTTP/1.1 %d " % status), head[:200]
+    assert b"Content-Type: text/plain; charset=utf-8" in head and b"Connection: close" in head
+    phrase = HTTPStatus(status).phrase.encode()
+    assert body.startswith(b"%d %s: " % (status, phrase)) and body.endswith(b"\n"), body[:300]
+    assert body.count(b"\n") == 1 and b"<" not in body and len(body) < 400, body[:300]
