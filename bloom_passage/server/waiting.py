@@ -25,17 +25,24 @@ _READ_SIZE = 16384
 class Waiting:
     """A connection in the room: its socket, its client, what it has sent, and its clock."""
 
-    __slots__ = ("address", "buffer", "last", "since", "sock")
+    __slots__ = ("_scanned", "address", "buffer", "last", "since", "sock")
 
     def __init__(self, sock: socket.socket, address, buffer: bytes = b""):
         self.sock = sock
         self.address = address
         self.buffer = bytearray(buffer)
         self.since = self.last = time.monotonic()  # began waiting; last heard from
+        self._scanned = 0  # no blank line before this: a head trickled a byte at a time costs linear time
 
     @property
     def head_is_in(self) -> bool:
-        return b"\n\r\n" in self.buffer or b"\n\n" in self.buffer or len(self.buffer) >= MAX_HEAD_BYTES
+        start = max(0, self._scanned - 2)
+        self._scanned = len(self.buffer)
+        return (
+            self.buffer.find(b"\n\r\n", start) >= 0
+            or self.buffer.find(b"\n\n", start) >= 0
+            or len(self.buffer) >= MAX_HEAD_BYTES
+        )
 
 
 class WaitingRoom:
