@@ -9,6 +9,7 @@ instead of waiting on wall time.
 from __future__ import annotations
 
 import io
+import json
 import shutil
 import threading
 import time
@@ -19,6 +20,7 @@ import pytest
 from PIL import Image
 
 from bloom_passage.chromium import CHROMIUM, launch
+from bloom_passage.query import FIELDS, parse_query
 from bloom_passage.resources import shader_dir, web_dir
 from bloom_passage.server import make_server
 
@@ -593,3 +595,86 @@ def test_bench_mode_reports_ms_per_frame_for_each_pipeline(server, open_page):
     for name in ("raw", "temporal"):
         assert f"{name}: median {bench['pipelines'][name]['median']:.1f} ms" in stats, stats
     assert page.errors == []
+
+
+# --------------------------------------------------------------------------- a refused address
+
+GRAMMAR = json.loads((Path(__file__).resolve().parent / "data" / "url-grammar.json").read_text())
+PAGE_REFUSAL = """async (query) => {
+    const m = await import('/url-state.js');
+    return {heading: m.REFUSED_HEADING, text: m.refusalText(m.parseState(query).problems)};
+}"""
+
+
+def _cli_words(query: str) -> list[str]:
+    """The refusals of `render --state QUERY` (after its "--state "), in order."""
+    return [message for _, message in parse_query(query).problems]
+
+
+def _integer_range_printed_in_exponent(query: str) -> bool:
+    """query.py prints an integer field's range with :g (seed: 0..2.14748e+09); the page, as
+    --seed does, prints 0..2147483647. Those cases wait for the CLI to print integers."""
+    return any(key in FIELDS and "e+" in FIELDS[key].rule() for key, _ in parse_query(query).problems)
+
+
+@pytest.fixture(scope="module")
+def refused_page(browser, server):
+    """One page, opened on the issue's first refused address; every case below is read in it."""
+    page = PageUnderTest(browser, f"{server.url}?z=abc&paused=1&{SMALL}")
+    yield page
+    page.close()
+
+
+def test_a_refused_address_is_shown_and_the_default_view_drawn(refused_page, artifact_dir):
+    """Before: `?z=abc` logged a console warning and showed the default view with nothing on
+    screen, where `render --state '?z=abc'` exits 2 naming the field and its range."""
+    page = refused_page
+    assert page.page.is_visible("#url-error")
+    heading = page.page.evaluate(PAGE_REFUSAL, "")["heading"]
+    expected = "\n".join([heading, *_cli_words("z=abc")])
+    assert page.page.text_content("#url-error") == expected
+    assert expected.endswith("field z: must be in -4096..4096 (a number), got 'abc'")
+    assert page.page.evaluate("bloomPassage.refused") == _cli_words("z=abc")
+    page.wait_frames(1)
+    assert page.state()["z"] == 6  # the default view
+    shot = page.screenshot()
+    Image.fromarray(shot).save(artifact_dir / "refused.png")
+    red = (shot[:, :, 0] > shot[:, :, 2] + 30).mean(axis=1)  # the overlay's dark red band at the top
+    assert red[:10].mean() > 0.9 and red[-10:].mean() < 0.1, red
+    assert_cavern_drawn(shot[shot.shape[0] // 2 :])  # the lower half: the cavern
+    page.page.click("#url-error")  # a click puts it away
+    assert page.page.is_hidden("#url-error")
+    assert page.errors == []
+
+
+def test_the_second_refused_address_is_shown_on_load(refused_page, server):
+    page = refused_page
+    page.page.goto(f"{server.url}?w=1&h=99999")
+    page.wait("window.bloomPassage !== undefined")
+    assert page.page.is_visible("#url-error")
+    text = page.page.text_content("#url-error")
+    assert text.splitlines()[1:] == ["field h: must be in 1..8192 (an integer), got '99999'"], text
+    assert page.page.evaluate("bloomPassage.state()")["w"] is None  # the size is both or neither
+
+
+@pytest.mark.parametrize(
+    "case",
+    [
+        pytest.param(
+            c,
+            marks=pytest.mark.xfail(
+                _integer_range_printed_in_exponent(c["query"]),
+                reason="query.py prints the seed's range as 0..2.14748e+09; the page as an integer",
+                strict=True,
+            ),
+        )
+        for c in GRAMMAR["refuse"]
+    ],
+    ids=[ascii(c["query"]) for c in GRAMMAR["refuse"]],
+)
+def test_each_refusal_of_the_grammar_is_shown_in_the_clis_words(refused_page, case):
+    """The overlay's text for each refused query of the shared grammar table, read in the page
+    (Chromium's own URLSearchParams, regular expressions and Unicode tables): its heading,
+    then what `render --state` says after "--state ", word for word."""
+    got = refused_page.page.evaluate(PAGE_REFUSAL, case["query"])
+    assert got["text"] == "\n".join([got["heading"], *_cli_words(case["query"])])

@@ -13,6 +13,7 @@ import pytest
 
 from bloom_passage.assembly import assemble_program
 from bloom_passage.cliutil import state_from_args
+from bloom_passage.query import FIELDS, parse_query
 from bloom_passage.resources import shader_dir
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -131,6 +132,47 @@ process.stdout.write(JSON.stringify(queries.map((q) => parseState(q).problems.le
     cli = [_cli_accepts(query) for query in EDGE_QUERIES]
     assert dict(zip(EDGE_QUERIES, page)) == dict(zip(EDGE_QUERIES, cli))
     assert 6 <= sum(cli) <= len(cli) - 6  # both sides of the edges are in the list
+
+
+GRAMMAR = json.loads((ROOT / "tests" / "data" / "url-grammar.json").read_text())
+# Extra refusals for the quoting (Python's repr: a quote inside, both quotes, a tab, a no-break
+# space, a backslash, a character outside the BMP, a format character).
+QUOTING_QUERIES = ["z=it%27s", "z=a%27%22b", "z=%091", "z=%C2%A0", "z=%5C", "z=%F0%9F%8C%B8", "z=1%E2%80%8B"]
+
+
+@pytest.fixture(scope="module")
+def page_refusals() -> dict[str, list[str]]:
+    """parseQuery's messages for every refused query of the grammar table and the ones above."""
+    queries = [case["query"] for case in GRAMMAR["refuse"]] + QUOTING_QUERIES
+    return json.loads(
+        run_node_module(f"""
+import {{ parseQuery }} from "WEB/url-state.js";
+const queries = {json.dumps(queries)};
+const messages = (q) => parseQuery(q).problems.map((p) => p.message);
+process.stdout.write(JSON.stringify(Object.fromEntries(queries.map((q) => [q, messages(q)]))));
+""")
+    )
+
+
+@needs_node
+@pytest.mark.parametrize(
+    "query",
+    [
+        pytest.param(
+            q,
+            marks=pytest.mark.xfail(
+                any(k in FIELDS and "e+" in FIELDS[k].rule() for k, _ in parse_query(q).problems),
+                reason="query.py prints the seed's range as 0..2.14748e+09; the page as an integer",
+                strict=True,
+            ),
+        )
+        for q in [case["query"] for case in GRAMMAR["refuse"]] + QUOTING_QUERIES
+    ],
+    ids=ascii,
+)
+def test_the_page_refuses_in_the_clis_words(page_refusals, query):
+    """The page's overlay shows these lines; `render --state` prints the same after "--state "."""
+    assert page_refusals[query] == [message for _, message in parse_query(query).problems]
 
 
 def _render_args(**overrides) -> Namespace:

@@ -5,7 +5,7 @@
 // `?bench=1` hands the canvas to bench.js instead.
 
 import { RenderScaleController, scaledSize } from "./render-scale.js";
-import { formatState, parseState } from "./url-state.js";
+import { formatState, parseState, refusalText } from "./url-state.js";
 import { breaksHistory } from "./pipeline.js";
 import { attachRecorder } from "./recorder.js";
 import { ShaderLoader } from "./shader-loader.js";
@@ -22,7 +22,7 @@ const URL_WRITE_SOON_MS = 200;
 const $ = (id) => document.getElementById(id);
 const canvas = $("view");
 const ui = {
-  stats: $("stats"), panel: $("panel"), message: $("message"), shaderError: $("shader-error"),
+  stats: $("stats"), panel: $("panel"), message: $("message"), shaderError: $("shader-error"), refused: $("url-error"),
   speed: $("speed"), near: $("near"), far: $("far"), newCavern: $("new-cavern"),
   speedValue: $("speed-value"), nearValue: $("near-value"), farValue: $("far-value"),
   stages: { temporal: $("stage-temporal"), taa: $("stage-taa"), blur: $("stage-blur"), prefilter: $("stage-prefilter") },
@@ -31,6 +31,7 @@ const ui = {
 const { query, flags } = splitPageFlags(location.search);
 const parsed = parseState(query);
 for (const problem of parsed.problems) console.warn(`Bloom Passage URL: ${problem}`);
+showRefused(parsed.problems);   // on screen before anything loads: the default view follows
 const view = new PageState(parsed.state);
 const scaleControl = parsed.state.scale !== null
   ? new RenderScaleController({ scale: parsed.state.scale, min: parsed.state.scale, max: parsed.state.scale })
@@ -41,6 +42,7 @@ const loader = new ShaderLoader();
 const page = {
   status: "loading",        // loading | running | no-webgl2 | context-lost | failed
   shaderError: null,        // text of the overlay, or null
+  refused: parsed.problems, // what the page refused in its address (shown at the top until clicked)
   get compiles() { return host.compiles; },          // pipelines built as the view asks (not the interim)
   renderer: null,
   framebuffer: [0, 0],
@@ -81,6 +83,14 @@ const host = new PipelineHost({
     ui.shaderError.hidden = true;
   },
 });
+
+// The address's refusals in the overlay's error style, naming each field and its range as
+// the CLI does; a click puts them away.
+function showRefused(problems) {
+  ui.refused.textContent = refusalText(problems);
+  ui.refused.hidden = problems.length === 0;
+}
+ui.refused.addEventListener("click", () => { ui.refused.hidden = true; });
 
 function showMessage(text) {
   ui.message.textContent = text;

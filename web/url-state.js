@@ -1,7 +1,7 @@
 // url-state.js: the view's state in the URL query, with the keys and the grammar
 // `bloom-passage render --state` reads (bloom_passage/query.py), so a shared link and the CLI
 // give the same frame.
-// No DOM: parse a query string, format one.
+// No DOM: parse a query string, format one, and word what it refused as the CLI does.
 
 import { DEFAULT_SPEED, GAZE_LIMIT, TIME_LIMIT, Z_LIMIT } from "./flight.js";
 import { SCALE_MAX, SCALE_MIN } from "./render-scale.js";
@@ -70,6 +70,27 @@ const FIELDS = {
   frames: integer(1),
 };
 
+// A text quoted as Python's repr() quotes it, so a refusal reads as the CLI's (query.py) does:
+// single quotes unless the text holds one and no double quote; backslash escapes for the
+// quote, the backslash, \t \n \r and characters Python does not print (controls, format
+// characters, separators other than the space, unassigned and private-use code points).
+const UNPRINTABLE = /[\p{Cc}\p{Cf}\p{Co}\p{Cn}\p{Cs}\p{Zl}\p{Zp}\p{Zs}]/u;
+const ESCAPES = new Map([["\\", "\\\\"], ["\t", "\\t"], ["\n", "\\n"], ["\r", "\\r"]]);
+export function quoted(text) {
+  const quote = text.includes("'") && !text.includes('"') ? '"' : "'";
+  let inner = "";
+  for (const ch of text) {
+    const code = ch.codePointAt(0);
+    if (ESCAPES.has(ch)) inner += ESCAPES.get(ch);
+    else if (ch === quote) inner += `\\${ch}`;
+    else if (ch !== " " && UNPRINTABLE.test(ch)) {
+      const [prefix, width] = code < 0x100 ? ["x", 2] : code < 0x10000 ? ["u", 4] : ["U", 8];
+      inner += `\\${prefix}${code.toString(16).padStart(width, "0")}`;
+    } else inner += ch;
+  }
+  return quote + inner + quote;
+}
+
 function rule(field) {
   if (field.switch) return "0 or 1 (or true, false; empty is on)";
   if (field.choices) return field.choices.join(" or ");
@@ -95,7 +116,8 @@ export function queryText(query) {
   return text.split("#")[0];
 }
 
-// The grammar alone: { values: {key: value}, texts: {key: text}, problems: [{key, message}] }.
+// The grammar alone: { values: {key: value}, texts: {key: text}, problems: [{key, message}] },
+// each message in the words of bloom_passage/query.py's (the CLI prints it after "--state ").
 export function parseQuery(query) {
   const texts = new Map();
   for (const [key, text] of new URLSearchParams(queryText(query))) {
@@ -106,13 +128,18 @@ export function parseQuery(query) {
   const problems = [];
   for (const [key, text] of texts) {
     const field = Object.hasOwn(FIELDS, key) ? FIELDS[key] : null;
+    const known = Object.keys(FIELDS).join(", ");
+    if (key === "") {
+      problems.push({ key, message: `a field without a name; give key=value pairs joined by &, the keys being ${known}` });
+      continue;
+    }
     if (!field) {
-      problems.push({ key, message: `unknown state field '${key}' (known: ${Object.keys(FIELDS).join(", ")})` });
+      problems.push({ key, message: `unknown state field ${quoted(key)} (known: ${known})` });
       continue;
     }
     const value = read(field, text);
     if (value === undefined) {
-      problems.push({ key, message: `${key}=${text}: must be ${rule(field)}` });
+      problems.push({ key, message: `field ${key}: must be ${rule(field)}, got ${quoted(text)}` });
       continue;
     }
     values[key] = value;
@@ -146,6 +173,13 @@ export function parseState(query, defaults = DEFAULTS) {
     state.gy = defaults.gy;
   }
   return { state, problems };
+}
+
+// What the page shows over the default view when it refused part of its address: a line
+// saying so, then each problem (parseState's), the grammar's in the CLI's words.
+export const REFUSED_HEADING = "Part of this address was refused; the default is shown in its place:";
+export function refusalText(problems) {
+  return problems.length ? [REFUSED_HEADING, ...problems].join("\n") : "";
 }
 
 // Millimetre resolution is far below a pixel at any distance the camera sees.

@@ -112,7 +112,7 @@ test("z, t and the gaze keep to the CLI's float32 ranges", () => {
   assert.equal(state.t, DEFAULTS.t);
   assert.equal(state.gx, DEFAULTS.gx);
   for (const key of ["z", "t", "gx"]) {
-    assert.ok(problems.some((p) => p.startsWith(`${key}=`)), `no problem reported for ${key}: ${problems}`);
+    assert.ok(problems.some((p) => p.startsWith(`field ${key}: `)), `no problem reported for ${key}: ${problems}`);
   }
   const long = parseState("gx=2&gy=2");           // each in range, together 2.83 m off the path
   assert.equal(long.state.gx, DEFAULTS.gx);
