@@ -69,8 +69,8 @@ PAIRS = [
 def test_the_commands_with_several_outputs_are_the_ones_expected():
     """What the pairs below cover (a new output option joins them by its type alone)."""
     several = {command for command, _, _ in PAIRS}
-    assert several == {"budget", "flicker", "temporal"}, several
-    assert len(PAIRS) == 5, PAIRS  # budget 1, flicker 1, temporal 3
+    assert several == {"budget", "check", "flicker", "temporal"}, several
+    assert len(PAIRS) == 6, PAIRS  # budget 1, check 1, flicker 1, temporal 3
 
 
 def _same_file(tmp_path, how: str) -> tuple[str, str]:

@@ -13,7 +13,7 @@ import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..images import replacing
+from ..images import writing
 
 BASELINE_FILE = "check-baseline.json"
 FORMAT = 1
@@ -80,6 +80,6 @@ def write_accepted(path: Path, accepted: Accepted) -> Path:
         "history": history,
     }
     text = json.dumps(payload, indent=1, sort_keys=False) + "\n"
-    with replacing(Path(path)) as part:
-        part.write_text(text, encoding="utf-8")
+    with writing(Path(path), text=True) as handle:
+        handle.write(text)
     return Path(path)

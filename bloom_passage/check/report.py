@@ -14,7 +14,7 @@ import numpy as np
 
 from ..diagnostics.common import upscale
 from ..diagnostics.metrics import flip_map
-from ..images import save_png
+from ..images import save_png, writing
 from .decide import Verdict
 from .run import CheckResult
 from .suite import MEASURES
@@ -338,5 +338,6 @@ def write_html(result: CheckResult, folder: Path) -> Path:
         view_blocks="\n".join(blocks),
     )
     path = folder / "index.html"
-    path.write_text(page, encoding="utf-8")
+    with writing(path, text=True) as handle:
+        handle.write(page)
     return path

@@ -31,6 +31,7 @@ from ..cliutil import (
     output_folder,
 )
 from ..diagnostics.common import write_json
+from ..images import writing
 from ..resources import shader_dir
 from ..trees import committed_shaders, head_shaders_digest, repository_root, shader_digest, shader_folder
 
@@ -124,40 +125,27 @@ def run(args) -> int:
         result = run_check(
             chosen, candidate, baseline, quick=args.quick, use_cache=not args.no_cache, runner=runner, say=say
         )
-    out = sys.stderr if args.json == "-" else sys.stdout  # --json -: stdout holds the JSON alone
-    print(terminal_table(result), file=out)
+    print(terminal_table(result))
     for line in regression_lines(result):
-        print(line, file=out)
+        print(line)
     if args.json:
         inputs = {"suite": str(suite_path), "baseline": args.baseline, "quick": args.quick, "candidate": str(candidate)}
-        payload = {"command": "check", "inputs": inputs, "results": result.to_json()}
-        if args.json == "-":
-            import json
-
-            from ..diagnostics.common import _jsonable
-
-            sys.stdout.write(json.dumps(_jsonable(payload), indent=2) + "\n")
-        else:
-            print(f"wrote {write_json(args.json, payload)}", file=out)
+        print(f"wrote {write_json(args.json, {'command': 'check', 'inputs': inputs, 'results': result.to_json()})}")
     if args.markdown:
-        Path(args.markdown).write_text(markdown(result), encoding="utf-8")
-        print(f"wrote {args.markdown}", file=out)
+        with writing(args.markdown, text=True) as handle:
+            handle.write(markdown(result))
+        print(f"wrote {args.markdown}")
     if args.report:
-        print(f"wrote {write_html(result, Path(args.report))}", file=out)
+        print(f"wrote {write_html(result, Path(args.report))}")
     if args.accept is not None:
         print(
             f"wrote {_accept(args, root, candidate, result, accepted_path)}: the candidate is the accepted "
-            f"baseline ({args.accept})",
-            file=out,
+            f"baseline ({args.accept})"
         )
-        print(verdict_line(result), file=out)
+        print(verdict_line(result))
         return 0
-    print(verdict_line(result), file=out)
+    print(verdict_line(result))
     return REGRESSION_EXIT if result.regressions else 0
-
-
-def _json_or_stdout(text: str) -> str:
-    return text if text == "-" else json_path(text)
 
 
 def register(sub) -> None:
@@ -186,7 +174,7 @@ def register(sub) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     outputs = p.add_argument_group("outputs (each checked before any work starts)")
     outputs.add_argument(
-        "--json", type=_json_or_stdout, metavar="FILE", help="the figures and verdicts as JSON (- for stdout)"
+        "--json", type=json_path, metavar="FILE", help="the figures and verdicts as JSON (- for stdout)"
     )
     outputs.add_argument(
         "--markdown",
