@@ -154,3 +154,13 @@ def test_a_bad_suite_file_is_one_line_naming_the_field(edit, message):
         parse_suite(edit(path.read_text()), "suite.toml")
     assert message in str(caught.value) and str(caught.value).startswith("suite.toml")
     assert "\n" not in str(caught.value)
+
+
+def test_any_exhausted_ray_fails_even_where_the_mean_is_small():
+    """A step cap too low runs out only the views with long rays: the paired test would not
+    see it (BP_MAX_STEPS 48 ran out 0.01-0.23% of four views of eight, p 0.098)."""
+    cand = [0.0386, 0.0, 0.2315, 0.0386, 0.0109, 0.0, 0.0, 0.0]
+    verdict = decide([_verdict("exhausted", [0.0] * 8, cand, 0)], LEVEL)[0]
+    assert verdict.regression and verdict.candidate == pytest.approx(np.mean(cand))
+    assert [v.view for v in verdict.shown_views()] == ["view 0", "view 2", "view 3", "view 4"]
+    assert not decide([_verdict("exhausted", [0.0] * 8, [0.0] * 8, 0)], LEVEL)[0].regression

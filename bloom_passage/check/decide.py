@@ -22,7 +22,9 @@ frames are not independent, so this is a pointer to where to look, not the decis
 
 The timing measure is a ratio from one interleaved run: the median candidate frame over the
 median baseline frame, with a bootstrap 95% interval over the frame pairs; its p is the
-share of bootstrap ratios at or below 1. Step violations are absolute: any fails.
+share of bootstrap ratios at or below 1. Step violations and the budget's exhausted rays are
+absolute: any view past the tolerance fails (the step bound is a proof, and the march's cap
+is chosen so that no ray runs out: the article's fix took it from 17.21% to 0.00%).
 """
 
 from __future__ import annotations
@@ -141,9 +143,12 @@ def view_measure(
     views = [ViewChange(label, float(x), float(y), float(w)) for label, x, y, w in zip(labels, b, c, worse)]
     change_unit = "relative" if measure.change == "relative" else measure.unit
     if measure.absolute:
-        total_b, total_c = float(b.sum()), float(c.sum())
+        # Any view past the tolerance fails; shown as the views' total (a count) or mean.
+        summed = measure.unit == ""
+        shown_b, shown_c = (float(b.sum()), float(c.sum())) if summed else (float(b.mean()), float(c.mean()))
         for v in views:
             v.shown = v.candidate > tolerance.tolerance
+        failed = any(v.shown for v in views)
         return Verdict(
             measure.name,
             measure.label,
@@ -151,14 +156,14 @@ def view_measure(
             change_unit,
             tolerance.tolerance,
             tolerance.gate,
-            total_b,
-            total_c,
-            total_c - total_b,
+            shown_b,
+            shown_c,
+            shown_c - shown_b,
             None,
-            total_c > tolerance.tolerance,
-            tolerance.gate and total_c > tolerance.tolerance,
+            failed,
+            tolerance.gate and failed,
             views,
-            note="any is a failure, whatever the baseline had",
+            note="any view past the tolerance fails, whatever the baseline had",
         )
     if measure.per_frame and base_series and cand_series:
         p_views = {

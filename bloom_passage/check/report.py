@@ -58,7 +58,7 @@ def _change(verdict: Verdict) -> str:
 
 def _tolerance(verdict: Verdict) -> str:
     """The worst change that still passes, in the table's sign."""
-    if verdict.measure == "violations":
+    if MEASURES[verdict.measure].absolute:
         return f"> {verdict.tolerance:g} fails"
     if verdict.measure == "ms":
         return f"x{1 + verdict.tolerance:g}"

@@ -35,7 +35,7 @@ class Measure:
     change: str  # "relative" or "difference"
     per_frame: bool  # has a series over the view's frames (the per-view test)
     timing: bool = False  # from the interleaved timing run, not the views' figures
-    absolute: bool = False  # any candidate value above the tolerance fails (no comparison)
+    absolute: bool = False  # any view's candidate value above the tolerance fails (no comparison)
 
 
 MEASURES = {
@@ -48,7 +48,7 @@ MEASURES = {
         Measure("flip_mean", "FLIP to the film, mean", "", "higher", "relative", True),
         Measure("flip_p95", "FLIP to the film, p95", "", "higher", "relative", True),
         Measure("violations", "step violations", "", "higher", "difference", False, absolute=True),
-        Measure("exhausted", "budget exhausted", "%", "higher", "difference", False),
+        Measure("exhausted", "budget exhausted", "%", "higher", "difference", False, absolute=True),
         Measure("evaluations", "field evaluations / px", "", "higher", "relative", False),
         Measure("ms", "ms / displayed frame", "ms", "higher", "relative", False, timing=True),
         Measure("change", "picture change (FLIP)", "", "higher", "difference", True),
