@@ -10,7 +10,7 @@ import threading
 import traceback
 from pathlib import Path
 
-from . import parallel, sequence, server, video
+from . import parallel, sequence, server
 from .assembly import ShaderCompileError
 from .cliutil import (
     OneLineParser,
@@ -21,6 +21,7 @@ from .cliutil import (
     add_verbose_argument,
     backend_from_args,
     film_from_args,
+    option_error,
     output_folder,
     pipeline_from_args,
     png_path,
@@ -30,12 +31,12 @@ from .cliutil import (
     state_from_args,
     warmup_from_args,
 )
-from .commands import botany, budget, flicker, steps, sweep, temporal
+from .commands import botany, budget, flicker, steps, sweep, temporal, video
 from .gl import GLUnavailable
 from .images import save_png
-from .progress import progress
 from .renderer import Renderer
 from .resources import ShaderFolderError
+from .state import FieldError
 
 # Subcommands that live in their own modules; each has register(subparsers) and sets `func`.
 MODULE_COMMANDS = (server, video, flicker, temporal, steps, budget, sweep, botany)
@@ -66,18 +67,10 @@ def run_render(args) -> int:
     what = "film" if args.film else choice.pipeline
     with backend_from_args(args) as runner:
         # Each source checks its whole sequence (warm-up included) before its first render.
-        if args.ray is not None:  # the tasks show their own progress, over finished tasks
-            if args.film:
-                images = parallel.film_frames(
-                    runner, state, count or 1, fps, film_from_args(args, state), desc="render"
-                )
-            else:
-                images = parallel.frames(
-                    runner, state, count, fps, pipeline=choice.pipeline, defines=choice.defines, desc="render"
-                )
-            return _write_frames(args, state, images, count, fps, what)
         if args.film:
-            images = sequence.film_frames(state, count or 1, fps, film_from_args(args, state))
+            images = parallel.film_frames(
+                state, count or 1, fps, film_from_args(args, state), runner=runner, desc="render"
+            )
         elif count is None and choice.pipeline == "raw":
             images = iter([Renderer(defines=choice.defines, progress=True).render(state.validate())])
         elif count is None:
@@ -95,9 +88,9 @@ def run_render(args) -> int:
                 ]
             )
         else:
-            images = sequence.frames(state, count, fps, pipeline=choice.pipeline, defines=choice.defines)
-        if count:
-            images = progress(images, count, "render", unit="frame")
+            images = parallel.frames(
+                state, count, fps, pipeline=choice.pipeline, defines=choice.defines, runner=runner, desc="render"
+            )
         return _write_frames(args, state, images, count, fps, what)
 
 
@@ -191,6 +184,9 @@ def main(argv: list[str] | None = None) -> int:
     except Exception as exc:  # noqa: BLE001 - every error is one line; --verbose adds the traceback
         if verbose:
             traceback.print_exc()
+        if isinstance(exc, FieldError):  # the core names the field; the option takes it here
+            sys.stderr.write(f"{name}: error: {option_error(exc)}\n")
+            return 2
         if isinstance(exc, ValueError):
             sys.stderr.write(f"{name}: error: {exc}\n")
             return 2

@@ -98,3 +98,20 @@ def names_of(group: str, directory: Path | None = None) -> tuple[str, ...]:
 def probe_layout(directory: Path | None = None) -> tuple[int, dict[str, Mode]]:
     spec = _group("PROBE", directory, dict)
     return int(spec["targets"]), probe_modes(spec)
+
+
+class ManifestEnum:
+    """An enum group of the contract, read when first used rather than at import, so that the
+    commands start, and say in one line what is wrong, with a broken shader folder."""
+
+    def __init__(self, group: str):
+        self._group = group
+
+    def __getattr__(self, name: str):
+        return getattr(enum_of(self._group), name)
+
+    def __iter__(self):
+        return iter(enum_of(self._group))
+
+
+END = ManifestEnum("END")  # how a ray ended (the debug target's end_reason): END.T_CUTOFF, END.DISTANCE, END.STEP_CAP

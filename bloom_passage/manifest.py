@@ -18,6 +18,8 @@ their readers):
   filter: "linear" | "nearest"}; passes: a non-empty list of {name, program, defines
   (BP_* -> number), inputs (sampler uniform -> "target" or, for a history target,
   "target:previous"), outputs (targets)}};
+- default_pipeline (optional): the name of one of the pipelines, the one the page shows and
+  the CLI renders unless told otherwise (without it, the first pipeline);
 - contract: name -> either an enum (a list of distinct identifiers) or a probe layout
   {targets: 1..8 render targets, modes: name -> {in: at most 4 names, out: fields "name",
   "name:int" or "name:K" (K slots), fitting in 4 * targets slots}};
@@ -154,6 +156,12 @@ def constants() -> dict[str, float | int]:
 def pipeline_names() -> tuple[str, ...]:
     """The manifest's pipelines, in manifest order."""
     return tuple(name for name in shipped_manifest()["pipelines"] if name != "comment")
+
+
+def default_pipeline() -> str:
+    """The pipeline the page shows and the CLI renders unless told otherwise (manifest
+    "default_pipeline"; the first pipeline where the manifest names none)."""
+    return shipped_manifest().get("default_pipeline") or pipeline_names()[0]
 
 
 def stage_defines() -> dict[str, str]:
@@ -357,6 +365,10 @@ def _check(manifest) -> None:
             if _string(group, f"{here}.contract[{i}]") not in contract or group == "comment":
                 raise _Refused(f"{here}.contract[{i}]", f"the contract has no group '{group}'")
     _check_pipelines(manifest["pipelines"], programs)
+    if "default_pipeline" in manifest:
+        default = _string(manifest["default_pipeline"], "default_pipeline", _NAME, "a pipeline's name")
+        if default == "comment" or default not in manifest["pipelines"]:
+            raise _Refused("default_pipeline", f"no pipeline '{default}'")
     _check_constants(manifest.get("constants", {}))
     for name, define in _entries(_table(manifest.get("stages", {}), "stages", open_keys=True), "stages"):
         _string(define, f"stages.{name}", _DEFINE, "a setting name (BP_...)")

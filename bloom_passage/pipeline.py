@@ -23,7 +23,7 @@ from .renderer import default_tile_side, draw_tiled
 from .settings import resolve, value
 from .state import FrameState
 
-DEFAULT_SHUTTER_ANGLE = 360.0
+DEFAULT_SHUTTER_ANGLE = constants()["SHUTTER_ANGLE"]  # degrees: the motion blur spans the whole frame interval
 STILL_FRAMES = constants()["STILL_FRAMES"]  # a held camera (the paused page) accumulates this many frames, then rests
 
 

@@ -29,7 +29,7 @@ from urllib.parse import parse_qsl
 
 from .manifest import constants, stage_defines
 from .sequence import PIPELINES
-from .state import GAZE_LIMIT, MAX_SIZE, SEED_LIMIT, TIME_LIMIT, Z_LIMIT
+from .state import GAZE_LIMIT, MAX_SIZE, SEED_LIMIT, SPEED_LIMIT, TIME_LIMIT, Z_LIMIT
 
 NUMBER = re.compile(r"[+-]?[0-9]+(?:\.[0-9]+)?(?:[eE][+-]?[0-9]+)?")  # ASCII [0-9], not \d
 INTEGER = re.compile(r"[+-]?[0-9]+")
@@ -52,11 +52,18 @@ class Field:
         if self.kind == "choice":
             return " or ".join(PIPELINES)
         noun = "an integer" if self.kind == "integer" else "a number"
+        low, high = self._shown(self.low), self._shown(self.high)
         if self.high is None:
-            return f"{'>' if self.low_open else '>='} {self.low:g} ({noun})"
+            return f"{'>' if self.low_open else '>='} {low} ({noun})"
         if self.low_open:
-            return f"in ({self.low:g}, {self.high:g}] ({noun})"
-        return f"in {self.low:g}..{self.high:g} ({noun})"
+            return f"in ({low}, {high}] ({noun})"
+        return f"in {low}..{high} ({noun})"
+
+    def _shown(self, bound) -> str:
+        """A bound as the field's kind writes it: an integer field's in all its digits."""
+        if bound is None:
+            return ""
+        return str(int(bound)) if self.kind == "integer" else f"{bound:g}"
 
     def read(self, text: str):
         """The value of `text`, or None if the grammar or the range refuses it."""
@@ -81,7 +88,7 @@ FIELDS = {
     "seed": Field("integer", 0, SEED_LIMIT - 1),
     "z": Field("number", -Z_LIMIT, Z_LIMIT),
     "t": Field("number", 0, TIME_LIMIT),
-    "speed": Field("number", 0),
+    "speed": Field("number", 0, SPEED_LIMIT),
     "near": Field("number", 0),
     "far": Field("number", 0, low_open=True),
     "gx": Field("number", -GAZE_LIMIT, GAZE_LIMIT),

@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import ctypes
-import ctypes.util
-import functools
 import math
 import os
 from collections.abc import Mapping
@@ -14,37 +11,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .contract import enum_of, names_of
-from .gl import get_context
+from .gl import finish_interruptibly, get_context
 from .programs import get_program, set_uniforms
 from .progress import progress
 from .settings import resolve
 
 if TYPE_CHECKING:  # FrameState's one import path is bloom_passage.state
     from .state import FrameState
-
-
-class _ManifestEnum:
-    """An enum of the manifest's contract, read when first used rather than at import, so
-    that the commands start, and say in one line what is wrong, with a broken shader folder."""
-
-    def __init__(self, group: str):
-        self._group = group
-
-    def __getattr__(self, name: str):
-        return getattr(enum_of(self._group), name)
-
-    def __iter__(self):
-        return iter(enum_of(self._group))
-
-
-END = _ManifestEnum("END")  # how a ray ended: END.T_CUTOFF, END.DISTANCE, END.STEP_CAP
-
-
-def __getattr__(name: str):
-    """END_T_CUTOFF, END_DISTANCE, END_STEP_CAP: END's members, read when asked for."""
-    if name in ("END_T_CUTOFF", "END_DISTANCE", "END_STEP_CAP"):
-        return getattr(END, name.removeprefix("END_"))
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 # A frame larger than one tile is drawn tile by tile, one draw call each, finished before the
@@ -60,9 +33,6 @@ def __getattr__(name: str):
 # 0.98 / 1.40 s at most, and 640x360 took as long tiled as in one draw (5.2 s against 5.1 and
 # 5.8 s): python tools/benchmark.py --tiles --width 640 --height 360 --repeats 3.
 BIN_SIDE = 64
-FENCE_POLL_NS = 50_000_000
-_GL_SYNC_GPU_COMMANDS_COMPLETE, _GL_SYNC_FLUSH_COMMANDS_BIT = 0x9117, 0x1
-_GL_TIMEOUT_EXPIRED, _GL_WAIT_FAILED = 0x911B, 0x911D
 
 
 def default_tile_side() -> int:
@@ -81,48 +51,6 @@ def tiles(width: int, height: int, side: int) -> list[tuple[int, int, int, int]]
         for y in range(0, height, side)
         for x in range(0, width, side)
     ]
-
-
-@functools.lru_cache(maxsize=1)
-def _sync_functions():
-    """glFenceSync, glClientWaitSync and glDeleteSync of the current EGL context (ctypes,
-    through eglGetProcAddress; moderngl has no fences), or None where EGL lacks them."""
-    try:
-        egl = ctypes.CDLL(ctypes.util.find_library("EGL") or "libEGL.so.1")
-        lookup = egl.eglGetProcAddress
-    except (OSError, AttributeError):
-        return None
-    lookup.restype, lookup.argtypes = ctypes.c_void_p, [ctypes.c_char_p]
-    types = {
-        b"glFenceSync": ctypes.CFUNCTYPE(ctypes.c_void_p, ctypes.c_uint, ctypes.c_uint),
-        b"glClientWaitSync": ctypes.CFUNCTYPE(ctypes.c_uint, ctypes.c_void_p, ctypes.c_uint, ctypes.c_uint64),
-        b"glDeleteSync": ctypes.CFUNCTYPE(None, ctypes.c_void_p),
-    }
-    addresses = {name: lookup(name) for name in types}
-    if not all(addresses.values()):
-        return None
-    return tuple(types[name](addresses[name]) for name in types)
-
-
-def finish_interruptibly(ctx) -> None:
-    """Wait until the GL commands issued so far are done, as ctx.finish() does, but on a
-    fence polled every FENCE_POLL_NS, so Python can raise KeyboardInterrupt between polls
-    (glFinish holds the interpreter until the work is done). Falls back to ctx.finish()."""
-    functions = _sync_functions()
-    fence = functions[0](_GL_SYNC_GPU_COMMANDS_COMPLETE, 0) if functions else None
-    if not fence:
-        ctx.finish()
-        return
-    _, wait, delete = functions
-    try:
-        while True:
-            status = wait(fence, _GL_SYNC_FLUSH_COMMANDS_BIT, FENCE_POLL_NS)
-            if status == _GL_WAIT_FAILED:
-                ctx.finish()
-            if status != _GL_TIMEOUT_EXPIRED:
-                return
-    finally:
-        delete(fence)
 
 
 def draw_tiled(program, fbo, width: int, height: int, side: int, show_progress: bool = False) -> None:
@@ -219,9 +147,3 @@ class Renderer:
         channels = {name: stats[..., i].copy() for i, name in enumerate(names_of("DEBUG"))}
         channels["end_reason"] = np.rint(channels["end_reason"]).astype(np.int8)
         return image, DebugFrame(**channels)
-
-
-def luminance(image: np.ndarray) -> np.ndarray:
-    """Rec. 709 luma of an 8-bit RGB image, in 0-255 (float64)."""
-    rgb = image.astype(np.float64)
-    return 0.2126 * rgb[..., 0] + 0.7152 * rgb[..., 1] + 0.0722 * rgb[..., 2]

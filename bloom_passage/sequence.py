@@ -1,17 +1,19 @@
-"""Frame sequences on a fixed clock: what `render --frames`, `video` and the diagnostics
-draw their frames from. Frame k is the state at time k/fps after the start (wind clock
-time + k/fps, camera z + speed k/fps), never the wall clock.
+"""Frame sequences on a fixed clock, rendered in this process: what `render --frames`,
+`video` and the diagnostics draw their frames from, through the parallel seam
+(bloom_passage.parallel: frames and film_frames, in this process or on Ray). Frame k is the
+state at time k/fps after the start (wind clock time + k/fps, camera z + speed k/fps), never
+the wall clock.
 
 Pipelines (PIPELINES, the manifest's): "raw" is one sample per pixel at the frame instant;
 "temporal" (the page's default) adds the prefilter, temporal accumulation and motion blur
 (bloom_passage/pipeline.py). A temporal sequence starts with an empty history, as the page
-does when it opens at the sequence's first state. The film (film_frames) is the offline
+does when it opens at the sequence's first state. The film (render_film) is the offline
 reference: each frame integrates its frame interval, centred on the frame's instant, over
 `instants` stratified times, each rendered at `supersample` times the resolution and
 box-filtered. Each instant moves its samples within their cells by its own offset
 (film_offsets), so the frame's instants x supersample^2 rays fall on as many different places
 of the pixel: a grid that every instant repeated would see a slow edge cross the pixel in
-supersample^2 jumps, and pop where no camera would (README, "The film"). The film is the
+supersample^2 jumps, and pop where no camera would (docs/motion.md, "The film"). The film is the
 raw march integrated: no prefilter (the prefilter is the pipelines' stand-in for that
 integration). film_settings builds what a film depends on besides the state and clock, for
 `render --film`, `video --film` and `temporal` alike, so the same inputs give the same film.
@@ -24,19 +26,19 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .manifest import pipeline_names
-from .pipeline import STILL_FRAMES, Pipeline, still_frames
+from .manifest import default_pipeline, pipeline_names
+from .pipeline import DEFAULT_SHUTTER_ANGLE, STILL_FRAMES, Pipeline, still_frames
 from .probe import Probe
 from .progress import progress as progress_bar
 from .renderer import Renderer
-from .state import MAX_SIZE, FrameState
+from .state import MAX_SIZE, FieldError, FrameState
 
 PIPELINES = pipeline_names()
-DEFAULT_PIPELINE = "temporal"
+DEFAULT_PIPELINE = default_pipeline()  # the manifest's: what the page shows
 WARMUP_FRAMES = 16  # flight before a single temporal frame, so it has the history the page would
 FILM_INSTANTS = 8
 FILM_SUPERSAMPLE = 2
-FILM_SHUTTER_ANGLE = 360.0
+FILM_SHUTTER_ANGLE = DEFAULT_SHUTTER_ANGLE  # the film integrates the interval the motion blur spans
 INSTANTS_RANGE = (1, 64)  # film instants per frame: 64 already takes 64 renders a frame
 SUPERSAMPLE_RANGE = (1, 4)  # film supersampling per side: 4 is 16 pixels per pixel
 
@@ -51,13 +53,14 @@ class FilmSettings:
     defines: Mapping[str, object] = field(default_factory=lambda: {"BP_PREFILTER": 0})
 
     def check_size(self, state: FrameState) -> FilmSettings:
-        """These settings, if `state` supersampled stays within MAX_SIZE per side; else ValueError."""
+        """These settings, if `state` supersampled stays within MAX_SIZE per side; else FieldError."""
         big = (state.width * self.supersample, state.height * self.supersample)
         if max(big) > MAX_SIZE:
-            raise ValueError(
-                f"--supersample {self.supersample} renders {big[0]}x{big[1]}, over the {MAX_SIZE} px "
-                f"per side limit: --supersample must be in {SUPERSAMPLE_RANGE[0]}.."
-                f"{max(1, MAX_SIZE // max(state.width, state.height))} at {state.width}x{state.height}"
+            raise FieldError(
+                "supersample",
+                f"{self.supersample} renders {big[0]}x{big[1]}, over the {MAX_SIZE} px per side limit: "
+                f"must be in {SUPERSAMPLE_RANGE[0]}.."
+                f"{max(1, MAX_SIZE // max(state.width, state.height))} at {state.width}x{state.height}",
             )
         return self
 
@@ -68,20 +71,20 @@ def film_settings(
     shutter_angle: float | None = None,
     defines: Mapping[str, object] | None = None,
 ) -> FilmSettings:
-    """The film's settings (None: the default), each checked against its range (ValueError
-    naming the option), with the march's defines and the prefilter off: the one builder
+    """The film's settings (None: the default), each checked against its range (FieldError
+    naming the field), with the march's defines and the prefilter off: the one builder
     every command's film goes through."""
     instants = FILM_INSTANTS if instants is None else instants
     supersample = FILM_SUPERSAMPLE if supersample is None else supersample
     shutter_angle = FILM_SHUTTER_ANGLE if shutter_angle is None else shutter_angle
-    for option, value, (low, high) in (
-        ("--instants", instants, INSTANTS_RANGE),
-        ("--supersample", supersample, SUPERSAMPLE_RANGE),
+    for name, value, (low, high) in (
+        ("instants", instants, INSTANTS_RANGE),
+        ("supersample", supersample, SUPERSAMPLE_RANGE),
     ):
         if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
-            raise ValueError(f"{option} must be an integer in {low}..{high}, got {value!r}")
+            raise FieldError(name, f"must be an integer in {low}..{high}, got {value!r}")
     if not 0.0 < shutter_angle <= 360.0:
-        raise ValueError(f"--shutter-angle must be in (0, 360] degrees, got {shutter_angle!r}")
+        raise FieldError("shutter_angle", f"must be in (0, 360] degrees, got {shutter_angle!r}")
     return FilmSettings(instants, supersample, float(shutter_angle), {**dict(defines or {}), "BP_PREFILTER": 0})
 
 
@@ -103,7 +106,14 @@ def film_offsets(instants: int) -> np.ndarray:
     return points - points.mean(axis=0) if instants else points  # none: (0, 2), no mean to take
 
 
-def frames(
+def check_pipeline(pipeline: str) -> str:
+    """`pipeline`, if it is one of the manifest's; else FieldError."""
+    if pipeline not in PIPELINES:
+        raise FieldError("pipeline", f"must be one of {', '.join(PIPELINES)}, got {pipeline!r}")
+    return pipeline
+
+
+def render_flight(
     state: FrameState,
     count: int,
     fps: float,
@@ -111,30 +121,29 @@ def frames(
     pipeline: str = DEFAULT_PIPELINE,
     defines=None,
     renderer=None,
-    start: int = 0,
     warmup: int = 0,
     progress: bool = False,
 ) -> Iterator[np.ndarray]:
-    """RGB uint8 frames start .. start+count-1 of the fixed-clock sequence from `state`; a
-    temporal pipeline first flies `warmup` frames before `start` to build its history.
-    progress=True: one progress bar (or line) over the warm-up and the frames together."""
-    if pipeline not in PIPELINES:
-        raise ValueError(f"--pipeline must be one of {', '.join(PIPELINES)}, got {pipeline!r}")
+    """RGB uint8 frames 0..count-1 of the fixed-clock sequence from `state`, rendered here; a
+    temporal pipeline first flies `warmup` frames before frame 0 to build its history.
+    progress=True: one progress bar (or line) over the warm-up and the frames together.
+    (parallel.frames is the one entry: this is its in-process run.)"""
+    check_pipeline(pipeline)
     warmup = 0 if pipeline == "raw" else warmup
-    state.validate_sequence(start + count, fps, warmup=warmup)  # first and last frame in range, before any
+    state.validate_sequence(count, fps, warmup=warmup)  # first and last frame in range, before any
     if pipeline == "raw":
         renderer = renderer or Renderer(defines=defines)
         draw = lambda k: renderer.render(state.advanced(k, fps))  # noqa: E731
     else:
         runner = Pipeline(pipeline, defines)
         draw = lambda k: runner.render(on_clock(state, k, fps))  # noqa: E731
-    clock = range(start - warmup, start + count)
+    clock = range(-warmup, count)
     drawn = ((k, draw(k)) for k in clock)
     if progress:  # counts frames drawn, so nothing shows before the first is
         flight = f" ({warmup} warm-up frames, then {count})" if warmup else ""
         drawn = progress_bar(drawn, len(clock), f"render {state.width}x{state.height}{flight}", unit="frame")
     for k, image in drawn:
-        if k >= start:
+        if k >= 0:
             yield image
 
 
@@ -165,7 +174,7 @@ def single_frame(
         if progress:
             held = progress_bar(held, STILL_FRAMES, f"render {state.width}x{state.height} (held camera)", unit="frame")
         return list(held)[-1]
-    *_, image = frames(
+    *_, image = render_flight(
         state, 1, fps, pipeline=pipeline, defines=defines, renderer=renderer, warmup=warmup, progress=progress
     )  # run to the end, so the progress says it is done
     return image
@@ -195,16 +204,14 @@ def film_frame(
     return np.clip(np.rint(total / instants), 0, 255).astype(np.uint8)
 
 
-def film_frames(
-    state: FrameState, count: int, fps: float, film: FilmSettings | None = None, *, start: int = 0
-) -> Iterator[np.ndarray]:
-    """Frames start .. start+count-1 of the film (film_settings() when None), rendered with
-    the film's own defines."""
+def render_film(state: FrameState, count: int, fps: float, film: FilmSettings | None = None) -> Iterator[np.ndarray]:
+    """Frames 0..count-1 of the film (film_settings() when None), rendered here with the
+    film's own defines (parallel.film_frames is the one entry: this is its in-process run)."""
     film = film or film_settings()
     film.check_size(state)
-    state.validate_sequence(start + count + 1, fps)  # the last instant is within frame start+count
+    state.validate_sequence(count + 1, fps)  # the last instant is within frame count
     renderer = Renderer(defines=film.defines)
-    for k in range(start, start + count):
+    for k in range(count):
         yield film_frame(
             renderer,
             state,

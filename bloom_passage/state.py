@@ -34,11 +34,27 @@ SEED_LIMIT = _SHARED["SEED_LIMIT"]  # seeds are 0..SEED_LIMIT-1
 Z_LIMIT = _SHARED["Z_LIMIT"]  # |z| <= Z_LIMIT, m
 TIME_LIMIT = _SHARED["TIME_LIMIT"]  # 0 <= time <= TIME_LIMIT, s
 GAZE_LIMIT = _SHARED["GAZE_LIMIT"]  # |gaze| <= GAZE_LIMIT, m
+# - speed: float32 sets no upper limit on the speed itself, only on where z goes (above),
+#   which each sequence is checked against; the bound is the camera's look-ahead: at the
+#   page's longest frame (0.1 s, web/flight.js MAX_STEP_SECONDS) the camera moves at most
+#   3.2 m, short of the 3.35 m it looks ahead, so every frame's camera stands before the
+#   point the frame before looked at (the manifest's comment says the same).
+SPEED_LIMIT = _SHARED["SPEED_LIMIT"]  # 0 <= speed <= SPEED_LIMIT, m/s
+
+
+class FieldError(ValueError):
+    """A value the core refuses, worded in the name of the field that holds it (`z`, `speed`,
+    `frames`, `instants`, ...: a FrameState's, a sequence's or a film's): str() is
+    "FIELD REASON". The CLI names the option instead (cliutil.option_error)."""
+
+    def __init__(self, field: str, reason: str):
+        super().__init__(f"{field} {reason}")
+        self.field, self.reason = field, reason
 
 
 def range_error(name: str, value: float, shown: str | None = None) -> str | None:
     """Why `value` is outside field `name`'s range ("z", "time", "gaze" for one component,
-    "seed"), as "must be in LO..HI ..., got SHOWN" (shown: the value as the user wrote it);
+    "speed", "seed"), as "must be in LO..HI ..., got SHOWN" (shown: the value as the user wrote it);
     None when it is inside. The one home of these ranges: FrameState.validate and the CLI's
     option types (bloom_passage/cliutil/option_types.py) both ask it."""
     shown = f"{value:g}" if shown is None else shown
@@ -48,6 +64,8 @@ def range_error(name: str, value: float, shown: str | None = None) -> str | None
         return f"must be in 0..{TIME_LIMIT:g} s (float32 precision), got {shown}"
     if name == "gaze" and abs(value) > GAZE_LIMIT:
         return f"must be in {-GAZE_LIMIT:g}..{GAZE_LIMIT:g} m, got {shown}"
+    if name == "speed" and not 0 <= value <= SPEED_LIMIT:
+        return f"must be in 0..{SPEED_LIMIT:g} m/s (the camera's look-ahead), got {shown}"
     if name == "seed" and not 0 <= value < SEED_LIMIT:
         return f"must be in 0..{SEED_LIMIT - 1}, got {shown}"
     return None
@@ -68,17 +86,22 @@ class FrameState:
     gaze: tuple[float, float] = (0.0, 0.0)
 
     def validate(self) -> FrameState:
-        """This state, or ValueError with a one-line reason naming the field and its range."""
+        """This state, or FieldError with a one-line reason naming the field and its range."""
         for name in ("width", "height", "seed"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-                raise ValueError(f"{name} must be an integer, got {value!r}")
-        if not (1 <= self.width <= MAX_SIZE and 1 <= self.height <= MAX_SIZE):
-            raise ValueError(f"image size must be 1..{MAX_SIZE} pixels per side, got {self.width}x{self.height}")
+                raise FieldError(name, f"must be an integer, got {value!r}")
+        for name in ("width", "height"):
+            if not 1 <= getattr(self, name) <= MAX_SIZE:
+                raise FieldError(
+                    name,
+                    f"{getattr(self, name)}: the image size must be 1..{MAX_SIZE} pixels per side, "
+                    f"got {self.width}x{self.height}",
+                )
         if (error := range_error("seed", self.seed, str(self.seed))) is not None:
-            raise ValueError(f"seed {error}")
+            raise FieldError("seed", error)
         if not (isinstance(self.gaze, (tuple, list)) and len(self.gaze) == 2):
-            raise ValueError(f"gaze must be a pair of numbers (gx, gy), got {self.gaze!r}")
+            raise FieldError("gaze", f"must be a pair of numbers (gx, gy), got {self.gaze!r}")
         for name, value in (
             ("z", self.z),
             ("time", self.time),
@@ -89,59 +112,79 @@ class FrameState:
             ("gaze", self.gaze[1]),
         ):
             if isinstance(value, bool) or not isinstance(value, numbers.Real):
-                raise ValueError(f"{name} must be a number, got {value!r}")
+                raise FieldError(name, f"must be a number, got {value!r}")
             if not math.isfinite(value):
-                raise ValueError(f"{name} must be a finite number, got {value!r}")
-        for name in ("z", "time"):
+                raise FieldError(name, f"must be a finite number, got {value!r}")
+        for name in ("z", "time", "speed"):
             if (error := range_error(name, getattr(self, name))) is not None:
-                raise ValueError(f"{name} {error}")
+                raise FieldError(name, error)
         if math.hypot(*self.gaze) > GAZE_LIMIT:
-            raise ValueError(
-                f"gaze must be at most {GAZE_LIMIT:g} m off the path (length of gx, gy; the "
-                f"page's drag limit), got {math.hypot(*self.gaze):g}"
+            raise FieldError(
+                "gaze",
+                f"must be at most {GAZE_LIMIT:g} m off the path (length of gx, gy; the "
+                f"page's drag limit), got {math.hypot(*self.gaze):g}",
             )
         if self.near < 0:
-            raise ValueError(f"near bloom distance must be >= 0, got {self.near:g}")
+            raise FieldError("near", f"must be >= 0 (the near bloom distance, m), got {self.near:g}")
         if self.near >= self.far:
-            raise ValueError(f"near bloom distance ({self.near:g}) must be less than far bud limit ({self.far:g})")
-        if self.speed < 0:
-            raise ValueError(f"speed must be >= 0, got {self.speed:g}")
+            raise FieldError(
+                "near", f"{self.near:g} must be less than far {self.far:g} (the near bloom distance, the far bud limit)"
+            )
         return self
 
     def validate_sequence(self, frames: int, fps: float, warmup: int = 0) -> FrameState:
         """This state, if a fixed-clock sequence of `frames` frames at `fps` from it, after
         `warmup` frames of flight before it, stays in range from its first frame to its last
-        (checked before the first is rendered); else ValueError. The wind clock holds at 0
-        during a warm-up that starts before it, so only the camera's z limits the warm-up."""
+        (checked before the first is rendered); else FieldError naming the field that takes
+        it out: `z` where a z in range holds the flight at this speed, else `speed`; `time`
+        where a time in range holds it, else `fps`. The wind clock holds at 0 during a warm-up
+        that starts before it, so only the camera's z limits the warm-up."""
         if isinstance(fps, bool) or not isinstance(fps, numbers.Real) or not (math.isfinite(fps) and fps > 0):
-            raise ValueError(f"fps must be a finite number > 0, got {fps!r}")
+            raise FieldError("fps", f"must be a finite number > 0, got {fps!r}")
         for name, count in (("frames", frames), ("warmup", warmup)):
             if isinstance(count, bool) or not isinstance(count, numbers.Integral) or count < 0:
-                raise ValueError(f"{name} must be an integer >= 0, got {count!r}")
+                raise FieldError(name, f"must be an integer >= 0, got {count!r}")
         self.validate()
-        first = self.advanced(-warmup, fps)
-        if warmup and not (math.isfinite(first.z) and abs(first.z) <= Z_LIMIT):
-            most = math.floor((Z_LIMIT + self.z) * fps / self.speed)
-            raise ValueError(
-                f"--warmup {warmup}: the warm-up flight would start at z {first.z:g} m, beyond the "
-                f"range {-Z_LIMIT:g}..{Z_LIMIT:g} m; --warmup must be in 0..{most} from z {self.z:g} "
-                f"at {self.speed:g} m/s and {fps:g} fps"
-            )
+        if warmup:
+            self._check_flight(f"the warm-up flight before it ({warmup} frames at {fps:g} fps)", -warmup, fps)
         if frames <= 1:
             return self
         last = self.advanced(frames - 1, fps)
-        span = f"{frames} frames at {fps:g} fps (--frames, --fps) from time {self.time:g} s, z {self.z:g} m"
         if not (math.isfinite(last.time) and last.time <= TIME_LIMIT):
-            raise ValueError(
-                f"{span} ends at time {last.time:g} s, beyond the clock's range 0..{TIME_LIMIT:g} s "
-                "(raise --fps or lower --frames)"
+            span = f"{frames} frames at {fps:g} fps from time {self.time:g} s"
+            if (frames - 1) / fps <= TIME_LIMIT:  # a time in range can hold it
+                latest = TIME_LIMIT - (frames - 1) / fps
+                raise FieldError(
+                    "time",
+                    f"{self.time:g}: {span} ends at time {last.time:g} s, beyond the clock's range "
+                    f"0..{TIME_LIMIT:g} s; must be in 0..{latest:g} s for this sequence",
+                )
+            raise FieldError(  # no time holds it: the clock is too slow for that many frames
+                "fps",
+                f"{fps:g}: {span} ends at time {last.time:g} s, beyond the clock's range 0..{TIME_LIMIT:g} s; "
+                f"must be at least {(frames - 1) / TIME_LIMIT:g} for {frames} frames",
             )
-        if not (math.isfinite(last.z) and abs(last.z) <= Z_LIMIT):
-            raise ValueError(
-                f"{span} ends at z {last.z:g} m, beyond the range {-Z_LIMIT:g}..{Z_LIMIT:g} m "
-                "(lower --speed or --frames)"
-            )
+        self._check_flight(f"a flight of {frames} frames at {fps:g} fps", frames - 1, fps)
         return self
+
+    def _check_flight(self, flight: str, offset: int, fps: float) -> None:
+        """FieldError if the camera `offset` frames from here (negative: before) is beyond the
+        z range: naming z where some z in range holds the flight at this speed, else speed."""
+        end = self.advanced(offset, fps).z
+        if math.isfinite(end) and abs(end) <= Z_LIMIT:
+            return
+        distance = self.speed * abs(offset) / fps  # metres flown, finite: speed <= SPEED_LIMIT
+        where = f"{flight} at speed {self.speed:g} m/s ({distance:g} m) {'would start' if offset < 0 else 'ends'}"
+        where += f" at z {end:g} m, beyond the range {-Z_LIMIT:g}..{Z_LIMIT:g} m"
+        if distance <= 2 * Z_LIMIT:
+            low, high = (-Z_LIMIT + distance, Z_LIMIT) if offset < 0 else (-Z_LIMIT, Z_LIMIT - distance)
+            raise FieldError("z", f"{self.z:g}: {where}; must be in {low:g}..{high:g} m for this flight")
+        room = (self.z + Z_LIMIT) if offset < 0 else (Z_LIMIT - self.z)
+        raise FieldError(
+            "speed",
+            f"{self.speed:g}: {where}; must be in 0..{room * fps / abs(offset):g} m/s for this flight "
+            f"from z {self.z:g}",
+        )
 
     @classmethod
     def from_mapping(cls, values: dict) -> FrameState:

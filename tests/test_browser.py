@@ -16,9 +16,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from chromium import CHROMIUM, launch
 from PIL import Image
 
-from bloom_passage.chromium import CHROMIUM, launch
+from bloom_passage.diagnostics.metrics import LUMA_WEIGHTS, luminance
 from bloom_passage.resources import shader_dir, web_dir
 from bloom_passage.server import make_server
 
@@ -129,10 +130,6 @@ def open_page(browser):
     yield open_
     for page in pages:
         page.close()
-
-
-def luminance(image: np.ndarray) -> np.ndarray:
-    return image.astype(np.float64) @ np.array([0.2126, 0.7152, 0.0722])
 
 
 def assert_cavern_drawn(image: np.ndarray, where: Path | None = None) -> None:
@@ -456,7 +453,7 @@ def test_temporal_sequence_matches_the_cli(server, open_page, artifact_dir):
     through the temporal pipeline. Measured SSIM 0.9967 (SwiftShader against llvmpipe, 96x54)."""
     from skimage.metrics import structural_similarity
 
-    from bloom_passage import sequence
+    from bloom_passage import parallel
     from bloom_passage.state import FrameState
 
     page = open_page(
@@ -467,7 +464,7 @@ def test_temporal_sequence_matches_the_cli(server, open_page, artifact_dir):
     assert "temporal: TAA + motion blur + prefilter" in page.page.text_content("#stats")
     shot = page.screenshot()
     state = FrameState(width=96, height=54, z=6.0, seed=1, speed=0.82)
-    cli = list(sequence.frames(state, 6, 60.0, pipeline="temporal"))[-1]
+    cli = list(parallel.frames(state, 6, 60.0, pipeline="temporal"))[-1]
     ssim = structural_similarity(shot, cli, channel_axis=2, data_range=255)
     Image.fromarray(shot).save(artifact_dir / "page.png")
     Image.fromarray(cli).save(artifact_dir / "cli.png")
@@ -530,7 +527,11 @@ def test_without_float_targets_the_page_falls_back_and_says_so(server, open_page
 
 # Reads back every frame the page puts on the canvas (right after its blit, before the
 # compositor takes it) with the pipeline that drew it and the overlay's text at that moment.
-CANVAS_PROBE = """
+CANVAS_PROBE = (
+    "const [RED, GREEN, BLUE] = [{}, {}, {}];  // the diagnostics' luma weights (metrics.LUMA_WEIGHTS)".format(
+        *LUMA_WEIGHTS
+    )
+    + """
   window.__drawn = [];
   const blit = WebGL2RenderingContext.prototype.blitFramebuffer;
   WebGL2RenderingContext.prototype.blitFramebuffer = function (...args) {
@@ -541,7 +542,7 @@ CANVAS_PROBE = """
     this.readPixels(0, 0, w, h, this.RGBA, this.UNSIGNED_BYTE, pixels);
     let sum = 0, sq = 0;
     for (let i = 0; i < pixels.length; i += 4) {
-      const y = 0.2126 * pixels[i] + 0.7152 * pixels[i + 1] + 0.0722 * pixels[i + 2];
+      const y = RED * pixels[i] + GREEN * pixels[i + 1] + BLUE * pixels[i + 2];
       sum += y; sq += y * y;
     }
     const n = w * h, mean = sum / n;
@@ -550,6 +551,7 @@ CANVAS_PROBE = """
                           stats: document.getElementById('stats').textContent });
   };
 """
+)
 
 
 def test_raw_is_drawn_while_temporal_compiles_then_temporal_without_a_black_frame(server, open_page):

@@ -2,7 +2,7 @@
 rendered again and replaced with one line saying so, writers never share a temporary file,
 and an unusable location is found before any work and the run goes on without the cache.
 
-Tiny arrays and a fake film renderer (sequence.film_frames and Renderer patched), except
+Tiny arrays and a fake film renderer (sequence.render_film and Renderer patched), except
 where the real command is checked. The tests run as root here, where chmod does not stop a
 write: a read-only folder is simulated by making the cache's probe write fail (patched
 tempfile.mkstemp), and a real read-only folder is tried only when not root."""
@@ -38,14 +38,14 @@ def _film(state, frames):
 
 @pytest.fixture
 def fake_film(monkeypatch):
-    """sequence.film_frames replaced by fixed random frames; counts the films rendered."""
+    """sequence.render_film replaced by fixed random frames; counts the films rendered."""
     calls = []
 
     def film_frames(state, count, fps, film=None, **kwargs):
         calls.append(count)
         return iter(list(_film(state, count)))
 
-    monkeypatch.setattr(sequence, "film_frames", film_frames)
+    monkeypatch.setattr(sequence, "render_film", film_frames)
     monkeypatch.setattr("bloom_passage.renderer.Renderer", lambda **kwargs: None)
     return calls
 
@@ -207,7 +207,7 @@ def test_films_written_at_once_by_threads_are_whole(fresh_cache, monkeypatch):
         barrier.wait(timeout=30)
         return iter(frames)
 
-    monkeypatch.setattr(sequence, "film_frames", film_frames)
+    monkeypatch.setattr(sequence, "render_film", film_frames)
     monkeypatch.setattr("bloom_passage.renderer.Renderer", lambda **kwargs: None)
     # The key names the offsets, which the probe evaluates; GL is the main thread's alone.
     monkeypatch.setattr(sequence, "film_offsets", lambda instants: np.zeros((instants, 2)))

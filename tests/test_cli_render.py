@@ -129,7 +129,7 @@ def test_temporal_frames_are_the_pipelines_and_a_single_frame_is_warmed(tmp_path
     """render --frames with the temporal pipeline (the default) is frame k of the pipeline
     started at the state; a single temporal frame is the last of --warmup frames of flight
     before it on the same clock, and the page's frames=N field shows frame N-1."""
-    from bloom_passage import sequence
+    from bloom_passage import parallel
     from bloom_passage.state import FrameState
 
     state = FrameState(width=32, height=18, z=6.0, speed=0.82)
@@ -140,7 +140,7 @@ def test_temporal_frames_are_the_pipelines_and_a_single_frame_is_warmed(tmp_path
         )
         == 0
     )
-    api = list(sequence.frames(state, 4, 60.0, pipeline="temporal"))
+    api = list(parallel.frames(state, 4, 60.0, pipeline="temporal"))
     for k in range(4):
         assert np.array_equal(np.array(Image.open(out_dir / f"frame_{k:04d}.png")), api[k])
     warmed = tmp_path / "warmed.png"
@@ -188,7 +188,7 @@ def test_temporal_frames_are_the_pipelines_and_a_single_frame_is_warmed(tmp_path
         (["--frames", "2"], "--out-dir"),
         (["--out-dir", "d"], "--frames"),
         (["--fps", "0", "--frames", "2", "--out-dir", "d"], "--fps"),
-        # item 1: finite in float64, beyond what float32 renders (state.py; tools/float32_ranges.py)
+        # finite in float64, beyond what float32 renders (state.py; tools/float32_ranges.py)
         (["--z", "1e9"], "argument --z: must be in -4096..4096 m"),
         (["--z", "1e39"], "argument --z: must be in -4096..4096 m"),
         (["--z", "1e7"], "argument --z: must be in"),
@@ -199,15 +199,16 @@ def test_temporal_frames_are_the_pipelines_and_a_single_frame_is_warmed(tmp_path
         (["--state", "z=5000"], "--state field z: must be in -4096..4096"),
         (["--state", "t=1e39"], "--state field t: must be in 0..8192"),
         (["--frames", "5000", "--speed", "1", "--fps", "1", "--out-dir", "d"], "ends at z 5005 m"),
-        # item 2: frame 1 would be at time inf; refused before frame 0
-        (["--fps", "5e-324", "--frames", "3", "--out-dir", "d"], "--fps"),
-        # item 5: negative numbers and the words inf and nan reach the value check
+        # frame 1 would be at time inf; refused before frame 0, naming the clock
+        (["--fps", "5e-324", "--frames", "3", "--out-dir", "d"], "--fps 4.94066e-324: 3 frames at 4.94066e-324 fps"),
+        (["--time", "8000", "--frames", "20000", "--out-dir", "d"], "--time 8000: 20000 frames at 60 fps"),
+        # negative numbers and the words inf and nan reach the value check
         (["--z", "-inf"], "argument --z: not a finite number: '-inf'"),
         (["--z", "-1e5"], "argument --z: must be in -4096..4096 m (float32 precision), got -1e5"),
         (["--time", "-nan"], "argument --time: not a finite number"),
         (["--gaze", "-1", "-inf"], "argument --gaze: not a finite number: '-inf'"),
         (["--seed", "-1e3"], "argument --seed: not an integer seed"),
-        # item 4: output paths checked before the work; PNG only
+        # output paths checked before the work; PNG only
         (["--out", "o.jpg"], "argument --out: the image is written as PNG only"),
         (["--out", "o"], "PNG only"),
         (["--out", ""], "argument --out: an empty path"),
@@ -217,7 +218,7 @@ def test_temporal_frames_are_the_pipelines_and_a_single_frame_is_warmed(tmp_path
         (["--frames", "2", "--out-dir", "/etc/hostname"], "argument --out-dir: /etc/hostname is a file"),
         (["--frames", "2", "--out-dir", "/proc/seq"], "argument --out-dir: cannot write in /proc"),
         (["--frames", "2", "--out-dir", "d", "--out", "x.png"], "--out names a single frame"),
-        # issue 20 item 3: options that do not apply are refused; --instants has one range
+        # options that do not apply are refused; --instants has one range
         (["--instants", "4"], "--instants belongs to --film"),
         (["--shutter-angle", "90"], "--shutter-angle belongs to --film"),
         (["--film", "--no-prefilter"], "--prefilter/--no-prefilter and --film exclude each other"),
@@ -225,12 +226,18 @@ def test_temporal_frames_are_the_pipelines_and_a_single_frame_is_warmed(tmp_path
         (["--film", "--warmup", "3"], "--warmup and --film exclude each other"),
         (["--film", "--instants", "65"], "argument --instants: must be in 1..64"),
         (["--film", "--instants", "0"], "argument --instants: must be in 1..64"),
-        # issue 20 item 7: one line naming the option and its range
-        (["--warmup", "100000000"], "--warmup must be in 0..300146 from z 6"),
+        # one line naming the option and its range; a flight out of the z range names the
+        # field that took it there, z or speed, whatever the warm-up
+        (["--warmup", "100000000"], "--speed 0.82: the warm-up flight before it (100000000 frames at 60 fps)"),
+        (["--z", "-4096"], "--z -4096: the warm-up flight before it (16 frames at 60 fps) at speed 0.82 m/s"),
+        (["--z", "-4096"], "must be in -4095.78..4096 m for this flight"),
+        (["--speed", "33"], "argument --speed: must be in 0..32 m/s"),
+        (["--state", "speed=1e30"], "--state field speed: must be in 0..32 (a number), got '1e30'"),
+        (["--state", "seed=-1"], "--state field seed: must be in 0..2147483647 (an integer)"),
         (["--film", "--supersample", "5000"], "argument --supersample: must be in 1..4"),
         (
             ["--film", "--supersample", "4", "--width", "4096", "--height", "8"],
-            "--supersample must be in 1..2 at 4096x8",
+            "--supersample 4 renders 16384x32, over the 8192 px per side limit: must be in 1..2 at 4096x8",
         ),
         (["--state", "="], "--state: a field without a name"),
     ],
@@ -303,8 +310,8 @@ def test_the_film_is_the_same_whichever_command_renders_it(tmp_path, gl_context,
     """`render --film`, `video --film` and `temporal` build the film through one function
     (sequence.film_settings): the same inputs give the same frame 0, bit for bit, with the
     prefilter off in all three."""
-    from bloom_passage import video
     from bloom_passage.commands import temporal as temporal_command
+    from bloom_passage.commands import video
     from bloom_passage.diagnostics import temporal
 
     size = ["--width", "64", "--height", "36", "--z", "9", "--seed", "3", "--speed", "0.82"]

@@ -8,7 +8,9 @@ import pytest
 from PIL import Image
 from skimage.metrics import structural_similarity
 
-from bloom_passage.renderer import END_STEP_CAP, Renderer, luminance
+from bloom_passage.contract import END
+from bloom_passage.diagnostics.metrics import luminance
+from bloom_passage.renderer import Renderer
 from bloom_passage.state import FrameState
 
 GOLDEN = Path(__file__).resolve().parent / "golden"
@@ -72,7 +74,7 @@ def test_no_ray_dies_at_the_step_cap_with_light_left(renderer, artifact_dir, z):
     after grazing a calyx). The article's march gives 0.595% above 0.5 on the same frames:
     tools/benchmark.py prints both."""
     _, debug = renderer.render_debug(FrameState(width=320, height=180, z=z, seed=1))
-    dying = (debug.end_reason == END_STEP_CAP) & (debug.transmittance > 0.9)
+    dying = (debug.end_reason == END.STEP_CAP) & (debug.transmittance > 0.9)
     if dying.any():
         Image.fromarray((dying * 255).astype(np.uint8)).save(artifact_dir / "dying.png")
     assert int(dying.sum()) == 0
@@ -81,7 +83,7 @@ def test_no_ray_dies_at_the_step_cap_with_light_left(renderer, artifact_dir, z):
 def test_budget_check_can_fail(gl_context):
     starved = Renderer(defines={"BP_MAX_STEPS": 16})
     _, debug = starved.render_debug(FrameState(width=96, height=54, z=15.0))
-    assert ((debug.end_reason == END_STEP_CAP) & (debug.transmittance > 0.5)).mean() > 0.05
+    assert ((debug.end_reason == END.STEP_CAP) & (debug.transmittance > 0.5)).mean() > 0.05
 
 
 @pytest.mark.parametrize("name", sorted(GOLDEN_STATES))

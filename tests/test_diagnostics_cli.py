@@ -184,8 +184,8 @@ def test_steps_refuses_a_40_digit_factor_in_its_message():
 
 @pytest.mark.slow  # 3.7 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_sweep_off_a_terminal_prints_a_line_per_stage(tmp_path, gl_context):
-    """Issue 9 item 8: piped, sweep ran 3 min 18 s with no output. Off a terminal each stage
-    is a line on stderr (tqdm's bars on a terminal), and stdout keeps only the results."""
+    """Piped, sweep once ran 3 min 18 s with no output. Off a terminal each stage is a line on
+    stderr naming it (tqdm's bars on a terminal), and stdout keeps only the results."""
     result = _cli(
         "sweep",
         "--quick",
@@ -202,14 +202,16 @@ def test_sweep_off_a_terminal_prints_a_line_per_stage(tmp_path, gl_context):
     )
     assert result.returncode == 0, result.stderr
     lines = result.stderr.strip().splitlines()
-    assert lines[0] == "sweep: the reference (uniform 5 mm march), 1 views"
-    assert [line.split(" (")[0] for line in lines if line.startswith("sweep: ") and " setting (" in line] == [
-        "sweep: 1/4 setting",
-        "sweep: 2/4 setting",
-        "sweep: 3/4 setting",
-        "sweep: 4/4 setting",
+    # "sweep: 2/5 setting (3 s): default": the count and the name, without the time
+    stages = [line.split(" (")[0] + ":" + line.split("):", 1)[1] for line in lines if " setting (" in line]
+    assert stages == [
+        "sweep: 1/5 setting: reference (uniform 5 mm march)",
+        "sweep: 2/5 setting: default",
+        "sweep: 3/5 setting: factor 0.85",
+        "sweep: 4/5 setting: cap 48",
+        "sweep: 5/5 setting: fixed 0.16 m",
     ]
-    assert lines[1].endswith(": default") and lines[-1].startswith("sweep timing: done, 1/1 pass in ")
+    assert lines[0].startswith("sweep: 1/5 setting") and lines[-1].startswith("sweep timing: done, 1/1 pass in ")
     assert result.stdout.startswith("sweep: 4 settings")
 
 

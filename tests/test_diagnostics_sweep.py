@@ -59,8 +59,8 @@ def test_reference_has_converged(gl_context):
     from bloom_passage.state import FrameState
 
     states = [FrameState(width=64, height=36, z=14.0)]
-    ref = sweep.render_views(sweep.fixed_march(sweep.REFERENCE_STEP), states, warm=False)
-    finer = sweep.render_views(sweep.fixed_march(sweep.REFERENCE_CHECK_STEP), states, warm=False)
+    ref = sweep.render_views(sweep.fixed_march(sweep.REFERENCE_STEP), states)
+    finer = sweep.render_views(sweep.fixed_march(sweep.REFERENCE_CHECK_STEP), states)
     psnr, ssim = sweep.image_error(ref.images, finer.images)
     assert psnr > 45.0
     assert ssim > 0.99
@@ -72,8 +72,8 @@ def default_against_reference(gl_context):
     from bloom_passage.state import FrameState
 
     states = [FrameState(width=192, height=108, z=6.0)]
-    ref = sweep.render_views(sweep.fixed_march(sweep.REFERENCE_STEP), states, warm=False)
-    default = sweep.render_views({}, states, warm=False)
+    ref = sweep.render_views(sweep.fixed_march(sweep.REFERENCE_STEP), states)
+    default = sweep.render_views({}, states)
     return sweep.image_error(default.images, ref.images)
 
 
@@ -97,8 +97,8 @@ def test_cone_floor_without_thin_guard_shreds_petals(gl_context, default_against
     from bloom_passage.state import FrameState
 
     states = [FrameState(width=192, height=108, z=6.0)]
-    ref = sweep.render_views(sweep.fixed_march(sweep.REFERENCE_STEP), states, warm=False)
-    unguarded = sweep.render_views({"BP_CONE_THIN_GUARD": 0}, states, warm=False)
+    ref = sweep.render_views(sweep.fixed_march(sweep.REFERENCE_STEP), states)
+    unguarded = sweep.render_views({"BP_CONE_THIN_GUARD": 0}, states)
     psnr, _ = sweep.image_error(unguarded.images, ref.images)
     assert psnr < 25.0
     assert psnr < default_against_reference[0] - 5.0

@@ -305,7 +305,7 @@ def test_temporal_command_refuses_too_few_frames(capsys):
         (["--instants", "65"], "argument --instants: must be in 1..64"),
         (["--supersample", "5"], "argument --supersample: must be in 1..4"),
         (["--frames", "2"], "--frames must be at least 3"),
-        (["--warmup", "100000000"], "--warmup must be in 0.."),
+        (["--warmup", "100000000"], "--speed 0.82: the warm-up flight before it (100000000 frames"),
     ],
 )
 def test_temporal_checks_every_output_and_option_before_the_work(tmp_path, monkeypatch, capsys, args, needle):

@@ -1,6 +1,6 @@
-"""The package's layers point one way (issue 18), core -> diagnostics -> CLI: the core (frame
-state, settings, manifest, assembly, GL, renderer, pipeline, probe, sequence, progress and
-image output) imports nothing above it; the diagnostics (measurements and their typed
+"""The package's layers point one way, core -> diagnostics -> CLI: the core (frame state,
+settings, manifest, assembly, GL, renderer, pipeline, probe, sequence, progress, image and
+video output, the parallel seam) imports nothing above it; the diagnostics (measurements and their typed
 results) import nothing of the CLI, neither its option groups (cliutil) nor a command
 (commands/, cli, ...); the option groups import no command; and no import statement,
 inside a function or not, closes a cycle. Read from the source, so a function-local
@@ -26,13 +26,14 @@ CORE = {
     "sequence",
     "progress",
     "images",
+    "encoder",
     "manifest",
     "cache",
     "query",
     "parallel",
 }
 # The CLI's top, what no layer below imports (commands/: a diagnostic's subcommand a module).
-COMMANDS = {"cli", "video", "server", "__main__", "chromium", "commands"}
+COMMANDS = {"cli", "server", "__main__", "commands"}
 ARGUMENTS = {"cliutil"}  # the CLI's shared option groups (a package), used by the commands only
 
 
@@ -112,8 +113,6 @@ def test_the_option_groups_import_no_command():
 
 def test_no_import_closes_a_cycle():
     graph = _imports()
-    # assembly <-> contract is issue 18's third cycle, another branch's (load_manifest's home).
-    graph["contract"] = graph.get("contract", set()) - {"assembly"}
     cycles, state = [], {}
 
     def visit(node, path):

@@ -1,7 +1,7 @@
-"""bloom_passage/parallel/ without Ray: the in-process backend is today's frames, bit for bit; the
-chunk plan and the device choice are plain arithmetic; a temporal chunk warmed from frame 0
-is the serial flight; and asking for Ray where it is not installed is one line naming the
-extra. (The Ray backend: tests/test_parallel_ray.py.)"""
+"""bloom_passage/parallel/ without Ray: the in-process backend runs the in-process renders
+(sequence.render_flight and render_film) bit for bit; the chunk plan and the device choice
+are plain arithmetic; a temporal chunk warmed from frame 0 is the in-process flight; and
+asking for Ray where it is not installed is one line naming the extra. (The Ray backend: tests/test_parallel_ray.py.)"""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from bloom_passage import parallel, sequence
-from bloom_passage.state import FrameState
+from bloom_passage.state import FieldError, FrameState
 
 STATE = FrameState(width=32, height=18, z=6.0, seed=1)
 FPS = 60.0
@@ -19,8 +19,8 @@ FPS = 60.0
 
 def test_in_process_film_is_the_serial_film(gl_context):
     film = sequence.film_settings(instants=2, supersample=2)
-    serial = list(sequence.film_frames(STATE, 3, FPS, film))
-    seam = list(parallel.film_frames(parallel.InProcess(), STATE, 3, FPS, film))
+    serial = list(sequence.render_film(STATE, 3, FPS, film))
+    seam = list(parallel.film_frames(STATE, 3, FPS, film, runner=parallel.InProcess()))
     assert len(seam) == 3
     assert all(np.array_equal(a, b) for a, b in zip(serial, seam))
     assert not np.array_equal(seam[0], seam[2])  # the frames do move: a mix-up would show
@@ -28,15 +28,15 @@ def test_in_process_film_is_the_serial_film(gl_context):
 
 @pytest.mark.parametrize("pipeline", ["raw", "temporal"])
 def test_in_process_frames_are_sequence_frames(gl_context, pipeline):
-    serial = list(sequence.frames(STATE, 4, FPS, pipeline=pipeline))
-    seam = list(parallel.frames(parallel.InProcess(), STATE, 4, FPS, pipeline=pipeline))
+    serial = list(sequence.render_flight(STATE, 4, FPS, pipeline=pipeline))
+    seam = list(parallel.frames(STATE, 4, FPS, pipeline=pipeline, runner=parallel.InProcess()))
     assert all(np.array_equal(a, b) for a, b in zip(serial, seam)) and len(seam) == 4
 
 
 def test_a_chunk_warmed_from_frame_0_is_the_serial_flight(gl_context):
     """A chunk whose warm-up reaches back to frame 0 has the serial run's history and jitter
     (Pipeline.reset(frame_index)): identical frames. With a shorter warm-up it differs."""
-    serial = list(sequence.frames(STATE, 6, FPS, pipeline="temporal"))
+    serial = list(sequence.render_flight(STATE, 6, FPS, pipeline="temporal"))
     whole = parallel.temporal_chunk(parallel.TemporalChunk(STATE, 3, 3, FPS, warmup=3))
     assert all(np.array_equal(a, b) for a, b in zip(serial[3:], whole))
     short = parallel.temporal_chunk(parallel.TemporalChunk(STATE, 3, 3, FPS, warmup=1))
@@ -126,8 +126,9 @@ def test_without_ray_asking_for_it_names_the_extra(monkeypatch):
 
 
 def test_workers_alone_is_refused():
-    with pytest.raises(ValueError, match="--workers needs --ray"):
+    with pytest.raises(FieldError, match="workers 2: a worker count needs a Ray cluster") as caught:
         parallel.backend(None, 2)
+    assert caught.value.field == "workers"
 
 
 def test_a_raising_task_names_its_frame():

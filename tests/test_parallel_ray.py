@@ -20,6 +20,7 @@ import pytest
 from video_frames import decode, interrupt_video, png_frames
 
 from bloom_passage import parallel, sequence
+from bloom_passage.diagnostics.metrics import luminance_psnr
 from bloom_passage.state import FrameState
 
 ray = pytest.importorskip("ray", reason="needs Ray, the optional extra: pip install -e '.[ray]'")
@@ -46,8 +47,8 @@ def two_workers(cluster):
 
 
 def test_a_film_of_six_frames_is_bit_identical_to_the_serial_one(two_workers):
-    serial = list(sequence.film_frames(STATE, 6, FPS, FILM))
-    got = list(parallel.film_frames(two_workers, STATE, 6, FPS, FILM))
+    serial = list(sequence.render_film(STATE, 6, FPS, FILM))
+    got = list(parallel.film_frames(STATE, 6, FPS, FILM, runner=two_workers))
     assert len(got) == 6
     for k, (a, b) in enumerate(zip(serial, got)):
         assert np.array_equal(a, b), f"film frame {k} differs from the serial film's"
@@ -95,7 +96,7 @@ def test_results_come_in_order_through_a_bounded_buffer(two_workers, by_value):
 
 @pytest.mark.slow  # 6.1 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_a_killed_worker_loses_no_frame_and_duplicates_none(two_workers, by_value):
-    serial = list(sequence.film_frames(STATE, 6, FPS, FILM))
+    serial = list(sequence.render_film(STATE, 6, FPS, FILM))
     victim, victim_pid = two_workers.actors[1], two_workers.stats.workers[1]["pid"]
     results = two_workers.map(_tagged, _tasks(6))
     first = next(results)  # every worker now holds tasks (0.5 s each)
@@ -123,10 +124,10 @@ def test_shaders_that_fail_to_compile_on_the_workers_are_one_error(cluster, tmp_
     began = time.monotonic()
     with parallel.RayBackend(workers=2) as backend:
         with pytest.raises(ShaderCompileError) as caught:
-            list(parallel.film_frames(backend, STATE, 4, FPS, FILM))
+            list(parallel.film_frames(STATE, 4, FPS, FILM, runner=backend))
     assert time.monotonic() - began < 60  # an error, not a hang
     with pytest.raises(ShaderCompileError) as serial:  # the same error, rendered here
-        next(sequence.film_frames(STATE, 1, FPS, FILM))
+        next(sequence.render_film(STATE, 1, FPS, FILM))
     assert "render.frag:" in str(serial.value)
     assert re.fullmatch(rf"film frame [0-3]: {re.escape(str(serial.value))}", str(caught.value))
 
@@ -142,11 +143,10 @@ def test_workers_with_other_shaders_are_refused_before_any_task(cluster, tmp_pat
 
 
 # The seam at 32x18, 12 frames in two chunks (frame 6), luminance PSNR of the chunk's first
-# frame against the serial one: 17.12 dB with no warm-up, 29.85 dB after 4 frames, inf after
-# 6 (= the start: the serial history). Re-measure:
-#   python -c "from bloom_passage import parallel; from bloom_passage.state import FrameState as S;
-#   print([parallel.seam_psnr(S(width=32, height=18), 6, 60.0, w) for w in (0, 4, 6)])"
-SEAM_WARMUP_4_DB = 25.0  # between 17.12 (a chunk with no warm-up) and 29.85 (measured)
+# frame against the in-process one: 17.03 dB with no warm-up, 29.65 dB after 4 frames, inf
+# after 6 (= the start: the in-process history). Re-measure (warm-ups of 8 and more are 6):
+#   python tools/cluster_figures.py --width 32 --height 18 --seam-start 6 --skip transfer film
+SEAM_WARMUP_4_DB = 25.0  # between 17.03 (a chunk with no warm-up) and 29.65 (measured)
 
 
 @pytest.mark.slow  # 2.4 s (--durations, 2 cores, load 2-5; docs/testing.md)
@@ -154,11 +154,11 @@ def test_temporal_chunks_join_the_serial_flight_at_a_measured_seam(two_workers):
     """Chunk 0 is the serial run's frames exactly; the second chunk's first frame, after 4
     frames of warm-up on the same clock and jitter, is close to the serial frame but not
     equal (its history is shorter)."""
-    serial = list(sequence.frames(STATE, 12, FPS, pipeline="temporal"))
-    got = list(parallel.frames(two_workers, STATE, 12, FPS, pipeline="temporal", warmup=4))
+    serial = list(sequence.render_flight(STATE, 12, FPS, pipeline="temporal"))
+    got = list(parallel.frames(STATE, 12, FPS, pipeline="temporal", runner=two_workers, seam_warmup=4))
     assert len(got) == 12
     assert all(np.array_equal(a, b) for a, b in zip(serial[:6], got[:6]))
-    seam = parallel.luminance_psnr(got[6], serial[6])
+    seam = luminance_psnr(got[6], serial[6])
     assert SEAM_WARMUP_4_DB < seam < float("inf"), f"seam {seam:.2f} dB"
 
 

@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from bloom_passage.state import GAZE_LIMIT, TIME_LIMIT, Z_LIMIT, FrameState
+from bloom_passage.state import GAZE_LIMIT, TIME_LIMIT, Z_LIMIT, FieldError, FrameState
 
 
 @pytest.mark.parametrize(
@@ -76,13 +76,13 @@ def test_a_sequence_in_range_passes():
 
 
 @pytest.mark.parametrize("make", ["frames", "film_frames"])
-def test_python_sequences_are_checked_before_the_first_frame(make):
-    from bloom_passage import sequence
+def test_sequences_are_checked_before_the_first_frame(make, monkeypatch):
+    from bloom_passage import parallel, sequence
 
-    extra = {"renderer": object()} if make == "frames" else {}  # film_frames makes its renderer after the check
-    frames = getattr(sequence, make)(FrameState(z=Z_LIMIT - 6.0, speed=1.0), 600, 60.0, **extra)
-    with pytest.raises(ValueError, match="ends at z"):  # object() would fail at the first render
-        next(frames)
+    monkeypatch.setattr(sequence, "Renderer", lambda **_: pytest.fail("rendering started"))
+    with pytest.raises(FieldError, match="ends at z") as caught:  # at the call, before any frame
+        getattr(parallel, make)(FrameState(z=Z_LIMIT - 6.0, speed=1.0), 600, 60.0)
+    assert caught.value.field == "z"
 
 
 @pytest.mark.parametrize(

@@ -220,8 +220,8 @@ def test_the_flight_march_steps_by_a_narrower_cone_nearer_the_converged_march(gl
     7-10% more field evaluations (main 7608744; at 0.5 +6.4 and +5.3 dB, and +5.8 and +4.8
     before issue 17's coarse interior)."""
     from bloom_passage import settings
+    from bloom_passage.diagnostics.metrics import luminance
     from bloom_passage.diagnostics.sweep import fixed_march
-    from bloom_passage.renderer import luminance
 
     cone = settings.value("BP_TAA_STEP_CONE")
     assert cone < settings.value("BP_STEP_CONE") == 1.0

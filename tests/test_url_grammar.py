@@ -107,3 +107,11 @@ def test_the_table_covers_every_field_on_both_sides():
         for case in TABLE[kind]:
             keys |= set(case.get("values", {})) | set(case.get("keys", []))
         assert set(FIELDS) <= keys, (kind, set(FIELDS) - keys)
+
+
+def test_an_integer_field_prints_its_range_in_integers():
+    """seed's range printed as 0..2.14748e+09 (the float format of a number field)."""
+    (key, message), *_ = parse_query("seed=-1").problems
+    assert key == "seed" and "must be in 0..2147483647 (an integer)" in message, message
+    (_, message), *_ = parse_query("w=0&h=9").problems
+    assert "must be in 1..8192 (an integer)" in message, message

@@ -21,7 +21,7 @@ import pytest
 from PIL import Image
 from video_frames import decode, interrupt_video, png_frames
 
-from bloom_passage import cli, sequence
+from bloom_passage import cli, parallel, sequence
 from bloom_passage.state import FrameState
 
 SIZE = ["--width", "96", "--height", "54"]
@@ -165,7 +165,7 @@ def test_pad_makes_an_odd_size_even_and_says_so(tmp_path, gl_context, capsys):
 
 
 def test_film_frames_go_through_the_same_encoder(tmp_path, gl_context):
-    """The film, not the raw frames: SSIM of the decoded frames against sequence.film_frames
+    """The film, not the raw frames: SSIM of the decoded frames against parallel.film_frames
     measured 0.940 and 0.933 (64x36, 2 instants, 2x, 180 degrees), against the raw frames 0.775
     and 0.778."""
     from skimage.metrics import structural_similarity
@@ -197,7 +197,7 @@ def test_film_frames_go_through_the_same_encoder(tmp_path, gl_context):
     decoded, _ = decode(out)
     assert len(decoded) == 2 and decoded[0].shape == (36, 64, 3)
     state = FrameState(width=64, height=36)
-    film = sequence.film_frames(state, 2, 60.0, sequence.film_settings(instants=2, supersample=2, shutter_angle=180))
+    film = parallel.film_frames(state, 2, 60.0, sequence.film_settings(instants=2, supersample=2, shutter_angle=180))
     for frame, reference in zip(decoded, film):
         ssim = structural_similarity(frame, reference, channel_axis=2, data_range=255)
         assert ssim >= 0.88, ssim
@@ -217,12 +217,12 @@ def _synthetic(count, width=32, height=18):
 def test_pipeline_choices_and_default_come_from_sequence(tmp_path, monkeypatch):
     calls = []
 
-    def fake_frames(state, count, fps, *, pipeline, defines=None, renderer=None, start=0):
+    def fake_frames(state, count, fps, *, pipeline, defines=None, **_):
         calls.append((state.width, count, fps, pipeline))
         return _synthetic(count)
 
     monkeypatch.setattr(sequence, "PIPELINES", ("raw", "temporal"))
-    monkeypatch.setattr(sequence, "frames", fake_frames)
+    monkeypatch.setattr(sequence, "render_flight", fake_frames)
     out = tmp_path / "p.mp4"
     assert cli.main(["video", "--width", "32", "--height", "18", "--seconds", "0.1", "--out", str(out)]) == 0
     assert (
@@ -250,14 +250,14 @@ def test_pipeline_choices_and_default_come_from_sequence(tmp_path, monkeypatch):
     assert [round(frame[:, :, 1].mean() / 20) for frame in decoded] == [0, 1, 2, 3]
 
 
-def test_stage_switches_and_defines_reach_sequence_frames(tmp_path, monkeypatch):
+def test_stage_switches_and_defines_reach_the_flight(tmp_path, monkeypatch):
     calls = []
 
-    def fake_frames(state, count, fps, *, pipeline, defines=None, renderer=None, start=0):
+    def fake_frames(state, count, fps, *, pipeline, defines=None, **_):
         calls.append(dict(defines))
         return _synthetic(count)
 
-    monkeypatch.setattr(sequence, "frames", fake_frames)
+    monkeypatch.setattr(sequence, "render_flight", fake_frames)
     out = tmp_path / "s.gif"
     assert (
         cli.main(
@@ -282,15 +282,15 @@ def test_stage_switches_and_defines_reach_sequence_frames(tmp_path, monkeypatch)
     assert calls == [{"BP_PREFILTER": 0, "BP_TAA": 0, "BP_MOTION_BLUR": 1, "BP_MAX_STEPS": 64}]
 
 
-def test_film_options_reach_sequence_film_frames(tmp_path, monkeypatch):
+def test_film_options_reach_the_film(tmp_path, monkeypatch):
     calls = []
 
-    def fake_film(state, count, fps, film, *, start=0):
+    def fake_film(state, count, fps, film):
         assert film.defines["BP_PREFILTER"] == 0  # the film is the raw march, unfiltered
         calls.append((count, film.instants, film.supersample, film.shutter_angle))
         return _synthetic(count)
 
-    monkeypatch.setattr(sequence, "film_frames", fake_film)
+    monkeypatch.setattr(sequence, "render_film", fake_film)
     out = tmp_path / "f.gif"
     args = ["video", "--width", "32", "--height", "18", "--frames", "3", "--film", "--out", str(out)]
     assert cli.main(args) == 0
@@ -349,8 +349,8 @@ def test_bad_input_is_one_line_exit_2_and_no_file(tmp_path, monkeypatch, capsys,
     def no_rendering(*_, **__):
         raise AssertionError("rendering started before the options were checked")
 
-    monkeypatch.setattr(sequence, "frames", no_rendering)
-    monkeypatch.setattr(sequence, "film_frames", no_rendering)
+    monkeypatch.setattr(sequence, "render_flight", no_rendering)
+    monkeypatch.setattr(sequence, "render_film", no_rendering)
     monkeypatch.chdir(tmp_path)
     try:
         code = cli.main(["video", *args])
@@ -363,7 +363,7 @@ def test_bad_input_is_one_line_exit_2_and_no_file(tmp_path, monkeypatch, capsys,
 
 
 def test_an_unwritable_folder_is_refused_before_rendering(tmp_path, monkeypatch, capsys):
-    monkeypatch.setattr(sequence, "frames", lambda *_, **__: pytest.fail("rendering started"))
+    monkeypatch.setattr(sequence, "render_flight", lambda *_, **__: pytest.fail("rendering started"))
     (tmp_path / "a-file").write_text("not a folder")
     assert cli.main(["video", "--out", str(tmp_path / "a-file" / "flight.mp4")]) == 2
     assert f"{tmp_path / 'a-file'} is a file, not a folder" in capsys.readouterr().err
@@ -406,7 +406,7 @@ def video_help() -> str:
 
 
 def _failing_source(error: BaseException):
-    def frames(state, count, fps, *, pipeline, defines=None, renderer=None, start=0):
+    def frames(state, count, fps, *, pipeline, defines=None, **_):
         yield from _synthetic(2)
         raise error
 
@@ -415,7 +415,7 @@ def _failing_source(error: BaseException):
 
 @pytest.mark.parametrize("error,code", [(KeyboardInterrupt(), 130), (OSError("disk on fire"), 1)])
 def test_a_failure_midway_leaves_the_old_file_and_no_temporary(tmp_path, monkeypatch, capsys, error, code):
-    monkeypatch.setattr(sequence, "frames", _failing_source(error))
+    monkeypatch.setattr(sequence, "render_flight", _failing_source(error))
     out = tmp_path / "flight.mp4"
     out.write_bytes(b"the previous video")
     assert cli.main(["video", "--width", "32", "--height", "18", "--frames", "5", "--out", str(out)]) == code

@@ -24,8 +24,8 @@ import itertools
 
 import numpy as np
 
-from bloom_passage.diagnostics.metrics import FlickerAccumulator
-from bloom_passage.renderer import Renderer, luminance
+from bloom_passage.diagnostics.metrics import FlickerAccumulator, luminance
+from bloom_passage.renderer import Renderer
 from bloom_passage.state import DEFAULT_SPEED, FrameState
 
 Z_VALUES = (6.0, 1024.0, 2048.0, 4096.0, 6000.0, 8192.0, 16384.0, 65536.0, 262144.0)

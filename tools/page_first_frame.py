@@ -25,6 +25,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from benchmark import ROOT, _commit_tree
 
+sys.path.insert(0, str(ROOT / "tests"))  # the browser the page tests drive (tests/chromium.py)
+from chromium import launch
+
 FIRST_TIME = (
     "() => (document.querySelector('#stats') && /ms/.test(document.querySelector('#stats').textContent))"
     " || bloomPassage.status === 'failed'"
@@ -38,8 +41,6 @@ def _free_port() -> int:
 
 
 def _first_frame_seconds(playwright, tree: Path, size: tuple[int, int]) -> float:
-    from bloom_passage.chromium import launch
-
     port = _free_port()
     env = {**os.environ, "PYTHONPATH": str(tree)}
     env.pop("BLOOM_PASSAGE_SHADER_DIR", None)

@@ -15,10 +15,11 @@ import threading
 import time
 from pathlib import Path
 
-from bloom_passage.chromium import launch
 from bloom_passage.server import make_server
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "tests"))  # the browser the page tests drive (tests/chromium.py)
+from chromium import launch  # noqa: E402
 
 
 def main() -> int:

@@ -16,8 +16,10 @@ export function constant(name) {
   return CONSTANTS[name];
 }
 
-// The manifest's pipelines, in its order ("raw", "temporal").
+// The manifest's pipelines, in its order ("raw", "temporal"), and the one the page shows unless
+// told otherwise (the first where the manifest names none, as bloom_passage/manifest.py reads it).
 export const PIPELINES = Object.freeze(Object.keys(manifest.pipelines).filter((name) => name !== "comment"));
+export const DEFAULT_PIPELINE = manifest.default_pipeline || PIPELINES[0];
 
 // The stages the page switches (H panel, URL) and the settings.glsl switch each sets.
 export const STAGES = Object.freeze(Object.fromEntries(

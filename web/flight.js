@@ -17,6 +17,7 @@ export const MAX_STEP_SECONDS = 0.1; // a slower frame moves the camera less, ne
 export const Z_LIMIT = CONSTANTS.Z_LIMIT;                // |z| <= Z_LIMIT, m
 export const TIME_LIMIT = CONSTANTS.TIME_LIMIT;          // 0 <= t <= TIME_LIMIT, s
 export const DEFAULT_SPEED = CONSTANTS.DEFAULT_SPEED;    // m/s, the article's flight speed
+export const SPEED_LIMIT = CONSTANTS.SPEED_LIMIT;        // 0 <= speed <= SPEED_LIMIT, m/s: the look-ahead's bound
 
 export class Flight {
   constructor({ z = 6, t = 0, speed = DEFAULT_SPEED, gx = 0, gy = 0, paused = false } = {}) {
@@ -31,7 +32,8 @@ export class Flight {
   // Advance camera z by speed*dt and the wind clock by dt; Space (paused) freezes both.
   // Past Z_LIMIT the flight goes on Z_LIMIT metres back (a cut to another stretch of the
   // cavern), past TIME_LIMIT the wind clock TIME_LIMIT seconds back (the sway jumps once),
-  // so the values stay where float32 keeps slow flight and the wind smooth.
+  // so the values stay where float32 keeps slow flight and the wind smooth; a step longer
+  // than the range (a slow fixed clock) goes back as many whole ranges as it takes.
   // Returns whether anything the image depends on moved.
   advance(seconds) {
     return this.step(Math.min(seconds, MAX_STEP_SECONDS));
@@ -43,8 +45,8 @@ export class Flight {
     if (this.paused || !(seconds > 0)) return false;
     this.z += this.speed * seconds;
     this.t += seconds;
-    if (this.z > Z_LIMIT) this.z -= Z_LIMIT;
-    if (this.t > TIME_LIMIT) this.t -= TIME_LIMIT;
+    if (this.z > Z_LIMIT) this.z -= Z_LIMIT * Math.ceil((this.z - Z_LIMIT) / Z_LIMIT);
+    if (this.t > TIME_LIMIT) this.t -= TIME_LIMIT * Math.ceil((this.t - TIME_LIMIT) / TIME_LIMIT);
     return true;
   }
 

@@ -5,9 +5,10 @@
 // kept too, read as NAME:previous) and its passes in order. The last pass writes "display".
 // The pure parts (frame uniforms, program list, when to reset) need no GL: node --test runs them.
 
-export const DEFAULT_PIPELINE = "temporal";
-export const DEFAULT_SHUTTER_ANGLE = 360;
-import { CONSTANTS, STAGES } from "./constants.js";
+import { CONSTANTS, DEFAULT_PIPELINE, STAGES } from "./constants.js";
+
+export { DEFAULT_PIPELINE };   // the manifest's default_pipeline
+export const DEFAULT_SHUTTER_ANGLE = CONSTANTS.SHUTTER_ANGLE;   // degrees (the manifest's constants)
 
 export const STILL_FRAMES = CONSTANTS.STILL_FRAMES;   // a held camera accumulates this many frames, then rests
 // Stages the page can switch, and the define each sets (the manifest's "stages").

@@ -3,7 +3,7 @@
 // give the same frame.
 // No DOM: parse a query string, format one.
 
-import { DEFAULT_SPEED, GAZE_LIMIT, TIME_LIMIT, Z_LIMIT } from "./flight.js";
+import { DEFAULT_SPEED, GAZE_LIMIT, SPEED_LIMIT, TIME_LIMIT, Z_LIMIT } from "./flight.js";
 import { SCALE_MAX, SCALE_MIN } from "./render-scale.js";
 import { DEFAULT_PIPELINE } from "./pipeline.js";
 import { CONSTANTS, PIPELINES, STAGES } from "./constants.js";
@@ -25,7 +25,7 @@ export const DEFAULTS = Object.freeze({
 export const SEED_LIMIT = CONSTANTS.SEED_LIMIT;   // seeds are 0..SEED_LIMIT-1, as in the CLI
 export const SPEED_MAX = 1.25;               // the slider's top (SPEC §9)
 export const MAX_SIZE = CONSTANTS.MAX_SIZE;       // pixels per side, as FrameState.validate
-export { GAZE_LIMIT, TIME_LIMIT, Z_LIMIT };    // flight.js's, from the manifest's constants
+export { GAZE_LIMIT, SPEED_LIMIT, TIME_LIMIT, Z_LIMIT };    // flight.js's, from the manifest's constants
 export const SCALE_RANGE = [SCALE_MIN, SCALE_MAX];   // SPEC §8
 
 // The URL grammar, the same as bloom_passage/query.py's (the shared table
@@ -55,7 +55,7 @@ const FIELDS = {
   seed: integer(0, SEED_LIMIT - 1),
   z: number(-Z_LIMIT, Z_LIMIT),
   t: number(0, TIME_LIMIT),
-  speed: number(0),
+  speed: number(0, SPEED_LIMIT),
   near: number(0),
   far: number(0, null, true),
   gx: number(-GAZE_LIMIT, GAZE_LIMIT),

@@ -9,6 +9,7 @@ from .option_types import (
     clock_fps,
     define_pair,
     finite_float,
+    flight_speed,
     gaze_offset,
     host_name,
     int_in,
@@ -26,7 +27,7 @@ from .option_types import (
     wind_clock,
 )
 from .outputs import json_path, output_file, output_folder, png_path
-from .parser import OneLineParser, add_verbose_argument
+from .parser import OneLineParser, add_verbose_argument, option_error, option_of
 from .pipeline_options import (
     FILM_OPTIONS,
     PIPELINE_OPTIONS,
@@ -64,12 +65,15 @@ __all__ = [
     "defines_from_args",
     "film_from_args",
     "finite_float",
+    "flight_speed",
     "gaze_offset",
     "host_name",
     "int_in",
     "json_path",
     "nonnegative_float",
     "nonnegative_int",
+    "option_error",
+    "option_of",
     "output_file",
     "output_folder",
     "pipeline_from_args",

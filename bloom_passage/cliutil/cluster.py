@@ -45,7 +45,11 @@ def add_cluster_arguments(parser: argparse.ArgumentParser, work: str = "frames")
 
 
 def backend_from_args(args):
-    """The backend the options ask for (parallel.backend): in-process without --ray."""
+    """The backend the options ask for (parallel.backend): in-process without --ray; --workers
+    without --ray is refused."""
     from ..parallel import backend
 
-    return backend(getattr(args, "ray", None), getattr(args, "workers", None))
+    ray, workers = getattr(args, "ray", None), getattr(args, "workers", None)
+    if ray is None and workers is not None:
+        raise ValueError("--workers needs --ray (auto or a cluster's ADDRESS)")
+    return backend(ray, workers)

@@ -72,6 +72,9 @@ travel_coordinate = _number(
     _state_range("z"),
     "Camera z, m, in the range float32 renders correctly (state.Z_LIMIT).",
 )
+flight_speed = _number(
+    "flight_speed", finite_float, _state_range("speed"), "Flight speed, m/s, in 0..state.SPEED_LIMIT."
+)
 wind_clock = _number("wind_clock", finite_float, _state_range("time"), "Wind clock, s, in 0..state.TIME_LIMIT.")
 gaze_offset = _number(
     "gaze_offset",

@@ -1,5 +1,6 @@
 """The parser every subcommand uses: argparse that reports a bad value in one line and exits
-2, reading negative numbers as values; and --verbose, the one switch every command has."""
+2, reading negative numbers as values; --verbose, the one switch every command has; and
+option_error, the core's refusals (worded in fields) said with the option's name."""
 
 from __future__ import annotations
 
@@ -30,3 +31,15 @@ def add_verbose_argument(parser: argparse.ArgumentParser, help_text: str | None 
     parser.add_argument(
         "--verbose", action="store_true", help=help_text or "on an error, print the Python traceback too"
     )
+
+
+def option_of(field: str) -> str:
+    """The option a field of the core is given by: its name as a long option (shutter_angle:
+    --shutter-angle)."""
+    return "--" + field.replace("_", "-")
+
+
+def option_error(exc) -> str:
+    """A core FieldError (state.FieldError: "FIELD REASON") as the command line says it,
+    naming the option that takes the field instead ("--FIELD REASON")."""
+    return f"{option_of(exc.field)} {exc.reason}"

@@ -8,9 +8,10 @@ import math
 
 from ..manifest import stage_defines
 from ..query import checked_query
-from ..state import DEFAULT_FAR, DEFAULT_NEAR, DEFAULT_SPEED, GAZE_LIMIT, TIME_LIMIT, Z_LIMIT, FrameState
+from ..state import DEFAULT_FAR, DEFAULT_NEAR, DEFAULT_SPEED, GAZE_LIMIT, SPEED_LIMIT, TIME_LIMIT, Z_LIMIT, FrameState
 from .option_types import (
     finite_float,
+    flight_speed,
     gaze_offset,
     nonnegative_float,
     positive_float,
@@ -73,7 +74,10 @@ def add_state_arguments(
     group.add_argument("--time", type=wind_clock, default=0.0, help=f"wind clock, s, 0..{TIME_LIMIT:g} (default 0)")
     group.add_argument("--seed", type=seed_int, default=1, help="cavern seed (default 1)")
     group.add_argument(
-        "--speed", type=nonnegative_float, default=speed, help=f"flight speed, m/s (default {speed}{speed_note})"
+        "--speed",
+        type=flight_speed,
+        default=speed,
+        help=f"flight speed, m/s, 0..{SPEED_LIMIT:g} (default {speed}{speed_note})",
     )
     group.add_argument(
         "--near",
@@ -115,7 +119,7 @@ def _apply_state_query(values: dict, query: str) -> None:
         "height": positive_int,
         "z": travel_coordinate,
         "time": wind_clock,
-        "speed": nonnegative_float,
+        "speed": flight_speed,
         "near": nonnegative_float,
         "far": positive_float,
         "gaze_x": gaze_offset,

@@ -18,10 +18,9 @@ from ..cliutil import (
     warmup_from_args,
 )
 from ..diagnostics import flicker
-from ..diagnostics.common import overlay, upscale
+from ..diagnostics.common import ARTICLE_SPEED, overlay, upscale
 from ..diagnostics.flicker import (
     ARTICLE_DT,
-    ARTICLE_SPEED,
     ARTICLE_SPEED_POP,
     SWEEP_FPS,
     SWEEP_SPEEDS,

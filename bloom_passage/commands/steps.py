@@ -56,10 +56,15 @@ def run(args) -> int:
             "--ray runs the step test over several --seed or --z values, a task each; "
             "one run (or a --sweep of factors on one set of points) renders here"
         )
-    if not several:
-        backend_from_args(args)  # refuses --workers without --ray
     if args.sweep is not None and several:
         raise ValueError("--sweep compares factors on one set of points: give one --seed and one --z")
+    with backend_from_args(args) as runner:  # one run, or a sweep of factors, renders here (refused on Ray above)
+        payload = _measure(args, defines, seeds, zs, several, runner)
+    wrote_json(args.json, payload)
+    return 0
+
+
+def _measure(args, defines, seeds, zs, several, runner):
     if args.sweep is not None:
         args.seed, args.z = seeds[0], zs[0]
         factors = args.sweep or list(SWEEP_FACTORS)
@@ -92,17 +97,7 @@ def run(args) -> int:
             "rows": rows,
         }
     elif several:
-        with backend_from_args(args) as runner:
-            payload = run_many(
-                args.factor,
-                args.samples,
-                seeds,
-                zs,
-                args.time,
-                defines,
-                runner if args.ray is not None else None,
-                on_run=_print_run,
-            )
+        payload = run_many(args.factor, args.samples, seeds, zs, args.time, defines, runner, on_run=_print_run)
         t = payload.total
         mats = ", ".join(f"{k} {v}" for k, v in t.by_material.items() if v)
         print(
@@ -114,8 +109,7 @@ def run(args) -> int:
     else:
         payload, _ = run_factor(args.factor, args.samples, seeds[0], zs[0], args.time, defines)
         print("steps: " + _line(payload) + f" (seed {seeds[0]}, z {zs[0]:g}; article 0.29% at 0.60)")
-    wrote_json(args.json, payload)
-    return 0
+    return payload
 
 
 def register(sub) -> None:

@@ -35,7 +35,7 @@ def run(args) -> int:
             settings(args.quick),
             repeats=args.repeats,
             check_reference=args.check_reference,
-            runner=runner if args.ray is not None else None,
+            runner=runner,
         )
     images = result.images
     rows = result.rows

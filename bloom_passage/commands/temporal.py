@@ -41,11 +41,10 @@ from ..cliutil import (
     state_from_args,
     warmup_from_args,
 )
-from ..diagnostics.common import upscale
+from ..diagnostics.common import ARTICLE_SPEED, upscale
 from ..diagnostics.metrics import check_frames
 from ..diagnostics.temporal import (
     ARTICLE_POP_PCT,
-    ARTICLE_SPEED,
     ARTICLE_STILL_POP_PCT,
     DEFAULT_WARMUP,
     SLOW_SPEED,
@@ -96,7 +95,7 @@ def run(args) -> int:
     if args.still and args.ray is not None:
         raise ValueError("--ray renders temporal's film; --still has no film (its reference renders here)")
     if args.still:
-        backend_from_args(args)  # refuses --workers without --ray
+        backend_from_args(args)  # refuses --workers without --ray (--still renders here)
         still = run_still(state, args.still_frames, defines, cache=not args.no_cache and cache_usable())
         print(
             f"temporal --still: {state.width}x{state.height}, z {state.z:g}, seed {state.seed}: accumulated "
@@ -123,7 +122,7 @@ def run(args) -> int:
             defines=defines,
             cache=not args.no_cache and cache_usable(),
             convergence=not args.no_film_check,
-            runner=runner if args.ray is not None else None,
+            runner=runner,
         )
     print_table(result)
     wrote_json(args.json, result)

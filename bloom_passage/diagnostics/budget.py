@@ -15,9 +15,10 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..renderer import END, Renderer, luminance
+from ..contract import END
+from ..renderer import Renderer
 from .common import colour_scale
-from .metrics import dark_bright_split, exhausted_mask
+from .metrics import dark_bright_split, exhausted_mask, luminance
 
 DEFAULT_T_HIGH = 0.5
 DARK_BRIGHT_SHARE = 0.25

@@ -1,6 +1,6 @@
-"""What the diagnostic commands share: JSON output (written whole, images.replacing) and
-the pictures' helpers (enlarging, overlays, colour scales). PNG writing is the core's
-(bloom_passage/images.py)."""
+"""What the diagnostic commands share: the article's flight speed, JSON output (written
+whole, images.replacing) and the pictures' helpers (enlarging, overlays, colour scales). PNG
+writing is the core's (bloom_passage/images.py)."""
 
 from __future__ import annotations
 
@@ -12,6 +12,11 @@ from pathlib import Path
 import numpy as np
 
 from ..images import replacing
+from ..state import DEFAULT_SPEED
+
+# The article measured its flicker and its temporal figures at its flight speed, which is
+# the page's default (the manifest's DEFAULT_SPEED).
+ARTICLE_SPEED = DEFAULT_SPEED
 
 
 def _jsonable(value):

@@ -13,14 +13,11 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .. import sequence
+from .. import parallel
 from ..progress import progress
-from ..renderer import Renderer, luminance
-from ..state import DEFAULT_SPEED
-from .metrics import POP_THRESHOLD, FlickerAccumulator, FlickerResult
+from .common import ARTICLE_SPEED
+from .metrics import POP_THRESHOLD, FlickerAccumulator, FlickerResult, luminance
 
-# The article measured flicker at its flight speed, the page's default (state.DEFAULT_SPEED).
-ARTICLE_SPEED = DEFAULT_SPEED
 SWEEP_FPS = (60.0, 240.0, 960.0)
 SWEEP_SPEEDS = (0.0, 0.35, 0.55, ARTICLE_SPEED)
 
@@ -54,7 +51,6 @@ def measure(
     fps: float,
     defines=None,
     threshold: float = POP_THRESHOLD,
-    renderer=None,
     desc: str = "flicker",
     keep_frame: bool = False,
     pipeline: str = "raw",
@@ -63,7 +59,7 @@ def measure(
     """Render the sequence on its fixed clock (a temporal one after `warmup` frames of
     flight) and measure it."""
 
-    images = sequence.frames(state, frames, fps, pipeline=pipeline, defines=defines, renderer=renderer, warmup=warmup)
+    images = parallel.frames(state, frames, fps, pipeline=pipeline, defines=defines, warmup=warmup)
     acc = FlickerAccumulator(threshold)
     middle = None
     for index, image in enumerate(progress(images, frames, desc, unit="frame")):
@@ -105,8 +101,6 @@ def sweep_dt(
 ) -> list[DtRow]:
     """The article's dt table. Every run covers the same stretch of flight (the duration of
     frames_at_60 frames at 1/60 s), so only the sampling rate changes, not the scene."""
-
-    renderer = Renderer(defines=dict(defines or {})) if pipeline == "raw" else None
     rows = []
     for fps in SWEEP_FPS:
         frames = dt_frames(frames_at_60, fps)
@@ -116,7 +110,6 @@ def sweep_dt(
             fps,
             defines,
             threshold=threshold,
-            renderer=renderer,
             desc=f"dt 1/{fps:g}",
             pipeline=pipeline,
             warmup=warmup,
@@ -134,8 +127,6 @@ def sweep_speed(
     pipeline: str = "raw",
     warmup: int = 0,
 ) -> list[SpeedRow]:
-
-    renderer = Renderer(defines=dict(defines or {})) if pipeline == "raw" else None
     rows = []
     for speed in SWEEP_SPEEDS:
         run = measure(
@@ -144,7 +135,6 @@ def sweep_speed(
             fps,
             defines,
             threshold=threshold,
-            renderer=renderer,
             desc=f"speed {speed:g}",
             pipeline=pipeline,
             warmup=warmup,

@@ -12,6 +12,26 @@ from dataclasses import dataclass
 
 import numpy as np
 
+# Rec. 709 luma weights of R, G and B: the luminance every figure here is taken of.
+LUMA_WEIGHTS = (0.2126, 0.7152, 0.0722)
+
+
+def luminance(image: np.ndarray) -> np.ndarray:
+    """Rec. 709 luma of an 8-bit RGB image (or a stack of them), in 0-255 (float64)."""
+    rgb = np.asarray(image).astype(np.float64)
+    red, green, blue = LUMA_WEIGHTS
+    return red * rgb[..., 0] + green * rgb[..., 1] + blue * rgb[..., 2]
+
+
+def luminance_psnr(image: np.ndarray, reference: np.ndarray) -> float:
+    """Luminance PSNR (dB, 0-255; scikit-image) of an RGB frame against its reference; inf
+    when they are equal."""
+    from skimage.metrics import peak_signal_noise_ratio
+
+    test, truth = luminance(image), luminance(reference)
+    return float("inf") if np.array_equal(test, truth) else float(peak_signal_noise_ratio(truth, test, data_range=255))
+
+
 # SPEC §10: a pixel "pops" when |L(k+1) - 2 L(k) + L(k-1)| exceeds 12 on 0-255 luminance.
 POP_THRESHOLD = 12.0
 MIN_FRAMES = 3  # popPct needs a second difference: three frames at least

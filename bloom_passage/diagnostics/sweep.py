@@ -21,9 +21,10 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import parallel
 from .. import settings as build_settings
-from ..progress import progress, stage_line
-from ..renderer import END, Renderer
+from ..contract import END
+from ..renderer import Renderer
 from .budget import DEFAULT_T_HIGH
 from .metrics import exhausted_mask, pareto_front
 
@@ -68,10 +69,9 @@ def fixed_step(length: float) -> Setting:
 
 
 @dataclass
-class ViewSet:
+class ViewFigures:
     """One setting rendered over the views: the images and what the march spent on them."""
 
-    renderer: object
     images: list[np.ndarray]
     evaluations: float  # mean field evaluations per pixel
     iterations: float
@@ -139,9 +139,8 @@ def settings(quick: bool = False) -> list[Setting]:
     return out
 
 
-def render_views(defines: dict, states, warm: bool = True) -> ViewSet:
+def render_views(defines: dict, states) -> ViewFigures:
     """One setting over the views (exhausted: the budget diagnostic's rule, T > 0.5)."""
-
     renderer = Renderer(defines=dict(defines))
     images, evaluations, iterations, exhausted = [], [], [], []
     for state in states:
@@ -152,25 +151,7 @@ def render_views(defines: dict, states, warm: bool = True) -> ViewSet:
         exhausted.append(
             100.0 * float(exhausted_mask(dbg.end_reason, dbg.transmittance, END.STEP_CAP, DEFAULT_T_HIGH).mean())
         )
-        if warm:
-            renderer.render(state)  # compile the plain program outside any clock
-    return ViewSet(renderer, images, float(np.mean(evaluations)), float(np.mean(iterations)), float(np.mean(exhausted)))
-
-
-def time_renders(renderers, states, repeats: int, show_progress: bool = True) -> list[float]:
-    """Median ms per frame for each renderer, averaged over the views. Passes go round every
-    setting in turn, so a busy spell on the machine lands on all of them alike."""
-    times = [[[] for _ in states] for _ in renderers]
-    passes = range(repeats)
-    for _ in progress(passes, repeats, "sweep timing", unit="pass", stages=True) if show_progress else passes:
-        for r, renderer in enumerate(renderers):
-            for v, state in enumerate(states):
-                start = time.perf_counter()
-                renderer.render(state)
-                times[r][v].append(1000.0 * (time.perf_counter() - start))
-    if not repeats:
-        return [float("nan")] * len(renderers)
-    return [float(np.mean([np.median(view) for view in per])) for per in times]
+    return ViewFigures(images, float(np.mean(evaluations)), float(np.mean(iterations)), float(np.mean(exhausted)))
 
 
 def image_error(images, references) -> tuple[float, float]:
@@ -188,80 +169,102 @@ def image_error(images, references) -> tuple[float, float]:
 
 @dataclass(frozen=True)
 class ViewsTask:
-    """One setting over the views as a task (parallel.py), timed by its own worker when
-    repeats > 0 (median of `repeats` renders per view)."""
+    """One setting over the views as a task (parallel: in this process or on Ray)."""
 
     label: str
     defines: tuple
     states: tuple
-    warm: bool = True
-    repeats: int = 0
-
-
-@dataclass
-class ViewFigures:
-    """What a ViewsTask returns: render_views' figures without the renderer, and its ms."""
-
-    images: list
-    evaluations: float
-    iterations: float
-    exhausted_pct: float
-    ms: float = float("nan")
 
 
 def views_task(task: ViewsTask) -> ViewFigures:
-    views = render_views(dict(task.defines), task.states, warm=task.warm)
-    ms = time_renders([views.renderer], task.states, task.repeats, show_progress=False)[0]
-    return ViewFigures(views.images, views.evaluations, views.iterations, views.exhausted_pct, ms)
+    return render_views(dict(task.defines), task.states)
 
 
-def _views_on(runner, states, rows: list[Setting], repeats: int, check_reference: bool):
-    """The reference, the check (if asked) and every setting as tasks on `runner`, in order."""
-    tasks = [ViewsTask("reference", tuple(sorted(fixed_march(REFERENCE_STEP).items())), tuple(states), False)]
-    if check_reference:
-        tasks.append(
-            ViewsTask("reference check", tuple(sorted(fixed_march(REFERENCE_CHECK_STEP).items())), tuple(states), False)
-        )
-    tasks += [ViewsTask(s.label, tuple(sorted(s.defines.items())), tuple(states), True, repeats) for s in rows]
-    return iter(runner.map(views_task, tasks, desc="sweep", unit="setting"))
+@dataclass(frozen=True)
+class TimingPass:
+    """One timing pass as a task: every setting rendered over the views in turn, each render
+    timed (a pass holds every setting, so a busy spell on a worker lands on all of them)."""
+
+    settings: tuple  # each setting's defines, as define items
+    states: tuple
+    index: int = 0
+
+    @property
+    def label(self) -> str:
+        return f"pass {self.index + 1}"
+
+
+def timing_pass(task: TimingPass) -> list[list[float]]:
+    """ms of each setting's render of each view (settings x views), the settings in turn.
+    Each setting's program is compiled and its framebuffer made by one untimed render first."""
+    renderers = [Renderer(defines=dict(items)) for items in task.settings]
+    for renderer in renderers:
+        renderer.render(task.states[0])
+    times = []
+    for renderer in renderers:
+        row = []
+        for state in task.states:
+            start = time.perf_counter()
+            renderer.render(state)
+            row.append(1000.0 * (time.perf_counter() - start))
+        times.append(row)
+    return times
+
+
+def _reference_figures(views: ViewFigures, step: float) -> dict:
+    return {"defines": fixed_march(step), "evaluations": views.evaluations}
 
 
 def run_sweep(states, rows: list[Setting], repeats: int = 5, check_reference: bool = False, runner=None) -> SweepResult:
-    """Every setting over the views against the reference. runner: a parallel backend
-    (parallel.py) renders each setting as a task, timed on its worker (the figures other than
-    ms are the serial run's); without it, the renders run here and the timing passes go
-    round every setting in turn."""
-    if runner is not None:
-        return _run_sweep_tasks(states, rows, repeats, check_reference, runner)
-    stage_line(f"sweep: the reference (uniform {REFERENCE_STEP * 1000:g} mm march), {len(states)} views")
-    reference = render_views(fixed_march(REFERENCE_STEP), states, warm=False)
+    """Every setting over the views against the reference, each a task on `runner` (a
+    parallel backend; None: this process), then `repeats` timing passes (TimingPass) on it;
+    a setting's ms is the median of its passes, averaged over the views."""
+    runner = runner or parallel.InProcess()
+    states = tuple(states)
+    references = [
+        ViewsTask(
+            f"reference (uniform {REFERENCE_STEP * 1000:g} mm march)",
+            _items(fixed_march(REFERENCE_STEP)),
+            states,
+        )
+    ]
+    if check_reference:
+        references.append(
+            ViewsTask(
+                f"reference check (uniform {REFERENCE_CHECK_STEP * 1000:g} mm march)",
+                _items(fixed_march(REFERENCE_CHECK_STEP)),
+                states,
+            )
+        )
+    tasks = references + [ViewsTask(s.label, _items(s.defines), states) for s in rows]
+    figures = iter(runner.map(views_task, tasks, desc="sweep", unit="setting", stages=True))
+    reference = next(figures)
     result = SweepResult(
-        reference={"defines": fixed_march(REFERENCE_STEP), "evaluations": reference.evaluations},
-        rows=[],
-        images={"reference": reference.images},
+        reference=_reference_figures(reference, REFERENCE_STEP), rows=[], images={"reference": reference.images}
     )
     if check_reference:
-        stage_line(f"sweep: the reference check (uniform {REFERENCE_CHECK_STEP * 1000:g} mm march)")
-        check = render_views(fixed_march(REFERENCE_CHECK_STEP), states, warm=False)
+        check = next(figures)
         psnr, ssim = image_error(reference.images, check.images)
-        result.reference_check = {
-            "defines": fixed_march(REFERENCE_CHECK_STEP),
-            "evaluations": check.evaluations,
-            "psnr": psnr,
-            "ssim": ssim,
-        }
-    renderers = []
-    for setting in progress(rows, len(rows), "sweep", unit="setting", stages=True, label=lambda s: s.label):
-        views = render_views(setting.defines, states)
-        renderers.append(views.renderer)
+        result.reference_check = {**_reference_figures(check, REFERENCE_CHECK_STEP), "psnr": psnr, "ssim": ssim}
+    for setting, views in zip(rows, figures):
         if setting.family == "default":
             result.images["default"] = views.images
         elif setting.label == VARIANT_LABELS["BP_CONE_THIN_GUARD"]:
             result.images["thin guard off"] = views.images
         result.rows.append(_row(setting, views, reference.images))
-    for row, ms in zip(result.rows, time_renders(renderers, states, repeats)):
-        row.ms = ms
+    passes = [TimingPass(tuple(_items(s.defines) for s in rows), states, i) for i in range(repeats)]
+    timings = list(runner.map(timing_pass, passes, desc="sweep timing", unit="pass", stages=True))
+    for r, row in enumerate(result.rows):
+        row.ms = (
+            float(np.mean([np.median([p[r][v] for p in timings]) for v in range(len(states))]))
+            if timings
+            else float("nan")
+        )
     return _with_front(result)
+
+
+def _items(defines: dict) -> tuple:
+    return tuple(sorted(defines.items()))
 
 
 def _row(setting: Setting, views, reference_images) -> SweepRow:
@@ -280,34 +283,6 @@ def _row(setting: Setting, views, reference_images) -> SweepRow:
         exhausted_pct=views.exhausted_pct,
         defines=build_settings.resolve(setting.defines),
     )
-
-
-def _run_sweep_tasks(states, rows: list[Setting], repeats: int, check_reference: bool, runner) -> SweepResult:
-    figures = _views_on(runner, states, rows, repeats, check_reference)
-    reference = next(figures)
-    result = SweepResult(
-        reference={"defines": fixed_march(REFERENCE_STEP), "evaluations": reference.evaluations},
-        rows=[],
-        images={"reference": reference.images},
-    )
-    if check_reference:
-        check = next(figures)
-        psnr, ssim = image_error(reference.images, check.images)
-        result.reference_check = {
-            "defines": fixed_march(REFERENCE_CHECK_STEP),
-            "evaluations": check.evaluations,
-            "psnr": psnr,
-            "ssim": ssim,
-        }
-    for setting, views in zip(rows, figures):
-        if setting.family == "default":
-            result.images["default"] = views.images
-        elif setting.label == VARIANT_LABELS["BP_CONE_THIN_GUARD"]:
-            result.images["thin guard off"] = views.images
-        row = _row(setting, views, reference.images)
-        row.ms = views.ms
-        result.rows.append(row)
-    return _with_front(result)
 
 
 def _with_front(result: SweepResult) -> SweepResult:

@@ -1,4 +1,5 @@
-"""One seam for parallel work (issue 19): independent frames and diagnostic runs as tasks.
+"""One seam for parallel work: independent frames and diagnostic runs as tasks, in this
+process or on Ray, behind one interface; every command asks it for its frames.
 
 A task is a frozen dataclass of everything its result depends on, and a kernel is a
 module-level function of one task (tasks.py: FilmFrame -> film_frame, RawFrame -> raw_frame,
@@ -15,19 +16,20 @@ Two backends share one interface, map(kernel, tasks) -> results in task order:
   with several EGL devices, or a Ray cluster with GPUs, each actor takes its own device),
   results in order through a bounded reorder buffer, no task lost when an actor dies.
 
-Temporal flights depend on their history, so frames() (sequences.py) splits one into
+frames() and film_frames() (sequences.py) are the one way to a flight's frames, given a
+backend or none (this process): on InProcess they stream from sequence.render_flight and
+render_film; on Ray, temporal flights, which depend on their history, are split into
 contiguous chunks (plan_chunks), each flying SEAM_WARMUP frames of the same fixed clock (and
-of the same jitter sequence) before its first frame; chunk 0 starts at frame 0 as the serial
-run does and is identical to it. The seam (a chunk's first frame against the serial run's)
-is measured in docs/cluster.md (measure.py, `python -m bloom_passage.parallel`). Film and raw
-frames are independent: bit-identical whichever backend renders them.
+of the same jitter sequence) before its first frame; chunk 0 starts at frame 0 as the
+in-process run does and is identical to it. The seam (a chunk's first frame against the
+in-process run's) is measured in docs/cluster.md (`python tools/cluster_figures.py`). Film
+and raw frames are independent: bit-identical whichever backend renders them.
 
 Every public name of the modules is importable from here.
 """
 
 from .devices import choose_device, egl_devices
 from .in_process import InProcess, TaskProgress
-from .measure import luminance_psnr, seam_psnr, transfer_seconds
 from .ray_backend import ACTOR_RESTARTS, FORWARDED_ENV, IN_FLIGHT, PROBE_SECONDS, TASK_RETRIES, RayBackend, RayStats
 from .ray_worker import (
     RAY_EXTRA,
@@ -81,14 +83,11 @@ __all__ = [
     "frames",
     "import_ray",
     "local_runtime_env",
-    "luminance_psnr",
     "pipeline_for",
     "plan_chunks",
     "raw_frame",
     "ray_available",
     "ray_installed",
     "renderer_for",
-    "seam_psnr",
     "temporal_chunk",
-    "transfer_seconds",
 ]

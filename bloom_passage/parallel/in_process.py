@@ -23,11 +23,17 @@ class InProcess:
         desc: str | None = None,
         unit: str = "task",
         window: int | None = None,
+        stages: bool = False,
     ) -> Iterator:
-        """kernel(task) for each task, in order, here (window: the Ray backend's; one here)."""
+        """kernel(task) for each task, in order, here (window: the Ray backend's; one here).
+        desc: a progress over the tasks; stages=True: off a terminal, a line as each task
+        starts, naming it (its label)."""
         tasks = list(tasks)
-        items = (kernel(task) for task in tasks)
-        yield from (items if desc is None else progress(items, len(tasks), desc, unit=unit))
+        if desc is not None:
+            label = (lambda task: getattr(task, "label", "")) if stages else None
+            tasks = progress(tasks, len(tasks), desc, unit=unit, stages=stages, label=label)
+        for task in tasks:
+            yield kernel(task)
 
     def close(self) -> None:
         pass

@@ -148,10 +148,12 @@ class RayBackend:
         desc: str | None = None,
         unit: str = "task",
         window: int | None = None,
+        stages: bool = False,
     ) -> Iterator:
         """kernel(task) for each task, in task order, computed on the actors. At most
         `window` (default self.window) results are submitted and not yet handed on: the
-        reorder buffer's bound. The progress (desc) counts tasks as they finish, in any order."""
+        reorder buffer's bound. The progress (desc) counts tasks as they finish, in any order
+        (stages: InProcess's; tasks finish here in any order, so none is named)."""
         ray = self.ray
         window = max(1, window or self.window)
         tasks = list(tasks)

@@ -1,19 +1,22 @@
-"""A flight's frames on a backend, and the backend a run asks for: backend() (InProcess, or
-RayBackend for --ray), film_frames (the film, a task per frame) and frames (raw frames a task
-each; a temporal flight in contiguous chunks, plan_chunks). Each checks its input as the
-serial sequence.film_frames / sequence.frames does, before any task.
+"""A flight's frames on a backend, the one way every command asks for them: frames (a
+pipeline's flight) and film_frames (the film), each checked before any frame or task, and
+backend() (InProcess, or RayBackend for a Ray address). On InProcess a flight streams frame
+by frame from sequence.render_flight / render_film; on Ray the film and raw frames are a
+task each, and a temporal flight is split in contiguous chunks (plan_chunks). Either way the
+frames come in order, with the same progress output.
 
 Uses sequence, tasks (the kernels and the chunk plan), in_process and ray_backend."""
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Iterator
 
 import numpy as np
 
 from .. import sequence
 from ..progress import progress
-from ..state import FrameState
+from ..state import FieldError, FrameState
 from .in_process import InProcess
 from .ray_backend import RayBackend
 from .tasks import (
@@ -35,64 +38,76 @@ def backend(ray: str | None = None, workers: int | None = None):
     manager so Ray's actors (and a local cluster it started) end with the run."""
     if ray is None:
         if workers is not None:
-            raise ValueError("--workers needs --ray (auto or a cluster's ADDRESS)")
+            raise FieldError("workers", f"{workers}: a worker count needs a Ray cluster (ray)")
         return InProcess()
     return RayBackend(ray, workers)
 
 
+def _shown(images, count: int, desc: str | None) -> Iterator[np.ndarray]:
+    return images if desc is None else iter(progress(images, count, desc, unit="frame"))
+
+
 def film_frames(
-    runner,
     state: FrameState,
     count: int,
     fps: float,
     film: sequence.FilmSettings | None = None,
     *,
-    start: int = 0,
+    runner=None,
     desc: str | None = None,
 ) -> Iterator[np.ndarray]:
-    """sequence.film_frames on a backend: one task per frame, frames in order (checked as
-    sequence.film_frames checks them, before any task)."""
+    """Frames 0..count-1 of the film of the fixed-clock flight from `state` (film: its
+    settings, sequence.film_settings() when None), in order, on `runner` (None: this
+    process), bit-identical whichever runs them; checked before any frame. desc: a
+    progress over the frames (on Ray, over the tasks as they finish)."""
     film = film or sequence.film_settings()
     film.check_size(state)
-    state.validate_sequence(start + count + 1, fps)  # the last instant is within frame start+count
+    state.validate_sequence(count + 1, fps)  # the last instant is within frame count
+    if runner is None or isinstance(runner, InProcess):
+        return _shown(sequence.render_film(state, count, fps, film), count, desc)
     tasks = [
         FilmFrame(state, k, fps, film.instants, film.supersample, film.shutter_angle, define_items(film.defines))
-        for k in range(start, start + count)
+        for k in range(count)
     ]
     return runner.map(film_frame, tasks, desc=desc, unit="frame")
 
 
 def frames(
-    runner,
     state: FrameState,
     count: int,
     fps: float,
     *,
     pipeline: str = sequence.DEFAULT_PIPELINE,
     defines=None,
-    shutter_angle: float | None = None,
-    warmup: int = SEAM_WARMUP,
-    chunk_frames: int = CHUNK_FRAMES,
+    warmup: int = 0,
+    runner=None,
     desc: str | None = None,
+    seam_warmup: int = SEAM_WARMUP,
+    chunk_frames: int = CHUNK_FRAMES,
 ) -> Iterator[np.ndarray]:
-    """sequence.frames(state, count, fps) on a backend: raw frames one task each (identical
-    to the serial run's); a temporal flight in contiguous chunks (plan_chunks), each warming
-    its own history, on one worker per chunk. InProcess runs sequence.frames itself."""
-    if pipeline not in sequence.PIPELINES:
-        raise ValueError(f"--pipeline must be one of {', '.join(sequence.PIPELINES)}, got {pipeline!r}")
-    state.validate_sequence(count, fps)
-    if isinstance(runner, InProcess):
-        images = sequence.frames(state, count, fps, pipeline=pipeline, defines=defines)
-        return images if desc is None else iter(progress(images, count, desc, unit="frame"))
+    """RGB uint8 frames 0..count-1 of a pipeline's fixed-clock flight from `state` (a temporal
+    one after `warmup` frames of flight before frame 0, for its history), in order, on
+    `runner` (None: this process); checked before any frame. Raw frames are bit-identical
+    whichever runs them; on Ray a temporal flight is split in contiguous chunks
+    (plan_chunks), each flying `seam_warmup` frames of its own history first, on one worker
+    per chunk (chunk 0 is the in-process run's). desc: a progress over the frames (on Ray,
+    over the tasks as they finish)."""
+    sequence.check_pipeline(pipeline)
+    warmup = 0 if pipeline == "raw" else warmup
+    state.validate_sequence(count, fps, warmup=warmup)
+    if runner is None or isinstance(runner, InProcess):
+        images = sequence.render_flight(state, count, fps, pipeline=pipeline, defines=defines, warmup=warmup)
+        return _shown(images, count, desc)
     if pipeline == "raw":
         return runner.map(
             raw_frame, [RawFrame(state, k, fps, define_items(defines)) for k in range(count)], desc=desc, unit="frame"
         )
+    # The warm-up is flight like any other: the chunks cover it too, and its frames are dropped.
     tasks = [
-        TemporalChunk(state, a, n, fps, w, pipeline, define_items(defines), shutter_angle)
-        for a, n, w in plan_chunks(count, runner.workers, warmup, chunk_frames)
+        TemporalChunk(state, a, n, fps, w, pipeline, define_items(defines), lead=warmup)
+        for a, n, w in plan_chunks(warmup + count, runner.workers, seam_warmup, chunk_frames)
     ]
     # A chunk is up to chunk_frames frames: at most two per worker are held (one rendering, one
     # waiting or buffered), so the driver holds at most 2 x workers x chunk_frames frames.
     chunks = runner.map(temporal_chunk, tasks, desc=desc, unit="chunk", window=2 * runner.workers)
-    return (image for chunk in chunks for image in chunk)
+    return itertools.islice((image for chunk in chunks for image in chunk), warmup, None)

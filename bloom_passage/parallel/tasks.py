@@ -19,7 +19,7 @@ from .. import sequence
 from ..state import FrameState
 from .worker_state import pipeline_for, renderer_for
 
-SEAM_WARMUP = 16  # frames a temporal chunk flies before its first frame (sequence.WARMUP_FRAMES)
+SEAM_WARMUP = sequence.WARMUP_FRAMES  # frames a temporal chunk flies before its first: a single frame's warm-up
 CHUNK_FRAMES = 48  # at most this many frames per temporal chunk (16 warm-up frames: 1/3 extra work)
 
 
@@ -73,8 +73,10 @@ def raw_frame(task: RawFrame) -> np.ndarray:
 @dataclass(frozen=True)
 class TemporalChunk:
     """Frames start .. start+count-1 of a temporal pipeline's flight from `state`, after
-    `warmup` frames of the same clock and jitter sequence (the history of the serial run is
-    the one of all frames before start; warmup == start reproduces it exactly)."""
+    `warmup` frames of the same clock and jitter sequence (the history of the in-process run
+    is the one of all frames before start; warmup == start reproduces it exactly). Frame j of
+    the flight is at the clock's frame j - lead: a flight with `lead` frames of warm-up
+    before its frame 0 counts them as its first frames."""
 
     state: FrameState
     start: int
@@ -84,10 +86,11 @@ class TemporalChunk:
     pipeline: str = sequence.DEFAULT_PIPELINE
     defines: tuple = ()
     shutter_angle: float | None = None
+    lead: int = 0
 
     @property
     def label(self) -> str:
-        return f"frames {self.start}..{self.start + self.count - 1}"
+        return f"frames {self.start - self.lead}..{self.start - self.lead + self.count - 1}"
 
 
 def temporal_chunk(task: TemporalChunk) -> np.ndarray:
@@ -96,9 +99,9 @@ def temporal_chunk(task: TemporalChunk) -> np.ndarray:
     first = task.start - task.warmup
     runner.reset(frame_index=first)
     out = []
-    for k in range(first, task.start + task.count):
-        image = runner.render(sequence.on_clock(task.state, k, task.fps))
-        if k >= task.start:
+    for j in range(first, task.start + task.count):
+        image = runner.render(sequence.on_clock(task.state, j - task.lead, task.fps))
+        if j >= task.start:
             out.append(image)
     return np.stack(out)
 

@@ -1,7 +1,7 @@
 // node --test: the camera clock and the drag-steered gaze (the camera itself is in the shader).
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { Flight, FOCAL, GAZE_LIMIT, LOOK_AHEAD, MAX_STEP_SECONDS, TIME_LIMIT, Z_LIMIT } from "../../web/flight.js";
+import { Flight, FOCAL, GAZE_LIMIT, LOOK_AHEAD, MAX_STEP_SECONDS, SPEED_LIMIT, TIME_LIMIT, Z_LIMIT } from "../../web/flight.js";
 
 const close = (a, b, tolerance = 1e-12) => assert.ok(Math.abs(a - b) <= tolerance, `${a} != ${b}`);
 
@@ -69,4 +69,16 @@ test("a long session wraps z and the clock before float32 degrades them", () => 
   }
   assert.ok(zMax <= Z_LIMIT && tMax <= TIME_LIMIT, `${zMax} ${tMax}`);
   assert.ok(long.t < 3 * 3600 - TIME_LIMIT + 1);   // it did wrap once
+});
+
+test("a frame at the top speed stays short of the look-ahead, and any step wraps into range", () => {
+  // The speed's bound: the page's longest frame moves the camera less than it looks ahead.
+  assert.ok(SPEED_LIMIT * MAX_STEP_SECONDS < LOOK_AHEAD, `${SPEED_LIMIT * MAX_STEP_SECONDS} m`);
+  const fast = new Flight({ z: Z_LIMIT - 1, t: 0, speed: SPEED_LIMIT });
+  fast.step(1000);                     // a fixed clock of 0.001 fps: 32 km in one frame
+  assert.ok(fast.z > 0 && fast.z <= Z_LIMIT, `${fast.z}`);
+  close(fast.z, (Z_LIMIT - 1 + SPEED_LIMIT * 1000) % Z_LIMIT, 1e-6);
+  const slow = new Flight({ t: TIME_LIMIT - 1, speed: 0 });
+  slow.step(3 * TIME_LIMIT);
+  assert.ok(slow.t > 0 && slow.t <= TIME_LIMIT, `${slow.t}`);
 });

@@ -5,7 +5,6 @@ methods and their stacks (methods), the still camera (still), the chart and stri
 
 from .methods import (
     ARTICLE_POP_PCT,
-    ARTICLE_SPEED,
     ARTICLE_STILL_POP_PCT,
     DEFAULT_WARMUP,
     METHODS,
@@ -27,7 +26,6 @@ from .still import StillResult, converged_reference, jitter_mean, run_still
 
 __all__ = [
     "ARTICLE_POP_PCT",
-    "ARTICLE_SPEED",
     "ARTICLE_STILL_POP_PCT",
     "DEFAULT_WARMUP",
     "METHODS",

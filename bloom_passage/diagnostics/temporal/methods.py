@@ -17,12 +17,10 @@ from ...assembly import assemble_program
 from ...cache import cached
 from ...pipeline import Pipeline
 from ...progress import progress
-from ...renderer import Renderer, luminance
+from ...renderer import Renderer
 from ...settings import article_march, value
-from ...state import DEFAULT_SPEED
-from ..metrics import compare_with_film, flicker_metrics
+from ..metrics import compare_with_film, flicker_metrics, luminance
 
-ARTICLE_SPEED = DEFAULT_SPEED  # the article's flight speed is the page's (manifest constants)
 SLOW_SPEED = 0.35  # the article's "slower camera" fallback
 DEFAULT_WARMUP = sequence.WARMUP_FRAMES  # frames of flight before the measured ones
 ARTICLE_POP_PCT = 4.22  # 765x595, speed 0.82, dt 1/60
@@ -94,7 +92,7 @@ def film_stack(
     desc: str = "film",
     runner=None,
 ) -> np.ndarray:
-    """(frames, H, W, 3) uint8 film of the flight from `state` (sequence.film_frames, with the
+    """(frames, H, W, 3) uint8 film of the flight from `state` (parallel.film_frames, with the
     film's settings: the prefilter off), cached on disk by the shader text and every input
     (bloom_passage.cache); runner: a parallel backend (parallel.py) renders it, a task per
     frame, the same frames."""
@@ -102,9 +100,7 @@ def film_stack(
     defines = dict(film.defines)
 
     def render() -> np.ndarray:
-        if runner is not None:
-            return np.stack(list(parallel.film_frames(runner, state, frames, fps, film, desc=desc)))
-        return np.stack(list(progress(sequence.film_frames(state, frames, fps, film), frames, desc, unit="frame")))
+        return np.stack(list(parallel.film_frames(state, frames, fps, film, runner=runner, desc=desc)))
 
     key = _film_key(state, frames, fps, instants, supersample, shutter_angle, defines)
     return cached("film", key, render, shape=(frames, state.height, state.width, 3), dtype=np.uint8, enabled=cache)
@@ -353,20 +349,10 @@ def film_convergence(
     key = _film_key(state, frame, fps, 2 * instants, 2 * supersample, shutter_angle, defines)
 
     def render_doubled() -> np.ndarray:
-        if runner is not None:
-            task = parallel.FilmFrame(
-                state, frame, fps, 2 * instants, 2 * supersample, shutter_angle, tuple(sorted(defines.items()))
-            )
-            return next(iter(runner.map(parallel.film_frame, [task])))
-        return sequence.film_frame(
-            Renderer(defines=defines),
-            state,
-            frame,
-            fps,
-            instants=2 * instants,
-            supersample=2 * supersample,
-            shutter_angle=shutter_angle,
+        task = parallel.FilmFrame(
+            state, frame, fps, 2 * instants, 2 * supersample, shutter_angle, parallel.define_items(defines)
         )
+        return next(iter((runner or parallel.InProcess()).map(parallel.film_frame, [task])))
 
     doubled = cached(
         "film", f"{key}-doubled", render_doubled, shape=(state.height, state.width, 3), dtype=np.uint8, enabled=cache

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ...renderer import luminance
 from ..common import overlay
+from ..metrics import luminance
 from .methods import TemporalResult
 
 

@@ -1,5 +1,6 @@
-"""The browser the page tests and tools drive: Debian's chromium through Playwright, with
-WebGL2 on ANGLE's SwiftShader (a CPU Vulkan), so it runs on machines without a GPU."""
+"""Test support, not part of the package: the browser the page tests and tools/ drive, Debian's
+chromium through Playwright, with WebGL2 on ANGLE's SwiftShader (a CPU Vulkan), so it runs on
+machines without a GPU (and without its sandbox: --no-sandbox, for containers and root)."""
 
 from __future__ import annotations
 

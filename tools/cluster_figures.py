@@ -1,23 +1,25 @@
-"""The figures of docs/cluster.md: seam_psnr (how visible the seam between two temporal
-chunks is), luminance_psnr, transfer_seconds (a frame to a worker and back), and main, the
-command `python -m bloom_passage.parallel` (parallel/__main__.py) that prints them all.
+"""docs/cluster.md's figures: python tools/cluster_figures.py [--width 160 --height 90]
+[--frames 8] [--seam-start 48] [--skip seam transfer film]
 
-Uses sequence, tasks (the kernels), sequences.film_frames, the two backends and
-renderer.luminance."""
+- seam: how visible the seam between two temporal chunks is, as the luminance PSNR
+  (diagnostics.metrics.luminance_psnr) of a chunk's first frame, after 0, 4, 8, 16 and 32
+  frames of its own warm-up, against the same frame of the in-process flight;
+- transfer: the median time to send a frame-sized array to a Ray worker and back (two
+  transfers of width x height x 3 bytes: the per-frame cost of the seam);
+- film: a film of --frames frames in process, and on 1 and 2 Ray workers (a local cluster,
+  the optional Ray extra), each worker compiled and warm before the clock starts.
+"""
 
 from __future__ import annotations
 
+import argparse
 import time
 
 import numpy as np
 
-from .. import sequence
-from ..state import FrameState
-from .in_process import InProcess
-from .ray_backend import RayBackend
-from .sequences import film_frames
-from .tasks import FilmFrame, TemporalChunk, film_frame, temporal_chunk
-from .worker_state import define_items
+from bloom_passage import parallel, sequence
+from bloom_passage.diagnostics.metrics import luminance_psnr
+from bloom_passage.state import FrameState
 
 
 def seam_psnr(
@@ -31,29 +33,20 @@ def seam_psnr(
     serial: np.ndarray | None = None,
 ) -> float:
     """Luminance PSNR (dB) of a temporal chunk's first frame (frame `start`, after `warmup`
-    frames of its own) against frame `start` of the serial flight (given, or rendered here):
-    how visible the seam between two chunks is. inf when they are equal."""
+    frames of its own) against frame `start` of the in-process flight (given, or rendered
+    here): how visible the seam between two chunks is. inf when they are equal."""
     if serial is None:
-        serial = list(sequence.frames(state, start + 1, fps, pipeline=pipeline, defines=defines))[start]
-    chunk = temporal_chunk(TemporalChunk(state, start, 1, fps, min(warmup, start), pipeline, define_items(defines)))[0]
-    return luminance_psnr(chunk, serial)
-
-
-def luminance_psnr(image: np.ndarray, reference: np.ndarray) -> float:
-    """Luminance PSNR (dB, 0-255) of an RGB frame against another; inf when equal."""
-    from ..renderer import luminance
-
-    error = np.mean((luminance(image) - luminance(reference)) ** 2)
-    return float("inf") if error == 0 else float(10.0 * np.log10(255.0**2 / error))
+        serial = list(parallel.frames(state, start + 1, fps, pipeline=pipeline, defines=defines))[start]
+    task = parallel.TemporalChunk(state, start, 1, fps, min(warmup, start), pipeline, parallel.define_items(defines))
+    return luminance_psnr(parallel.temporal_chunk(task)[0], serial)
 
 
 def _echo(image: np.ndarray) -> np.ndarray:
     return image
 
 
-def transfer_seconds(runner: RayBackend, width: int = 1280, height: int = 720, repeats: int = 10) -> float:
-    """Median seconds to send a frame-sized uint8 array to a worker and get it back
-    (two transfers of width x height x 3 bytes): the per-frame cost of the seam."""
+def transfer_seconds(runner, width: int = 1280, height: int = 720, repeats: int = 10) -> float:
+    """Median seconds to send a frame-sized uint8 array to a worker and get it back."""
     frame = np.zeros((height, width, 3), np.uint8)
     actor = runner.actors[0]
     runner.ray.get(actor.run.remote(_echo, frame))  # warm
@@ -66,11 +59,7 @@ def transfer_seconds(runner: RayBackend, width: int = 1280, height: int = 720, r
 
 
 def main(argv=None) -> int:
-    """python -m bloom_passage.parallel: docs/cluster.md's figures (the seam, the transfer of
-    a frame, a film on 1 and 2 actors against the serial run)."""
-    import argparse
-
-    parser = argparse.ArgumentParser(prog="python -m bloom_passage.parallel", description=main.__doc__)
+    parser = argparse.ArgumentParser(prog="python tools/cluster_figures.py", description=__doc__.split("\n\n")[0])
     parser.add_argument("--width", type=int, default=160)
     parser.add_argument("--height", type=int, default=90)
     parser.add_argument("--frames", type=int, default=8, help="film frames timed (default 8)")
@@ -80,7 +69,7 @@ def main(argv=None) -> int:
     state = FrameState(width=args.width, height=args.height)
     fps = 60.0
     if "seam" not in args.skip:
-        serial = list(sequence.frames(state, args.seam_start + 1, fps))[args.seam_start]
+        serial = list(parallel.frames(state, args.seam_start + 1, fps))[args.seam_start]
         for warmup in (0, 4, 8, 16, 32):
             print(
                 f"seam: {args.width}x{args.height}, frame {args.seam_start}, warm-up {warmup:2d}: "
@@ -92,14 +81,12 @@ def main(argv=None) -> int:
 
     def timed(runner, name: str) -> None:
         # every worker compiles (and renders one frame) outside the clock
+        film_defines = parallel.define_items(sequence.film_settings().defines)
         list(
-            runner.map(
-                film_frame,
-                [FilmFrame(state, 0, fps, defines=define_items(sequence.film_settings().defines))] * runner.workers,
-            )
+            runner.map(parallel.film_frame, [parallel.FilmFrame(state, 0, fps, defines=film_defines)] * runner.workers)
         )
         began = time.perf_counter()
-        list(film_frames(runner, state, args.frames, fps))
+        list(parallel.film_frames(state, args.frames, fps, runner=runner))
         seconds = time.perf_counter() - began
         print(
             f"film {args.width}x{args.height}, {args.frames} frames, {name}: {seconds:.1f} s "
@@ -108,9 +95,9 @@ def main(argv=None) -> int:
         )
 
     if "film" not in args.skip:
-        timed(InProcess(), "in-process")
+        timed(parallel.InProcess(), "in-process")
     for workers in (1, 2):
-        with RayBackend("auto", workers) as runner:
+        with parallel.RayBackend("auto", workers) as runner:
             if "transfer" not in args.skip and workers == 1:
                 for w, h in ((320, 180), (1280, 720), (1920, 1080)):
                     print(
@@ -121,3 +108,7 @@ def main(argv=None) -> int:
             if "film" not in args.skip:
                 timed(runner, f"{workers} Ray worker(s)")
     return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
