@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import argparse
-import importlib.metadata
 import signal
 import sys
 import threading
 import traceback
 from pathlib import Path
 
-from . import parallel, sequence, server
+from . import parallel, sequence, server, version
 from .assembly import ShaderCompileError
 from .cliutil import (
     OneLineParser,
@@ -100,21 +99,21 @@ def _write_frames(args, state, images, count, fps: float, what: str) -> int:
         # one frame: a --state with the page's frames=N shows the last of its N frames
         *_, image = images
         path = save_png(image, args.out)
-        print(f"wrote {path} ({state.width}x{state.height}, z={state.z:g}, seed={state.seed}, {what})")
+        print(f"wrote {path} ({state.width}x{state.height}, z {state.z:g}, seed {state.seed}, {what})")
         return 0
     out_dir = Path(args.out_dir)
     for index, image in enumerate(images):
         save_png(image, out_dir / f"frame_{index:04d}.png")
     print(
         f"wrote {count} frames to {out_dir} ({state.width}x{state.height}, "
-        f"dt=1/{fps:g} s, speed={state.speed:g} m/s, {what})"
+        f"dt 1/{fps:g} s, speed {state.speed:g} m/s, {what})"
     )
     return 0
 
 
 def build_parser() -> OneLineParser:
     parser = OneLineParser(prog="bloom-passage", description=__doc__)
-    parser.add_argument("--version", action="version", version=f"%(prog)s {package_version()}")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     sub.required = True
 
@@ -146,14 +145,6 @@ def build_parser() -> OneLineParser:
     for module in MODULE_COMMANDS:
         module.register(sub)
     return parser
-
-
-def package_version() -> str:
-    """The installed distribution's version (pyproject.toml's, through the package metadata)."""
-    try:
-        return importlib.metadata.version("bloom-passage")
-    except importlib.metadata.PackageNotFoundError:
-        return "unknown (not installed)"
 
 
 def _restore_ctrl_c() -> None:

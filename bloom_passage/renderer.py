@@ -25,7 +25,7 @@ if TYPE_CHECKING:  # FrameState's one import path is bloom_passage.state
 # Each tile is waited for on a fence polled every FENCE_POLL_NS (finish_interruptibly), not in
 # glFinish, so Ctrl-C acts within a poll even while a tile draws: a tile of the temporal march
 # costs about 2.6x one of raw (4.36 s against 1.66 s median at 2048x2048, load 10), and Ctrl-C
-# waited for it (1.22 / 2.20 s, issue 20 item 8). The tile left drawing does not hold up the
+# waited for it (1.22 / 2.20 s with glFinish). The tile left drawing does not hold up the
 # exit (a 21 s tile: exit 0.28 s after the interrupt).
 # Tiles are whole 64x64 blocks, the bins llvmpipe shares out to its threads, about two bins
 # per thread (2 threads: 128x128), so no thread idles. On 2 cores shared with other renders

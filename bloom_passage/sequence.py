@@ -13,7 +13,7 @@ reference: each frame integrates its frame interval, centred on the frame's inst
 box-filtered. Each instant moves its samples within their cells by its own offset
 (film_offsets), so the frame's instants x supersample^2 rays fall on as many different places
 of the pixel: a grid that every instant repeated would see a slow edge cross the pixel in
-supersample^2 jumps, and pop where no camera would (docs/motion.md, "The film"). The film is the
+supersample^2 jumps, and pop where no camera would (docs/motion.md#the-film). The film is the
 raw march integrated: no prefilter (the prefilter is the pipelines' stand-in for that
 integration). film_settings builds what a film depends on besides the state and clock, for
 `render --film`, `video --film` and `temporal` alike, so the same inputs give the same film.

@@ -20,7 +20,7 @@ MAX_SIZE = _SHARED["MAX_SIZE"]  # pixels per side
 SEED_LIMIT = _SHARED["SEED_LIMIT"]  # seeds are 0..SEED_LIMIT-1
 
 # Where float32 (the shader's precision) still renders the scene: measured by
-# `python tools/float32_ranges.py` (96x54, seed 1; README "Accepted ranges"). The finest
+# `python tools/float32_ranges.py` (96x54, seed 1; docs/diagnostics.md, "Where float32 holds"). The finest
 # clock the tools run is the flicker sweep's 1/960 s at 0.82 m/s (0.85 mm per frame):
 # - z: at |z| <= 4096 m (float32 spacing 0.49 mm) every frame of that sequence differs from
 #   the last and d2/d1 is 0.97-1.20 (1.02 at z = 6); at 8192 m frames start to repeat

@@ -36,7 +36,7 @@ void main() {
                ? vec2(marchedPixel(ivec2(gl_FragCoord.xy), u_frameIndex)) + 0.5 : gl_FragCoord.xy;
     // Jittered (sub-pixel and along the ray) while the camera holds still: the history then
     // converges to the pixel's area; in flight the reprojection is not exact enough for the
-    // jitter to average out, and unjittered frames match the film better (README).
+    // jitter to average out, and unjittered frames match the film better (docs/motion.md#the-measurements).
     bool temporal = BP_TEMPORAL_OUTPUT != 0 && BP_TAA != 0 && (u_held != 0 || BP_TAA_JITTER_IN_FLIGHT != 0);
     // Each output pixel's own sample count indexes its jitter (with upsampling it is drawn
     // every N^2 frames; a stride of N^2 through Halton's points would keep to a corner).

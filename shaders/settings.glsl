@@ -86,7 +86,7 @@
 #define BP_MOTION_BLUR 1          // switch: blur along each pixel's screen motion over the shutter
 #endif
 #ifndef BP_TAA_JITTER_IN_FLIGHT
-#define BP_TAA_JITTER_IN_FLIGHT 0 // switch: jitter while the camera moves too (measured worse; see README)
+#define BP_TAA_JITTER_IN_FLIGHT 0 // switch: jitter while the camera moves too (measured worse: docs/motion.md#the-measurements)
 #endif
 #ifndef BP_TAA_UPSAMPLE
 #define BP_TAA_UPSAMPLE 1         // int 1..4: temporal upsampling: the march draws one pixel of each N x N block per frame, in turn, and the resolve fills the rest (2: a quarter of the rays; see docs/motion.md)

@@ -3,6 +3,7 @@ import os
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 pytest_plugins = ("pytester",)  # tests/test_conftest.py runs this file on small test files
@@ -16,6 +17,74 @@ def gl_context():
     from bloom_passage.gl import get_context
 
     return get_context()
+
+
+@pytest.fixture(scope="session")
+def sector_plane_points():
+    """sector_plane_points(probe, rings, eps): the points either side of the sector planes,
+    which the continuity and second-pass tests probe (test_core_continuity.py,
+    test_core_second_pass.py)."""
+    return _sector_plane_points
+
+
+def _sector_plane_points(probe, rings, eps):
+    """Points `eps` either side of each sector plane of `rings` (radii 0.3..2.4 m along the
+    plane, heights -1.3..1.3 m about the ring): the two sides, in matching order."""
+    info = probe.rings(rings)
+    sector_angle = probe.constants()["sector_angle"]
+    side_a, side_b = [], []
+    radii, heights = np.meshgrid(np.linspace(0.3, 2.4, 110), np.linspace(-1.3, 1.3, 70))
+    for index in range(len(rings)):
+        centre, ring_z = info["center"][index], info["z"][index]
+        for sector in range(6):
+            angle = info["rotation"][index] + (sector + 0.5) * sector_angle
+            along = np.array([np.cos(angle), np.sin(angle)])
+            normal = np.array([-along[1], along[0], 0.0])
+            base = np.stack(
+                [centre[0] + radii * along[0], centre[1] + radii * along[1], ring_z + heights], axis=-1
+            ).reshape(-1, 3)
+            side_a.append(base + eps * normal)
+            side_b.append(base - eps * normal)
+    return np.concatenate(side_a), np.concatenate(side_b)
+
+
+@pytest.fixture(scope="module")
+def server():
+    """The page's server for a module of browser tests (tests/chromium.py serve)."""
+    from chromium import close_server, serve
+
+    server = serve()
+    yield server
+    close_server(server)
+
+
+@pytest.fixture(scope="module")
+def browser():
+    """Debian's chromium for a module of browser tests; skips where Playwright is missing."""
+    sync_api = pytest.importorskip("playwright.sync_api")
+    from chromium import launch
+
+    with sync_api.sync_playwright() as playwright:
+        browser = launch(playwright)
+        yield browser
+        browser.close()
+
+
+@pytest.fixture
+def open_page(browser):
+    """open_page(url, **options): a PageUnderTest (tests/chromium.py), closed after the test."""
+    from chromium import PageUnderTest
+
+    pages = []
+
+    def open_(url, **kwargs):
+        page = PageUnderTest(browser, url, **kwargs)
+        pages.append(page)
+        return page
+
+    yield open_
+    for page in pages:
+        page.close()
 
 
 @pytest.hookimpl(wrapper=True)

@@ -8,24 +8,19 @@ instead of waiting on wall time.
 
 from __future__ import annotations
 
-import io
 import shutil
-import threading
 import time
 from pathlib import Path
 
 import numpy as np
 import pytest
-from chromium import CHROMIUM, launch
+from chromium import CHROMIUM, FRAME_TIMEOUT_MS, SMALL
+from chromium import close_server as _close
+from chromium import serve as _serve
 from PIL import Image
 
 from bloom_passage.diagnostics.metrics import LUMA_WEIGHTS, luminance
 from bloom_passage.resources import shader_dir, web_dir
-from bloom_passage.server import make_server
-
-VIEW = {"width": 160, "height": 90}
-SMALL = "w=64&h=36"  # fixed framebuffer for the interaction tests
-FRAME_TIMEOUT_MS = 90_000  # first frame measured at 2-5 s; a loaded CI box is slower
 
 pytestmark = [
     pytest.mark.browser,
@@ -33,103 +28,6 @@ pytestmark = [
         not Path(CHROMIUM).exists(), reason=f"{CHROMIUM} not installed (Debian: apt-get install chromium; .ci/run does)"
     ),
 ]
-
-
-def _serve(shaders: Path | None = None, live_reload: bool = False, web: Path | None = None):
-    server = make_server(
-        "127.0.0.1", 0, web_root=web or web_dir(), shader_root=shaders or shader_dir(), live_reload=live_reload
-    )
-    threading.Thread(target=server.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True).start()
-    return server
-
-
-def _close(server):
-    server.shutdown()
-    server.server_close()
-
-
-@pytest.fixture(scope="module")
-def server():
-    server = _serve()
-    yield server
-    _close(server)
-
-
-@pytest.fixture(scope="module")
-def browser():
-    sync_api = pytest.importorskip("playwright.sync_api")
-    with sync_api.sync_playwright() as playwright:
-        browser = launch(playwright)
-        yield browser
-        browser.close()
-
-
-class PageUnderTest:
-    """A page plus everything it said on the console."""
-
-    def __init__(
-        self, browser, url: str, viewport=VIEW, init_script: str | None = None, touch=False, device_scale_factor=1
-    ):
-        self.context = browser.new_context(viewport=viewport, device_scale_factor=device_scale_factor, has_touch=touch)
-        if init_script:
-            self.context.add_init_script(init_script)
-        self.page = self.context.new_page()
-        self.errors: list[str] = []
-        self.page.on(
-            "console", lambda m: self.errors.append(f"console.{m.type}: {m.text}") if m.type == "error" else None
-        )
-        self.page.on("pageerror", lambda e: self.errors.append(f"pageerror: {e}"))
-        self.page.goto(url)
-
-    def state(self) -> dict:
-        return self.page.evaluate("bloomPassage.state()")
-
-    def info(self) -> dict:
-        return self.page.evaluate(
-            "({status: bloomPassage.status, frames: bloomPassage.frames,"
-            " compiles: bloomPassage.compiles, error: bloomPassage.shaderError,"
-            " framebuffer: bloomPassage.framebuffer, renderer: bloomPassage.renderer})"
-        )
-
-    def wait_frames(self, count: int, timeout=FRAME_TIMEOUT_MS) -> None:
-        """Wait until `count` frames were drawn; fail at once if the page cannot draw."""
-        self.page.wait_for_function(
-            f"() => window.bloomPassage && (bloomPassage.frames >= {count}"
-            " || ['failed', 'no-webgl2'].includes(bloomPassage.status))",
-            timeout=timeout,
-        )
-        info = self.info()
-        assert info["frames"] >= count, (
-            f"the page stopped with status {info['status']!r} after {info['frames']} frames:\n{info['error']}"
-        )
-
-    def wait(self, expression: str, timeout=FRAME_TIMEOUT_MS) -> None:
-        self.page.wait_for_function(f"() => {expression}", timeout=timeout)
-
-    def screenshot(self, hide_stats: bool = True) -> np.ndarray:
-        if hide_stats:
-            self.page.evaluate("document.getElementById('stats').style.visibility = 'hidden'")
-        png = self.page.screenshot(timeout=FRAME_TIMEOUT_MS)  # it waits for a frame: as slow as one
-        if hide_stats:
-            self.page.evaluate("document.getElementById('stats').style.visibility = ''")
-        return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"))
-
-    def close(self) -> None:
-        self.context.close()
-
-
-@pytest.fixture
-def open_page(browser):
-    pages = []
-
-    def open_(url, **kwargs):
-        page = PageUnderTest(browser, url, **kwargs)
-        pages.append(page)
-        return page
-
-    yield open_
-    for page in pages:
-        page.close()
 
 
 def assert_cavern_drawn(image: np.ndarray, where: Path | None = None) -> None:

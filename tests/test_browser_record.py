@@ -13,14 +13,15 @@ from __future__ import annotations
 
 import re
 import time
+from pathlib import Path
 
 import pytest
-from test_browser import CHROMIUM, FRAME_TIMEOUT_MS, SMALL, browser, open_page, server  # noqa: F401 (fixtures)
+from chromium import CHROMIUM, FRAME_TIMEOUT_MS, SMALL
 from video_frames import decode
 
 pytestmark = [
     pytest.mark.browser,
-    pytest.mark.skipif(not __import__("pathlib").Path(CHROMIUM).exists(), reason=f"{CHROMIUM} not installed"),
+    pytest.mark.skipif(not Path(CHROMIUM).exists(), reason=f"{CHROMIUM} not installed"),
 ]
 
 EBML = b"\x1a\x45\xdf\xa3"  # the first bytes of every Matroska/WebM file
@@ -44,7 +45,7 @@ def budget_ms(*seconds: float) -> float:
     return 1000 * (sum(seconds) + SLACK_S)
 
 
-def test_record_then_stop_downloads_a_webm_named_after_the_view(server, open_page, tmp_path):  # noqa: F811
+def test_record_then_stop_downloads_a_webm_named_after_the_view(server, open_page, tmp_path):
     page = open_page(f"{server.url}?{SMALL}&seed=5&z=8")
     page.wait_frames(2)
     frame = frame_seconds(page)
@@ -94,7 +95,7 @@ def test_record_then_stop_downloads_a_webm_named_after_the_view(server, open_pag
     assert page.errors == []
 
 
-def test_the_r_key_records_for_the_chosen_length(server, open_page):  # noqa: F811
+def test_the_r_key_records_for_the_chosen_length(server, open_page):
     """The length stops it: after 5 s on the recorder's clock, once a frame has reached the
     encoder (frames 2-40 s apart on a loaded 2-core box: stopping on time alone saved nothing)."""
     length = 5
@@ -122,7 +123,7 @@ def test_the_r_key_records_for_the_chosen_length(server, open_page):  # noqa: F8
     assert page.errors == []
 
 
-def test_without_media_recorder_the_button_says_so(server, open_page):  # noqa: F811
+def test_without_media_recorder_the_button_says_so(server, open_page):
     page = open_page(f"{server.url}?{SMALL}&paused=1", init_script="delete window.MediaRecorder;")
     page.wait_frames(1)
     page.page.keyboard.press("h")
@@ -137,7 +138,7 @@ def test_without_media_recorder_the_button_says_so(server, open_page):  # noqa: 
 
 
 @pytest.mark.parametrize("suffix,mime", [(".mp4", "video/mp4"), (".webm", "video/webm")])
-def test_cli_videos_play_in_chromium(browser, tmp_path, gl_context, suffix, mime):  # noqa: F811
+def test_cli_videos_play_in_chromium(browser, tmp_path, gl_context, suffix, mime):
     """What `bloom-passage video` writes plays in a browser's <video>: Chromium reads the
     size and the duration and its clock runs (12 frames at 60 fps: 0.2 s)."""
     import base64

@@ -1,4 +1,4 @@
-"""The array cache (bloom_passage/cache.py, issue 20 item 2): a damaged or foreign entry is
+"""The array cache (bloom_passage/cache.py): a damaged or foreign entry is
 rendered again and replaced with one line saying so, writers never share a temporary file,
 and an unusable location is found before any work and the run goes on without the cache.
 

@@ -6,15 +6,14 @@ import os
 import pty
 import re
 import shutil
-import signal
 import struct
 import subprocess
 import sys
 import termios
-import time
 
 import numpy as np
 import pytest
+from interrupt import Child
 from PIL import Image
 
 from bloom_passage import cli
@@ -392,59 +391,29 @@ def test_state_keys_cover_the_frame_state():
 # --------------------------------------------------------------------------- long renders
 
 
-def _ignore_sigint():
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
 @pytest.mark.parametrize("parent", ["default", "sigint-ignored"])
 @pytest.mark.slow  # 3.5 s for 2 cases (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_ctrl_c_stops_a_large_render_within_seconds(tmp_path, parent):
-    """Issue 9 item 7: in one draw call, Ctrl-C at 4 s into a 2048x2048 frame acted after 68 s.
+    """In one draw call, Ctrl-C at 4 s into a 2048x2048 frame acted after 68 s.
     Tiled, it acts after the tile being drawn: measured 0.3-1.5 s from SIGINT to exit here (2
     cores shared with other renders; a tile takes 0.3-0.5 s median, 1.4 s at most: python
     tools/benchmark.py --tiles). The bound leaves room for a loaded machine and still fails
     without tiles, where the frame takes minutes. The same must hold when the parent shell
-    started the job with SIGINT ignored (item 13: a job started with & inherits that)."""
+    started the job with SIGINT ignored (a job started with & inherits that)."""
     out = tmp_path / "big.png"
     # the raw pipeline's tiles report as they start; the temporal pipeline's Ctrl-C, between
     # and within its passes and warm-up frames, is tests/test_ctrl_c.py's
-    process = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "bloom_passage",
-            "render",
-            "--pipeline",
-            "raw",
-            "--width",
-            "2048",
-            "--height",
-            "2048",
-            "--out",
-            str(out),
-        ],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        preexec_fn=_ignore_sigint if parent == "sigint-ignored" else None,
-    )
-    try:
-        line = process.stderr.readline()  # printed as the first tile starts (compiled by then)
-        assert line.startswith("render 2048x2048: 1/256 tile"), line
-        time.sleep(1.0)
-        sent = time.monotonic()
-        process.send_signal(signal.SIGINT)
-        _, stderr = process.communicate(timeout=300)
-        elapsed = time.monotonic() - sent
-    finally:
-        if process.poll() is None:
-            process.kill()
-            process.wait()
-    print(f"Ctrl-C to exit: {elapsed:.2f} s")
-    assert process.returncode == 130, stderr
-    assert stderr.strip().splitlines()[-1] == "bloom-passage render: interrupted"
-    assert "Traceback" not in stderr
-    assert elapsed < 8.0, f"Ctrl-C took {elapsed:.1f} s to act"
+    argv = [sys.executable, "-m", "bloom_passage", "render", "--pipeline", "raw", "--width", "2048", "--height", "2048"]
+    argv += ["--out", str(out)]
+    with Child(argv, ready="stderr", ignore_sigint=parent == "sigint-ignored") as child:
+        # printed as the first tile starts (compiled by then)
+        assert child.first.startswith("render 2048x2048: 1/256 tile"), child.first
+        stopped = child.interrupt(settle=1.0, timeout=300)
+    print(f"Ctrl-C to exit: {stopped.seconds:.2f} s")
+    assert stopped.returncode == 130, stopped.stderr
+    assert stopped.stderr.strip().splitlines()[-1] == "bloom-passage render: interrupted"
+    assert "Traceback" not in stopped.stderr
+    assert stopped.seconds < 8.0, f"Ctrl-C took {stopped.seconds:.1f} s to act"
     assert list(tmp_path.iterdir()) == []  # no partial PNG
 
 
@@ -543,7 +512,7 @@ def _without(key):
     ids=["malformed", "no-render-program", "no-contract", "empty"],
 )
 def test_a_broken_manifest_is_one_line_naming_the_file(tmp_path, command, edit, needle):
-    """Issue 9 item 9: an environment problem, so exit 1 with one line, never a traceback."""
+    """An environment problem, so exit 1 with one line, never a traceback."""
     folder = _shader_copy(tmp_path, edit)
     from bloom_passage.resources import shader_dir
 

@@ -1,4 +1,4 @@
-"""The test harness itself: image artefacts are kept for failing tests only (README "Tests")."""
+"""The test harness itself: image artefacts are kept for failing tests only (docs/testing.md#golden-images)."""
 
 from pathlib import Path
 

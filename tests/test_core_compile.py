@@ -162,7 +162,7 @@ def test_every_shader_file_is_used_and_says_what_it_provides_and_uses():
         assert "// provides:" in head and "// uses:" in head, name
 
 
-# 400: the issue's hard limit (issue 18); the files hold one job each, about 300 lines at most.
+# 400: the limit a shader file is held to; the files hold one job each, about 300 lines at most.
 SHADER_FILE_MAX_LINES = 400
 
 

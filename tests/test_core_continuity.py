@@ -28,43 +28,24 @@ def _jumps(probe, side_a, side_b):
     return worst, material, a, b
 
 
-def _sector_plane_points(probe, rings):
-    info = probe.rings(rings)
-    sector_angle = probe.constants()["sector_angle"]
-    side_a, side_b = [], []
-    radii, heights = np.meshgrid(np.linspace(0.3, 2.4, 110), np.linspace(-1.3, 1.3, 70))
-    for index in range(len(rings)):
-        centre, ring_z = info["center"][index], info["z"][index]
-        for sector in range(6):
-            angle = info["rotation"][index] + (sector + 0.5) * sector_angle
-            along = np.array([np.cos(angle), np.sin(angle)])
-            normal = np.array([-along[1], along[0], 0.0])
-            base = np.stack(
-                [centre[0] + radii * along[0], centre[1] + radii * along[1], ring_z + heights], axis=-1
-            ).reshape(-1, 3)
-            side_a.append(base + EPS * normal)
-            side_b.append(base - EPS * normal)
-    return np.concatenate(side_a), np.concatenate(side_b)
-
-
-def _sector_plane_check(defines):
+def _sector_plane_check(defines, sector_plane_points):
     worst, material = 0.0, 0
     for seed in (1, 2, 4, 9):
         probe = Probe(seed=seed, cam_z=0.0, defines=defines)
-        jump, count, _, _ = _jumps(probe, *_sector_plane_points(probe, list(range(0, 6))))
+        jump, count, _, _ = _jumps(probe, *sector_plane_points(probe, list(range(0, 6)), EPS))
         worst, material = max(worst, jump), material + count
     return worst, material
 
 
-def test_density_continuous_across_sector_planes(gl_context):
-    worst, material = _sector_plane_check({})
+def test_density_continuous_across_sector_planes(gl_context, sector_plane_points):
+    worst, material = _sector_plane_check({}, sector_plane_points)
     assert material > 20, "the check must see flower material on the sector planes (measured 43)"
     assert worst < JUMP_TOLERANCE
 
 
 @pytest.mark.slow  # 1.9 s (--durations, 2 cores, load 2-5; docs/testing.md)
-def test_sector_plane_check_catches_clipped_corollas(gl_context):
-    worst, _ = _sector_plane_check({"BP_NO_SECTOR_NEIGHBOUR": 1})
+def test_sector_plane_check_catches_clipped_corollas(gl_context, sector_plane_points):
+    worst, _ = _sector_plane_check({"BP_NO_SECTOR_NEIGHBOUR": 1}, sector_plane_points)
     assert worst > 0.3
 
 

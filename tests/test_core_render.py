@@ -21,9 +21,9 @@ GOLDEN_STATES = {
 }
 # Same machine and driver: SSIM 1.0 exactly (renders are deterministic). Moving the camera
 # by 2 cm gives 0.852 and a wind clock 1 s later 0.829 (128x72, z=6; main 7608744, 0.835 and
-# 0.816 before issue 17's coarse interior), so 0.95 passes driver rounding differences and
-# fails any change of the scene. A change of the march alone can pass it: issue 17's coarse
-# interior scored 0.985-0.990 against the goldens before it (they were regenerated with it).
+# 0.816 before the coarse interior), so 0.95 passes driver rounding differences and
+# fails any change of the scene. A change of the march alone can pass it: the coarse
+# interior (BP_COARSE_INTERIOR) scored 0.985-0.990 against the goldens before it (they were regenerated with it).
 # Regenerate: tools/regen_golden.py
 SSIM_RULE = 0.95
 

@@ -6,7 +6,6 @@ evaluates both heads in one pass, as that build does.)"""
 
 import numpy as np
 import pytest
-from test_core_continuity import _sector_plane_points
 
 from bloom_passage.pipeline import Pipeline
 from bloom_passage.probe import Probe
@@ -15,13 +14,14 @@ from bloom_passage.sequence import on_clock
 from bloom_passage.state import FrameState
 
 ONE_PASS = {"BP_NEIGHBOUR_SECOND_PASS": 0}
+PLANE_OFFSET = 2e-5  # m either side of a sector plane: on it, to float32's eye (as the continuity tests)
 
 
 @pytest.mark.slow  # 3 s: the frame test below is this module's fast check
-def test_points_on_the_sector_planes_need_the_second_pass(gl_context):
+def test_points_on_the_sector_planes_need_the_second_pass(gl_context, sector_plane_points):
     """The case is real: some points lie within both heads, some of them in petal material."""
     probe = Probe(seed=4, cam_z=0.0)
-    side_a, side_b = _sector_plane_points(probe, list(range(0, 6)))
+    side_a, side_b = sector_plane_points(probe, list(range(0, 6)), PLANE_OFFSET)
     fields = probe.scene(np.concatenate([side_a, side_b]))
     second = fields["second_pass"] > 0
     # Measured on the sector planes of rings 0-5 (python -m pytest

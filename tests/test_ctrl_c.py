@@ -1,7 +1,7 @@
-"""Ctrl-C while a tile draws (issue 20 item 8): renderer.draw_tiled waits for each tile on a
-fence polled every FENCE_POLL_NS, so KeyboardInterrupt is raised within a poll instead of
-after the tile. Each pipeline draws one 768x768 frame as a single tile (tile_side larger
-than the frame), which takes tens of seconds here, and gets SIGINT 1 s into it.
+"""Ctrl-C while a tile draws: renderer.draw_tiled waits for each tile on a fence polled every
+gl.FENCE_POLL_NS (gl.finish_interruptibly), so KeyboardInterrupt is raised within a poll
+instead of after the tile. Each pipeline draws one 768x768 frame as a single tile (tile_side
+larger than the frame), which takes tens of seconds here, and gets SIGINT 1 s into it.
 
 Measured from SIGINT to the interrupt being caught: 0.05 s for raw and temporal (2 cores
 shared with other renders, load 8-10); with glFinish per tile it was the rest of the draw
@@ -10,12 +10,11 @@ The process then exits after the bins in flight (a bin is 64x64 pixels): 0.3-1.1
 End to end at 2048x2048 through the CLI: python tools/ctrl_c.py (raw 0.49 s, temporal 0.60 s
 median of 3, load 8)."""
 
-import signal
 import subprocess
 import sys
-import time
 
 import pytest
+from interrupt import Child
 
 SIZE = 768
 CAUGHT_WITHIN_S = 1.0  # measured 0.04-0.05 s (a 50 ms poll); the whole draw takes > 30 s here
@@ -44,29 +43,15 @@ except KeyboardInterrupt:
 
 @pytest.mark.parametrize("pipeline", ["raw", "temporal"])
 def test_ctrl_c_lands_while_a_tile_draws(pipeline):
-    process = subprocess.Popen(
-        [sys.executable, "-c", CHILD, pipeline],
-        stdout=subprocess.PIPE,
-        text=True,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.default_int_handler),
-    )
-    try:
-        assert process.stdout.readline().strip() == "drawing"
-        time.sleep(1.0)
-        sent = time.monotonic()
-        process.send_signal(signal.SIGINT)
+    with Child([sys.executable, "-c", CHILD, pipeline], ready="stdout") as child:
+        assert child.first.strip() == "drawing"
         try:
-            out, _ = process.communicate(timeout=CAUGHT_WITHIN_S + EXIT_WITHIN_S + 20.0)
+            stopped = child.interrupt(settle=1.0, timeout=CAUGHT_WITHIN_S + EXIT_WITHIN_S + 20.0)
         except subprocess.TimeoutExpired:
             pytest.fail(f"{pipeline}: SIGINT did not stop the draw within {CAUGHT_WITHIN_S + EXIT_WITHIN_S + 20:g} s")
-        exited = time.monotonic()
-    finally:
-        if process.poll() is None:
-            process.kill()
-            process.wait()
-    assert out.startswith("caught "), f"the draw was not interrupted: {out!r}"
-    caught = float(out.split()[1]) - sent
-    print(f"{pipeline}: caught {caught:.2f} s after SIGINT, exited {exited - sent:.2f} s after")
-    assert process.returncode == 130
+    assert stopped.stdout.startswith("caught "), f"the draw was not interrupted: {stopped.stdout!r}"
+    caught = float(stopped.stdout.split()[1]) - stopped.sent
+    print(f"{pipeline}: caught {caught:.2f} s after SIGINT, exited {stopped.seconds:.2f} s after")
+    assert stopped.returncode == 130
     assert caught < CAUGHT_WITHIN_S, f"KeyboardInterrupt {caught:.2f} s after SIGINT"
-    assert exited - sent < CAUGHT_WITHIN_S + EXIT_WITHIN_S
+    assert stopped.seconds < CAUGHT_WITHIN_S + EXIT_WITHIN_S

@@ -28,7 +28,15 @@ def test_botany_prints_and_writes_the_table(tmp_path, gl_context, capsys):
     assert main(["botany", "--step-samples", "400", "--json", str(out)]) == 0
     printed = capsys.readouterr().out
     assert printed.startswith("botany: 6 of 7 rows Match (Capitulum diameter: Intentional scale (17×))")
-    data = json.loads(out.read_text())
+    envelope = json.loads(out.read_text())
+    assert envelope["command"] == "botany" and envelope["inputs"] == {
+        "seed": 1,
+        "z": 6.0,
+        "step_samples": 400,
+        "defines": {},
+    }
+    data = envelope["results"]
+    assert data["matched"] == 6
     rows = {r["item"]: r for r in data["rows"]}
     assert tuple(rows) == ITEMS
     assert {"item", "literature", "ours", "verdict", "note", "figure"} <= set(data["rows"][0])

@@ -20,9 +20,12 @@ def test_flicker_command(tmp_path, gl_context, capsys):
     line = capsys.readouterr().out.splitlines()[0]
     assert line.startswith("flicker: popPct")
     data = json.loads(out.read_text())
-    assert {"pop_pct", "d1", "d2", "frames", "width", "height", "speed", "dt"} <= set(data)
-    assert data["frames"] == 4 and data["width"] == 32 and data["speed"] == 0.82
-    assert data["dt"] == pytest.approx(1 / 60)
+    assert list(data) == ["command", "version", "inputs", "results"] and data["command"] == "flicker"
+    assert {"pop_pct", "d1", "d2", "ratio", "frames"} == set(data["results"])
+    inputs = data["inputs"]
+    assert {"frames", "width", "height", "speed", "dt", "z", "seed", "threshold", "pipeline"} <= set(inputs)
+    assert inputs["frames"] == data["results"]["frames"] == 4 and inputs["width"] == 32 and inputs["speed"] == 0.82
+    assert inputs["dt"] == pytest.approx(1 / 60)
     image = np.asarray(Image.open(heat))
     assert image.shape[1] >= 32 and image.shape[2] == 3
 
@@ -30,7 +33,9 @@ def test_flicker_command(tmp_path, gl_context, capsys):
 def test_steps_command(tmp_path, gl_context):
     out = tmp_path / "s.json"
     assert main(["steps", "--samples", "400", "--factor", "0.6", "--seed", "2", "--json", str(out)]) == 0
-    data = json.loads(out.read_text())
+    envelope = json.loads(out.read_text())
+    assert envelope["command"] == "steps" and envelope["inputs"]["seed"] == [2] and envelope["inputs"]["factor"] == 0.6
+    data = envelope["results"]
     assert {
         "violation_pct",
         "worst_ratio",
@@ -50,7 +55,9 @@ def test_steps_command(tmp_path, gl_context):
 def test_budget_command(tmp_path, gl_context):
     out, picture = tmp_path / "b.json", tmp_path / "b.png"
     assert main(["budget", "--width", "48", "--height", "27", "--json", str(out), "--map", str(picture)]) == 0
-    data = json.loads(out.read_text())
+    envelope = json.loads(out.read_text())
+    assert envelope["command"] == "budget" and envelope["inputs"]["z"] == [6.0]
+    data = envelope["results"]
     assert {"exhausted_pct", "exhausted_pixels", "pixels", "mean_iterations", "dark_bright"} <= set(data)
     assert data["pixels"] == 48 * 27
     assert set(data["dark_bright"]) == {"dark", "bright"}
@@ -79,7 +86,9 @@ def test_budget_views_count_pixels_over_all_views(tmp_path, gl_context, capsys):
         == 0
     )
     line = capsys.readouterr().out.splitlines()[0]
-    data = json.loads(out.read_text())
+    envelope = json.loads(out.read_text())
+    assert envelope["inputs"]["z"] == [0.0, 6.0]
+    data = envelope["results"]
     assert data["pixels"] == 2 * 32 * 18 and data["z"] == [0.0, 6.0]
     assert data["exhausted_pixels"] == sum(v["exhausted_pixels"] for v in data["views"])
     # Four decimals and the count, so a single pixel is visible in the one-line summary.
@@ -90,7 +99,7 @@ def test_budget_views_count_pixels_over_all_views(tmp_path, gl_context, capsys):
     "argv, message",
     [
         (["flicker", "--frames", "2"], "--frames must be at least 3"),
-        (["flicker", "--sweep", "dt", "--heatmap", "x.png"], "--heatmap"),
+        (["flicker", "--table", "dt", "--heatmap", "x.png"], "--heatmap belongs to a single sequence"),
         (["steps", "--define", "BP_STEP_FACTOR=0.7"], "--factor"),
         (["budget", "--z", "0", "6", "--map", "x.png"], "--map draws one view"),
         (["budget", "--views", "0", "6"], "--views: the views are given as --z Z [Z ...]"),
@@ -134,7 +143,7 @@ def _cli(*args, cwd=None):
 @pytest.mark.parametrize(
     "argv,needle",
     [
-        # item 4: output paths are checked before the first frame (flicker once rendered 24 first)
+        # output paths are checked before the first frame (flicker once rendered 24 first)
         (["flicker", "--json", "/proc/x.json"], "argument --json: cannot write in /proc"),
         (["flicker", "--heatmap", "h.jpg"], "argument --heatmap: the image is written as PNG only"),
         (["budget", "--map", "/etc/hostname/m.png"], "argument --map: /etc/hostname is a file, not a folder"),
@@ -142,27 +151,31 @@ def _cli(*args, cwd=None):
         (["steps", "--json", ""], "argument --json: an empty path"),
         (["sweep", "--out-dir", "/etc/hostname"], "argument --out-dir: /etc/hostname is a file"),
         (["sweep", "--out-dir", "osw", "--width", "100000"], "image size must be 1..8192"),
-        # item 6: steps' sample count, z and factor
+        # steps' sample count, z and factor
         (["steps", "--samples", "100000000"], "argument --samples: must be in 4..1000000"),
         (["steps", "--z", "1e300"], "argument --z: must be in -4096..4096 m"),
         (["steps", "--z", "-1e300"], "argument --z: must be in -4096..4096 m"),
         (["steps", "--factor", "1e39"], "argument --factor: BP_STEP_FACTOR must be in 0.05..2, got 1e+39"),
-        (["steps", "--sweep", "0.6", "7"], "argument --sweep: BP_STEP_FACTOR must be in 0.05..2, got 7"),
-        # item 1 and 2 in the sequence diagnostics: every frame in range, checked before the first
+        (["steps", "--factors", "0.6", "7"], "argument --factors: BP_STEP_FACTOR must be in 0.05..2, got 7"),
+        # the sequence diagnostics: every frame in range (float32's z and clock), checked before the first
         (["flicker", "--fps", "5e-324"], "--fps"),
         (["flicker", "--z", "4095.9", "--frames", "60"], "ends at z 4096.7"),
-        (["flicker", "--z", "4095.95", "--sweep", "speed"], "ends at z"),
-        (["flicker", "--time", "8192", "--sweep", "dt"], "ends at time"),
+        (["flicker", "--z", "4095.95", "--table", "speed"], "--z 4095.95: a flight of 24 frames"),
+        (["flicker", "--time", "8192", "--table", "dt"], "--time 8192: 24 frames at 60 fps"),
         (["budget", "--z", "0", "1e9"], "argument --z: must be in -4096..4096 m"),
         (["sweep", "--out-dir", "osw", "--z", "6", "-inf"], "argument --z: not a finite number"),
-        # issue 11: botany and steps over several seeds and z
+        # sweep takes the shared groups: --define, --json, the frame state's options
+        (["sweep", "--out-dir", "osw", "--define", "BP_NOPE=1"], "argument --define: unknown setting 'BP_NOPE'"),
+        (["sweep", "--out-dir", "osw", "--json", "/proc/x.json"], "argument --json: cannot write in /proc"),
+        (["sweep", "--out-dir", "osw", "--state", "seed=-1"], "--state field seed: must be in 0..2147483647"),
+        # botany, and steps over several seeds and z
         (["botany", "--step-samples", "3"], "argument --step-samples: must be in 4..1000000"),
         (["botany", "--step-samples", "2000000"], "argument --step-samples: must be in 4..1000000"),
         (["botany", "--seed", "-1"], "argument --seed: seed must be in 0..2147483647"),
         (["botany", "--z", "1e300"], "argument --z: must be in -4096..4096 m"),
         (["botany", "--json", "/proc/x.json"], "argument --json: cannot write in /proc"),
         (["botany", "--define", "BP_NOPE=1"], "argument --define: unknown setting 'BP_NOPE'"),
-        (["steps", "--seed", "1", "2", "--sweep", "0.6"], "--sweep compares factors on one set of points"),
+        (["steps", "--seed", "1", "2", "--factors", "0.6"], "--factors compares factors on one set of points"),
         (["steps", "--z", "6", "nan"], "argument --z: not a finite number"),
     ],
 )
@@ -216,14 +229,14 @@ def test_sweep_off_a_terminal_prints_a_line_per_stage(tmp_path, gl_context):
 
 
 def test_steps_sweep_off_a_terminal_names_each_factor(gl_context):
-    result = _cli("steps", "--samples", "40", "--sweep", "0.6", "0.85")
+    result = _cli("steps", "--samples", "40", "--factors", "0.6", "0.85")
     assert result.returncode == 0, result.stderr
     stages = [line for line in result.stderr.splitlines() if line.startswith("steps: ")]
     assert [s.split(": ", 2)[-1] for s in stages[:2]] == ["0.6", "0.85"], result.stderr
 
 
 def test_probe_queries_run_in_bounded_chunks(gl_context, monkeypatch):
-    """Issue 9 item 6: past 16384 texture rows one draw failed ("framebuffer is not complete");
+    """Past 16384 texture rows one draw failed ("framebuffer is not complete");
     the probe splits a large query into draws of a bounded size, with the same answers."""
     import bloom_passage.probe as probe_module
     from bloom_passage.probe import Probe

@@ -1,7 +1,7 @@
 """SPEC §10 flicker on rendered sequences: the article's trends, thresholds from measurement.
 
 Every figure below was measured on Mesa llvmpipe at 96x54, seed 1, z 12 (speed 0.82 unless
-said; re-measured 2026-12-18 on main 7608744, issue 17's coarse interior; the figures of
+said; re-measured 2026-12-18 on main 7608744, with the coarse interior; the figures of
 3453e62 in brackets) and is reproduced by the command next to it.
 Margin rule: each bound sits between the measure and what a broken trend would give (an
 ordering, or a ratio with at least 1.5x headroom). Our absolute popPct at these sizes is
@@ -22,13 +22,13 @@ STATE = FrameState(width=96, height=54, z=12.0, seed=1, speed=0.82)
 
 @pytest.fixture(scope="module")
 def dt_rows(gl_context):
-    # bloom-passage flicker --width 96 --height 54 --z 12 --frames 13 --sweep dt
+    # bloom-passage flicker --width 96 --height 54 --z 12 --frames 13 --table dt
     return {row.fps: row.result for row in flicker.sweep_dt(STATE, 13)}
 
 
 @pytest.fixture(scope="module")
 def speed_rows(gl_context):
-    # bloom-passage flicker --width 96 --height 54 --z 12 --frames 12 --sweep speed
+    # bloom-passage flicker --width 96 --height 54 --z 12 --frames 12 --table speed
     return {row.speed: row.result for row in flicker.sweep_speed(STATE, 12, 60.0)}
 
 

@@ -9,10 +9,11 @@ petals', core's and calyx's bounds), stepped in full whatever the factor; the fa
 variant BP_ESTIMATED_HEAD_STEPS brings back the article's estimates for the last three,
 which only the measured factor keeps short. Measured with 20000 stratified samples, seed 1,
 z 6 (Mesa llvmpipe):
-    bloom-passage steps --sweep 0.6 1.0 1.2 1.5
-    bloom-passage steps --sweep 0.6 1.0 1.2 1.5 --define BP_ESTIMATED_HEAD_STEPS
-    bloom-passage steps --sweep 0.6 0.85 1.0 1.2 1.5 $ARTICLE
-($ARTICLE: the defines of ARTICLE_MARCH, docs/diagnostics.md). The 3x10^6-sample run is README's.
+    bloom-passage steps --factors 0.6 1.0 1.2 1.5
+    bloom-passage steps --factors 0.6 1.0 1.2 1.5 --define BP_ESTIMATED_HEAD_STEPS
+    bloom-passage steps --factors 0.6 0.85 1.0 1.2 1.5 $ARTICLE
+($ARTICLE: the defines of ARTICLE_MARCH, docs/diagnostics.md). The 3x10^6-sample run is
+docs/march.md#a-provable-step-bound's.
 """
 
 import numpy as np
@@ -74,7 +75,8 @@ def test_estimates_break_beyond_the_measured_factor(factor_rows, estimate_rows):
     """The same points with the article's petal, core and calyx estimates (the failure
     variant): measured 0 at 0.60 (6247 claims set by estimates), 8 at 1.0 (petal 7, calyx 1;
     worst ratio 0.938), 216 at 1.2, 450 at 1.5 (petal 260, calyx 159, core 31; worst ratio
-    0.625, under the 1/1.5 a bound would give). Over 3x10^6 samples at 0.60 (README): 2."""
+    0.625, under the 1/1.5 a bound would give). Over 3x10^6 samples at 0.60
+    (docs/march.md#a-provable-step-bound): 2."""
     est = estimate_rows
     assert est[0.60].violations <= 5
     assert est[0.60].estimate_claims > 1000  # estimates set the claims near heads

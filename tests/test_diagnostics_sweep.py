@@ -30,11 +30,12 @@ def test_outputs_are_written(quick_sweep):
     assert {"evaluations", "ms", "psnr", "ssim", "on_front"} <= set(rows[0])
     assert (quick_sweep / "sweep.png").stat().st_size > 10_000
     data = json.loads((quick_sweep / "sweep.json").read_text())
-    assert any(r["on_front"] for r in data["rows"])
+    assert data["command"] == "sweep" and data["inputs"]["z"] == [6.0] and data["inputs"]["width"] == 96
+    assert any(r["on_front"] for r in data["results"]["rows"])
 
 
 def test_adaptive_default_beats_a_uniform_march_of_similar_cost(quick_sweep):
-    rows = {r["label"]: r for r in json.loads((quick_sweep / "sweep.json").read_text())["rows"]}
+    rows = {r["label"]: r for r in json.loads((quick_sweep / "sweep.json").read_text())["results"]["rows"]}
     default, fixed = rows["default"], rows["fixed 0.16 m"]
     # measured 2026-12-17 (main 3453e62, the command in this module's header): default 48.4
     # evaluations/pixel, 25.92 dB, SSIM 0.878 (15.96 dB, 0.63 before the thin-sheet guard);

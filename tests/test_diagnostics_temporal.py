@@ -1,14 +1,16 @@
-"""bloom-passage temporal at small sizes: the orderings issue 7's targets rest on, on two
-views (z 6, seed 1 and z 31, seed 4; README has a third at 320x180), and the command end to end.
+"""bloom-passage temporal at small sizes: the orderings the temporal pipeline's targets rest on
+(docs/motion.md#the-measurements: excess pops a third of raw's, PSNR to the film above raw's),
+on two views (z 6, seed 1 and z 31, seed 4; docs/motion.md measures a third at 320x180), and
+the command end to end.
 
-The figures of the targets (320x180, 24 frames) belong to the diagnostic and README; here
+The figures of the targets (320x180, 24 frames) belong to docs/motion.md#the-measurements; here
 96x54, 8 frames, a film of 4 instants x 2x2 samples (each instant on its own offsets). Re-measure with
 `bloom-passage temporal --width 96 --height 54 --frames 8 --instants 4 --supersample 2 --z 6`
-(and `--z 31 --seed 4`), on main 7608744 (issue 17's coarse interior and 0.6 flight cone):
+(and `--z 31 --seed 4`), on main 7608744 (with the coarse interior and the 0.6 flight cone):
 default against raw, PSNR to the film +6.36 dB (z 6) and +6.78 dB (z 31), excess pops
 0.208x and 0.125x raw's (4.63% against 22.24%, 2.12% against 17.02%); the film's middle frame
 against twice its instants and samples 38.12 and 38.07 dB, the default 29.37 and 30.68 dB to
-the film (before issue 17: +6.56 and +6.99 dB, 0.213x and 0.132x, 37.71 and 37.35 dB, 29.53
+the film (before those two: +6.56 and +6.99 dB, 0.213x and 0.132x, 37.71 and 37.35 dB, 29.53
 and 30.95 dB). With the raw march's pixel-wide step cone the default measured +4.10 and
 +4.31 dB (0.215x and 0.150x; +4.04 and +4.26 before), so PSNR_GAIN_DB fails on it; the grid
 film of earlier commits (every instant on the cells' centres) was 33.6 and 33.8 dB from its
@@ -40,9 +42,9 @@ FILM = dict(instants=4, supersample=2)
 VIEWS = {"z6": (6.0, 1), "z31": (31.0, 4)}
 PSNR_GAIN_DB = 5.0  # measured +6.36..6.78 (pixel-wide steps +4.10..4.31)
 EXCESS_RATIO = 0.30  # measured 0.125..0.208 (the target: 1/3)
-FILM_MARGIN_DB = (
-    5.5  # measured 7.4..8.8 above the default's PSNR to it (6.4..8.2 before issue 17; the grid film 4.8..5.7 then)
-)
+# measured 7.4..8.8 above the default's PSNR to it (6.4..8.2 before the coarse interior; the
+# grid film 4.8..5.7 then)
+FILM_MARGIN_DB = 5.5
 FILM_OFFSET_POP_RATIO = 0.6  # measured 0.46 (2.34% against 5.06%; PSNR 33.63 against 30.84 dB)
 
 
@@ -180,7 +182,8 @@ def test_the_film_is_its_own_zero():
 @pytest.mark.slow  # 34.7 s (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_still_accumulation_converges_past_one_frame(gl_context, tmp_path, monkeypatch):
     """Held camera and clock at 48x27: the history after 32 frames is nearer the converged
-    reference than one frame is, and nearer than after 1 frame (measured: see README)."""
+    reference than one frame is, and nearer than after 1 frame (measured at 320x180:
+    docs/motion.md#the-film)."""
     monkeypatch.setenv("BLOOM_PASSAGE_CACHE", str(tmp_path))
     still = temporal.run_still(FrameState(width=48, height=27, z=6.0), 32, flicker_frames=4)
     assert len(still.psnr) == 32
@@ -200,7 +203,7 @@ def test_still_accumulation_passes_the_flight_marchs_ceiling(gl_context, tmp_pat
     """Held, the march takes half steps (BP_TAA_HELD_STEP), so 32 frames pass what any
     accumulation of the flight's march could reach (its mean over the same jitter): measured
     at 48x27, z 6: 28.75 dB against 24.12 (+4.6; main 7608744, 28.73 against 23.61, +5.1,
-    before issue 17's coarse interior); with the flight's march while held (1.0) 24.03, below
+    before the coarse interior); with the flight's march while held (1.0) 24.03, below
     it (23.53 before)."""
     monkeypatch.setenv("BLOOM_PASSAGE_CACHE", str(tmp_path))
     still = temporal.run_still(
@@ -220,7 +223,7 @@ def test_a_held_camera_in_the_wind_pops_less_than_with_a_flights_history(gl_cont
     weighs BP_TAA_ALPHA_SLOW, not the flight's BP_TAA_ALPHA. At 96x54, 24 frames: popPct 0.044%
     against 0.222% with BP_TAA_ALPHA at z 6, 0.0026% against 0.034% at z 31 (0.20x, 0.08x;
     main 7608744; 0.037% against 0.199% and 0.0009% against 0.013%, 0.19x and 0.07x, before
-    issue 17's coarse interior; with the resolve's earlier weight where pixels stand and its
+    the coarse interior; with the resolve's earlier weight where pixels stand and its
     tighter clip, 0.34x and 0.66x)."""
     state = replace(view, width=96, height=54, speed=0.0)
     pops = {}
@@ -230,7 +233,7 @@ def test_a_held_camera_in_the_wind_pops_less_than_with_a_flights_history(gl_cont
     assert pops["default"] < WIND_POP_RATIO * pops["flight weight"], pops
 
 
-WIND_POP_RATIO = 0.5  # measured 0.08..0.20 (0.07..0.19 before issue 17)
+WIND_POP_RATIO = 0.5  # measured 0.08..0.20 (0.07..0.19 before the coarse interior)
 
 
 def test_temporal_command(tmp_path, gl_context, capsys, monkeypatch):
@@ -256,7 +259,7 @@ def test_temporal_command(tmp_path, gl_context, capsys, monkeypatch):
                 str(out),
                 "--chart",
                 str(chart),
-                "--heatmap",
+                "--strip",
                 str(strip),
             ]
         )
@@ -265,7 +268,9 @@ def test_temporal_command(tmp_path, gl_context, capsys, monkeypatch):
     printed = capsys.readouterr().out
     assert printed.startswith("temporal: 3 frames 32x18")
     assert "film convergence: frame 1 against 4 instants x 2^2 samples" in printed
-    data = json.loads(out.read_text())
+    envelope = json.loads(out.read_text())
+    assert (envelope["command"], envelope["inputs"]["frames"], envelope["inputs"]["warmup"]) == ("temporal", 3, 2)
+    data = envelope["results"]
     labels = [row["label"] for row in data["rows"]]
     assert labels == [m.label for m in temporal.METHODS]
     for row in data["rows"]:
@@ -297,7 +302,7 @@ def test_temporal_command_refuses_too_few_frames(capsys):
     "args,needle",
     [
         (["--chart", "c.txt"], "argument --chart: the image is written as PNG only"),
-        (["--heatmap", "h.jpg"], "argument --heatmap: the image is written as PNG only"),
+        (["--strip", "h.jpg"], "argument --strip: the image is written as PNG only"),
         (["--json", ""], "argument --json: an empty path"),
         (["--json", "."], "argument --json: . is a folder"),
         (["--json", "a-file/t.json"], "argument --json: a-file is a file, not a folder"),
@@ -309,7 +314,7 @@ def test_temporal_command_refuses_too_few_frames(capsys):
     ],
 )
 def test_temporal_checks_every_output_and_option_before_the_work(tmp_path, monkeypatch, capsys, args, needle):
-    """Issue 20 item 1: the outputs are checked before the film (13 minutes at the default size)."""
+    """The outputs are checked before the film (13 minutes at the default size)."""
     (tmp_path / "a-file").write_text("not a folder")
     (tmp_path / "locked").mkdir(mode=0o555)
     if "locked" in " ".join(args) and os.access(tmp_path / "locked", os.W_OK):

@@ -2,7 +2,7 @@
 user's guide that holds the two commands, every command in README and docs/*.md still
 parses, every "SPEC §n" cited in the repository resolves to a section of docs/design.md,
 every relative link and image exists, and the figures a short run can reproduce are the
-ones their commands print (issue 9 item 18). The longer tables (the dt sweep, steps, sweep,
+ones their commands print. The longer tables (the dt sweep, steps, sweep,
 benchmark, temporal) were re-run by hand with the command above each; timings are one
 machine's only."""
 
@@ -23,7 +23,7 @@ TEXTS = {path: path.read_text(encoding="utf-8") for path in DOCUMENTS}
 README = TEXTS[README_PATH]
 ARTICLE = re.search(r'ARTICLE="([^"]+)"', "\n".join(TEXTS.values())).group(1)
 
-README_MAX_LINES = 300  # issue 18: a user's guide, the notebook lives in docs/
+README_MAX_LINES = 300  # a user's guide; the topics' homes are docs/
 SETUP = "python3 -m venv .venv && . .venv/bin/activate && pip install -e '.[test]'"
 DEMO = "bloom-passage serve"
 TESTS = "python -m pytest -q"
@@ -87,7 +87,7 @@ def test_readme_is_a_short_guide():
 
 
 def test_readme_holds_the_two_commands():
-    """One install that serves both (issue 20 item 11: a venv, and the test command must not
+    """One install that serves both (a venv, and the test command must not
     replace the demo's install), the demo, and the test command .ci/run runs."""
     lines = _shell_lines(README)
     for command in (SETUP, DEMO, TESTS):

@@ -212,9 +212,9 @@ def test_a_sweep_on_ray_has_the_serial_figures(cluster, tmp_path):
     assert cli.main([*common, "--out-dir", str(tmp_path / "serial")]) == 0
     assert cli.main([*common, "--out-dir", str(tmp_path / "ray"), "--ray", "auto", "--workers", "2"]) == 0
     serial, got = _json(tmp_path / "serial" / "sweep.json"), _json(tmp_path / "ray" / "sweep.json")
-    assert len(got["rows"]) == 4
+    assert len(got["results"]["rows"]) == 4
     assert _without_ms(got) == _without_ms(serial)  # evaluations, PSNR, SSIM, exhausted, front
-    assert all(row["ms"] > 0 for row in got["rows"])  # timed on the workers
+    assert all(row["ms"] > 0 for row in got["results"]["rows"])  # timed on the workers
 
 
 @pytest.mark.slow  # 2.1 s (--durations, 2 cores, load 2-5; docs/testing.md)

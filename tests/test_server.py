@@ -8,7 +8,6 @@ import http.client
 import json
 import os
 import re
-import signal
 import socket
 import struct
 import subprocess
@@ -20,6 +19,7 @@ from concurrent.futures import ThreadPoolExecutor
 from urllib.parse import urlsplit
 
 import pytest
+from interrupt import Child
 
 from bloom_passage.resources import shader_dir, web_dir
 from bloom_passage.server import make_server
@@ -315,42 +315,26 @@ def test_unresolvable_host_is_a_one_line_error():
 
 
 def test_serve_binds_loopback_prints_url_and_stops_cleanly_on_ctrl_c():
-    process = subprocess.Popen(
-        [*CLI, "serve", "--port", "0"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
-    )
-    try:
-        line = process.stdout.readline()
-        match = re.match(r"Serving Bloom Passage at (http://127\.0\.0\.1:(\d+)/)", line)
-        assert match, line
+    with Child([*CLI, "serve", "--port", "0"], ready="stdout") as child:
+        match = re.match(r"Serving Bloom Passage at (http://127\.0\.0\.1:(\d+)/)", child.first)
+        assert match, child.first
         with urllib.request.urlopen(match.group(1), timeout=10) as response:
             assert b"main.js" in response.read()
         with socket.socket() as probe:  # bound to loopback only, not every interface
             assert probe.connect_ex(("127.0.0.1", int(match.group(2)))) == 0
-        process.send_signal(signal.SIGINT)
-        stdout, stderr = process.communicate(timeout=20)
-    finally:
-        if process.poll() is None:
-            process.kill()
-    assert process.returncode == 0, stderr
-    assert "Traceback" not in stderr
-    assert "stopped" in stdout
+        stopped = child.interrupt(timeout=20)
+    assert stopped.returncode == 0, stopped.stderr
+    assert "Traceback" not in stopped.stderr
+    assert "stopped" in stopped.stdout
 
 
 def test_open_starts_the_browser_with_the_url():
     # webbrowser honours $BROWSER; echo stands in for a browser and prints what it was given.
     env = dict(os.environ, BROWSER="echo opened %s")
-    process = subprocess.Popen(
-        [*CLI, "serve", "--port", "0", "--open"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env
-    )
-    try:
-        url = process.stdout.readline().split(" at ", 1)[1].split()[0]
-        assert process.stdout.readline().strip() == f"opened {url}"
-        process.send_signal(signal.SIGINT)
-        process.communicate(timeout=20)
-    finally:
-        if process.poll() is None:
-            process.kill()
-    assert process.returncode == 0
+    with Child([*CLI, "serve", "--port", "0", "--open"], ready="stdout", env=env) as child:
+        url = child.first.split(" at ", 1)[1].split()[0]
+        assert child.process.stdout.readline().strip() == f"opened {url}"
+        assert child.interrupt(timeout=20).returncode == 0
 
 
 def test_default_host_is_loopback():
@@ -368,34 +352,24 @@ def test_resolver_refuses_what_http_server_might_pass_through(target):
         resolve_request(target, web_dir(), shader_dir())
 
 
-# --------------------------------------------------------------------------- a quiet server (issue 9)
+# --------------------------------------------------------------------------- a quiet server
 
 
 def _serve_process(*args, parent_ignores_sigint=False, env=None):
-    """`serve --port 0` in a child; returns (process, url) once it prints its URL."""
-    preexec = (lambda: signal.signal(signal.SIGINT, signal.SIG_IGN)) if parent_ignores_sigint else None
-    process = subprocess.Popen(
-        [*CLI, "serve", "--port", "0", *args],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        preexec_fn=preexec,
-        env=env,
-    )
-    line = process.stdout.readline()
-    match = re.match(r"Serving Bloom Passage at (http://(\S+):(\d+)/)", line)
-    assert match, line + process.stderr.read()
-    return process, match.group(1)
+    """`serve --port 0` in a child (tests/interrupt.Child); returns (child, url) once it prints
+    its URL."""
+    child = Child([*CLI, "serve", "--port", "0", *args], ready="stdout", ignore_sigint=parent_ignores_sigint, env=env)
+    match = re.match(r"Serving Bloom Passage at (http://(\S+):(\d+)/)", child.first)
+    assert match, child.first + child.process.stderr.read()
+    return child, match.group(1)
 
 
-def _stop(process) -> tuple[str, str]:
-    process.send_signal(signal.SIGINT)
+def _stop(child) -> tuple[str, str]:
     try:
-        return process.communicate(timeout=20)
+        stopped = child.interrupt(timeout=20)
+        return stopped.stdout, stopped.stderr
     finally:
-        if process.poll() is None:
-            process.kill()
-            process.communicate()
+        child.kill()
 
 
 def _address(url: str) -> tuple[str, int]:
@@ -625,7 +599,7 @@ def test_live_reload_streams_are_capped(site):
         connection.close()
 
 
-# --------------------------------------------------------------------------- issue 20 item 4
+# --------------------------------------------------------------------------- names the OS cannot open
 
 
 @pytest.mark.parametrize(

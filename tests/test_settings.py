@@ -56,11 +56,6 @@ def test_a_switch_at_its_default_is_the_default_build(default_frame, name):
         assert not np.array_equal(Renderer(defines={name: 0}).render(SMALL), default_frame)
 
 
-def test_the_old_presence_flag_is_refused():
-    with pytest.raises(ValueError, match="unknown setting BP_FIXED_HEAD_BOUND"):
-        Renderer(defines={"BP_FIXED_HEAD_BOUND": 0})
-
-
 def test_the_article_march_builds_and_differs_from_ours(default_frame):
     article = Renderer(defines=settings.article_march()).render(SMALL)
     assert article.shape == default_frame.shape

@@ -1,5 +1,5 @@
 """--define and defines=...: names checked against shaders/settings.glsl, every setting's
-range enforced, integers accepted for float settings and written as floats (issue 9 item 3)."""
+range enforced, integers accepted for float settings and written as floats."""
 
 import re
 import subprocess
@@ -28,6 +28,7 @@ def test_every_valued_setting_has_a_range_holding_its_default():
     "defines,needle",
     [
         ({"BP_STEP_FACTR": 0.6}, "unknown setting BP_STEP_FACTR"),  # a typo is not a measurement
+        ({"BP_FIXED_HEAD_BOUND": 0}, "unknown setting BP_FIXED_HEAD_BOUND"),  # the old flag: BP_BLOOM_HEAD_BOUND=0
         ({"BP_MIN_STEP": 0}, "BP_MIN_STEP must be in 0.0005..0.5, got 0"),  # a zero step stalls rays
         ({"BP_MAX_STEPS": -5}, "BP_MAX_STEPS must be in 1..100000"),
         ({"BP_STEP_FACTOR": 1e39}, "BP_STEP_FACTOR must be in 0.05..2"),

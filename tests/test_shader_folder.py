@@ -1,4 +1,4 @@
-"""A contained shader folder (issue 20 item 6): the manifest names plain files inside the folder,
+"""A contained shader folder: the manifest names plain files inside the folder,
 each a regular UTF-8 file under resources.MAX_FILE_BYTES; the manifest is checked against
 manifest.py's schema (one line naming the folder's manifest and the field); settings.glsl's
 ranges have LO <= HI and its faults are the folder's, never the --define's; "@group" entries

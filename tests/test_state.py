@@ -10,7 +10,7 @@ from bloom_passage.state import GAZE_LIMIT, TIME_LIMIT, Z_LIMIT, FieldError, Fra
 @pytest.mark.parametrize(
     "fields,needle",
     [
-        # float64-finite values beyond what float32 renders (tools/float32_ranges.py; issue 9 item 1)
+        # float64-finite values beyond what float32 renders (tools/float32_ranges.py)
         ({"z": 1e9}, "z must be in -4096..4096"),
         ({"z": 1e39}, "z must be in"),
         ({"z": -1e7}, "z must be in"),
@@ -90,7 +90,7 @@ def test_sequences_are_checked_before_the_first_frame(make, monkeypatch):
     [("Z_LIMIT", "travel_coordinate", "200"), ("TIME_LIMIT", "wind_clock", "200"), ("GAZE_LIMIT", "gaze_offset", "2")],
 )
 def test_the_options_and_the_state_share_one_home_of_ranges(monkeypatch, field, option, value):
-    """Issue 18 item 4: the CLI's option types ask state.range_error, so a range changed in
+    """The CLI's option types ask state.range_error, so a range changed in
     state.py changes what both accept."""
     import argparse
 

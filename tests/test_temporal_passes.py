@@ -218,7 +218,7 @@ def test_the_flight_march_steps_by_a_narrower_cone_nearer_the_converged_march(gl
     BP_STEP_CONE marches alike) is nearer the sweep's converged 5 mm march than the raw
     march's pixel-wide cone. At 64x36 measured +4.1 dB (z 6) and +3.2 dB (z 31) at 0.6, for
     7-10% more field evaluations (main 7608744; at 0.5 +6.4 and +5.3 dB, and +5.8 and +4.8
-    before issue 17's coarse interior)."""
+    before the coarse interior, BP_COARSE_INTERIOR)."""
     from bloom_passage import settings
     from bloom_passage.diagnostics.metrics import luminance
     from bloom_passage.diagnostics.sweep import fixed_march

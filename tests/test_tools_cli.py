@@ -1,4 +1,4 @@
-"""tools/ scripts refuse bad arguments with one line and exit 2 (issue 9 item 11)."""
+"""tools/ scripts refuse bad arguments with one line and exit 2."""
 
 import os
 import subprocess

@@ -2,9 +2,7 @@
 N x N block per frame, in turn, into targets of the march's size, and the resolve fills the
 rest from the history. Checked: the targets' sizes, that every output pixel is drawn exactly
 once per cycle of N^2 frames (the march's and the resolve's phases agree), that a drawn
-pixel takes the march's own sample, and that N = 1 is today's pipeline."""
-
-from dataclasses import replace
+pixel takes the march's own sample, and that at N = 1 every pixel is the march's."""
 
 import numpy as np
 import pytest
@@ -59,12 +57,16 @@ def test_a_drawn_pixel_takes_the_march_sample(gl_context):
     assert history_gl[..., :3].min() > 0.0
 
 
-def test_without_upsampling_the_pipeline_is_the_full_size_march(gl_context):
-    """N = 1 (the default): the march's targets are the output's and a flight is the same
-    frame for frame whether the factor is left out or given as 1."""
-    default, one = Pipeline("temporal"), Pipeline("temporal", {"BP_TAA_UPSAMPLE": 1})
-    assert default.upsample == 1
-    for k in range(3):
-        state = replace(STATE, z=STATE.z + 0.82 * k / 60.0, time=k / 60.0)
-        np.testing.assert_array_equal(default.render(state), one.render(state))
-    assert default.read("frame").shape == (13, 23, 4)
+def test_without_upsampling_every_pixel_is_the_march_sample(gl_context):
+    """N = 1 (the default): the march's targets are the output's size and every output pixel
+    is drawn every frame: after a reset the history holds the march's own sample, one each,
+    at every pixel (an upsampling path left on at N = 1 would interpolate some of them)."""
+    pipeline = Pipeline("temporal", {"BP_MOTION_BLUR": 0})
+    assert pipeline.upsample == 1
+    pipeline.render(STATE)
+    history, march = pipeline.read("history:previous"), pipeline.read("frame")
+    assert march.shape == history.shape == (13, 23, 4)
+    np.testing.assert_array_equal(history[..., :3], march[..., :3])
+    np.testing.assert_array_equal(history[..., 3], np.ones((13, 23)))
+    pipeline.render(STATE)  # held: one more sample at every pixel
+    assert np.abs(pipeline.read("history:previous")[..., 3] - 2.0).max() < 0.01

@@ -1,4 +1,4 @@
-"""One URL grammar (issue 20 item 5): bloom_passage/query.py and web/url-state.js read a query
+"""One URL grammar: bloom_passage/query.py and web/url-state.js read a query
 the same way. The shared table tests/data/url-grammar.json is run here against the Python
 parser and `--state` (tests/js/url-state.test.mjs runs it against the page's parser)."""
 

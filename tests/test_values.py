@@ -1,5 +1,6 @@
-"""One home per shared value (issue 18): the numbers GLSL, Python and JavaScript share live in
-the manifest's "constants", the pipeline and stage names in its "pipelines" and "stages".
+"""One home per shared value: the numbers GLSL, Python and JavaScript share live in the
+manifest's "constants", the pipeline and stage names (and the default pipeline) in its
+"pipelines", "stages" and "default_pipeline", the version in pyproject.toml.
 The modules that once held a copy are read for it here, literal by literal (comments and
 strings left out), so a copy written back fails; every number of the shaders' code that the
 Python and JavaScript write is reviewed (COINCIDENCES: a copy has no place there, so a new
@@ -55,7 +56,7 @@ FORMER_COPIES["DEFAULT_SPEED"].append("tools/float32_ranges.py")  # its camera s
 # The shaders' numbers (the GLSL is the model's one home) and the Python and JavaScript
 # that must not copy them: every number of two or more significant digits in a shader's
 # code (0.12, 0.0355, 2.28; not 0.5 or 1e-5, nor whole numbers), wherever it is written in
-# the code of these folders, is a number reviewed here (issue 18): a copy of the shader's
+# the code of these folders, is a number reviewed here: a copy of the shader's
 # quantity gets one home (the manifest's constants, or settings.glsl through settings.py);
 # a coincidence is listed with its reason and its count in each file. A new occurrence, a
 # copy written back or another number, fails until it is given a home or a reason here.
@@ -228,6 +229,11 @@ def unreviewed(uses: dict, reviewed: dict) -> list[str]:
     """Each use of a shader number that `reviewed` (value -> (reason, {path: count})) does not
     list, and each listed use that is gone (the list is kept exact)."""
     problems = []
+    for value, (reason, listed) in sorted(reviewed.items()):
+        if not reason.strip():
+            problems.append(f"{value!r} is listed without its reason")
+        if not listed:
+            problems.append(f"{value!r} is listed without a use")
     for value in sorted(set(uses) | set(reviewed)):
         found, listed = uses.get(value, {}), reviewed.get(value, ("", {}))[1]
         for path in sorted(set(found) | set(listed)):
@@ -271,10 +277,6 @@ def test_python_and_javascript_write_no_shader_number_unreviewed():
     assert unreviewed(shader_number_uses(ROOT), COINCIDENCES) == []
 
 
-def test_every_coincidence_has_its_reason():
-    assert all(reason and uses for reason, uses in COINCIDENCES.values())
-
-
 def test_a_shader_number_written_again_is_found(tmp_path):
     """The scan finds a shader's number copied into Python or JavaScript, in code only, and
     counts a second copy in a file that holds the number already as a coincidence."""
@@ -297,7 +299,71 @@ def test_a_shader_number_written_again_is_found(tmp_path):
     )
     twice = unreviewed({0.36: {"web/a.js": 2}}, {0.36: ("r", {"web/a.js": 1})})
     assert len(twice) == 1 and "web/a.js writes 0.36 2 time(s), reviewed 1" in twice[0]
+    unexplained = unreviewed({0.36: {"web/a.js": 1}}, {0.36: ("", {"web/a.js": 1})})
+    assert unexplained == ["0.36 is listed without its reason"]
+    assert unreviewed({}, {0.36: ("r", {})}) == ["0.36 is listed without a use"]
     assert [significant_digits(v) for v in (0.12, 0.05, 0.0355, 1e-5, 2.28, 0.5)] == [2, 1, 3, 1, 3, 1]
+
+
+# Names whose value had a literal of its own in more than one module: each of these now reads
+# its one home (the manifest, pyproject.toml), so a literal assigned to it again is a copy.
+FORMER_LITERALS = {
+    "DEFAULT_PIPELINE": ["bloom_passage/sequence.py", "web/pipeline.js"],
+    "DEFAULT_SHUTTER_ANGLE": ["bloom_passage/pipeline.py", "web/pipeline.js"],
+    "FILM_SHUTTER_ANGLE": ["bloom_passage/sequence.py"],
+    "__version__": ["bloom_passage/__init__.py"],
+}
+# Names of one meaning that the package once assigned in two modules: one assignment each.
+ONE_ASSIGNMENT = ("ARTICLE_SPEED", "DEFAULT_PIPELINE", "DEFAULT_SHUTTER_ANGLE", "LUMA_WEIGHTS", "SPEED_LIMIT")
+
+
+def literal_assignments(text: str, name: str) -> list[str]:
+    """`NAME = <a number or a string>` (or `const NAME = ...`) written in a source's code."""
+    literal = r"""(?:[-+]?\.?[0-9][0-9_.eE+-]*|"[^"\n]*"|'[^'\n]*')\s*(?:[;#/]|$)"""
+    return re.findall(rf"(?m)^\s*(?:export\s+)?(?:const\s+)?{re.escape(name)}\s*=\s*{literal}", text)
+
+
+def assignments(name: str) -> list[str]:
+    """The package's modules that assign `name` at the top of a line."""
+    pattern = re.compile(rf"(?m)^{re.escape(name)}\s*[:=]")
+    return sorted(
+        str(path.relative_to(ROOT))
+        for path in (ROOT / "bloom_passage").rglob("*.py")
+        if pattern.search(path.read_text())
+    )
+
+
+@pytest.mark.parametrize("name", sorted(FORMER_LITERALS))
+def test_no_former_home_assigns_a_literal(name):
+    for path in FORMER_LITERALS[name]:
+        assert literal_assignments((ROOT / path).read_text(), name) == [], f"{path} writes {name} again"
+
+
+@pytest.mark.parametrize("name", ONE_ASSIGNMENT)
+def test_a_shared_name_is_assigned_once(name):
+    assert len(assignments(name)) == 1, assignments(name)
+
+
+def test_the_version_and_the_luma_weights_are_written_once():
+    version = re.search(r'(?m)^version = "([^"]+)"', (ROOT / "pyproject.toml").read_text()).group(1)
+    copies = [p for p in (ROOT / "bloom_passage").rglob("*.py") if f'"{version}"' in p.read_text()]
+    assert copies == [], f"{copies} write the version {version}: it is pyproject.toml's (package metadata)"
+    weights = [
+        str(p.relative_to(ROOT))
+        for folder in ("bloom_passage", "tools", "tests", "web")
+        for p in sorted((ROOT / folder).rglob("*"))
+        if p.suffix in (".py", ".js", ".mjs") and p.name != "test_values.py"
+        if 0.7152 in code_numbers(p.read_text(), ".py" if p.suffix == ".py" else ".js")
+    ]
+    assert weights == ["bloom_passage/diagnostics/metrics.py"]
+
+
+def test_the_assignment_scanners_find_a_copy():
+    assert literal_assignments('DEFAULT_PIPELINE = "temporal"\n', "DEFAULT_PIPELINE")
+    assert literal_assignments("export const DEFAULT_SHUTTER_ANGLE = 360;\n", "DEFAULT_SHUTTER_ANGLE")
+    assert literal_assignments("FILM_SHUTTER_ANGLE = 360.0  # degrees\n", "FILM_SHUTTER_ANGLE")
+    assert literal_assignments("DEFAULT_SHUTTER_ANGLE = constants()['SHUTTER_ANGLE']\n", "DEFAULT_SHUTTER_ANGLE") == []
+    assert literal_assignments("export const DEFAULT_SHUTTER_ANGLE = CONSTANTS.SHUTTER_ANGLE;\n", "X") == []
 
 
 def test_no_module_copies_the_pipeline_or_stage_names():

@@ -5,13 +5,11 @@ tests/test_video.py, tests/test_parallel_ray.py and tests/test_browser_record.py
 
 from __future__ import annotations
 
-import signal
-import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
+from interrupt import Child
 from PIL import Image
 
 
@@ -43,25 +41,9 @@ def png_frames(folder: Path) -> list[np.ndarray]:
 
 def interrupt_video(args: list[str], folder: Path, settle: float, env=None) -> tuple[int, str]:
     """Run `bloom-passage video ARGS` writing into `folder`, send it SIGINT `settle` seconds
-    after its encoder's partial file appears, and return its exit code and stderr. The child
-    gets SIGINT's default handling even when the tests run in a background job."""
-    process = subprocess.Popen(
-        [sys.executable, "-m", "bloom_passage", "video", *args],
-        stderr=subprocess.PIPE,
-        text=True,
-        env=env,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )
-    try:
-        deadline = time.monotonic() + 120
-        while not any(".partial." in p.name for p in folder.iterdir()):
-            assert process.poll() is None, process.communicate()[1]
-            assert time.monotonic() < deadline, "the encoder never started"
-            time.sleep(0.05)
-        time.sleep(settle)
-        process.send_signal(signal.SIGINT)
-        _, stderr = process.communicate(timeout=60)
-    finally:
-        if process.poll() is None:
-            process.kill()
-    return process.returncode, stderr
+    after its encoder's partial file appears (tests/interrupt.Child), and return its exit code
+    and stderr."""
+    started = lambda: any(".partial." in p.name for p in folder.iterdir())  # noqa: E731
+    with Child([sys.executable, "-m", "bloom_passage", "video", *args], ready=started, env=env) as child:
+        stopped = child.interrupt(settle=settle)
+    return stopped.returncode, stopped.stderr

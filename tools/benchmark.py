@@ -9,13 +9,13 @@ Timings are this machine's only; iterations and evaluations do not depend on it.
 
 --pipelines measures the pipelines instead: the raw march (with and without the prefilter)
 and the temporal default, each flying a few frames from every camera position on the 60 Hz
-clock, interleaved, median ms per frame and the ratio to raw (issue 7's cost target).
+clock, interleaved, median ms per frame and the ratio to raw (the temporal pipeline's cost, docs/motion.md).
 
 --baseline COMMIT measures this tree against an earlier commit built beside it (git archive
 into a temporary folder; each tree renders in its own worker process, tools/bench_worker.py,
 their frames interleaved in one run): the raw frame and the displayed frame in flight (each
 tree's default pipeline) at z 6, 17.3 and 31, medians, and the ratio of this tree to the
-baseline. `--baseline a5d973a` is issue 17's before/after table.
+baseline. `--baseline a5d973a` gives README's speed table (the commit before the temporal work).
 
 --tiles measures the tiled draw instead (renderer.py): the time of each tile of one
 1024x1024 frame at z 6 (how long Ctrl-C can wait), and the frame time tiled against one
@@ -177,7 +177,7 @@ def pipeline_report(args, parser) -> int:
     return 0
 
 
-BASELINE_POSITIONS = (6.0, 17.3, 31.0)  # issue 17's views
+BASELINE_POSITIONS = (6.0, 17.3, 31.0)  # the speed table's views
 ROOT = Path(__file__).resolve().parents[1]
 
 

@@ -10,54 +10,28 @@ and the median per pipeline, and checks the exit status is 130 with nothing left
 from __future__ import annotations
 
 import argparse
-import signal
 import statistics
-import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))  # the tests' Ctrl-C harness
+from interrupt import Child
 
 
 def one_try(pipeline: str, size: int, after: float) -> float:
     with tempfile.TemporaryDirectory() as folder:
         out = Path(folder) / "big.png"
-        process = subprocess.Popen(
-            [
-                sys.executable,
-                "-m",
-                "bloom_passage",
-                "render",
-                "--width",
-                str(size),
-                "--height",
-                str(size),
-                "--pipeline",
-                pipeline,
-                "--out",
-                str(out),
-            ],
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
-            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-        )
-        try:
-            first = process.stderr.readline()
-            if " tile" not in first:
-                raise SystemExit(f"unexpected first line: {first!r}")
-            time.sleep(after)
-            sent = time.monotonic()
-            process.send_signal(signal.SIGINT)
-            _, stderr = process.communicate(timeout=600)
-            elapsed = time.monotonic() - sent
-        finally:
-            if process.poll() is None:
-                process.kill()
-                process.wait()
-        if process.returncode != 130 or list(Path(folder).iterdir()):
-            raise SystemExit(f"{pipeline}: exit {process.returncode}, left {list(Path(folder).iterdir())}: {stderr}")
-        return elapsed
+        argv = [sys.executable, "-m", "bloom_passage", "render", "--width", str(size), "--height", str(size)]
+        with Child([*argv, "--pipeline", pipeline, "--out", str(out)], ready="stderr") as child:
+            if " tile" not in child.first:
+                raise SystemExit(f"unexpected first line: {child.first!r}")
+            stopped = child.interrupt(settle=after, timeout=600)
+        if stopped.returncode != 130 or list(Path(folder).iterdir()):
+            raise SystemExit(
+                f"{pipeline}: exit {stopped.returncode}, left {list(Path(folder).iterdir())}: {stopped.stderr}"
+            )
+        return stopped.seconds
 
 
 def main() -> int:

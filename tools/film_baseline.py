@@ -1,7 +1,7 @@
 """The picture against an earlier commit's film: python tools/film_baseline.py --baseline COMMIT
 
-Issue 17's picture targets hold a change to the film of the release before it, so that the
-reference does not move with the lever. This builds COMMIT beside this tree (`git archive`,
+The cost levers' picture targets (docs/motion.md) hold a change to the film of the release
+before them, so that the reference does not move with the lever. This builds COMMIT beside this tree (`git archive`,
 as tools/benchmark.py --baseline), and in COMMIT's own process renders its film of the flight
 (the raw march, no prefilter, its instants and sub-pixel samples) and its default pipeline;
 then this tree's default pipeline (with any --define) over the same frames. It prints, for each

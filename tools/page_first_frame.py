@@ -7,7 +7,7 @@ Each tree (the commit built beside this one with `git archive`, as tools/benchma
 free loopback port and opened in Debian's chromium (SwiftShader), the trees alternating in
 each repeat. What is timed: navigation until the overlay first shows a frame time (the
 stats line holds "ms"), which both releases print the same way. Prints each pair and the
-ratio of the medians (issue 17's "page that draws at once").
+ratio of the medians (README's page row of the speed table).
 """
 
 from __future__ import annotations

@@ -1,7 +1,8 @@
-"""What every subcommand shares, one job a module: the one-line parser and --verbose
-(parser), the argument types (option_types), the output-path checks made before any work
-(outputs), the frame state's options and --state (state_options), and the pipeline, stage,
-film and --define options (pipeline_options), and --ray/--workers (cluster). Each group is
+"""What every subcommand shares, one job a module: the one-line parser, --verbose and the
+core's refusals said with the option (parser), the argument types (option_types), the
+output-path checks made before any work (outputs), --json and its envelope (results), the
+frame state's options and --state (state_options), and the pipeline, stage, film and
+--define options (pipeline_options), and --ray/--workers (cluster). Each group is
 declared once; its public names are importable from here."""
 
 from .cluster import add_cluster_arguments, backend_from_args, ray_address
@@ -42,7 +43,15 @@ from .pipeline_options import (
     refuse_with_film,
     warmup_from_args,
 )
-from .state_options import PAGE_ONLY_KEYS, PIPELINE_KEYS, STATE_KEYS, add_state_arguments, state_from_args
+from .results import add_json_argument, envelope, state_inputs, write_result
+from .state_options import (
+    PAGE_ONLY_KEYS,
+    PIPELINE_KEYS,
+    STATE_KEYS,
+    add_place_arguments,
+    add_state_arguments,
+    state_from_args,
+)
 
 __all__ = [
     "FILM_OPTIONS",
@@ -56,13 +65,16 @@ __all__ = [
     "add_cluster_arguments",
     "add_define_argument",
     "add_film_arguments",
+    "add_json_argument",
     "add_pipeline_arguments",
+    "add_place_arguments",
     "add_state_arguments",
     "add_verbose_argument",
     "backend_from_args",
     "clock_fps",
     "define_pair",
     "defines_from_args",
+    "envelope",
     "film_from_args",
     "finite_float",
     "flight_speed",
@@ -87,9 +99,11 @@ __all__ = [
     "setting_value",
     "shutter_angle",
     "state_from_args",
+    "state_inputs",
     "travel_coordinate",
     "unit_interval",
     "url_flag",
     "warmup_from_args",
     "wind_clock",
+    "write_result",
 ]

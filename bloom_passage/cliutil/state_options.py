@@ -1,5 +1,6 @@
 """The frame state's option group (the fields the page's URL holds) and --state, a page URL
-whose fields override the options; state_from_args builds the FrameState."""
+whose fields override the options; its place in the cavern alone (--seed, --z, --time) for
+the commands that probe points; state_from_args builds the FrameState."""
 
 from __future__ import annotations
 
@@ -40,6 +41,63 @@ PIPELINE_KEYS = frozenset({"pipeline", *stage_defines(), "fps", "frames", "pause
 PAGE_ONLY_KEYS = frozenset({"scale"})
 
 
+def _add_z(group, default, several: bool, note: str = "") -> None:
+    if several:  # the one view convention of the commands that measure several (args.z a list)
+        default = list(default) if isinstance(default, (list, tuple)) else [default]
+        group.add_argument(
+            "--z",
+            type=travel_coordinate,
+            nargs="+",
+            default=default,
+            metavar="Z",
+            help=f"camera travel coordinate(s), m, {-Z_LIMIT:g}..{Z_LIMIT:g}{note}; several: measure at each "
+            f"(default {' '.join(f'{z:g}' for z in default)})",
+        )
+    else:
+        group.add_argument(
+            "--z",
+            type=travel_coordinate,
+            default=default,
+            help=f"camera travel coordinate, m, {-Z_LIMIT:g}..{Z_LIMIT:g}{note} (default {default:g})",
+        )
+
+
+def _add_seed(group, several: bool, note: str = "") -> None:
+    if several:
+        group.add_argument(
+            "--seed",
+            type=seed_int,
+            nargs="+",
+            default=[1],
+            help=f"cavern seed(s){note}; several: measure at each (default 1)",
+        )
+    else:
+        group.add_argument("--seed", type=seed_int, default=1, help=f"cavern seed{note} (default 1)")
+
+
+def _add_time(group) -> None:
+    group.add_argument("--time", type=wind_clock, default=0.0, help=f"wind clock, s, 0..{TIME_LIMIT:g} (default 0)")
+
+
+def add_place_arguments(
+    parser: argparse.ArgumentParser,
+    *,
+    z=6.0,
+    several: bool = False,
+    time: bool = True,
+    seed_note: str = "",
+    z_note: str = "",
+) -> None:
+    """The frame state's place in the cavern alone, for the commands that probe points rather
+    than render frames: --seed, --z and (time=True) --time, declared as the frame state's
+    options are. several=True: --seed and --z take one or more values (lists)."""
+    group = parser.add_argument_group("where in the cavern (the frame state's seed, z and wind clock)")
+    _add_seed(group, several, seed_note)
+    _add_z(group, z, several, z_note)
+    if time:
+        _add_time(group)
+
+
 def add_state_arguments(
     parser: argparse.ArgumentParser,
     *,
@@ -51,28 +109,14 @@ def add_state_arguments(
     views: bool = False,
 ) -> None:
     """The frame state's options. views=True: --z takes one or more camera positions, the
-    one view convention of the commands that measure several (args.z is then a list)."""
+    one view convention of the commands that measure several (args.z is then a list; z may
+    then be a list of defaults)."""
     group = parser.add_argument_group("frame state (the page's URL holds the same fields)")
     group.add_argument("--width", type=positive_int, default=width, help=f"pixels (default {width})")
     group.add_argument("--height", type=positive_int, default=height, help=f"pixels (default {height})")
-    if views:
-        group.add_argument(
-            "--z",
-            type=travel_coordinate,
-            nargs="+",
-            default=[z],
-            metavar="Z",
-            help=f"camera travel coordinate(s), m, {-Z_LIMIT:g}..{Z_LIMIT:g}; several: measure at each (default {z})",
-        )
-    else:
-        group.add_argument(
-            "--z",
-            type=travel_coordinate,
-            default=z,
-            help=f"camera travel coordinate, m, {-Z_LIMIT:g}..{Z_LIMIT:g} (default {z})",
-        )
-    group.add_argument("--time", type=wind_clock, default=0.0, help=f"wind clock, s, 0..{TIME_LIMIT:g} (default 0)")
-    group.add_argument("--seed", type=seed_int, default=1, help="cavern seed (default 1)")
+    _add_z(group, z, views)
+    _add_time(group)
+    _add_seed(group, False)
     group.add_argument(
         "--speed",
         type=flight_speed,

@@ -3,20 +3,17 @@ measured in diagnostics/botany.py (whose header is the help)."""
 
 from __future__ import annotations
 
-from dataclasses import asdict
-
 from ..cliutil import (
     add_define_argument,
+    add_json_argument,
+    add_place_arguments,
     add_verbose_argument,
     defines_from_args,
     int_in,
-    json_path,
-    seed_int,
-    travel_coordinate,
+    write_result,
 )
 from ..diagnostics import botany
-from ..diagnostics.botany import DEFAULT_STEP_SAMPLES, MAX_STEP_SAMPLES, Row, measure
-from .common import wrote_json
+from ..diagnostics.botany import DEFAULT_STEP_SAMPLES, MAX_STEP_SAMPLES, BotanyTable, Row, measure
 
 
 def format_table(rows: list[Row]) -> str:
@@ -30,31 +27,20 @@ def format_table(rows: list[Row]) -> str:
 
 def run(args) -> int:
     defines = defines_from_args(args)
-    rows = measure(args.seed, args.z, args.step_samples, defines)
-    matched = sum(r.matches for r in rows)
-    others = "; ".join(f"{r.item}: {r.verdict}" for r in rows if not r.matches)
+    table = BotanyTable(measure(args.seed, args.z, args.step_samples, defines))
+    others = "; ".join(f"{r.item}: {r.verdict}" for r in table.rows if not r.matches)
     print(
-        f"botany: {matched} of {len(rows)} rows Match"
+        f"botany: {table.matched} of {len(table.rows)} rows Match"
         + (f" ({others})" if others else "")
         + f", seed {args.seed}, z {args.z:g}"
         + (f", defines {defines}" if defines else "")
     )
-    print(format_table(rows))
-    for r in rows:
+    print(format_table(table.rows))
+    for r in table.rows:
         if r.note:
             print(f"  {r.item}: {r.note}")
-    if args.json:
-        wrote_json(
-            args.json,
-            {
-                "seed": args.seed,
-                "z": args.z,
-                "step_samples": args.step_samples,
-                "defines": defines,
-                "matched": matched,
-                "rows": [asdict(r) for r in rows],
-            },
-        )
+    inputs = {"seed": args.seed, "z": args.z, "step_samples": args.step_samples, "defines": defines}
+    write_result(args, inputs, table)
     return 0
 
 
@@ -62,20 +48,14 @@ def register(sub) -> None:
     p = sub.add_parser(
         "botany", help="the article's literature table, each row measured through the probe", description=botany.__doc__
     )
-    p.add_argument("--seed", type=seed_int, default=1, help="cavern seed (default 1)")
-    p.add_argument(
-        "--z",
-        type=travel_coordinate,
-        default=6.0,
-        help="camera z for the step row, which sets every flower's bloom (default 6)",
-    )
+    add_place_arguments(p, time=False, z_note=" for the step row, which sets every flower's bloom")
     p.add_argument(
         "--step-samples",
         type=int_in(4, MAX_STEP_SAMPLES, "one per stratum at least; memory"),
         default=DEFAULT_STEP_SAMPLES,
         help=f"samples of the step row, 4..{MAX_STEP_SAMPLES} (default {DEFAULT_STEP_SAMPLES})",
     )
-    p.add_argument("--json", type=json_path, help="write the table to this JSON file")
+    add_json_argument(p, "the table")
     add_define_argument(p)
     add_verbose_argument(p)
     p.set_defaults(func=run)

@@ -8,19 +8,20 @@ import argparse
 from .. import settings
 from ..cliutil import (
     add_define_argument,
+    add_json_argument,
     add_state_arguments,
     add_verbose_argument,
     defines_from_args,
-    json_path,
     png_path,
     state_from_args,
+    state_inputs,
     unit_interval,
+    write_result,
 )
 from ..diagnostics import budget
 from ..diagnostics.budget import DEFAULT_T_HIGH, BudgetFigures, budget_map, measure, measure_views
 from ..diagnostics.common import upscale
 from ..images import save_png
-from .common import wrote_json
 
 
 def exhausted_text(r: BudgetFigures) -> str:
@@ -37,6 +38,7 @@ def run(args) -> int:
     if args.views is not None:
         raise ValueError("--views: the views are given as --z Z [Z ...], as in steps and sweep")
     views = list(dict.fromkeys(args.z))
+    inputs = {**state_inputs(state), "z": views, "t_high": args.t_high, "defines": defines}
     if len(views) > 1:
         if args.map:
             raise ValueError("--map draws one view: give one --z or leave out --map")
@@ -53,7 +55,7 @@ def run(args) -> int:
                 f"  z {v.z:g}: {exhausted_text(v)}, mean iterations {v.mean_iterations:.1f}, "
                 f"evaluations/pixel {v.mean_evaluations:.1f}"
             )
-        wrote_json(args.json, result)
+        write_result(args, inputs, result)
         return 0
     frame = measure(state, defines, args.t_high)
     result = frame.figures
@@ -72,7 +74,7 @@ def run(args) -> int:
             upscale(budget_map(frame.rgb, frame.exhausted, frame.debug.iterations, max_steps), 640), args.map
         )
         print(f"wrote {path} (left: exhausted pixels in red; right: iterations, yellow = {max_steps})")
-    wrote_json(args.json, result)
+    write_result(args, inputs, result)
     return 0
 
 
@@ -87,8 +89,9 @@ def register(sub) -> None:
         default=DEFAULT_T_HIGH,
         help=f"transmittance above which a capped ray counts as exhausted (default {DEFAULT_T_HIGH})",
     )
-    p.add_argument("--json", type=json_path, help="write the figures to this JSON file")
-    p.add_argument("--map", type=png_path, help="write a PNG (.png): exhausted pixels, and iterations per pixel")
+    outputs = p.add_argument_group("outputs (each checked before any work starts)")
+    add_json_argument(outputs)
+    outputs.add_argument("--map", type=png_path, help="write a PNG (.png): exhausted pixels, and iterations per pixel")
     p.add_argument("--views", nargs="+", help=argparse.SUPPRESS)  # refused with a hint: the views are --z
     add_define_argument(p)
     add_verbose_argument(p)

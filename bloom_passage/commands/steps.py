@@ -7,20 +7,18 @@ from .. import settings
 from ..cliutil import (
     add_cluster_arguments,
     add_define_argument,
+    add_json_argument,
+    add_place_arguments,
     add_verbose_argument,
     backend_from_args,
     defines_from_args,
     int_in,
-    json_path,
-    seed_int,
     setting_value,
-    travel_coordinate,
-    wind_clock,
+    write_result,
 )
 from ..diagnostics import steps
 from ..diagnostics.steps import DEFAULT_SAMPLES, MAX_SAMPLES, STRATA, SWEEP_FACTORS, StepReport, run_factor, run_many
 from ..progress import progress
-from .common import wrote_json
 
 
 def _ratio_text(value) -> str:
@@ -51,30 +49,42 @@ def run(args) -> int:
     if args.factor is None:
         args.factor = settings.value("BP_STEP_FACTOR")
     several = len(seeds) * len(zs) > 1
-    if args.ray is not None and (not several or args.sweep is not None):
+    if args.ray is not None and (not several or args.factors is not None):
         raise ValueError(
             "--ray runs the step test over several --seed or --z values, a task each; "
-            "one run (or a --sweep of factors on one set of points) renders here"
+            "one run (or --factors compared on one set of points) renders here"
         )
-    if args.sweep is not None and several:
-        raise ValueError("--sweep compares factors on one set of points: give one --seed and one --z")
-    with backend_from_args(args) as runner:  # one run, or a sweep of factors, renders here (refused on Ray above)
-        payload = _measure(args, defines, seeds, zs, several, runner)
-    wrote_json(args.json, payload)
+    if args.factors is not None and several:
+        raise ValueError("--factors compares factors on one set of points: give one --seed and one --z")
+    if args.factors is not None:
+        args.factors = args.factors or list(SWEEP_FACTORS)
+    with backend_from_args(args) as runner:  # one run, or --factors, renders here (refused on Ray above)
+        results = _measure(args, defines, seeds, zs, several, runner)
+    inputs = {
+        "seed": seeds,
+        "z": zs,
+        "time": args.time,
+        "factor": args.factor,
+        "factors": args.factors,
+        "samples": args.samples,
+        "defines": defines,
+    }
+    write_result(args, inputs, results)
     return 0
 
 
 def _measure(args, defines, seeds, zs, several, runner):
-    if args.sweep is not None:
-        args.seed, args.z = seeds[0], zs[0]
-        factors = args.sweep or list(SWEEP_FACTORS)
+    if args.factors is not None:
+        seed, z = seeds[0], zs[0]
         rows, points = [], None
-        for factor in progress(factors, len(factors), "steps", unit="factor", stages=True, label=lambda f: f"{f:g}"):
-            result, points = run_factor(factor, args.samples, args.seed, args.z, args.time, defines, points)
+        for factor in progress(
+            args.factors, len(args.factors), "steps", unit="factor", stages=True, label=lambda f: f"{f:g}"
+        ):
+            result, points = run_factor(factor, args.samples, seed, z, args.time, defines, points)
             rows.append(result)
         print(
             f"step violations, {args.samples} samples (same points and directions for each factor), "
-            f"seed {args.seed}, z {args.z:g}" + (f", defines {defines}" if defines else "")
+            f"seed {seed}, z {z:g}" + (f", defines {defines}" if defines else "")
         )
         print(
             "factor | claim violated          tunnel  worst | material hit: wall petal core calyx stem |"
@@ -88,15 +98,8 @@ def _measure(args, defines, seeds, zs, several, runner):
                 f" {m['calyx']:5d} {m['stem']:4d} | {r.min_step_pct:13.2f}% | {r.mean_claimed:.3f} m"
             )
         print("article: factor 0.60 0.29% after the wall fix (8.06%, worst 0.016, before it); 0.85 breaks")
-        payload = {
-            "sweep": "factor",
-            "samples": args.samples,
-            "seed": args.seed,
-            "z": args.z,
-            "defines": defines,
-            "rows": rows,
-        }
-    elif several:
+        return rows
+    if several:
         payload = run_many(args.factor, args.samples, seeds, zs, args.time, defines, runner, on_run=_print_run)
         t = payload.total
         mats = ", ".join(f"{k} {v}" for k, v in t.by_material.items() if v)
@@ -106,9 +109,9 @@ def _measure(args, defines, seeds, zs, several, runner):
             + (f"; material hit: {mats}" if mats else "")
             + f"; {t.estimate_claims} claims set by estimates"
         )
-    else:
-        payload, _ = run_factor(args.factor, args.samples, seeds[0], zs[0], args.time, defines)
-        print("steps: " + _line(payload) + f" (seed {seeds[0]}, z {zs[0]:g}; article 0.29% at 0.60)")
+        return payload
+    payload, _ = run_factor(args.factor, args.samples, seeds[0], zs[0], args.time, defines)
+    print("steps: " + _line(payload) + f" (seed {seeds[0]}, z {zs[0]:g}; article 0.29% at 0.60)")
     return payload
 
 
@@ -129,29 +132,20 @@ def register(sub) -> None:
         type=setting_value("BP_STEP_FACTOR"),
         help="BP_STEP_FACTOR, in its range in shaders/settings.glsl (default: its default there, 0.60)",
     )
-    p.add_argument(
-        "--seed",
-        type=seed_int,
-        nargs="+",
-        default=[1],
-        help="cavern seed, also seeds the sampling (default 1); several: a run for each seed and z, the counts summed",
+    add_place_arguments(
+        p,
+        several=True,
+        seed_note=", which also seeds the sampling (several: a run for each seed and z, the counts summed)",
+        z_note=", which sets every flower's bloom; the points span z-1..z+11",
     )
     p.add_argument(
-        "--z",
-        type=travel_coordinate,
-        nargs="+",
-        default=[6.0],
-        help="camera z, which sets every flower's bloom; points span z-1..z+11 (default 6); several: as for --seed",
-    )
-    p.add_argument("--time", type=wind_clock, default=0.0, help="wind clock, s (default 0)")
-    p.add_argument(
-        "--sweep",
+        "--factors",
         type=setting_value("BP_STEP_FACTOR"),
         nargs="*",
         metavar="F",
-        help=f"compare factors on the same points (default {' '.join(map(str, SWEEP_FACTORS))})",
+        help=f"compare these factors on the same points (none given: {' '.join(map(str, SWEEP_FACTORS))})",
     )
-    p.add_argument("--json", type=json_path, help="write the figures to this JSON file")
+    add_json_argument(p)
     add_define_argument(p)
     add_cluster_arguments(p, "runs over several --seed or --z (a task each)")
     add_verbose_argument(p)

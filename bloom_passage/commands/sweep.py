@@ -4,30 +4,38 @@ diagnostics/sweep.py (whose header is the help), its chart diagnostics/sweep_cha
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from ..cliutil import (
     add_cluster_arguments,
+    add_define_argument,
+    add_json_argument,
+    add_state_arguments,
     add_verbose_argument,
     backend_from_args,
+    defines_from_args,
+    envelope,
     nonnegative_int,
     output_folder,
-    positive_int,
-    seed_int,
-    travel_coordinate,
+    state_from_args,
+    state_inputs,
+    write_result,
 )
 from ..diagnostics import sweep
 from ..diagnostics.common import upscale, write_json
 from ..diagnostics.sweep import run_sweep, settings, write_csv
 from ..diagnostics.sweep_chart import plot
 from ..images import save_png
-from ..state import FrameState
 
 
 def run(args) -> int:
-    states = [FrameState(width=args.width, height=args.height, z=z, seed=args.seed).validate() for z in args.z]
+    state = state_from_args(args)
+    defines = defines_from_args(args)
+    views = list(dict.fromkeys(args.z))
+    states = [replace(state, z=z).validate() for z in views]
     out_dir = Path(args.out_dir)  # made only once the states are known to be good
     with backend_from_args(args) as runner:
         result = run_sweep(
@@ -36,13 +44,15 @@ def run(args) -> int:
             repeats=args.repeats,
             check_reference=args.check_reference,
             runner=runner,
+            defines=defines,
         )
     images = result.images
     rows = result.rows
     print(
-        f"sweep: {len(rows)} settings, {len(states)} views {args.width}x{args.height}, seed {args.seed}; "
+        f"sweep: {len(rows)} settings, {len(states)} views {state.width}x{state.height}, seed {state.seed}; "
         f"reference {result.reference['evaluations']:.0f} evaluations/pixel"
         + (f", its PSNR to a finer one {result.reference_check['psnr']:.1f} dB" if result.reference_check else "")
+        + (f", defines {defines}" if defines else "")
     )
     print("setting                 evals/px   ms/frame   PSNR dB   SSIM    exhausted  front")
     for r in rows:
@@ -52,18 +62,22 @@ def run(args) -> int:
         )
     out_dir.mkdir(parents=True, exist_ok=True)
     write_csv(out_dir / "sweep.csv", rows)
-    payload = result.to_json()
-    payload.update(
-        {"width": args.width, "height": args.height, "z": list(args.z), "seed": args.seed, "repeats": args.repeats}
-    )
-    write_json(out_dir / "sweep.json", payload)
+    inputs = {
+        **state_inputs(state),
+        "z": views,
+        "repeats": args.repeats,
+        "quick": args.quick,
+        "check_reference": args.check_reference,
+        "defines": defines,
+    }
+    written = [out_dir / "sweep.csv", write_json(out_dir / "sweep.json", envelope(args.command, inputs, result))]
     plot(
         out_dir / "sweep.png",
         result,
-        f"March settings against a converged reference: {len(states)} views {args.width}x{args.height}, "
-        f"seed {args.seed}, z {', '.join(f'{z:g}' for z in args.z)}",
+        f"March settings against a converged reference: {len(states)} views {state.width}x{state.height}, "
+        f"seed {state.seed}, z {', '.join(f'{z:g}' for z in views)}",
     )
-    written = [out_dir / "sweep.csv", out_dir / "sweep.json", out_dir / "sweep.png"]
+    written.append(out_dir / "sweep.png")
     if images and "default" in images:
         # Top: the default march; middle (when swept): the thin-sheet guard off, the
         # shredding it fixed; bottom: the reference both are measured against.
@@ -72,6 +86,7 @@ def run(args) -> int:
         stacked = [part for strip in strips for part in (strip, gap)][:-1]
         written.append(save_png(upscale(np.concatenate(stacked, axis=0), 960), out_dir / "sweep-views.png"))
     print("wrote " + ", ".join(str(p) for p in written))
+    write_result(args, inputs, result)
     return 0
 
 
@@ -79,22 +94,7 @@ def register(sub) -> None:
     p = sub.add_parser(
         "sweep", help="march settings: cost (evaluations, ms) against error to a reference", description=sweep.__doc__
     )
-    p.add_argument(
-        "--out-dir",
-        type=output_folder,
-        required=True,
-        help="folder for sweep.csv, sweep.json and sweep.png (made when they are written)",
-    )
-    p.add_argument("--width", type=positive_int, default=128, help="pixels (default 128)")
-    p.add_argument("--height", type=positive_int, default=72, help="pixels (default 72)")
-    p.add_argument(
-        "--z",
-        type=travel_coordinate,
-        nargs="+",
-        default=[6.0, 14.0, 23.0],
-        help="camera z of each view (default 6 14 23)",
-    )
-    p.add_argument("--seed", type=seed_int, default=1, help="cavern seed (default 1)")
+    add_state_arguments(p, width=128, height=72, z=(6.0, 14.0, 23.0), views=True)
     p.add_argument(
         "--repeats", type=nonnegative_int, default=5, help="timed renders per view, median kept (default 5; 0 skips)"
     )
@@ -104,6 +104,16 @@ def register(sub) -> None:
         action="store_true",
         help="also render a reference with half the step and report its PSNR to the reference",
     )
-    add_cluster_arguments(p, "settings (a task each, timed on its worker)")
+    outputs = p.add_argument_group("outputs (each checked before any work starts)")
+    outputs.add_argument(
+        "--out-dir",
+        type=output_folder,
+        required=True,
+        help="folder for sweep.csv, sweep.json (what --json writes), sweep.png and sweep-views.png "
+        "(made when they are written)",
+    )
+    add_json_argument(outputs, "the figures (as sweep.json)")
+    add_define_argument(p)
+    add_cluster_arguments(p, "settings and timing passes (a task each)")
     add_verbose_argument(p)
     p.set_defaults(func=run)

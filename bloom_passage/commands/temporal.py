@@ -20,6 +20,7 @@ same sub-pixel positions, past the error of the flight's adaptive march over tho
 
 from __future__ import annotations
 
+import argparse
 import math
 from pathlib import Path
 
@@ -28,18 +29,20 @@ from ..cliutil import (
     add_cluster_arguments,
     add_define_argument,
     add_film_arguments,
+    add_json_argument,
     add_state_arguments,
     add_verbose_argument,
     backend_from_args,
     defines_from_args,
     film_from_args,
-    json_path,
     nonnegative_int,
     png_path,
     positive_float,
     positive_int,
     state_from_args,
+    state_inputs,
     warmup_from_args,
+    write_result,
 )
 from ..diagnostics.common import ARTICLE_SPEED, upscale
 from ..diagnostics.metrics import check_frames
@@ -56,7 +59,6 @@ from ..diagnostics.temporal import (
 )
 from ..images import save_png
 from ..pipeline import STILL_FRAMES
-from .common import wrote_json
 
 
 def _fmt(value, spec: str, empty: str = "-") -> str:
@@ -96,7 +98,7 @@ def run(args) -> int:
         raise ValueError("--ray renders temporal's film; --still has no film (its reference renders here)")
     if args.still:
         backend_from_args(args)  # refuses --workers without --ray (--still renders here)
-        still = run_still(state, args.still_frames, defines, cache=not args.no_cache and cache_usable())
+        still = run_still(state, args.still_frames, defines, cache=args.cache and cache_usable())
         print(
             f"temporal --still: {state.width}x{state.height}, z {state.z:g}, seed {state.seed}: accumulated "
             f"PSNR to the converged reference after 1, 8, 16, {len(still.psnr)} frames: "
@@ -105,7 +107,8 @@ def run(args) -> int:
             f"jitter, no history: {still.march_ceiling_psnr:.2f} dB); held camera, wind blowing: popPct "
             f"{still.pop_pct:.3f}% (article {ARTICLE_STILL_POP_PCT}%)"
         )
-        wrote_json(args.json, still)
+        inputs = {**state_inputs(state), "still": True, "still_frames": args.still_frames, "defines": defines}
+        write_result(args, {**inputs, "cache": args.cache}, still)
         return 0
     film = film_from_args(args, state)
     check_frames(args.frames)
@@ -120,12 +123,24 @@ def run(args) -> int:
             supersample=film.supersample,
             shutter_angle=film.shutter_angle,
             defines=defines,
-            cache=not args.no_cache and cache_usable(),
-            convergence=not args.no_film_check,
+            cache=args.cache and cache_usable(),
+            convergence=args.film_check,
             runner=runner,
         )
     print_table(result)
-    wrote_json(args.json, result)
+    inputs = {
+        **state_inputs(state),
+        "frames": args.frames,
+        "fps": args.fps,
+        "warmup": warmup_from_args(args),
+        "instants": film.instants,
+        "supersample": film.supersample,
+        "shutter_angle": film.shutter_angle,
+        "defines": defines,
+        "cache": args.cache,
+        "film_check": args.film_check,
+    }
+    write_result(args, inputs, result)
     if args.chart:
         path = chart(
             Path(args.chart),
@@ -134,8 +149,8 @@ def run(args) -> int:
             f"{result.width}x{result.height}, speed {state.speed:g}, dt 1/{args.fps:g}, z {state.z:g}",
         )
         print(f"wrote {path}")
-    if args.heatmap:
-        path = save_png(upscale(strip(result), 960), args.heatmap)
+    if args.strip:
+        path = save_png(upscale(strip(result), 960), args.strip)
         print(f"wrote {path} (top: film, raw, default at frame {result.frames // 2}; bottom: their excess pops)")
     return 0
 
@@ -172,20 +187,26 @@ def register(sub) -> None:
         default=STILL_FRAMES,
         help=f"with --still: frames accumulated (default {STILL_FRAMES})",
     )
-    p.add_argument("--no-cache", action="store_true", help="render the film again instead of reading the cache")
     p.add_argument(
-        "--no-film-check",
-        action="store_true",
-        help="skip the film's convergence figure (its middle frame at twice the instants and twice "
-        "the samples per axis)",
+        "--cache",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="read the film from the cache, and store it there (default); --no-cache renders it again",
+    )
+    p.add_argument(
+        "--film-check",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="the film's convergence figure: its middle frame at twice the instants and twice the "
+        "samples per axis (default); --no-film-check skips it",
     )
     outputs = p.add_argument_group("outputs (each checked before any work starts)")
-    outputs.add_argument("--json", type=json_path, help="write the figures to this JSON file")
+    add_json_argument(outputs)
     outputs.add_argument(
         "--chart", type=png_path, help="write a PNG: PSNR to the film against excess pops, a point per method"
     )
     outputs.add_argument(
-        "--heatmap", type=png_path, help="write a PNG strip: film, raw and default, with their excess pops"
+        "--strip", type=png_path, help="write a PNG strip: film, raw and default, with their excess pops"
     )
     add_define_argument(p)
     add_cluster_arguments(p, "film (a task per frame; the pipelines' sequences render here, timed)")

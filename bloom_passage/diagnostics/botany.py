@@ -63,6 +63,20 @@ class Row:
         return self.verdict == MATCH
 
 
+@dataclass
+class BotanyTable:
+    """The table as measured: its rows, in the article's order, and how many Match."""
+
+    rows: list[Row]
+
+    @property
+    def matched(self) -> int:
+        return sum(r.matches for r in self.rows)
+
+    def to_json(self) -> dict:
+        return {"matched": self.matched, "rows": self.rows}
+
+
 def floret_families(probe, ring: float = FLORET_RING) -> dict:
     """The disc pattern's strongest spiral frequency winding each way along a ring.
 
@@ -230,7 +244,8 @@ def step_row(seed: int, z: float, samples: int, defines: dict) -> Row:
         "|f(x)| ≤ d(x, f⁻¹(0)) (Hart 1996)",
         ours,
         verdict,
-        f"bloom-passage steps at factor {factor:g}, seed {seed}, z {z:g}; README has 3×10⁶ samples",
+        f"bloom-passage steps at factor {factor:g}, seed {seed}, z {z:g}; "
+        "docs/march.md#a-provable-step-bound has 3×10⁶ samples",
         {
             "violations": report.violations,
             "samples": report.samples,

@@ -20,8 +20,13 @@ ARTICLE_SPEED = DEFAULT_SPEED
 
 
 def _jsonable(value):
+    """`value` as JSON holds it: a typed result by its to_json() or its fields (each field in
+    turn, so a result inside another is written its own way), arrays as lists, NaN and the
+    infinities as null."""
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return _jsonable(value.to_json() if hasattr(value, "to_json") else dataclasses.asdict(value))
+        if hasattr(value, "to_json"):
+            return _jsonable(value.to_json())
+        return {f.name: _jsonable(getattr(value, f.name)) for f in dataclasses.fields(value)}
     if isinstance(value, dict):
         return {str(k): _jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):

@@ -34,15 +34,25 @@ class FlickerRun:
 
 @dataclass
 class DtRow:
+    """A row of the dt table: the clock, its frame count and the figures."""
+
     fps: float
     frames: int
     result: FlickerResult
 
+    def to_json(self) -> dict:
+        return {"fps": self.fps, "dt": 1.0 / self.fps, **self.result.to_json()}
+
 
 @dataclass
 class SpeedRow:
+    """A row of the speed table: the speed and the figures."""
+
     speed: float
     result: FlickerResult
+
+    def to_json(self) -> dict:
+        return {"speed": self.speed, **self.result.to_json()}
 
 
 def measure(
@@ -68,27 +78,6 @@ def measure(
         if keep_frame and index == frames // 2:
             middle = lum
     return FlickerRun(acc.result(), middle)
-
-
-def figures_json(result: FlickerResult, state, frames: int, fps: float, threshold: float, defines) -> dict:
-    """One sequence's figures and what they were measured on, as the JSON output writes them."""
-    return {
-        "pop_pct": result.pop_pct,
-        "d1": result.d1,
-        "d2": result.d2,
-        "ratio": result.ratio,
-        "frames": frames,
-        "width": state.width,
-        "height": state.height,
-        "speed": state.speed,
-        "dt": 1.0 / fps,
-        "fps": fps,
-        "z": state.z,
-        "time": state.time,
-        "seed": state.seed,
-        "threshold": threshold,
-        "defines": dict(defines),
-    }
 
 
 def dt_frames(frames_at_60: int, fps: float) -> int:

@@ -58,6 +58,10 @@ class FlickerResult:
         """d2 / d1: about 2 for a hard edge jumping whole pixels, below 1 for smooth motion."""
         return self.d2 / self.d1 if self.d1 > 0 else float("nan")
 
+    def to_json(self) -> dict:
+        """The figures (the per-pixel share is the heatmap's, not the JSON's)."""
+        return {"pop_pct": self.pop_pct, "d1": self.d1, "d2": self.d2, "ratio": self.ratio, "frames": self.frames}
+
 
 class FlickerAccumulator:
     """Streams luminance frames (H, W) in time order and keeps only the last two."""

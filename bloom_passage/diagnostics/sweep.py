@@ -39,7 +39,7 @@ def fixed_march(length: float) -> dict:
 
 # Converged reference: a uniform 5 mm march (half the petal sheet's FWHM). Not the adaptive
 # rule made finer: its pixel-cone floor keeps steps a pixel wide at any factor, so it
-# converges to itself, not to the integral (see README).
+# converges to itself, not to the integral.
 REFERENCE_STEP = 0.005
 # Half that step, only to show the reference has converged (its PSNR to the reference).
 REFERENCE_CHECK_STEP = 0.0025
@@ -211,28 +211,26 @@ def timing_pass(task: TimingPass) -> list[list[float]]:
     return times
 
 
-def _reference_figures(views: ViewFigures, step: float) -> dict:
-    return {"defines": fixed_march(step), "evaluations": views.evaluations}
-
-
-def run_sweep(states, rows: list[Setting], repeats: int = 5, check_reference: bool = False, runner=None) -> SweepResult:
+def run_sweep(
+    states, rows: list[Setting], repeats: int = 5, check_reference: bool = False, runner=None, defines=None
+) -> SweepResult:
     """Every setting over the views against the reference, each a task on `runner` (a
     parallel backend; None: this process), then `repeats` timing passes (TimingPass) on it;
-    a setting's ms is the median of its passes, averaged over the views."""
+    a setting's ms is the median of its passes, averaged over the views. `defines` apply to
+    every setting and to the reference (a setting's own values, and the reference's march,
+    win)."""
     runner = runner or parallel.InProcess()
-    states = tuple(states)
+    states, base = tuple(states), dict(defines or {})
+    rows = [Setting(s.label, s.family, {**base, **s.defines}) for s in rows]
+    marches = {step: {**base, **fixed_march(step)} for step in (REFERENCE_STEP, REFERENCE_CHECK_STEP)}
     references = [
-        ViewsTask(
-            f"reference (uniform {REFERENCE_STEP * 1000:g} mm march)",
-            _items(fixed_march(REFERENCE_STEP)),
-            states,
-        )
+        ViewsTask(f"reference (uniform {REFERENCE_STEP * 1000:g} mm march)", _items(marches[REFERENCE_STEP]), states)
     ]
     if check_reference:
         references.append(
             ViewsTask(
                 f"reference check (uniform {REFERENCE_CHECK_STEP * 1000:g} mm march)",
-                _items(fixed_march(REFERENCE_CHECK_STEP)),
+                _items(marches[REFERENCE_CHECK_STEP]),
                 states,
             )
         )
@@ -240,12 +238,19 @@ def run_sweep(states, rows: list[Setting], repeats: int = 5, check_reference: bo
     figures = iter(runner.map(views_task, tasks, desc="sweep", unit="setting", stages=True))
     reference = next(figures)
     result = SweepResult(
-        reference=_reference_figures(reference, REFERENCE_STEP), rows=[], images={"reference": reference.images}
+        reference={"defines": marches[REFERENCE_STEP], "evaluations": reference.evaluations},
+        rows=[],
+        images={"reference": reference.images},
     )
     if check_reference:
         check = next(figures)
         psnr, ssim = image_error(reference.images, check.images)
-        result.reference_check = {**_reference_figures(check, REFERENCE_CHECK_STEP), "psnr": psnr, "ssim": ssim}
+        result.reference_check = {
+            "defines": marches[REFERENCE_CHECK_STEP],
+            "evaluations": check.evaluations,
+            "psnr": psnr,
+            "ssim": ssim,
+        }
     for setting, views in zip(rows, figures):
         if setting.family == "default":
             result.images["default"] = views.images
