@@ -29,7 +29,7 @@ from urllib.parse import parse_qsl
 
 from .manifest import constants, stage_defines
 from .sequence import PIPELINES
-from .state import GAZE_LIMIT, MAX_SIZE, SEED_LIMIT, SPEED_LIMIT, TIME_LIMIT, Z_LIMIT
+from .state import GAZE_LIMIT, MAX_SIZE, SEED_LIMIT, SPEED_LIMIT, TIME_LIMIT, Z_LIMIT, FieldError
 
 NUMBER = re.compile(r"[+-]?[0-9]+(?:\.[0-9]+)?(?:[eE][+-]?[0-9]+)?")  # ASCII [0-9], not \d
 INTEGER = re.compile(r"[+-]?[0-9]+")
@@ -153,11 +153,12 @@ def parse_query(query: str) -> Query:
     return Query(values, texts, problems)
 
 
-def checked_query(query: str, option: str = "--state") -> Query:
-    """The query, or ValueError with one line naming the option, the field and its rule
-    (`--state field z: must be in -4096..4096 (a number), got '1_0'`)."""
+def checked_query(query: str) -> Query:
+    """The query, or FieldError (field `state`, the frame state's query) with one line naming
+    its field and the field's rule (`state field z: must be in -4096..4096 (a number), got
+    '1_0'`; the CLI says --state)."""
     parsed = parse_query(query)
     if parsed.problems:
         message = parsed.problems[0][1]
-        raise ValueError(f"{option} {message}" if message.startswith("field") else f"{option}: {message}")
+        raise FieldError("state", message if message.startswith("field") else f": {message}")
     return parsed

@@ -45,10 +45,10 @@ SPEED_LIMIT = _SHARED["SPEED_LIMIT"]  # 0 <= speed <= SPEED_LIMIT, m/s
 class FieldError(ValueError):
     """A value the core refuses, worded in the name of the field that holds it (`z`, `speed`,
     `frames`, `instants`, ...: a FrameState's, a sequence's or a film's): str() is
-    "FIELD REASON". The CLI names the option instead (cliutil.option_error)."""
+    "FIELD REASON" (or "FIELD: ..."). The CLI names the option instead (cliutil.option_error)."""
 
     def __init__(self, field: str, reason: str):
-        super().__init__(f"{field} {reason}")
+        super().__init__(f"{field}{'' if reason.startswith(':') else ' '}{reason}")
         self.field, self.reason = field, reason
 
 

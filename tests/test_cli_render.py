@@ -228,11 +228,9 @@ def test_temporal_frames_are_the_pipelines_and_a_single_frame_is_warmed(tmp_path
         # one line naming the option and its range; a flight out of the z range names the
         # field that took it there, z or speed, whatever the warm-up
         (["--warmup", "100000000"], "--speed 0.82: the warm-up flight before it (100000000 frames at 60 fps)"),
-        (["--z", "-4096"], "--z -4096: the warm-up flight before it (16 frames at 60 fps) at speed 0.82 m/s"),
-        (["--z", "-4096"], "must be in -4095.78..4096 m for this flight"),
+        (["--z", "-4096"], "--z -4096: the warm-up flight before it (16 frames at 60 fps) at speed 0.82 m/s (0.218667"),
         (["--speed", "33"], "argument --speed: must be in 0..32 m/s"),
         (["--state", "speed=1e30"], "--state field speed: must be in 0..32 (a number), got '1e30'"),
-        (["--state", "seed=-1"], "--state field seed: must be in 0..2147483647 (an integer)"),
         (["--film", "--supersample", "5000"], "argument --supersample: must be in 1..4"),
         (
             ["--film", "--supersample", "4", "--width", "4096", "--height", "8"],

@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from bloom_passage.state import GAZE_LIMIT, TIME_LIMIT, Z_LIMIT, FieldError, FrameState
+from bloom_passage.state import GAZE_LIMIT, SPEED_LIMIT, TIME_LIMIT, Z_LIMIT, FieldError, FrameState
 
 
 @pytest.mark.parametrize(
@@ -23,7 +23,11 @@ from bloom_passage.state import GAZE_LIMIT, TIME_LIMIT, Z_LIMIT, FieldError, Fra
         ({"gaze": (1e40, 0.0)}, "gaze must be at most"),
         ({"z": math.inf}, "finite"),
         ({"gaze": (math.nan, 0.0)}, "finite"),
-        # types (item 11)
+        # the camera's look-ahead bounds the speed (before, speed=1e30 flew the page off the z range)
+        ({"speed": math.nextafter(SPEED_LIMIT, math.inf)}, "speed must be in 0..32 m/s"),
+        ({"speed": 1e30}, "speed must be in 0..32 m/s"),
+        ({"speed": -0.5}, "speed must be in"),
+        # types
         ({"seed": 1.7}, "seed must be an integer"),
         ({"seed": True}, "seed must be an integer"),
         ({"width": 64.0}, "width must be an integer"),
@@ -39,18 +43,22 @@ from bloom_passage.state import GAZE_LIMIT, TIME_LIMIT, Z_LIMIT, FieldError, Fra
     ],
 )
 def test_bad_states_are_refused_with_one_line(fields, needle):
-    with pytest.raises(ValueError) as error:
+    with pytest.raises(FieldError) as error:
         FrameState(**fields).validate()
     message = str(error.value)
     assert needle in message and "\n" not in message
+    assert message.startswith(error.value.field)  # worded in the field's name (the CLI says the option)
 
 
 def test_the_ranges_edges_are_accepted():
     import numpy as np
 
-    FrameState(z=Z_LIMIT, time=TIME_LIMIT, gaze=(GAZE_LIMIT, 0.0)).validate()
-    FrameState(z=-Z_LIMIT, time=0.0, gaze=(0.0, -GAZE_LIMIT)).validate()
-    FrameState(seed=np.int64(7), width=np.int32(16), z=np.float32(6.5)).validate()  # NumPy numbers
+    for state in (
+        FrameState(z=Z_LIMIT, time=TIME_LIMIT, gaze=(GAZE_LIMIT, 0.0), speed=SPEED_LIMIT),
+        FrameState(z=-Z_LIMIT, time=0.0, gaze=(0.0, -GAZE_LIMIT), speed=0.0),
+        FrameState(seed=np.int64(7), width=np.int32(16), z=np.float32(6.5)),  # NumPy numbers
+    ):
+        assert state.validate() is state
 
 
 @pytest.mark.parametrize(
@@ -67,6 +75,23 @@ def test_the_ranges_edges_are_accepted():
 def test_a_sequence_is_checked_to_its_last_frame(frames, fps, fields, needle):
     with pytest.raises(ValueError, match=needle):
         FrameState(**fields).validate_sequence(frames, fps)
+
+
+@pytest.mark.parametrize(
+    "fields,warmup,fps,field,needle",
+    [
+        # a z in range holds the warm-up at this speed: z took it there
+        ({"z": -Z_LIMIT}, 16, 60.0, "z", "z -4096: the warm-up flight before it (16 frames at 60 fps)"),
+        ({"z": -4090.0, "speed": SPEED_LIMIT}, 16, 60.0, "z", "must be in -4087.47..4096 m for this flight"),
+        # none does: the speed took it there (never the warm-up's own count)
+        ({"z": 6.0}, 100_000_000, 60.0, "speed", "speed 0.82: the warm-up flight before it (100000000 frames"),
+    ],
+)
+def test_a_warm_up_out_of_range_names_the_field_that_took_it_there(fields, warmup, fps, field, needle):
+    with pytest.raises(FieldError) as error:
+        FrameState(**fields).validate_sequence(1, fps, warmup=warmup)
+    assert error.value.field == field and needle in str(error.value), str(error.value)
+    assert "warmup" not in error.value.field and "--" not in str(error.value)
 
 
 def test_a_sequence_in_range_passes():

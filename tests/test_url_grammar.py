@@ -10,8 +10,9 @@ from pathlib import Path
 
 import pytest
 
-from bloom_passage.cliutil import pipeline_from_args, state_from_args
+from bloom_passage.cliutil import option_error, pipeline_from_args, state_from_args
 from bloom_passage.query import FIELDS, parse_query
+from bloom_passage.state import FieldError
 
 TABLE = json.loads((Path(__file__).resolve().parent / "data" / "url-grammar.json").read_text())
 # --state's FrameState fields and PipelineChoice attributes, per query key.
@@ -90,7 +91,8 @@ def test_the_cli_refuses_what_the_grammar_refuses(case):
     with pytest.raises(ValueError) as info:
         state_from_args(args)
         pipeline_from_args(args)
-    message = str(info.value)
+    # the grammar's refusals are the core's, in the field's name; the CLI says the option
+    message = option_error(info.value) if isinstance(info.value, FieldError) else str(info.value)
     assert message.startswith("--state") and "\n" not in message, message
     assert any(
         f"--state field {key}: must be " in message

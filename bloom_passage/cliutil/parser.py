@@ -42,4 +42,4 @@ def option_of(field: str) -> str:
 def option_error(exc) -> str:
     """A core FieldError (state.FieldError: "FIELD REASON") as the command line says it,
     naming the option that takes the field instead ("--FIELD REASON")."""
-    return f"{option_of(exc.field)} {exc.reason}"
+    return f"{option_of(exc.field)}{'' if exc.reason.startswith(':') else ' '}{exc.reason}"

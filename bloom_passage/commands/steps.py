@@ -135,7 +135,7 @@ def register(sub) -> None:
     add_place_arguments(
         p,
         several=True,
-        seed_note=", which also seeds the sampling (several: a run for each seed and z, the counts summed)",
+        seed_note=", which also seeds the sampling (a run for each seed and z, the counts summed)",
         z_note=", which sets every flower's bloom; the points span z-1..z+11",
     )
     p.add_argument(

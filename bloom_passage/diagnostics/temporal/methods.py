@@ -19,7 +19,7 @@ from ...pipeline import Pipeline
 from ...progress import progress
 from ...renderer import Renderer
 from ...settings import article_march, value
-from ..metrics import compare_with_film, flicker_metrics, luminance
+from ..metrics import compare_with_film, flicker_metrics, luminance, luminance_psnr
 
 SLOW_SPEED = 0.35  # the article's "slower camera" fallback
 DEFAULT_WARMUP = sequence.WARMUP_FRAMES  # frames of flight before the measured ones
@@ -331,8 +331,6 @@ def film_convergence(
     """Luminance PSNR (dB) between frame `frame` of the film (given, or rendered) and the
     same frame with twice the instants and twice the samples per axis: how far the film is
     from its own limit."""
-    from skimage.metrics import peak_signal_noise_ratio
-
     defines = {**dict(defines or {}), "BP_PREFILTER": 0}
     if film is None:
         film = film_stack(
@@ -357,5 +355,4 @@ def film_convergence(
     doubled = cached(
         "film", f"{key}-doubled", render_doubled, shape=(state.height, state.width, 3), dtype=np.uint8, enabled=cache
     )
-    lum = luminance_stack(np.stack([film, doubled]))
-    return float(peak_signal_noise_ratio(lum[1], lum[0], data_range=255))
+    return luminance_psnr(film, doubled)
