@@ -225,7 +225,7 @@ def test_steps_over_seeds_on_ray_has_the_serial_figures(cluster, tmp_path):
     assert cli.main([*common, "--json", str(tmp_path / "serial.json")]) == 0
     assert cli.main([*common, "--json", str(tmp_path / "ray.json"), "--ray", "auto", "--workers", "2"]) == 0
     serial, got = _json(tmp_path / "serial.json"), _json(tmp_path / "ray.json")
-    assert len(got["runs"]) == 2 and got == serial
+    assert len(got["results"]["runs"]) == 2 and got == serial
 
 
 @pytest.mark.slow  # 3.0 s (--durations, 2 cores, load 2-5; docs/testing.md)
