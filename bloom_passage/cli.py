@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import argparse
-import importlib.metadata
 import signal
 import sys
 import threading
 import traceback
 from pathlib import Path
 
-from . import parallel, sequence, server, video
+from . import parallel, sequence, server, version
 from .assembly import ShaderCompileError
 from .cliutil import (
     OneLineParser,
@@ -21,6 +20,7 @@ from .cliutil import (
     add_verbose_argument,
     backend_from_args,
     film_from_args,
+    option_error,
     output_folder,
     pipeline_from_args,
     png_path,
@@ -31,12 +31,12 @@ from .cliutil import (
     warmup_from_args,
 )
 from .cliutil.outputs import STDOUT_OPTION
-from .commands import botany, budget, check, flicker, steps, sweep, temporal
+from .commands import botany, budget, check, flicker, steps, sweep, temporal, video
 from .gl import GLUnavailable
 from .images import data_on_stdout, save_png
-from .progress import progress
 from .renderer import Renderer
 from .resources import ShaderFolderError
+from .state import FieldError
 
 # Subcommands that live in their own modules; each has register(subparsers) and sets `func`.
 MODULE_COMMANDS = (server, video, flicker, temporal, steps, budget, sweep, botany, check)
@@ -67,18 +67,10 @@ def run_render(args) -> int:
     what = "film" if args.film else choice.pipeline
     with backend_from_args(args) as runner:
         # Each source checks its whole sequence (warm-up included) before its first render.
-        if args.ray is not None:  # the tasks show their own progress, over finished tasks
-            if args.film:
-                images = parallel.film_frames(
-                    runner, state, count or 1, fps, film_from_args(args, state), desc="render"
-                )
-            else:
-                images = parallel.frames(
-                    runner, state, count, fps, pipeline=choice.pipeline, defines=choice.defines, desc="render"
-                )
-            return _write_frames(args, state, images, count, fps, what)
         if args.film:
-            images = sequence.film_frames(state, count or 1, fps, film_from_args(args, state))
+            images = parallel.film_frames(
+                state, count or 1, fps, film_from_args(args, state), runner=runner, desc="render"
+            )
         elif count is None and choice.pipeline == "raw":
             images = iter([Renderer(defines=choice.defines, progress=True).render(state.validate())])
         elif count is None:
@@ -96,9 +88,9 @@ def run_render(args) -> int:
                 ]
             )
         else:
-            images = sequence.frames(state, count, fps, pipeline=choice.pipeline, defines=choice.defines)
-        if count:
-            images = progress(images, count, "render", unit="frame")
+            images = parallel.frames(
+                state, count, fps, pipeline=choice.pipeline, defines=choice.defines, runner=runner, desc="render"
+            )
         return _write_frames(args, state, images, count, fps, what)
 
 
@@ -108,21 +100,21 @@ def _write_frames(args, state, images, count, fps: float, what: str) -> int:
         # one frame: a --state with the page's frames=N shows the last of its N frames
         *_, image = images
         path = save_png(image, args.out)
-        print(f"wrote {path} ({state.width}x{state.height}, z={state.z:g}, seed={state.seed}, {what})")
+        print(f"wrote {path} ({state.width}x{state.height}, z {state.z:g}, seed {state.seed}, {what})")
         return 0
     out_dir = Path(args.out_dir)
     for index, image in enumerate(images):
         save_png(image, out_dir / f"frame_{index:04d}.png")
     print(
         f"wrote {count} frames to {out_dir} ({state.width}x{state.height}, "
-        f"dt=1/{fps:g} s, speed={state.speed:g} m/s, {what})"
+        f"dt 1/{fps:g} s, speed {state.speed:g} m/s, {what})"
     )
     return 0
 
 
 def build_parser() -> OneLineParser:
     parser = OneLineParser(prog="bloom-passage", description=__doc__)
-    parser.add_argument("--version", action="version", version=f"%(prog)s {package_version()}")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     sub.required = True
 
@@ -156,14 +148,6 @@ def build_parser() -> OneLineParser:
     return parser
 
 
-def package_version() -> str:
-    """The installed distribution's version (pyproject.toml's, through the package metadata)."""
-    try:
-        return importlib.metadata.version("bloom-passage")
-    except importlib.metadata.PackageNotFoundError:
-        return "unknown (not installed)"
-
-
 def _restore_ctrl_c() -> None:
     """Ctrl-C raises KeyboardInterrupt even when the parent started us with SIGINT ignored
     (a job started with `&` from a non-interactive shell inherits that), so every command
@@ -193,6 +177,9 @@ def main(argv: list[str] | None = None) -> int:
     except Exception as exc:  # noqa: BLE001 - every error is one line; --verbose adds the traceback
         if verbose:
             traceback.print_exc()
+        if isinstance(exc, FieldError):  # the core names the field; the option takes it here
+            sys.stderr.write(f"{name}: error: {option_error(exc)}\n")
+            return 2
         if isinstance(exc, ValueError):
             sys.stderr.write(f"{name}: error: {exc}\n")
             return 2

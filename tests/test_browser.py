@@ -8,25 +8,21 @@ instead of waiting on wall time.
 
 from __future__ import annotations
 
-import io
 import json
 import shutil
-import threading
 import time
 from pathlib import Path
 
 import numpy as np
 import pytest
+from chromium import CHROMIUM, FRAME_TIMEOUT_MS, SMALL, PageUnderTest
+from chromium import close_server as _close
+from chromium import serve as _serve
 from PIL import Image
 
-from bloom_passage.chromium import CHROMIUM, launch
+from bloom_passage.diagnostics.metrics import LUMA_WEIGHTS, luminance
 from bloom_passage.query import FIELDS, parse_query
 from bloom_passage.resources import shader_dir, web_dir
-from bloom_passage.server import make_server
-
-VIEW = {"width": 160, "height": 90}
-SMALL = "w=64&h=36"  # fixed framebuffer for the interaction tests
-FRAME_TIMEOUT_MS = 90_000  # first frame measured at 2-5 s; a loaded CI box is slower
 
 pytestmark = [
     pytest.mark.browser,
@@ -34,107 +30,6 @@ pytestmark = [
         not Path(CHROMIUM).exists(), reason=f"{CHROMIUM} not installed (Debian: apt-get install chromium; .ci/run does)"
     ),
 ]
-
-
-def _serve(shaders: Path | None = None, live_reload: bool = False, web: Path | None = None):
-    server = make_server(
-        "127.0.0.1", 0, web_root=web or web_dir(), shader_root=shaders or shader_dir(), live_reload=live_reload
-    )
-    threading.Thread(target=server.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True).start()
-    return server
-
-
-def _close(server):
-    server.shutdown()
-    server.server_close()
-
-
-@pytest.fixture(scope="module")
-def server():
-    server = _serve()
-    yield server
-    _close(server)
-
-
-@pytest.fixture(scope="module")
-def browser():
-    sync_api = pytest.importorskip("playwright.sync_api")
-    with sync_api.sync_playwright() as playwright:
-        browser = launch(playwright)
-        yield browser
-        browser.close()
-
-
-class PageUnderTest:
-    """A page plus everything it said on the console."""
-
-    def __init__(
-        self, browser, url: str, viewport=VIEW, init_script: str | None = None, touch=False, device_scale_factor=1
-    ):
-        self.context = browser.new_context(viewport=viewport, device_scale_factor=device_scale_factor, has_touch=touch)
-        if init_script:
-            self.context.add_init_script(init_script)
-        self.page = self.context.new_page()
-        self.errors: list[str] = []
-        self.page.on(
-            "console", lambda m: self.errors.append(f"console.{m.type}: {m.text}") if m.type == "error" else None
-        )
-        self.page.on("pageerror", lambda e: self.errors.append(f"pageerror: {e}"))
-        self.page.goto(url)
-
-    def state(self) -> dict:
-        return self.page.evaluate("bloomPassage.state()")
-
-    def info(self) -> dict:
-        return self.page.evaluate(
-            "({status: bloomPassage.status, frames: bloomPassage.frames,"
-            " compiles: bloomPassage.compiles, error: bloomPassage.shaderError,"
-            " framebuffer: bloomPassage.framebuffer, renderer: bloomPassage.renderer})"
-        )
-
-    def wait_frames(self, count: int, timeout=FRAME_TIMEOUT_MS) -> None:
-        """Wait until `count` frames were drawn; fail at once if the page cannot draw."""
-        self.page.wait_for_function(
-            f"() => window.bloomPassage && (bloomPassage.frames >= {count}"
-            " || ['failed', 'no-webgl2'].includes(bloomPassage.status))",
-            timeout=timeout,
-        )
-        info = self.info()
-        assert info["frames"] >= count, (
-            f"the page stopped with status {info['status']!r} after {info['frames']} frames:\n{info['error']}"
-        )
-
-    def wait(self, expression: str, timeout=FRAME_TIMEOUT_MS) -> None:
-        self.page.wait_for_function(f"() => {expression}", timeout=timeout)
-
-    def screenshot(self, hide_stats: bool = True) -> np.ndarray:
-        if hide_stats:
-            self.page.evaluate("document.getElementById('stats').style.visibility = 'hidden'")
-        png = self.page.screenshot(timeout=FRAME_TIMEOUT_MS)  # it waits for a frame: as slow as one
-        if hide_stats:
-            self.page.evaluate("document.getElementById('stats').style.visibility = ''")
-        return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"))
-
-    def close(self) -> None:
-        self.context.close()
-
-
-@pytest.fixture
-def open_page(browser):
-    pages = []
-
-    def open_(url, **kwargs):
-        page = PageUnderTest(browser, url, **kwargs)
-        pages.append(page)
-        return page
-
-    yield open_
-    for page in pages:
-        page.close()
-
-
-def luminance(image: np.ndarray) -> np.ndarray:
-    return image.astype(np.float64) @ np.array([0.2126, 0.7152, 0.0722])
 
 
 def assert_cavern_drawn(image: np.ndarray, where: Path | None = None) -> None:
@@ -458,7 +353,7 @@ def test_temporal_sequence_matches_the_cli(server, open_page, artifact_dir):
     through the temporal pipeline. Measured SSIM 0.9967 (SwiftShader against llvmpipe, 96x54)."""
     from skimage.metrics import structural_similarity
 
-    from bloom_passage import sequence
+    from bloom_passage import parallel
     from bloom_passage.state import FrameState
 
     page = open_page(
@@ -469,7 +364,7 @@ def test_temporal_sequence_matches_the_cli(server, open_page, artifact_dir):
     assert "temporal: TAA + motion blur + prefilter" in page.page.text_content("#stats")
     shot = page.screenshot()
     state = FrameState(width=96, height=54, z=6.0, seed=1, speed=0.82)
-    cli = list(sequence.frames(state, 6, 60.0, pipeline="temporal"))[-1]
+    cli = list(parallel.frames(state, 6, 60.0, pipeline="temporal"))[-1]
     ssim = structural_similarity(shot, cli, channel_axis=2, data_range=255)
     Image.fromarray(shot).save(artifact_dir / "page.png")
     Image.fromarray(cli).save(artifact_dir / "cli.png")
@@ -532,7 +427,11 @@ def test_without_float_targets_the_page_falls_back_and_says_so(server, open_page
 
 # Reads back every frame the page puts on the canvas (right after its blit, before the
 # compositor takes it) with the pipeline that drew it and the overlay's text at that moment.
-CANVAS_PROBE = """
+CANVAS_PROBE = (
+    "const [RED, GREEN, BLUE] = [{}, {}, {}];  // the diagnostics' luma weights (metrics.LUMA_WEIGHTS)".format(
+        *LUMA_WEIGHTS
+    )
+    + """
   window.__drawn = [];
   const blit = WebGL2RenderingContext.prototype.blitFramebuffer;
   WebGL2RenderingContext.prototype.blitFramebuffer = function (...args) {
@@ -543,7 +442,7 @@ CANVAS_PROBE = """
     this.readPixels(0, 0, w, h, this.RGBA, this.UNSIGNED_BYTE, pixels);
     let sum = 0, sq = 0;
     for (let i = 0; i < pixels.length; i += 4) {
-      const y = 0.2126 * pixels[i] + 0.7152 * pixels[i + 1] + 0.0722 * pixels[i + 2];
+      const y = RED * pixels[i] + GREEN * pixels[i + 1] + BLUE * pixels[i + 2];
       sum += y; sq += y * y;
     }
     const n = w * h, mean = sum / n;
@@ -552,6 +451,7 @@ CANVAS_PROBE = """
                           stats: document.getElementById('stats').textContent });
   };
 """
+)
 
 
 def test_raw_is_drawn_while_temporal_compiles_then_temporal_without_a_black_frame(server, open_page):

@@ -6,15 +6,14 @@ import os
 import pty
 import re
 import shutil
-import signal
 import struct
 import subprocess
 import sys
 import termios
-import time
 
 import numpy as np
 import pytest
+from interrupt import Child
 from PIL import Image
 
 from bloom_passage import cli
@@ -129,7 +128,7 @@ def test_temporal_frames_are_the_pipelines_and_a_single_frame_is_warmed(tmp_path
     """render --frames with the temporal pipeline (the default) is frame k of the pipeline
     started at the state; a single temporal frame is the last of --warmup frames of flight
     before it on the same clock, and the page's frames=N field shows frame N-1."""
-    from bloom_passage import sequence
+    from bloom_passage import parallel
     from bloom_passage.state import FrameState
 
     state = FrameState(width=32, height=18, z=6.0, speed=0.82)
@@ -140,7 +139,7 @@ def test_temporal_frames_are_the_pipelines_and_a_single_frame_is_warmed(tmp_path
         )
         == 0
     )
-    api = list(sequence.frames(state, 4, 60.0, pipeline="temporal"))
+    api = list(parallel.frames(state, 4, 60.0, pipeline="temporal"))
     for k in range(4):
         assert np.array_equal(np.array(Image.open(out_dir / f"frame_{k:04d}.png")), api[k])
     warmed = tmp_path / "warmed.png"
@@ -188,7 +187,7 @@ def test_temporal_frames_are_the_pipelines_and_a_single_frame_is_warmed(tmp_path
         (["--frames", "2"], "--out-dir"),
         (["--out-dir", "d"], "--frames"),
         (["--fps", "0", "--frames", "2", "--out-dir", "d"], "--fps"),
-        # item 1: finite in float64, beyond what float32 renders (state.py; tools/float32_ranges.py)
+        # finite in float64, beyond what float32 renders (state.py; tools/float32_ranges.py)
         (["--z", "1e9"], "argument --z: must be in -4096..4096 m"),
         (["--z", "1e39"], "argument --z: must be in -4096..4096 m"),
         (["--z", "1e7"], "argument --z: must be in"),
@@ -199,15 +198,16 @@ def test_temporal_frames_are_the_pipelines_and_a_single_frame_is_warmed(tmp_path
         (["--state", "z=5000"], "--state field z: must be in -4096..4096"),
         (["--state", "t=1e39"], "--state field t: must be in 0..8192"),
         (["--frames", "5000", "--speed", "1", "--fps", "1", "--out-dir", "d"], "ends at z 5005 m"),
-        # item 2: frame 1 would be at time inf; refused before frame 0
-        (["--fps", "5e-324", "--frames", "3", "--out-dir", "d"], "--fps"),
-        # item 5: negative numbers and the words inf and nan reach the value check
+        # frame 1 would be at time inf; refused before frame 0, naming the clock
+        (["--fps", "5e-324", "--frames", "3", "--out-dir", "d"], "--fps 4.94066e-324: 3 frames at 4.94066e-324 fps"),
+        (["--time", "8000", "--frames", "20000", "--out-dir", "d"], "--time 8000: 20000 frames at 60 fps"),
+        # negative numbers and the words inf and nan reach the value check
         (["--z", "-inf"], "argument --z: not a finite number: '-inf'"),
         (["--z", "-1e5"], "argument --z: must be in -4096..4096 m (float32 precision), got -1e5"),
         (["--time", "-nan"], "argument --time: not a finite number"),
         (["--gaze", "-1", "-inf"], "argument --gaze: not a finite number: '-inf'"),
         (["--seed", "-1e3"], "argument --seed: not an integer seed"),
-        # item 4: output paths checked before the work; PNG only
+        # output paths checked before the work; PNG only
         (["--out", "o.jpg"], "argument --out: the image is written as PNG only"),
         (["--out", "o"], "PNG only"),
         (["--out", ""], "argument --out: an empty path"),
@@ -217,7 +217,7 @@ def test_temporal_frames_are_the_pipelines_and_a_single_frame_is_warmed(tmp_path
         (["--frames", "2", "--out-dir", "/etc/hostname"], "argument --out-dir: /etc/hostname is a file"),
         (["--frames", "2", "--out-dir", "/proc/seq"], "argument --out-dir: cannot write in /proc"),
         (["--frames", "2", "--out-dir", "d", "--out", "x.png"], "--out names a single frame"),
-        # issue 20 item 3: options that do not apply are refused; --instants has one range
+        # options that do not apply are refused; --instants has one range
         (["--instants", "4"], "--instants belongs to --film"),
         (["--shutter-angle", "90"], "--shutter-angle belongs to --film"),
         (["--film", "--no-prefilter"], "--prefilter/--no-prefilter and --film exclude each other"),
@@ -225,12 +225,16 @@ def test_temporal_frames_are_the_pipelines_and_a_single_frame_is_warmed(tmp_path
         (["--film", "--warmup", "3"], "--warmup and --film exclude each other"),
         (["--film", "--instants", "65"], "argument --instants: must be in 1..64"),
         (["--film", "--instants", "0"], "argument --instants: must be in 1..64"),
-        # issue 20 item 7: one line naming the option and its range
-        (["--warmup", "100000000"], "--warmup must be in 0..300146 from z 6"),
+        # one line naming the option and its range; a flight out of the z range names the
+        # field that took it there, z or speed, whatever the warm-up
+        (["--warmup", "100000000"], "--speed 0.82: the warm-up flight before it (100000000 frames at 60 fps)"),
+        (["--z", "-4096"], "--z -4096: the warm-up flight before it (16 frames at 60 fps) at speed 0.82 m/s (0.218667"),
+        (["--speed", "33"], "argument --speed: must be in 0..32 m/s"),
+        (["--state", "speed=1e30"], "--state field speed: must be in 0..32 (a number), got '1e30'"),
         (["--film", "--supersample", "5000"], "argument --supersample: must be in 1..4"),
         (
             ["--film", "--supersample", "4", "--width", "4096", "--height", "8"],
-            "--supersample must be in 1..2 at 4096x8",
+            "--supersample 4 renders 16384x32, over the 8192 px per side limit: must be in 1..2 at 4096x8",
         ),
         (["--state", "="], "--state: a field without a name"),
     ],
@@ -303,8 +307,8 @@ def test_the_film_is_the_same_whichever_command_renders_it(tmp_path, gl_context,
     """`render --film`, `video --film` and `temporal` build the film through one function
     (sequence.film_settings): the same inputs give the same frame 0, bit for bit, with the
     prefilter off in all three."""
-    from bloom_passage import video
     from bloom_passage.commands import temporal as temporal_command
+    from bloom_passage.commands import video
     from bloom_passage.diagnostics import temporal
 
     size = ["--width", "64", "--height", "36", "--z", "9", "--seed", "3", "--speed", "0.82"]
@@ -385,59 +389,29 @@ def test_state_keys_cover_the_frame_state():
 # --------------------------------------------------------------------------- long renders
 
 
-def _ignore_sigint():
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
 @pytest.mark.parametrize("parent", ["default", "sigint-ignored"])
 @pytest.mark.slow  # 3.5 s for 2 cases (--durations, 2 cores, load 2-5; docs/testing.md)
 def test_ctrl_c_stops_a_large_render_within_seconds(tmp_path, parent):
-    """Issue 9 item 7: in one draw call, Ctrl-C at 4 s into a 2048x2048 frame acted after 68 s.
+    """In one draw call, Ctrl-C at 4 s into a 2048x2048 frame acted after 68 s.
     Tiled, it acts after the tile being drawn: measured 0.3-1.5 s from SIGINT to exit here (2
     cores shared with other renders; a tile takes 0.3-0.5 s median, 1.4 s at most: python
     tools/benchmark.py --tiles). The bound leaves room for a loaded machine and still fails
     without tiles, where the frame takes minutes. The same must hold when the parent shell
-    started the job with SIGINT ignored (item 13: a job started with & inherits that)."""
+    started the job with SIGINT ignored (a job started with & inherits that)."""
     out = tmp_path / "big.png"
     # the raw pipeline's tiles report as they start; the temporal pipeline's Ctrl-C, between
     # and within its passes and warm-up frames, is tests/test_ctrl_c.py's
-    process = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "bloom_passage",
-            "render",
-            "--pipeline",
-            "raw",
-            "--width",
-            "2048",
-            "--height",
-            "2048",
-            "--out",
-            str(out),
-        ],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        preexec_fn=_ignore_sigint if parent == "sigint-ignored" else None,
-    )
-    try:
-        line = process.stderr.readline()  # printed as the first tile starts (compiled by then)
-        assert line.startswith("render 2048x2048: 1/256 tile"), line
-        time.sleep(1.0)
-        sent = time.monotonic()
-        process.send_signal(signal.SIGINT)
-        _, stderr = process.communicate(timeout=300)
-        elapsed = time.monotonic() - sent
-    finally:
-        if process.poll() is None:
-            process.kill()
-            process.wait()
-    print(f"Ctrl-C to exit: {elapsed:.2f} s")
-    assert process.returncode == 130, stderr
-    assert stderr.strip().splitlines()[-1] == "bloom-passage render: interrupted"
-    assert "Traceback" not in stderr
-    assert elapsed < 8.0, f"Ctrl-C took {elapsed:.1f} s to act"
+    argv = [sys.executable, "-m", "bloom_passage", "render", "--pipeline", "raw", "--width", "2048", "--height", "2048"]
+    argv += ["--out", str(out)]
+    with Child(argv, ready="stderr", ignore_sigint=parent == "sigint-ignored") as child:
+        # printed as the first tile starts (compiled by then)
+        assert child.first.startswith("render 2048x2048: 1/256 tile"), child.first
+        stopped = child.interrupt(settle=1.0, timeout=300)
+    print(f"Ctrl-C to exit: {stopped.seconds:.2f} s")
+    assert stopped.returncode == 130, stopped.stderr
+    assert stopped.stderr.strip().splitlines()[-1] == "bloom-passage render: interrupted"
+    assert "Traceback" not in stopped.stderr
+    assert stopped.seconds < 8.0, f"Ctrl-C took {stopped.seconds:.1f} s to act"
     assert list(tmp_path.iterdir()) == []  # no partial PNG
 
 
@@ -536,7 +510,7 @@ def _without(key):
     ids=["malformed", "no-render-program", "no-contract", "empty"],
 )
 def test_a_broken_manifest_is_one_line_naming_the_file(tmp_path, command, edit, needle):
-    """Issue 9 item 9: an environment problem, so exit 1 with one line, never a traceback."""
+    """An environment problem, so exit 1 with one line, never a traceback."""
     folder = _shader_copy(tmp_path, edit)
     from bloom_passage.resources import shader_dir
 

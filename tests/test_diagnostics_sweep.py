@@ -30,11 +30,12 @@ def test_outputs_are_written(quick_sweep):
     assert {"evaluations", "ms", "psnr", "ssim", "on_front"} <= set(rows[0])
     assert (quick_sweep / "sweep.png").stat().st_size > 10_000
     data = json.loads((quick_sweep / "sweep.json").read_text())
-    assert any(r["on_front"] for r in data["rows"])
+    assert data["command"] == "sweep" and data["inputs"]["z"] == [6.0] and data["inputs"]["width"] == 96
+    assert any(r["on_front"] for r in data["results"]["rows"])
 
 
 def test_adaptive_default_beats_a_uniform_march_of_similar_cost(quick_sweep):
-    rows = {r["label"]: r for r in json.loads((quick_sweep / "sweep.json").read_text())["rows"]}
+    rows = {r["label"]: r for r in json.loads((quick_sweep / "sweep.json").read_text())["results"]["rows"]}
     default, fixed = rows["default"], rows["fixed 0.16 m"]
     # measured 2026-12-17 (main 3453e62, the command in this module's header): default 48.4
     # evaluations/pixel, 25.92 dB, SSIM 0.878 (15.96 dB, 0.63 before the thin-sheet guard);
@@ -59,8 +60,8 @@ def test_reference_has_converged(gl_context):
     from bloom_passage.state import FrameState
 
     states = [FrameState(width=64, height=36, z=14.0)]
-    ref = sweep.render_views(sweep.fixed_march(sweep.REFERENCE_STEP), states, warm=False)
-    finer = sweep.render_views(sweep.fixed_march(sweep.REFERENCE_CHECK_STEP), states, warm=False)
+    ref = sweep.render_views(sweep.fixed_march(sweep.REFERENCE_STEP), states)
+    finer = sweep.render_views(sweep.fixed_march(sweep.REFERENCE_CHECK_STEP), states)
     psnr, ssim = sweep.image_error(ref.images, finer.images)
     assert psnr > 45.0
     assert ssim > 0.99
@@ -72,8 +73,8 @@ def default_against_reference(gl_context):
     from bloom_passage.state import FrameState
 
     states = [FrameState(width=192, height=108, z=6.0)]
-    ref = sweep.render_views(sweep.fixed_march(sweep.REFERENCE_STEP), states, warm=False)
-    default = sweep.render_views({}, states, warm=False)
+    ref = sweep.render_views(sweep.fixed_march(sweep.REFERENCE_STEP), states)
+    default = sweep.render_views({}, states)
     return sweep.image_error(default.images, ref.images)
 
 
@@ -97,8 +98,8 @@ def test_cone_floor_without_thin_guard_shreds_petals(gl_context, default_against
     from bloom_passage.state import FrameState
 
     states = [FrameState(width=192, height=108, z=6.0)]
-    ref = sweep.render_views(sweep.fixed_march(sweep.REFERENCE_STEP), states, warm=False)
-    unguarded = sweep.render_views({"BP_CONE_THIN_GUARD": 0}, states, warm=False)
+    ref = sweep.render_views(sweep.fixed_march(sweep.REFERENCE_STEP), states)
+    unguarded = sweep.render_views({"BP_CONE_THIN_GUARD": 0}, states)
     psnr, _ = sweep.image_error(unguarded.images, ref.images)
     assert psnr < 25.0
     assert psnr < default_against_reference[0] - 5.0

@@ -1,4 +1,4 @@
-"""One URL grammar (issue 20 item 5): bloom_passage/query.py and web/url-state.js read a query
+"""One URL grammar: bloom_passage/query.py and web/url-state.js read a query
 the same way. The shared table tests/data/url-grammar.json is run here against the Python
 parser and `--state` (tests/js/url-state.test.mjs runs it against the page's parser)."""
 
@@ -10,8 +10,9 @@ from pathlib import Path
 
 import pytest
 
-from bloom_passage.cliutil import pipeline_from_args, state_from_args
+from bloom_passage.cliutil import option_error, pipeline_from_args, state_from_args
 from bloom_passage.query import FIELDS, parse_query
+from bloom_passage.state import FieldError
 
 TABLE = json.loads((Path(__file__).resolve().parent / "data" / "url-grammar.json").read_text())
 # --state's FrameState fields and PipelineChoice attributes, per query key.
@@ -90,7 +91,8 @@ def test_the_cli_refuses_what_the_grammar_refuses(case):
     with pytest.raises(ValueError) as info:
         state_from_args(args)
         pipeline_from_args(args)
-    message = str(info.value)
+    # the grammar's refusals are the core's, in the field's name; the CLI says the option
+    message = option_error(info.value) if isinstance(info.value, FieldError) else str(info.value)
     assert message.startswith("--state") and "\n" not in message, message
     assert any(
         f"--state field {key}: must be " in message
@@ -107,3 +109,11 @@ def test_the_table_covers_every_field_on_both_sides():
         for case in TABLE[kind]:
             keys |= set(case.get("values", {})) | set(case.get("keys", []))
         assert set(FIELDS) <= keys, (kind, set(FIELDS) - keys)
+
+
+def test_an_integer_field_prints_its_range_in_integers():
+    """seed's range printed as 0..2.14748e+09 (the float format of a number field)."""
+    (key, message), *_ = parse_query("seed=-1").problems
+    assert key == "seed" and "must be in 0..2147483647 (an integer)" in message, message
+    (_, message), *_ = parse_query("w=0&h=9").problems
+    assert "must be in 1..8192 (an integer)" in message, message

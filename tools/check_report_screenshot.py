@@ -18,9 +18,11 @@ import sys
 import tempfile
 from pathlib import Path
 
-from bloom_passage.chromium import launch
 from bloom_passage.cliutil import OneLineParser, png_path
 from bloom_passage.resources import shipped_shader_dir
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the browser the page tests drive
+from chromium import launch
 
 EDIT = ("#define BP_TAA_ALPHA_SLOW 0.15 ", "#define BP_TAA_ALPHA_SLOW 0.50 ")
 VIEWPORT = {"width": 1280, "height": 1400}

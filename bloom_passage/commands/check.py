@@ -24,13 +24,13 @@ from ..check.run import Baseline, run_check
 from ..check.suite import default_suite_path, load_suite
 from ..cliutil import (
     add_cluster_arguments,
+    add_json_argument,
     add_verbose_argument,
     backend_from_args,
-    json_path,
     output_file,
     output_folder,
+    write_result,
 )
-from ..diagnostics.common import write_json
 from ..images import writing
 from ..resources import shader_dir
 from ..trees import committed_shaders, head_shaders_digest, repository_root, shader_digest, shader_folder
@@ -128,9 +128,8 @@ def run(args) -> int:
     print(terminal_table(result))
     for line in regression_lines(result):
         print(line)
-    if args.json:
-        inputs = {"suite": str(suite_path), "baseline": args.baseline, "quick": args.quick, "candidate": str(candidate)}
-        print(f"wrote {write_json(args.json, {'command': 'check', 'inputs': inputs, 'results': result.to_json()})}")
+    inputs = {"suite": str(suite_path), "baseline": args.baseline, "quick": args.quick, "candidate": str(candidate)}
+    write_result(args, inputs, result.to_json())
     if args.markdown:
         with writing(args.markdown, text=True) as handle:
             handle.write(markdown(result))
@@ -173,9 +172,7 @@ def register(sub) -> None:
     p.add_argument("--no-cache", action="store_true", help="measure the baseline again instead of reading the cache")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     outputs = p.add_argument_group("outputs (each checked before any work starts)")
-    outputs.add_argument(
-        "--json", type=json_path, metavar="FILE", help="the figures and verdicts as JSON (- for stdout)"
-    )
+    add_json_argument(outputs, "the figures and verdicts (- for standard output)")
     outputs.add_argument(
         "--markdown",
         type=output_file,

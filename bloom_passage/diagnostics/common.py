@@ -1,6 +1,6 @@
-"""What the diagnostic commands share: JSON output (written through, images.writing) and
-the pictures' helpers (enlarging, overlays, colour scales). PNG writing is the core's
-(bloom_passage/images.py)."""
+"""What the diagnostic commands share: the article's flight speed, JSON output (written
+through, images.writing) and the pictures' helpers (enlarging, overlays, colour scales). PNG
+writing is the core's (bloom_passage/images.py)."""
 
 from __future__ import annotations
 
@@ -12,11 +12,21 @@ from pathlib import Path
 import numpy as np
 
 from ..images import STDOUT, writing
+from ..state import DEFAULT_SPEED
+
+# The article measured its flicker and its temporal figures at its flight speed, which is
+# the page's default (the manifest's DEFAULT_SPEED).
+ARTICLE_SPEED = DEFAULT_SPEED
 
 
 def _jsonable(value):
+    """`value` as JSON holds it: a typed result by its to_json() or its fields (each field in
+    turn, so a result inside another is written its own way), arrays as lists, NaN and the
+    infinities as null."""
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return _jsonable(value.to_json() if hasattr(value, "to_json") else dataclasses.asdict(value))
+        if hasattr(value, "to_json"):
+            return _jsonable(value.to_json())
+        return {f.name: _jsonable(getattr(value, f.name)) for f in dataclasses.fields(value)}
     if isinstance(value, dict):
         return {str(k): _jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):

@@ -13,14 +13,11 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .. import sequence
+from .. import parallel
 from ..progress import progress
-from ..renderer import Renderer, luminance
-from ..state import DEFAULT_SPEED
-from .metrics import POP_THRESHOLD, FlickerAccumulator, FlickerResult
+from .common import ARTICLE_SPEED
+from .metrics import POP_THRESHOLD, FlickerAccumulator, FlickerResult, luminance
 
-# The article measured flicker at its flight speed, the page's default (state.DEFAULT_SPEED).
-ARTICLE_SPEED = DEFAULT_SPEED
 SWEEP_FPS = (60.0, 240.0, 960.0)
 SWEEP_SPEEDS = (0.0, 0.35, 0.55, ARTICLE_SPEED)
 
@@ -37,15 +34,25 @@ class FlickerRun:
 
 @dataclass
 class DtRow:
+    """A row of the dt table: the clock, its frame count and the figures."""
+
     fps: float
     frames: int
     result: FlickerResult
 
+    def to_json(self) -> dict:
+        return {"fps": self.fps, "dt": 1.0 / self.fps, **self.result.to_json()}
+
 
 @dataclass
 class SpeedRow:
+    """A row of the speed table: the speed and the figures."""
+
     speed: float
     result: FlickerResult
+
+    def to_json(self) -> dict:
+        return {"speed": self.speed, **self.result.to_json()}
 
 
 def measure(
@@ -54,7 +61,6 @@ def measure(
     fps: float,
     defines=None,
     threshold: float = POP_THRESHOLD,
-    renderer=None,
     desc: str = "flicker",
     keep_frame: bool = False,
     pipeline: str = "raw",
@@ -63,7 +69,7 @@ def measure(
     """Render the sequence on its fixed clock (a temporal one after `warmup` frames of
     flight) and measure it."""
 
-    images = sequence.frames(state, frames, fps, pipeline=pipeline, defines=defines, renderer=renderer, warmup=warmup)
+    images = parallel.frames(state, frames, fps, pipeline=pipeline, defines=defines, warmup=warmup)
     acc = FlickerAccumulator(threshold)
     middle = None
     for index, image in enumerate(progress(images, frames, desc, unit="frame")):
@@ -72,27 +78,6 @@ def measure(
         if keep_frame and index == frames // 2:
             middle = lum
     return FlickerRun(acc.result(), middle)
-
-
-def figures_json(result: FlickerResult, state, frames: int, fps: float, threshold: float, defines) -> dict:
-    """One sequence's figures and what they were measured on, as the JSON output writes them."""
-    return {
-        "pop_pct": result.pop_pct,
-        "d1": result.d1,
-        "d2": result.d2,
-        "ratio": result.ratio,
-        "frames": frames,
-        "width": state.width,
-        "height": state.height,
-        "speed": state.speed,
-        "dt": 1.0 / fps,
-        "fps": fps,
-        "z": state.z,
-        "time": state.time,
-        "seed": state.seed,
-        "threshold": threshold,
-        "defines": dict(defines),
-    }
 
 
 def dt_frames(frames_at_60: int, fps: float) -> int:
@@ -105,8 +90,6 @@ def sweep_dt(
 ) -> list[DtRow]:
     """The article's dt table. Every run covers the same stretch of flight (the duration of
     frames_at_60 frames at 1/60 s), so only the sampling rate changes, not the scene."""
-
-    renderer = Renderer(defines=dict(defines or {})) if pipeline == "raw" else None
     rows = []
     for fps in SWEEP_FPS:
         frames = dt_frames(frames_at_60, fps)
@@ -116,7 +99,6 @@ def sweep_dt(
             fps,
             defines,
             threshold=threshold,
-            renderer=renderer,
             desc=f"dt 1/{fps:g}",
             pipeline=pipeline,
             warmup=warmup,
@@ -134,8 +116,6 @@ def sweep_speed(
     pipeline: str = "raw",
     warmup: int = 0,
 ) -> list[SpeedRow]:
-
-    renderer = Renderer(defines=dict(defines or {})) if pipeline == "raw" else None
     rows = []
     for speed in SWEEP_SPEEDS:
         run = measure(
@@ -144,7 +124,6 @@ def sweep_speed(
             fps,
             defines,
             threshold=threshold,
-            renderer=renderer,
             desc=f"speed {speed:g}",
             pipeline=pipeline,
             warmup=warmup,
