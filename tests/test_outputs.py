@@ -108,7 +108,7 @@ def test_distinct_outputs_pass_and_stdout_json_with_a_map(tmp_path, monkeypatch)
     monkeypatch.chdir(tmp_path)
     args = cli.build_parser().parse_args(["budget", "--json", "-", "--map", "map.png"])
     assert args.json == "-" and args.map == "map.png" and args.output_on_stdout == "--json"
-    args = cli.build_parser().parse_args(["temporal", "--json", "a.json", "--chart", "b.png", "--heatmap", "c.png"])
+    args = cli.build_parser().parse_args(["temporal", "--json", "a.json", "--chart", "b.png", "--strip", "c.png"])
     assert not hasattr(args, "output_on_stdout")
 
 
@@ -221,7 +221,7 @@ def test_json_dash_is_stdout_alone(tmp_path, monkeypatch, capsys, gl_context):
     monkeypatch.chdir(tmp_path)
     assert cli.main(["budget", "--width", "16", "--height", "9", "--json", "-"]) == 0
     out, err = capsys.readouterr()
-    assert json.loads(out)["pixels"] == 16 * 9
+    assert json.loads(out)["results"]["pixels"] == 16 * 9
     assert err.startswith("budget: exhausted") and "wrote <stdout>" in err
     assert os.listdir(tmp_path) == []
 
@@ -238,7 +238,9 @@ def test_a_command_writes_its_outputs_through(tmp_path, monkeypatch, capsys, gl_
         data = os.read(reader, 1 << 16)
     finally:
         os.close(reader)
-    assert (tmp_path / "link.json").is_symlink() and json.loads((tmp_path / "target.json").read_text())["pixels"] == 144
+    assert (tmp_path / "link.json").is_symlink() and json.loads((tmp_path / "target.json").read_text())["results"][
+        "pixels"
+    ] == 144
     assert stat.S_ISFIFO(os.lstat(tmp_path / "map.png").st_mode) and data.startswith(b"\x89PNG")
 
 

@@ -74,7 +74,7 @@ def test_benchmark_times_the_pipelines_against_raw(gl_context):
 @pytest.mark.parametrize(
     "args,needle",
     [
-        (["--baseline", "no-such-commit"], "--baseline: 'no-such-commit' is not a commit of"),
+        (["--baseline", "no-such-commit"], "--baseline no-such-commit: not a commit, branch or tag of"),
         (["--baseline", "HEAD", "--frames", "2"], "argument --frames: pops need at least 3 frames, got 2"),
         (["--baseline", "HEAD", "--width", "9000"], "image size must be 1..8192"),
         (["--baseline", "HEAD", "--define", "BP_NOPE=1"], "unknown setting 'BP_NOPE'"),

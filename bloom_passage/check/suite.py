@@ -15,7 +15,7 @@ import tomllib
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from ..state import MAX_SIZE, SEED_LIMIT, TIME_LIMIT, Z_LIMIT, FrameState
+from ..state import DEFAULT_SPEED, MAX_SIZE, SEED_LIMIT, TIME_LIMIT, Z_LIMIT, FrameState
 
 SUITE_FILE = "check.toml"
 # Bump when what a measure is changes (its frames, film or formula): stored figures of an
@@ -84,7 +84,7 @@ class Run:
     frames: int = 12
     warmup: int = 16
     fps: float = 60.0
-    speed: float = 0.82
+    speed: float = DEFAULT_SPEED
     film_instants: int = 4
     film_supersample: int = 2
     step_samples: int = 20000
