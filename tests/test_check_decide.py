@@ -74,7 +74,7 @@ def test_a_consistent_change_past_the_tolerance_regresses_and_names_its_views():
     )
     verdict = decide([_verdict("excess", base, cand, 0.05, series)], LEVEL)[0]
     assert verdict.regression and verdict.verdict == "REGRESSION"
-    assert verdict.change == pytest.approx(np.mean(cand / base - 1))
+    assert verdict.change == pytest.approx(np.exp(np.mean(np.log(cand / base))) - 1)  # the geometric mean
     assert [v.view for v in verdict.shown_views()] == LABELS  # each view's frames show it
 
 
@@ -82,9 +82,21 @@ def test_a_change_within_the_tolerance_or_not_significant_passes():
     base = np.array([2.1, 3.4, 1.9, 4.4, 2.8, 3.0, 2.2, 3.9])
     small = decide([_verdict("excess", base, base * 1.03, 0.05)], LEVEL)[0]  # consistent but within 5%
     assert small.significant and not small.regression and small.verdict == "pass"
-    noisy = base * np.array([1.9, 0.4, 1.8, 0.5, 1.7, 0.6, 1.6, 0.7])  # mean +15%, both signs
+    noisy = base * np.array([2.0, 0.6, 1.9, 0.7, 1.8, 0.75, 1.7, 0.8])  # +14% geometric mean, both signs
     loose = decide([_verdict("excess", base, noisy, 0.05)], LEVEL)[0]
     assert loose.change > 0.05 and not loose.significant and loose.verdict == "pass (not significant)"
+
+
+def test_relative_changes_compare_as_factors():
+    """A relative measure's views compare as the logs of their factors: a pop rate that grew
+    two- to fourfold on every view is one consistent worsening, though its relative changes
+    (+100% .. +300%) differ threefold; as plain relative changes the same views test weaker."""
+    base = np.array([1.2, 2.0, 1.5, 0.9])
+    cand = base * np.array([2.0, 4.0, 3.0, 2.5])
+    verdict = decide([_verdict("pop_default", base, cand, 0.05)], LEVEL)[0]
+    assert verdict.regression
+    assert one_sided_t(np.log(cand / base)) < one_sided_t(cand / base - 1)
+    assert verdict.change == pytest.approx(np.exp(np.mean(np.log([2.0, 4.0, 3.0, 2.5]))) - 1)
 
 
 def test_psnr_falling_is_the_regression_and_rising_is_not():

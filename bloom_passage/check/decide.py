@@ -1,12 +1,14 @@
 """The check's decision, on figures alone (no GL): is the candidate worse than the baseline
 beyond its tolerance *and* beyond what the suite's views could show by chance?
 
-For each measure, view v gives a baseline b_v and a candidate c_v, and a change taken the
-measure's way ("relative": (c - b) / b; "difference": c - b), signed so that a positive
-worsening w_v is worse (PSNR: lower is worse, so w_v = b_v - c_v). The measure regresses when
-- the mean worsening over the views exceeds its tolerance, and
-- a one-sided paired t-test of the worsenings against 0 across the views is significant at
-  the suite's family-wise level, Holm-corrected over the gated measures.
+For each measure, view v gives a baseline b_v and a candidate c_v, and a worsening w_v taken
+the measure's way, signed so that positive is worse (PSNR: lower is worse, so w_v = b_v -
+c_v): for a "relative" measure the log of the factor, log(c_v / b_v), for a "difference" the
+difference. The measure regresses when
+- the worsening over the views exceeds its tolerance (a relative measure's is the geometric
+  mean of the views' factors, less 1: exp(mean w_v) - 1; a difference's is the mean), and
+- a one-sided paired t-test of the w_v against 0 across the views is significant at the
+  suite's family-wise level, Holm-corrected over the gated measures.
 The views are the samples: each is another seed, place, wind time and size of the scene, so
 their changes vary with what the edit touched, not with noise (the renders are
 deterministic: an unchanged copy changes nothing, every w_v is 0 and p is 1). The t-test is
@@ -50,6 +52,17 @@ def worsening(measure: Measure, baseline: float, candidate: float) -> float:
     else:
         delta = candidate - baseline
     return -delta if measure.worse == "lower" else delta
+
+
+def log_worsening(measure: Measure, baseline: float, candidate: float) -> float:
+    """What the paired test compares across the views: for a relative measure log(c / b),
+    signed so that positive is worse (a change by a factor is multiplicative, so the views'
+    factors compare as their logs: +100% on one view and +300% on another are a consistent
+    worsening, where their relative changes differ threefold); a difference otherwise."""
+    if measure.change != "relative" or baseline <= 0 or candidate <= 0:
+        return worsening(measure, baseline, candidate)
+    value = math.log(candidate / baseline)
+    return -value if measure.worse == "lower" else value
 
 
 def one_sided_t(worse: np.ndarray) -> float:
@@ -176,7 +189,13 @@ def view_measure(
     else:
         for v in views:
             v.shown = v.change > tolerance.tolerance
-    mean = float(np.mean(worse)) if np.isfinite(worse).all() else float(np.inf if (worse > 0).any() else 0.0)
+    tested = np.array([log_worsening(measure, x, y) for x, y in zip(b, c)])
+    if not np.isfinite(tested).all():
+        mean = float(np.inf if (tested > 0).any() else 0.0)
+    elif measure.change == "relative":
+        mean = float(np.expm1(np.mean(tested)))  # the geometric mean of the views' factors, less 1
+    else:
+        mean = float(np.mean(tested))
     return Verdict(
         measure.name,
         measure.label,
@@ -187,7 +206,7 @@ def view_measure(
         float(b.mean()),
         float(c.mean()),
         mean,
-        one_sided_t(worse),
+        one_sided_t(tested),
         views=views,
     )
 
