@@ -201,7 +201,9 @@ def test_accept_records_the_candidate_and_a_check_compares_against_it(trees, tmp
     assert accepted.returncode == 0, accepted.stdout + accepted.stderr
     record = json.loads((repo / "check-baseline.json").read_text())
     assert record["accepted"]["reason"] == "the first accepted scene"
-    assert len(next(iter(record["figures"].values()))) == 4  # every view of the suite
+    views = next(iter(record["figures"].values()))
+    assert len(views) == 4  # every view of the suite
+    assert all("change" not in v["figures"] for v in views.values())  # a run's, not the tree's
     again = check("--json", str(tmp_path / "c.json"))
     assert again.returncode == 0, again.stdout + again.stderr
     assert "the accepted baseline" in again.stdout

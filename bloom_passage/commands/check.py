@@ -21,7 +21,7 @@ from pathlib import Path
 from ..check.baseline import BASELINE_FILE, Accepted, load_accepted, view_key, write_accepted
 from ..check.report import markdown, regression_lines, terminal_table, verdict_line, write_html
 from ..check.run import Baseline, run_check
-from ..check.suite import default_suite_path, load_suite
+from ..check.suite import PICTURE_CHANGE, default_suite_path, load_suite
 from ..cliutil import (
     add_cluster_arguments,
     add_json_argument,
@@ -81,6 +81,12 @@ def _baseline(args, root: Path | None) -> tuple[Baseline, Path | None]:
     return Baseline(label, folder, sha, accepted), accepted_path
 
 
+def _own_figures(data: dict) -> dict:
+    """A view's figures of the tree alone: the picture's change is against the baseline of one
+    run, not the tree's."""
+    return {part: {k: v for k, v in values.items() if k != PICTURE_CHANGE} for part, values in data.items()}
+
+
 def _accept(args, root: Path | None, candidate: Path, result, accepted_path: Path | None) -> Path:
     if root is None or accepted_path is None:
         raise ValueError("--accept: needs a git repository (the accepted baseline names a commit)")
@@ -95,7 +101,7 @@ def _accept(args, root: Path | None, candidate: Path, result, accepted_path: Pat
     if previous is not None and previous.shader_digest == head[1] and previous.suite_digest == result.suite.digest():
         figures = dict(previous.figures)  # the same shaders: keep other renderers' figures
     figures[result.candidate["renderer"]] = {
-        view_key(v.key()): f.to_json() for v, f in zip(result.views, result.cand_figures)
+        view_key(v.key()): _own_figures(f.to_json()) for v, f in zip(result.views, result.cand_figures)
     }
     accepted = Accepted(
         head[0],
