@@ -116,6 +116,26 @@ class Verdict:
     interval: tuple[float, float] | None = None  # ms: the ratio's bootstrap 95% interval
     note: str = ""
 
+    @classmethod
+    def of(
+        cls, measure: Measure, tolerance: Tolerance, baseline=None, candidate=None, change=None, p_value=None, **rest
+    ) -> Verdict:
+        """The verdict of `measure` with its tolerance (no figures: "n/a")."""
+        change_unit = "relative" if measure.change == "relative" else measure.unit
+        return cls(
+            measure.name,
+            measure.label,
+            measure.unit,
+            change_unit,
+            tolerance.tolerance,
+            tolerance.gate,
+            baseline,
+            candidate,
+            change,
+            p_value,
+            **rest,
+        )
+
     @property
     def verdict(self) -> str:
         if self.baseline is None and self.candidate is None:
@@ -154,7 +174,6 @@ def view_measure(
     c = np.array([f[measure.name] for f in cand], np.float64)
     worse = np.array([worsening(measure, x, y) for x, y in zip(b, c)])
     views = [ViewChange(label, float(x), float(y), float(w)) for label, x, y, w in zip(labels, b, c, worse)]
-    change_unit = "relative" if measure.change == "relative" else measure.unit
     if measure.absolute:
         # Any view past the tolerance fails; shown as the views' total (a count) or mean.
         summed = measure.unit == ""
@@ -162,20 +181,16 @@ def view_measure(
         for v in views:
             v.shown = v.candidate > tolerance.tolerance
         failed = any(v.shown for v in views)
-        return Verdict(
-            measure.name,
-            measure.label,
-            measure.unit,
-            change_unit,
-            tolerance.tolerance,
-            tolerance.gate,
+        return Verdict.of(
+            measure,
+            tolerance,
             shown_b,
             shown_c,
             shown_c - shown_b,
             None,
-            failed,
-            tolerance.gate and failed,
-            views,
+            significant=failed,
+            regression=tolerance.gate and failed,
+            views=views,
             note="any view past the tolerance fails, whatever the baseline had",
         )
     if measure.per_frame and base_series and cand_series:
@@ -196,19 +211,7 @@ def view_measure(
         mean = float(np.expm1(np.mean(tested)))  # the geometric mean of the views' factors, less 1
     else:
         mean = float(np.mean(tested))
-    return Verdict(
-        measure.name,
-        measure.label,
-        measure.unit,
-        change_unit,
-        tolerance.tolerance,
-        tolerance.gate,
-        float(b.mean()),
-        float(c.mean()),
-        mean,
-        one_sided_t(tested),
-        views=views,
-    )
+    return Verdict.of(measure, tolerance, float(b.mean()), float(c.mean()), mean, one_sided_t(tested), views=views)
 
 
 def timing_measure(measure: Measure, tolerance: Tolerance, base_seconds, cand_seconds) -> Verdict:
@@ -216,32 +219,16 @@ def timing_measure(measure: Measure, tolerance: Tolerance, base_seconds, cand_se
     interval, and p = the share of bootstrap ratios at or below 1."""
     b, c = np.asarray(base_seconds, np.float64), np.asarray(cand_seconds, np.float64)
     if b.size == 0 or c.size != b.size:
-        return Verdict(
-            measure.name,
-            measure.label,
-            measure.unit,
-            "relative",
-            tolerance.tolerance,
-            tolerance.gate,
-            None,
-            None,
-            None,
-            None,
-            note="not timed",
-        )
+        return Verdict.of(measure, tolerance, note="not timed")
     ratio = float(np.median(c) / np.median(b))
     rng = np.random.default_rng(BOOTSTRAP_SEED)
     picks = rng.integers(0, b.size, (BOOTSTRAP, b.size))
     ratios = np.median(c[picks], axis=1) / np.median(b[picks], axis=1)
     low, high = np.percentile(ratios, [2.5, 97.5])
     p = float((ratios <= 1.0).mean())
-    return Verdict(
-        measure.name,
-        measure.label,
-        measure.unit,
-        "relative",
-        tolerance.tolerance,
-        tolerance.gate,
+    return Verdict.of(
+        measure,
+        tolerance,
         1000.0 * float(np.median(b)),
         1000.0 * float(np.median(c)),
         ratio - 1.0,

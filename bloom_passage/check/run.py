@@ -394,21 +394,7 @@ def _verdicts(suite: Suite, views: list[View], base_figures, cand_figures, timin
             continue
         have = [i for i in range(len(views)) if name in base_figures[i].figures and name in cand_figures[i].figures]
         if not have:
-            verdicts.append(
-                Verdict(
-                    name,
-                    measure.label,
-                    measure.unit,
-                    measure.unit,
-                    tolerance.tolerance,
-                    tolerance.gate,
-                    None,
-                    None,
-                    None,
-                    None,
-                    note="needs the baseline's frames (its tree was not found)",
-                )
-            )
+            verdicts.append(Verdict.of(measure, tolerance, note="needs the baseline's frames (its tree was not found)"))
             continue
         verdicts.append(
             view_measure(
