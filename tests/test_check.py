@@ -211,3 +211,31 @@ def test_accept_records_the_candidate_and_a_check_compares_against_it(trees, tmp
     (repo / "shaders" / "settings.glsl").write_text((repo / "shaders" / "settings.glsl").read_text() + "\n")
     dirty = check("--accept", "an uncommitted edit")
     assert dirty.returncode == 2 and "commit the shader change first" in dirty.stderr
+
+
+@pytest.mark.ray
+@pytest.mark.slow  # about 20 s: a local Ray cluster's start, then the tiny suite's quick views on two workers
+def test_the_views_spread_over_ray_workers_give_the_same_figures(trees, tmp_path):
+    """--ray: every view a task on a Ray worker, which writes the tree's shader text to a folder
+    of its own; the figures are the in-process run's (the renders are deterministic)."""
+    here = _check(
+        trees, "unchanged", "--baseline", str(trees["baseline"]), "--quick", "--json", str(tmp_path / "a.json")
+    )
+    assert here.returncode == 0, here.stdout + here.stderr
+    on_ray = _check(
+        trees,
+        "unchanged",
+        "--baseline",
+        str(trees["baseline"]),
+        "--quick",
+        "--no-cache",
+        "--ray",
+        "auto",
+        "--workers",
+        "2",
+        "--json",
+        str(tmp_path / "b.json"),
+    )
+    assert on_ray.returncode == 0, on_ray.stdout + on_ray.stderr
+    a, b = (json.loads((tmp_path / name).read_text())["results"]["figures"] for name in ("a.json", "b.json"))
+    assert a == b
