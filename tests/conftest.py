@@ -1,6 +1,8 @@
 import importlib.util
 import os
 import shutil
+import subprocess
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +19,32 @@ def gl_context():
     from bloom_passage.gl import get_context
 
     return get_context()
+
+
+@pytest.fixture
+def cli_in_process(monkeypatch, capsys):
+    """`bloom-passage ARGV` through cli.main in this process, as a CompletedProcess: a refusal
+    costs microseconds here against 0.3 s of imports in a subprocess. Warnings are written to
+    stderr as Python prints them. Each module also runs the real entry point in a subprocess."""
+    from bloom_passage import cli
+
+    def run(*argv, cwd=None, env=None):
+        if cwd is not None:
+            monkeypatch.chdir(cwd)
+        for key, value in (env or {}).items():
+            monkeypatch.setenv(key, value)
+        capsys.readouterr()
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            try:
+                code = cli.main([str(arg) for arg in argv])
+            except SystemExit as exc:  # argparse's refusals
+                code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+        out, err = capsys.readouterr()
+        err += "".join(f"{w.filename}:{w.lineno}: {w.category.__name__}: {w.message}\n" for w in caught)
+        return subprocess.CompletedProcess(list(argv), code, out, err)
+
+    return run
 
 
 @pytest.fixture(scope="session")

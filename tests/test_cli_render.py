@@ -239,8 +239,8 @@ def test_temporal_frames_are_the_pipelines_and_a_single_frame_is_warmed(tmp_path
         (["--state", "="], "--state: a field without a name"),
     ],
 )
-def test_bad_values_exit_2_with_one_line(tmp_path, args, needle):
-    result = _run("render", *args, cwd=tmp_path)  # the default output would go here
+def test_bad_values_exit_2_with_one_line(tmp_path, cli_in_process, args, needle):
+    result = cli_in_process("render", *args, cwd=tmp_path)  # the default output would go here
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and needle in lines[0], result.stderr

@@ -179,8 +179,8 @@ def _cli(*args, cwd=None):
         (["steps", "--z", "6", "nan"], "argument --z: not a finite number"),
     ],
 )
-def test_bad_input_is_refused_before_any_work(tmp_path, argv, needle):
-    result = _cli(*argv, cwd=tmp_path)
+def test_bad_input_is_refused_before_any_work(tmp_path, cli_in_process, argv, needle):
+    result = cli_in_process(*argv, cwd=tmp_path)
     assert result.returncode == 2, result.stderr
     lines = result.stderr.strip().splitlines()
     # One line: a progress line ("flicker: 1/24 frame") would show that work had started.

@@ -286,8 +286,8 @@ CLI = [sys.executable, "-m", "bloom_passage"]
         (["--bogus"], "unrecognized arguments"),
     ],
 )
-def test_bad_arguments_exit_2_with_one_line(args, message):
-    result = subprocess.run([*CLI, "serve", *args], capture_output=True, text=True, timeout=60)
+def test_bad_arguments_exit_2_with_one_line(cli_in_process, args, message):
+    result = cli_in_process("serve", *args)
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1, result.stderr
@@ -384,6 +384,7 @@ def _reset(sock: socket.socket) -> None:
     sock.close()
 
 
+@pytest.mark.slow  # 1.5 s each alone (--durations, docs/testing.md)
 @pytest.mark.parametrize("verbose", [False, True], ids=["quiet", "verbose"])
 def test_client_aborts_print_no_traceback(verbose):
     """Twenty resets once printed twenty 27-line tracebacks, half-sent requests BrokenPipeError.

@@ -83,14 +83,8 @@ def test_integers_for_float_settings_compile_and_render(gl_context):
         (["render", "--define", "BP_STEP_FACTOR=inf"], 2, "not a finite number"),
     ],
 )
-def test_bad_defines_on_the_command_line_exit_2_before_any_work(tmp_path, args, code, needle):
-    result = subprocess.run(
-        CLI + args + ["--width", "16", "--height", "9"] * (args[0] != "steps"),
-        capture_output=True,
-        text=True,
-        cwd=tmp_path,
-        timeout=120,
-    )
+def test_bad_defines_on_the_command_line_exit_2_before_any_work(tmp_path, cli_in_process, args, code, needle):
+    result = cli_in_process(*args, *["--width", "16", "--height", "9"] * (args[0] != "steps"), cwd=tmp_path)
     assert result.returncode == code
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and needle in lines[0] and "--define" in lines[0], result.stderr

@@ -87,6 +87,7 @@ def test_film_baseline_refuses_bad_arguments_in_one_line(args, needle):
     _assert_refused("film_baseline.py", args, needle)
 
 
+@pytest.mark.slow  # 2.8 s alone (--durations, docs/testing.md)
 def test_film_baseline_against_this_commit_changes_nothing(gl_context, tmp_path):
     """Against HEAD built beside it, this tree's default is the baseline's own: the same PSNR
     and excess pops, so the change is 0 (the baseline side ran, in its own tree)."""
