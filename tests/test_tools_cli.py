@@ -79,6 +79,9 @@ def test_benchmark_times_the_pipelines_against_raw(gl_context):
         (["--baseline", "HEAD", "--width", "9000"], "image size must be 1..8192"),
         (["--baseline", "HEAD", "--define", "BP_NOPE=1"], "unknown setting 'BP_NOPE'"),
         (["--width", "96"], "the following arguments are required: --baseline"),
+        (["--baseline", "HEAD", "--view", "6,1"], "argument --view: expected Z,SEED,TIME (e.g. 31,4,2.5), got '6,1'"),
+        (["--baseline", "HEAD", "--protocol", "--view", "6,1,0"], "argument --view: not with --protocol"),
+        (["--baseline", "HEAD", "--view", "6,1,-1"], "time"),
     ],
 )
 def test_film_baseline_refuses_bad_arguments_in_one_line(args, needle):
@@ -112,5 +115,5 @@ def test_film_baseline_against_this_commit_changes_nothing(gl_context, tmp_path)
         env=env,
     )
     assert result.returncode == 0, result.stderr
-    row = [line for line in result.stdout.splitlines() if line.startswith("| 6 |")]
-    assert len(row) == 1 and row[0].endswith("| +0.00 dB, +0.00 points |"), result.stdout
+    row = [line for line in result.stdout.splitlines() if line.startswith("| z 6, seed 1, t 0 |")]
+    assert len(row) == 1 and row[0].endswith("| +0.00 dB, +0.00 points, FLIP +0.0000 |"), result.stdout

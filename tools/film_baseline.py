@@ -1,17 +1,24 @@
 """The picture against an earlier commit's film: python tools/film_baseline.py --baseline COMMIT
 
-Issue 17's picture targets hold a change to the film of the release before it, so that the
-reference does not move with the lever. This builds COMMIT beside this tree (`git archive`,
-as tools/benchmark.py --baseline), and in COMMIT's own process renders its film of the flight
-(the raw march, no prefilter, its instants and sub-pixel samples) and its default pipeline;
-then this tree's default pipeline (with any --define) over the same frames. It prints, for each
-z, PSNR to that film and excess pops for both, and the change. COMMIT's films are cached
-(BLOOM_PASSAGE_CACHE) like every film. At 320x180 a film of 12 frames takes about 10 minutes
-a view on 2 cores.
+A picture target holds a change to the film of the commit before it, so that the reference
+does not move with the lever. This builds COMMIT beside this tree (`git archive`, as
+tools/benchmark.py --baseline), and in COMMIT's own process renders its film of each view's
+flight (the raw march, no prefilter, its instants and sub-pixel samples) and its default
+pipeline; then this tree's default pipeline (with any --define, or the shaders of
+BLOOM_PASSAGE_SHADER_DIR) over the same frames, each after the same warm-up. It prints, for
+each view, PSNR to that film (mean / worst), excess pops, popPct and FLIP (mean / 95th
+percentile) for both, the march's field evaluations per pixel for this tree, and the change.
+
+The views: --z (and --seed, time 0), or --view Z,SEED,TIME (repeatable), or --protocol: the
+picture protocol, the three views of docs/motion.md's target table (PROTOCOL_VIEWS) at 24
+frames. COMMIT's films are cached (BLOOM_PASSAGE_CACHE) like every film, and so is COMMIT's
+side of a run (film-baseline/), so a second lever against the same commit renders only this
+tree's frames. At 320x180 a film of 24 frames takes about 6 minutes a view on 2 cores alone.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import shutil
@@ -28,6 +35,10 @@ from benchmark import BASELINE_POSITIONS, _commit_tree
 from bloom_passage.cliutil import OneLineParser, add_define_argument, defines_from_args, positive_int, seed_int
 from bloom_passage.state import FrameState
 
+# The picture protocol's views (z m, seed, time s): docs/motion.md's target table.
+PROTOCOL_VIEWS = ((6.0, 1, 0.0), (31.0, 4, 2.5), (17.0, 2, 1.0))
+PROTOCOL_FRAMES = 24
+
 # Run in COMMIT's tree: only what releases since 47c47a7 have (diagnostics.temporal's
 # film_stack, method_stack and METHODS; FrameState in state.py or, earlier, renderer.py).
 BASELINE_SIDE = r"""
@@ -41,12 +52,89 @@ from bloom_passage.diagnostics.temporal import METHODS, film_stack, method_stack
 request = json.loads(sys.argv[1])
 default = next(m for m in METHODS if m.label == "default")
 out = {}
-for z in request["z"]:
-    state = FrameState(width=request["width"], height=request["height"], z=z, seed=request["seed"]).validate()
-    out[f"film {z}"] = film_stack(state, request["frames"], 60.0, defines={"BP_PREFILTER": 0})
-    out[f"default {z}"] = method_stack(default, state, request["frames"], 60.0)[0]
+for index, (z, seed, time) in enumerate(request["views"]):
+    state = FrameState(width=request["width"], height=request["height"], z=z, seed=seed, time=time).validate()
+    out[f"film {index}"] = film_stack(state, request["frames"], 60.0, defines={"BP_PREFILTER": 0})
+    out[f"default {index}"] = method_stack(default, state, request["frames"], 60.0)[0]
 np.savez(request["out"], **out)
 """
+
+
+def view_triple(text: str) -> tuple[float, int, float]:
+    """--view Z,SEED,TIME."""
+    import argparse
+
+    parts = text.split(",")
+    try:
+        if len(parts) != 3:
+            raise ValueError
+        return float(parts[0]), seed_int(parts[1]), float(parts[2])
+    except (ValueError, argparse.ArgumentTypeError):
+        raise argparse.ArgumentTypeError(f"expected Z,SEED,TIME (e.g. 31,4,2.5), got {text!r}") from None
+
+
+def view_label(view) -> str:
+    z, seed, time = view
+    return f"z {z:g}, seed {seed}, t {time:g}"
+
+
+def _baseline_cache(sha: str, request: dict) -> Path:
+    from bloom_passage.cache import location
+
+    key = hashlib.sha256(json.dumps({"commit": sha, **request}, sort_keys=True).encode()).hexdigest()[:24]
+    return location() / "film-baseline" / f"{sha[:12]}-{key}.npz"
+
+
+def baseline_stacks(sha: str, folder: Path, request: dict, scratch: Path):
+    """COMMIT's films and defaults for the request, from the cache or rendered in COMMIT's tree."""
+    cached = _baseline_cache(sha, request)
+    if cached.is_file():
+        try:
+            with np.load(cached) as data:
+                return {name: data[name] for name in data.files}
+        except (OSError, ValueError):
+            pass  # unreadable: render it again
+    out = scratch / "baseline.npz"
+    env = {**os.environ, "PYTHONPATH": str(folder)}
+    env.pop("BLOOM_PASSAGE_SHADER_DIR", None)  # COMMIT's own shaders
+    subprocess.run(
+        [sys.executable, "-c", BASELINE_SIDE, json.dumps({**request, "out": str(out)})], env=env, cwd=folder, check=True
+    )
+    with np.load(out) as data:
+        stacks = {name: data[name] for name in data.files}
+    try:
+        cached.parent.mkdir(parents=True, exist_ok=True)
+        partial = cached.with_suffix(f".{os.getpid()}.tmp.npz")
+        np.savez(partial, **stacks)
+        os.replace(partial, cached)
+    except OSError:
+        pass  # no cache: the next run renders COMMIT's side again
+    return stacks
+
+
+def figures(stack: np.ndarray, film: np.ndarray) -> dict:
+    """A stack's figures against its film (8-bit RGB stacks)."""
+    from bloom_passage.diagnostics.metrics import compare_with_film, flicker_metrics, flip_figures
+    from bloom_passage.diagnostics.temporal import luminance_stack
+
+    lum, film_lum = luminance_stack(stack), luminance_stack(film)
+    comparison = compare_with_film(lum, film_lum)
+    flip = flip_figures(film, stack)
+    return {
+        "psnr_mean": comparison.psnr_mean,
+        "psnr_worst": comparison.psnr_worst,
+        "excess_pct": comparison.excess_pct,
+        "pop_pct": flicker_metrics(lum).pop_pct,
+        "flip_mean": flip.mean,
+        "flip_p95": flip.percentile,
+    }
+
+
+def _cell(f: dict) -> str:
+    return (
+        f"{f['psnr_mean']:.2f} / {f['psnr_worst']:.2f} dB, {f['excess_pct']:.2f}%, {f['pop_pct']:.2f}%, "
+        f"{f['flip_mean']:.4f} / {f['flip_p95']:.4f}"
+    )
 
 
 def main() -> int:
@@ -54,52 +142,64 @@ def main() -> int:
     parser.add_argument("--baseline", required=True, metavar="COMMIT")
     parser.add_argument("--width", type=positive_int, default=320)
     parser.add_argument("--height", type=positive_int, default=180)
-    parser.add_argument("--frames", type=positive_int, default=12)
+    parser.add_argument(
+        "--frames", type=positive_int, default=None, help=f"default 12 ({PROTOCOL_FRAMES} with --protocol)"
+    )
     parser.add_argument("--seed", type=seed_int, default=1)
     parser.add_argument("--z", type=float, nargs="+", default=list(BASELINE_POSITIONS))
+    parser.add_argument("--view", type=view_triple, action="append", default=[], metavar="Z,SEED,TIME")
+    parser.add_argument("--protocol", action="store_true", help="the picture protocol's three views, 24 frames")
+    parser.add_argument("--json", type=Path, metavar="PATH", help="write every figure there")
     add_define_argument(parser)
     args = parser.parse_args()
-    if args.frames < 3:
-        parser.error(f"argument --frames: pops need at least 3 frames, got {args.frames}")
+    if args.protocol and args.view:
+        parser.error("argument --view: not with --protocol (which names its views)")
+    views = list(PROTOCOL_VIEWS) if args.protocol else args.view or [(z, args.seed, 0.0) for z in args.z]
+    frames = args.frames or (PROTOCOL_FRAMES if args.protocol else 12)
+    if frames < 3:
+        parser.error(f"argument --frames: pops need at least 3 frames, got {frames}")
     try:
-        for z in args.z:
-            FrameState(width=args.width, height=args.height, z=z, seed=args.seed).validate()
+        for z, seed, time in views:
+            FrameState(width=args.width, height=args.height, z=z, seed=seed, time=time).validate()
     except ValueError as exc:
         parser.error(str(exc))
     defines = defines_from_args(args)
 
-    from bloom_passage.diagnostics.metrics import compare_with_film
-    from bloom_passage.diagnostics.temporal import Method, luminance_stack, method_stack
+    from bloom_passage.diagnostics.temporal import Method, evaluations_per_pixel, march_defines, method_stack
 
     sha, folder = _commit_tree(args.baseline, parser)
     scratch = Path(tempfile.mkdtemp(prefix="bloom-film-baseline-"))
+    report = {"baseline": sha, "width": args.width, "height": args.height, "frames": frames, "defines": defines}
+    report["views"] = []
     try:
-        request = {
-            "width": args.width,
-            "height": args.height,
-            "frames": args.frames,
-            "seed": args.seed,
-            "z": args.z,
-            "out": str(scratch / "baseline.npz"),
-        }
-        env = {**os.environ, "PYTHONPATH": str(folder)}
-        env.pop("BLOOM_PASSAGE_SHADER_DIR", None)  # COMMIT's own shaders
-        subprocess.run([sys.executable, "-c", BASELINE_SIDE, json.dumps(request)], env=env, cwd=folder, check=True)
-        baseline = np.load(scratch / "baseline.npz")
-        print(f"{args.width}x{args.height}, seed {args.seed}, {args.frames} frames, against {sha[:7]}'s film")
-        print(f"| z | {sha[:7]}'s default: PSNR, excess pops | this tree's | change |")
-        print("|---|---|---|---|")
-        for z in args.z:
-            state = FrameState(width=args.width, height=args.height, z=z, seed=args.seed).validate()
-            film = luminance_stack(baseline[f"film {z}"])
-            before = compare_with_film(luminance_stack(baseline[f"default {z}"]), film)
-            stack, _ = method_stack(Method("default", "temporal", defines), state, args.frames, 60.0)
-            after = compare_with_film(luminance_stack(stack), film)
-            print(
-                f"| {z:g} | {before.psnr_mean:.2f} dB, {before.excess_pct:.2f}% | {after.psnr_mean:.2f} dB, "
-                f"{after.excess_pct:.2f}% | {after.psnr_mean - before.psnr_mean:+.2f} dB, "
-                f"{after.excess_pct - before.excess_pct:+.2f} points |"
+        request = {"width": args.width, "height": args.height, "frames": frames, "views": [list(v) for v in views]}
+        baseline = baseline_stacks(sha, folder, request, scratch)
+        print(f"{args.width}x{args.height}, {frames} frames, against {sha[:7]}'s film")
+        print("(each cell: PSNR mean / worst, excess pops, popPct, FLIP mean / 95th percentile)")
+        print(f"| view | {sha[:7]}'s default | this tree's | evals/px | ms/frame | change |")
+        print("|---|---|---|---|---|---|")
+        for index, view in enumerate(views):
+            z, seed, time = view
+            state = FrameState(width=args.width, height=args.height, z=z, seed=seed, time=time).validate()
+            film = baseline[f"film {index}"]
+            before = figures(baseline[f"default {index}"], film)
+            stack, ms = method_stack(Method("default", "temporal", defines), state, frames, 60.0)
+            after = figures(stack, film)
+            evaluations = evaluations_per_pixel(state, march_defines(defines, "temporal"))
+            change = (
+                f"{after['psnr_mean'] - before['psnr_mean']:+.2f} dB, "
+                f"{after['excess_pct'] - before['excess_pct']:+.2f} points, "
+                f"FLIP {after['flip_mean'] - before['flip_mean']:+.4f}"
             )
+            print(
+                f"| {view_label(view)} | {_cell(before)} | {_cell(after)} | {evaluations:.1f} | {ms:.0f} | {change} |",
+                flush=True,
+            )
+            report["views"].append(
+                {"view": list(view), "baseline": before, "this_tree": after, "evaluations": evaluations, "ms": ms}
+            )
+        if args.json:
+            args.json.write_text(json.dumps(report, indent=1) + "\n")
     finally:
         shutil.rmtree(folder, ignore_errors=True)
         shutil.rmtree(scratch, ignore_errors=True)
