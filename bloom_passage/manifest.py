@@ -45,8 +45,9 @@ from .resources import ShaderFolderError, plain_name_problem, read_folder_text, 
 
 MANIFEST_FILE = "manifest.json"
 TARGET_FORMATS = {"rgba8": "f1", "rgba16f": "f2"}  # a target's format -> numpy read-back dtype
-# A target is the output's size, or the march's (temporal upsampling: the output's over UPSAMPLE).
-TARGET_SIZES = ("output", "march")
+# A target is the output's size, the march's (the output's over the march step: temporal
+# upsampling, the render scale) or the history's (the output's times HISTORY_SCALE).
+TARGET_SIZES = ("output", "march", "history")
 TARGET_FILTERS = ("linear", "nearest")
 MAX_PROBE_TARGETS = 8  # WebGL2 guarantees 4; desktop GL gives 8
 MAX_PROBE_INPUTS = 4  # a probe mode's inputs fill one vec4

@@ -9,6 +9,7 @@ temporal pipeline is march -> resolve (TAA) -> blur (motion blur and dither) -> 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 
@@ -27,12 +28,27 @@ DEFAULT_SHUTTER_ANGLE = 360.0
 STILL_FRAMES = constants()["STILL_FRAMES"]  # a held camera (the paused page) accumulates this many frames, then rests
 
 
-def _upsample(defines: Mapping[str, object]) -> int:
-    """temporal.glsl's UPSAMPLE for these defines (1 for a shader folder without the setting)."""
+def _taa_factor(name: str, defines: Mapping[str, object]) -> int:
+    """temporal.glsl's UPSAMPLE (name BP_TAA_UPSAMPLE) or HISTORY_SCALE (BP_TAA_HISTORY_SCALE)
+    for these defines: 1 without the accumulation, or for a shader folder without the setting."""
     try:
-        return int(value("BP_TAA_UPSAMPLE", defines)) if value("BP_TAA", defines) else 1
+        return int(value(name, defines)) if value("BP_TAA", defines) else 1
     except KeyError:
         return 1
+
+
+def march_size(width: int, height: int, step: float) -> tuple[int, int]:
+    """The march's targets for an output of width x height: the output's over the march step
+    (output pixels per march pixel), rounded up (web/pipeline.js targetSize, the same sums)."""
+    return tuple(max(1, math.ceil(side / step - 1e-9)) for side in (width, height))
+
+
+def check_scale(scale: float) -> float:
+    """A render scale (the page's `scale=`), or ValueError naming its range."""
+    low, high = constants()["RENDER_SCALE_MIN"], constants()["RENDER_SCALE_MAX"]
+    if isinstance(scale, bool) or not isinstance(scale, (int, float)) or not low <= scale <= high:
+        raise ValueError(f"scale must be in {low:g}..{high:g}, got {scale!r}")
+    return float(scale)
 
 
 @dataclass
@@ -57,6 +73,7 @@ class Pipeline:
         shutter_angle: float = DEFAULT_SHUTTER_ANGLE,
         tile_side: int | None = None,
         progress: bool = False,
+        scale: float = 1.0,
     ):
 
         self.tile_side = tile_side or default_tile_side()
@@ -68,9 +85,14 @@ class Pipeline:
         self.name = name
         self.defines = resolve(defines)
         self.shutter = shutter_angle / 360.0
-        # Temporal upsampling: the march's targets ("size": "march") are the output's over this
-        # factor, rounded up (temporal.glsl UPSAMPLE: none without the accumulation).
-        self.upsample = _upsample(self.defines)
+        # Temporal upsampling: the march's targets ("size": "march") are the output's over the
+        # march step, this factor over the render scale, rounded up (temporal.glsl UPSAMPLE:
+        # none without the accumulation); the history's ("size": "history") the output's times
+        # HISTORY_SCALE.
+        self.upsample = _taa_factor("BP_TAA_UPSAMPLE", self.defines)
+        self.history_scale = _taa_factor("BP_TAA_HISTORY_SCALE", self.defines)
+        self.scale = check_scale(scale)
+        self._previous_step: float | None = None
         self._target_specs = spec["targets"]
         self._passes = [
             _Pass(
@@ -86,39 +108,67 @@ class Pipeline:
         self._framebuffers: dict[tuple, object] = {}
         self.reset()
 
+    @property
+    def march_step(self) -> float:
+        """Output pixels per march pixel per side (the shaders' u_marchStep)."""
+        return self.upsample / self.scale
+
+    def set_scale(self, scale: float) -> None:
+        """A new render scale (the page's adaptive one): the march's targets follow at the next
+        frame, and the history is kept (its texels do not move)."""
+        self.scale = check_scale(scale)
+
     def reset(self, frame_index: int = 0) -> None:
         """Forget the history, as the page does on a jump; the next frame is frame
         `frame_index` of the jitter sequence (a chunk of a longer flight, parallel.py, takes
         the jitter the whole flight has there)."""
         self.frame_index = frame_index
         self.previous: FrameState | None = None
+        self._previous_step = None
+
+    def _texture_for(self, name: str, width: int, height: int):
+        ctx = get_context()
+        spec = self._target_specs[name]
+        tex = ctx.texture(self.target_size(name, width, height), 4, dtype=FORMATS[spec["format"]])
+        linear = spec.get("filter") == "linear"
+        tex.filter = (ctx.LINEAR, ctx.LINEAR) if linear else (ctx.NEAREST, ctx.NEAREST)
+        tex.repeat_x = tex.repeat_y = False
+        return tex
+
+    def _drop_framebuffers(self) -> None:
+        for fbo in self._framebuffers.values():
+            fbo.release()
+        self._framebuffers = {}
 
     def _allocate(self, width: int, height: int) -> None:
-        ctx = get_context()
         for textures in self._textures.values():
             for tex in textures:
                 tex.release()
-        for fbo in self._framebuffers.values():
-            fbo.release()
-        self._textures, self._framebuffers = {}, {}
-        for name, spec in self._target_specs.items():
-            copies = 2 if spec.get("history") else 1
-            textures = [
-                ctx.texture(self.target_size(name, width, height), 4, dtype=FORMATS[spec["format"]])
-                for _ in range(copies)
-            ]
-            for tex in textures:
-                linear = spec.get("filter") == "linear"
-                tex.filter = (ctx.LINEAR, ctx.LINEAR) if linear else (ctx.NEAREST, ctx.NEAREST)
-                tex.repeat_x = tex.repeat_y = False
-            self._textures[name] = textures
+        self._drop_framebuffers()
+        self._textures = {
+            name: [self._texture_for(name, width, height) for _ in range(2 if spec.get("history") else 1)]
+            for name, spec in self._target_specs.items()
+        }
         self._size = (width, height)
         self.reset(self.frame_index if self.previous is None else 0)  # a reset(n) before the first frame holds
 
+    def _fit_march_targets(self) -> None:
+        """After a render scale change: this frame's copy of each march target at the new size;
+        a previous copy keeps the size it was drawn at (the resolve reads its own size)."""
+        for name, copies in self._textures.items():
+            wanted = self.target_size(name, *self._size)
+            if copies[0].size != wanted:
+                copies[0].release()
+                copies[0] = self._texture_for(name, *self._size)
+                self._drop_framebuffers()
+
     def target_size(self, name: str, width: int, height: int) -> tuple[int, int]:
         """A target's size for an output of width x height."""
-        if self._target_specs[name].get("size") == "march":
-            return (-(-width // self.upsample), -(-height // self.upsample))
+        size = self._target_specs[name].get("size")
+        if size == "march":
+            return march_size(width, height, self.march_step)
+        if size == "history":
+            return (width * self.history_scale, height * self.history_scale)
         return (width, height)
 
     def _texture(self, ref: str):
@@ -139,6 +189,8 @@ class Pipeline:
         uniforms.update(
             {
                 "u_frameIndex": self.frame_index,
+                "u_marchStep": self.march_step,
+                "u_prevMarchStep": self.march_step if self._previous_step is None else self._previous_step,
                 "u_prevCamZ": float(previous.z),
                 "u_prevGaze": tuple(float(g) for g in previous.gaze),
                 "u_prevTime": float(previous.time),
@@ -169,6 +221,7 @@ class Pipeline:
             if len(copies) == 2:
                 copies.reverse()  # this frame's becomes the previous one
         self.previous = state
+        self._previous_step = self.march_step
         self.frame_index += 1
 
     def render(self, state: FrameState) -> np.ndarray:
@@ -176,6 +229,7 @@ class Pipeline:
         state.validate()
         if self._size != (state.width, state.height):
             self._allocate(state.width, state.height)
+        self._fit_march_targets()
         uniforms = self.frame_uniforms(state)
         for index in range(len(self._passes)):
             self.run_pass(index, uniforms)
@@ -188,7 +242,7 @@ class Pipeline:
         """A target of the frame just drawn: uint8 RGB for display, float32 RGBA otherwise.
         (After render() returns, history targets hold this frame under NAME:previous.)"""
         tex = self._texture(target)
-        width, height = self.target_size(target.partition(":")[0], *self._size)
+        width, height = tex.size
         if self._target_specs[target.partition(":")[0]]["format"] == "rgba8":
             data = np.frombuffer(tex.read(alignment=1), np.uint8).reshape(height, width, 4)[..., :3]
         else:

@@ -5,11 +5,12 @@
 // for plausible motion blur"), so a fast near petal smears over the still rock behind it.
 // provides: main
 // uses: common.glsl (interleavedGradientNoise), output.glsl (ditheredOutput),
-//       settings.glsl (BP_MOTION_BLUR, BP_BLUR_TAPS)
+//       settings.glsl (BP_MOTION_BLUR, BP_BLUR_TAPS), temporal.glsl (HISTORY_SCALE)
 
-uniform sampler2D u_color;        // the resolved colour (bilinear)
+uniform sampler2D u_color;        // the resolved colour, the history (bilinear)
 uniform sampler2D u_motion;       // this frame's motion target (see temporal.glsl)
 uniform vec2 u_resolution;
+uniform float u_marchStep;        // output pixels per march pixel per side (temporal.glsl)
 uniform float u_shutter;          // open fraction of the frame interval (shutter angle / 360)
 
 layout(location = 0) out vec4 fragColor;
@@ -22,9 +23,9 @@ ivec2 clampedPixel(vec2 position) {
     return clamp(ivec2(position), ivec2(0), ivec2(u_resolution) - 1);
 }
 
-// The motion target's texel under an output position (the march's size: UPSAMPLE).
+// The motion target's texel under an output position (the march's grid: u_marchStep).
 vec4 motionAt(vec2 position) {
-    return texelFetch(u_motion, clamp(ivec2(position) / UPSAMPLE, ivec2(0), textureSize(u_motion, 0) - 1), 0);
+    return texelFetch(u_motion, clamp(ivec2(position / u_marchStep), ivec2(0), textureSize(u_motion, 0) - 1), 0);
 }
 
 // Half the smear of a pixel's content over the open shutter, in pixels.
@@ -81,7 +82,10 @@ vec3 motionBlur(vec3 centre) {
 }
 
 void main() {
-    vec3 colour = texelFetch(u_color, clampedPixel(gl_FragCoord.xy), 0).rgb;
+    // The pixel's colour: its history texel, or with a larger history (BP_TAA_HISTORY_SCALE 2)
+    // the mean of its 2 x 2 texels, one bilinear read at the pixel's centre.
+    vec3 colour = HISTORY_SCALE == 1 ? texelFetch(u_color, clampedPixel(gl_FragCoord.xy), 0).rgb
+                                     : texture(u_color, gl_FragCoord.xy / u_resolution).rgb;
     if (BP_MOTION_BLUR != 0) {
         colour = motionBlur(colour);
     }

@@ -11,6 +11,7 @@
 uniform vec2 u_resolution;
 uniform vec2 u_subpixel;        // the film: this instant's sample offset in the pixel, px (0 otherwise)
 uniform int u_frameIndex;       // temporal: frames since the history was reset (the jitter's index)
+uniform float u_marchStep;      // temporal: output pixels per march pixel per side (1: the output's own grid)
 
 layout(location = 0) out vec4 fragColor;
 #if BP_DEBUG_OUTPUT && BP_TEMPORAL_OUTPUT
@@ -31,17 +32,23 @@ layout(location = 1) out vec4 motionOut;
 const float DEPTH_OPACITY = 0.05;
 
 void main() {
-    // The output pixel this fragment draws (temporal upsampling: one of its block's, in turn).
-    vec2 pixel = BP_TEMPORAL_OUTPUT != 0 && UPSAMPLE > 1
-               ? vec2(marchedPixel(ivec2(gl_FragCoord.xy), u_frameIndex)) + 0.5 : gl_FragCoord.xy;
-    // Jittered (sub-pixel and along the ray) while the camera holds still: the history then
-    // converges to the pixel's area; in flight the reprojection is not exact enough for the
-    // jitter to average out, and unjittered frames match the film better (README).
+    // Where this fragment's ray goes, in output pixels. The temporal march's pixel spans
+    // u_marchStep output pixels (temporal upsampling, the page's render scale) and its sample
+    // visits the history texels within it in turn (temporal.glsl marchSampleOffset).
+    // Jittered within its texel (sub-pixel and along the ray) while the camera holds still:
+    // the history then converges to the pixel's area; in flight the reprojection is not exact
+    // enough for the jitter to average out, and unjittered frames match the film better (README).
     bool temporal = BP_TEMPORAL_OUTPUT != 0 && BP_TAA != 0 && (u_held != 0 || BP_TAA_JITTER_IN_FLIGHT != 0);
-    // Each output pixel's own sample count indexes its jitter (with upsampling it is drawn
-    // every N^2 frames; a stride of N^2 through Halton's points would keep to a corner).
-    int sampleIndex = u_frameIndex / (UPSAMPLE * UPSAMPLE);
-    vec2 samplePos = pixel + u_subpixel + (temporal ? haltonJitter(sampleIndex) : vec2(0.0));
+    float cells = BP_TEMPORAL_OUTPUT != 0 ? historyCells(u_marchStep) : 1.0;
+    vec2 samplePos = BP_TEMPORAL_OUTPUT != 0
+                   ? (floor(gl_FragCoord.xy) + 0.5 + marchSampleOffset(u_frameIndex, cells, temporal)) * u_marchStep + u_subpixel
+                   : gl_FragCoord.xy + u_subpixel;
+    // The centre of the history texel the sample falls in, in output pixels: its noise's seed.
+    vec2 pixel = BP_TEMPORAL_OUTPUT != 0
+               ? (floor(samplePos * float(HISTORY_SCALE)) + 0.5) / float(HISTORY_SCALE) : gl_FragCoord.xy;
+    // Each texel's own sample count indexes its march start (drawn every n^2 frames with n
+    // texels per march pixel side: a stride of n^2 through the sequence would keep to a corner).
+    int sampleIndex = sampleIndexOf(u_frameIndex, cells);
     vec2 ndc = (2.0 * samplePos - u_resolution) / u_resolution.y;
     vec3 ro;
     mat3 basis = cameraBasis(u_camZ, u_gaze, ro);

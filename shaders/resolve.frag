@@ -11,14 +11,21 @@ uniform sampler2D u_frame;        // this frame: display colour (rgb)
 uniform sampler2D u_motion;       // this frame's motion target (see temporal.glsl)
 uniform sampler2D u_history;      // last frame's history
 uniform sampler2D u_prevMotion;   // last frame's motion target: the depth it saw
-uniform vec2 u_resolution;
+uniform vec2 u_resolution;        // the output's size (the history's is HISTORY_SCALE times it)
+uniform float u_marchStep;        // output pixels per march pixel per side (temporal.glsl)
+uniform float u_prevMarchStep;    // ... in the previous frame (the page's render scale moves)
 uniform int u_historyValid;       // 0 on the first frame after a reset
 uniform int u_held;               // 1 when this frame's camera and clock are the previous frame's
 uniform int u_frameIndex;         // frames since the history was reset (the upsampling phase)
 
 layout(location = 0) out vec4 historyOut;
 
-// The march's targets are the output's size over UPSAMPLE (rounded up).
+// The history's size, in texels (this pass's own).
+vec2 historySize() {
+    return u_resolution * float(HISTORY_SCALE);
+}
+
+// The march's targets: the output's size over u_marchStep (rounded up).
 ivec2 marchSize() {
     return textureSize(u_frame, 0);
 }
@@ -31,10 +38,10 @@ vec3 frameAt(ivec2 marchPixel) {
     return rgbToYCoCg(finiteOr(marchTexel(u_frame, marchPixel), vec4(0.0)).rgb);
 }
 
-// With upsampling, this frame's estimate at a pixel it did not sample: bilinear between the
-// four nearest pixels it did (they lie on a lattice of spacing N, moved by this frame's phase).
-vec3 interpolatedFrame(ivec2 pixel, ivec2 phase) {
-    vec2 lattice = vec2(pixel - phase) / float(UPSAMPLE);
+// With upsampling, this frame's estimate at a texel it did not sample: bilinear between the
+// four nearest samples (they lie on a lattice of `cells` texels, moved by this frame's offset).
+vec3 interpolatedFrame(vec2 texel, vec2 offset, float cells) {
+    vec2 lattice = texel / cells - 0.5 - offset;
     vec2 base = floor(lattice);
     vec2 f = lattice - base;
     ivec2 b = ivec2(base);
@@ -56,7 +63,7 @@ vec4 historyAt(vec2 position) {
     vec2 w2 = f * (0.5 + f * (2.0 - 1.5 * f));
     vec2 w3 = f * f * (-0.5 + 0.5 * f);
     vec2 weights[4] = vec2[4](w0, w1, w2, w3);
-    ivec2 size = ivec2(u_resolution);
+    ivec2 size = ivec2(historySize());
     vec4 sum = vec4(0.0);
     for (int j = 0; j < 4; ++j) {
         for (int i = 0; i < 4; ++i) {
@@ -78,19 +85,19 @@ vec3 clipToBox(vec3 colour, vec3 lo, vec3 hi) {
 }
 
 void main() {
-    ivec2 pixel = ivec2(gl_FragCoord.xy);
-    // Temporal upsampling: this pixel's march pixel, and whether the march drew this pixel
-    // this frame (always, without upsampling) or the resolve estimates it from its neighbours.
-    ivec2 phase = upsamplePhase(u_frameIndex);
-    ivec2 cell = pixel / UPSAMPLE;
-    bool drawn = all(equal(cell * UPSAMPLE + phase, pixel));
-    // The march pixel whose sample this frame lies nearest (its own, without upsampling): the
-    // neighbourhoods below centre on it.
-    ivec2 nearest = ivec2(floor(vec2(pixel - phase) / float(UPSAMPLE) + 0.5));
-    vec4 sampled = texelFetch(u_frame, cell, 0);
+    // This texel (the history's grid: HISTORY_SCALE texels per output pixel side), the march
+    // pixel whose sample this frame lies nearest it (the neighbourhoods below centre on it),
+    // and whether that sample fell in this texel (always, with one texel per march pixel) or
+    // the resolve estimates the texel from the samples around it (temporal.glsl marchSampleOffset).
+    vec2 texel = gl_FragCoord.xy;
+    float cells = historyCells(u_marchStep);
+    vec2 offset = marchSampleOffset(u_frameIndex, cells, u_held != 0 || BP_TAA_JITTER_IN_FLIGHT != 0);
+    ivec2 nearest = ivec2(floor(texel / cells - offset));
+    bool drawn = all(equal(ivec2(floor((vec2(nearest) + 0.5 + offset) * cells)), ivec2(texel)));
+    vec4 sampled = marchTexel(u_frame, nearest);
     // A NaN or Inf in the new frame adds nothing: the history (or black, without one) stands.
     bool finiteNew = isFinite(sampled) || !drawn;
-    vec3 current = drawn ? (finiteNew ? sampled.rgb : vec3(0.0)) : interpolatedFrame(pixel, phase);
+    vec3 current = drawn ? (finiteNew ? sampled.rgb : vec3(0.0)) : interpolatedFrame(texel, offset, cells);
     vec4 fresh = vec4(current, drawn ? 1.0 : 0.0);
     if (BP_TAA == 0 || u_historyValid == 0) {
         historyOut = fresh;
@@ -107,8 +114,9 @@ void main() {
             }
         }
     }
-    vec2 then = BP_TAA_NO_REPROJECTION != 0 ? gl_FragCoord.xy : gl_FragCoord.xy - motion.xy;
-    if (any(lessThan(then, vec2(0.0))) || any(greaterThanEqual(then, u_resolution)) || !(motion.w > 0.0)) {
+    // (the motion is in output pixels)
+    vec2 then = BP_TAA_NO_REPROJECTION != 0 ? texel : texel - motion.xy * float(HISTORY_SCALE);
+    if (any(lessThan(then, vec2(0.0))) || any(greaterThanEqual(then, historySize())) || !(motion.w > 0.0)) {
         historyOut = fresh;                     // off screen a frame ago, or behind that camera
         return;
     }
@@ -117,9 +125,11 @@ void main() {
         // was hidden then. (Its 3x3 depths, since jittered samples of an edge see both sides;
         // a point nearer than all of them is new in front, which the clip below handles.)
         float farthest = 0.0;
+        ivec2 prevSize = textureSize(u_prevMotion, 0);      // the previous march's grid
+        ivec2 thenMarch = ivec2(floor(then / historyCells(u_prevMarchStep)));
         for (int dy = -1; dy <= 1; ++dy) {
             for (int dx = -1; dx <= 1; ++dx) {
-                float seen = marchTexel(u_prevMotion, ivec2(then) / UPSAMPLE + ivec2(dx, dy)).z;
+                float seen = texelFetch(u_prevMotion, clamp(thenMarch + ivec2(dx, dy), ivec2(0), prevSize - 1), 0).z;
                 farthest = max(farthest, seen);
             }
         }

@@ -91,6 +91,9 @@
 #ifndef BP_TAA_UPSAMPLE
 #define BP_TAA_UPSAMPLE 1         // int 1..4: temporal upsampling: the march draws one pixel of each N x N block per frame, in turn, and the resolve fills the rest (2: a quarter of the rays; see docs/motion.md)
 #endif
+#ifndef BP_TAA_HISTORY_SCALE
+#define BP_TAA_HISTORY_SCALE 1    // int 1..2: the history at this many texels per output pixel side: each march sample is kept in the texel it falls in, visiting them in turn, and the output is their mean (2: a 2x2 supersample; see docs/motion.md)
+#endif
 #ifndef BP_TAA_UNSAMPLED_WEIGHT
 #define BP_TAA_UNSAMPLED_WEIGHT 0.5 // float 0..1: with upsampling, the new frame's weight where it did not sample the pixel (its interpolation), as a share of a sampled pixel's
 #endif

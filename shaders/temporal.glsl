@@ -1,7 +1,7 @@
 // temporal.glsl: what the temporal passes share: the sub-pixel jitter sequence, the colour
 // space the history is clipped in, and the target layouts; and the Halton points the film's
 // instants take their sub-pixel offsets from (halton23, read through the probe).
-// provides: JITTER_PERIOD UPSAMPLE upsamplePhase marchedPixel radicalInverse halton23 haltonJitter marchStartJitter coneJitter rgbToYCoCg yCoCgToRgb isFinite finiteOr
+// provides: JITTER_PERIOD UPSAMPLE HISTORY_SCALE historyCells cellOrder marchSampleOffset sampleIndexOf radicalInverse halton23 haltonJitter marchStartJitter coneJitter rgbToYCoCg yCoCgToRgb isFinite finiteOr
 // uses: common.glsl (interleavedGradientNoise)
 //
 // The march's motion target (BP_TEMPORAL_OUTPUT): xy the pixel's screen motion over the last
@@ -14,28 +14,31 @@ const int JITTER_PERIOD = 32;        // Halton points before the sub-pixel patte
 const float HISTORY_COUNT_MAX = 64.0;
 
 // Temporal upsampling (BP_TAA_UPSAMPLE = N): the march draws one pixel of each N x N block of
-// the output per frame, cycling through the block's pixels; this is that pixel's place in its
-// block at frame `frame` (N = 2: the diagonal first, then the other two).
+// the output per frame, cycling through the block's pixels.
 // Without the accumulation (BP_TAA off) there is nothing to fill the other pixels: no upsampling.
 const int UPSAMPLE = BP_TAA != 0 ? BP_TAA_UPSAMPLE : 1;
+// The history's size: the output's times this per side (BP_TAA_HISTORY_SCALE), so that each
+// of the march's samples is kept where it fell within its pixel; 1 without the accumulation.
+const int HISTORY_SCALE = BP_TAA != 0 ? BP_TAA_HISTORY_SCALE : 1;
 
-ivec2 upsamplePhase(int frame) {
-    int n = UPSAMPLE;
-    if (n <= 1) {
-        return ivec2(0);
-    }
-    int cells = n * n;
-    int k = frame - (frame / cells) * cells;
-    if (n == 2) {
-        ivec2 order[4] = ivec2[4](ivec2(0, 0), ivec2(1, 1), ivec2(1, 0), ivec2(0, 1));
-        return order[k];
-    }
-    return ivec2(k - (k / n) * n, k / n);
+// The march's grid and the history's: a march pixel spans u_marchStep output pixels per side
+// (UPSAMPLE over the page's render scale, the pipeline's uniform), so this many history texels.
+float historyCells(float marchStep) {
+    return marchStep * float(HISTORY_SCALE);
 }
 
-// The output pixel a march pixel draws at frame `frame`.
-ivec2 marchedPixel(ivec2 marchPixel, int frame) {
-    return marchPixel * UPSAMPLE + upsamplePhase(frame);
+// Cell k (0 <= k < n^2) of an n x n block in the order the march visits them: for n = 2 the
+// diagonal first, then the other two; for n = 4 the same order over the four 2 x 2 quarters,
+// then within them, so every 4 frames cover the block evenly; otherwise row by row.
+ivec2 cellOrder(int k, int n) {
+    ivec2 order[4] = ivec2[4](ivec2(0, 0), ivec2(1, 1), ivec2(1, 0), ivec2(0, 1));
+    if (n == 2) {
+        return order[k & 3];
+    }
+    if (n == 4) {
+        return 2 * order[k & 3] + order[(k >> 2) & 3];
+    }
+    return ivec2(k - (k / n) * n, k / n);
 }
 
 // Van der Corput radical inverse of index in a base (index < base^12).
@@ -62,6 +65,30 @@ vec2 halton23(int index) {
 vec2 haltonJitter(int frame) {
     int index = frame - (frame / JITTER_PERIOD) * JITTER_PERIOD + 1;
     return halton23(index) - 0.5;
+}
+
+// The place of frame `frame`'s sample in each march pixel, from the pixel's centre, in march
+// pixels ([-1/2, 1/2)^2), with `cells` history texels per march pixel per side. A whole number
+// n of them: the frame draws cell cellOrder(frame mod n^2) of each n x n block, at the cell's
+// centre, or jittered within it (`jittered`: its Halton point, one per visit, haltonJitter).
+// Between whole numbers (the page's render scale): the frame's Halton point over the whole
+// march pixel, which the texels then catch where it falls.
+vec2 marchSampleOffset(int frame, float cells, bool jittered) {
+    int n = int(floor(cells + 0.5));
+    if (abs(cells - float(n)) > 1e-3) {
+        return haltonJitter(frame);
+    }
+    int visits = n * n;
+    int k = frame - (frame / visits) * visits;
+    vec2 within = jittered ? haltonJitter(frame / visits) : vec2(0.0);
+    return n == 1 ? within : (vec2(cellOrder(k, n)) + 0.5 + within) / float(n) - 0.5;
+}
+
+// How many samples a texel has had by frame `frame` (the index of its jitter and march start):
+// with a whole number n of cells per march pixel each texel is drawn every n^2 frames.
+int sampleIndexOf(int frame, float cells) {
+    int n = int(floor(cells + 0.5));
+    return abs(cells - float(n)) > 1e-3 ? frame : frame / (n * n);
 }
 
 // Where along its first step a ray starts, in [0, 1): the pixel's interleaved gradient noise,

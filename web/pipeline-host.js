@@ -5,7 +5,7 @@
 // (page-state.js decides when), and a lost context is rebuilt on restore.
 
 import { assembleProgram } from "./shader-assembly.js";
-import { GpuPipeline, passPrograms, stageDefines, supported, upsampleFactor } from "./pipeline.js";
+import { GpuPipeline, historyScaleFactor, passPrograms, stageDefines, supported, upsampleFactor } from "./pipeline.js";
 import { ProgramBuild, ShaderError, buildPrograms } from "./programs.js";
 import { INTERIM_PIPELINE } from "./page-state.js";
 
@@ -31,15 +31,18 @@ export class PipelineHost {
     const defines = stageDefines(this.view.stages);
     const programs = passPrograms(manifest, name, defines)
       .map((p) => ({ pass: p.pass, assembled: assembleProgram(manifest, texts, p.program, p.defines) }));
-    // temporal upsampling: the march's targets are the output's over this (settings.glsl)
+    // temporal upsampling: the march's targets are the output's over this; the history's,
+    // the output's times historyScale (settings.glsl)
     const upsample = upsampleFactor(texts["settings.glsl"], defines);
-    return { name, manifest, programs, upsample };
+    const historyScale = historyScaleFactor(texts["settings.glsl"], defines);
+    return { name, manifest, programs, upsample, historyScale };
   }
 
   // Put built programs on screen; `compiling`: the pipeline this one stands in for.
   install(assembled, built, { compiling = null } = {}) {
     if (this.pipeline) this.pipeline.dispose();
-    this.pipeline = new GpuPipeline(this.gl, assembled.manifest, assembled.name, built, assembled.upsample);
+    this.pipeline = new GpuPipeline(this.gl, assembled.manifest, assembled.name, built, assembled.upsample,
+      assembled.historyScale);
     this.view.installed(assembled.name, { compiling });
     this.shown.push({ pipeline: assembled.name, at: this.view.drawn + this.view.interimDrawn + 1 });
     if (!compiling) {

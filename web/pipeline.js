@@ -15,8 +15,11 @@ export { STAGES };
 // A camera that moves more than this between two drawn frames has jumped: the history goes.
 export const JUMP_METRES = 1.0;
 
-// The uniforms every pass of a frame gets (Pipeline.frame_uniforms in Python).
-export function frameUniforms(state, previous, frameIndex, width, height, shutterAngle = DEFAULT_SHUTTER_ANGLE) {
+// The uniforms every pass of a frame gets (Pipeline.frame_uniforms in Python). marchStep:
+// output pixels per march pixel (temporal upsampling over the render scale), this frame's and
+// the previous frame's.
+export function frameUniforms(state, previous, frameIndex, width, height, shutterAngle = DEFAULT_SHUTTER_ANGLE,
+  marchStep = 1, prevMarchStep = marchStep) {
   const prev = previous || state;
   const held = prev.z === state.z && prev.t === state.t && prev.gx === state.gx && prev.gy === state.gy;
   return {
@@ -24,6 +27,7 @@ export function frameUniforms(state, previous, frameIndex, width, height, shutte
     u_seed: state.seed, u_near: state.near, u_far: state.far,
     u_frameIndex: frameIndex, u_prevCamZ: prev.z, u_prevGaze: [prev.gx, prev.gy], u_prevTime: prev.t,
     u_historyValid: previous ? 1 : 0, u_held: held ? 1 : 0, u_shutter: shutterAngle / 360,
+    u_marchStep: marchStep, u_prevMarchStep: previous ? prevMarchStep : marchStep,
   };
 }
 
@@ -42,21 +46,34 @@ export function stageDefines(stages) {
   return defines;
 }
 
-// The programs a pipeline needs, each with its defines: [{pass, program, defines}].
-// Temporal upsampling: the march's targets ("size": "march" in the manifest) are the output's
-// over this factor, rounded up: BP_TAA_UPSAMPLE of settings.glsl or the defines, and 1 without
-// the accumulation (temporal.glsl UPSAMPLE), as bloom_passage/pipeline.py reads it.
-export function upsampleFactor(settingsText = "", defines = {}) {
+// Temporal upsampling and the history's size: BP_TAA_UPSAMPLE (the march's targets, "size":
+// "march" in the manifest, are the output's over it and the render scale, rounded up) and
+// BP_TAA_HISTORY_SCALE (the history's, "size": "history", the output's times it) of
+// settings.glsl or the defines; 1 without the accumulation (temporal.glsl UPSAMPLE,
+// HISTORY_SCALE), as bloom_passage/pipeline.py reads them.
+function taaFactor(name, settingsText, defines) {
   const taa = "BP_TAA" in defines ? Number(defines.BP_TAA) : 1;
   if (!taa) return 1;
-  if ("BP_TAA_UPSAMPLE" in defines) return Number(defines.BP_TAA_UPSAMPLE);
-  const match = settingsText.match(/^#define\s+BP_TAA_UPSAMPLE\s+(\d+)/m);
+  if (name in defines) return Number(defines[name]);
+  const match = settingsText.match(new RegExp(`^#define\\s+${name}\\s+(\\d+)`, "m"));
   return match ? Number(match[1]) : 1;
 }
 
-// A target's size for an output of width x height.
-export function targetSize(target, width, height, upsample = 1) {
-  if (target.size === "march") return [Math.ceil(width / upsample), Math.ceil(height / upsample)];
+export function upsampleFactor(settingsText = "", defines = {}) {
+  return taaFactor("BP_TAA_UPSAMPLE", settingsText, defines);
+}
+
+export function historyScaleFactor(settingsText = "", defines = {}) {
+  return taaFactor("BP_TAA_HISTORY_SCALE", settingsText, defines);
+}
+
+// A target's size for an output of width x height; marchStep: output pixels per march pixel
+// (pipeline.py march_size: the same sums, so both draw the same grid).
+export function targetSize(target, width, height, marchStep = 1, historyScale = 1) {
+  if (target.size === "march") {
+    return [Math.max(1, Math.ceil(width / marchStep - 1e-9)), Math.max(1, Math.ceil(height / marchStep - 1e-9))];
+  }
+  if (target.size === "history") return [width * historyScale, height * historyScale];
   return [width, height];
 }
 
@@ -93,7 +110,7 @@ function uniformSetters(gl, program) {
 
 export class GpuPipeline {
   // programs: {passName: WebGLProgram}, compiled from passPrograms(manifest, name, defines).
-  constructor(gl, manifest, name, programs, upsample = 1) {
+  constructor(gl, manifest, name, programs, upsample = 1, historyScale = 1) {
     // getExtension enables float targets on this context (a restored context starts without).
     if (!supported(gl, manifest, name)) {
       throw new Error(`the ${name} pipeline needs float render targets (EXT_color_buffer_float)`);
@@ -102,6 +119,9 @@ export class GpuPipeline {
     this.name = name;
     this.spec = manifest.pipelines[name];
     this.upsample = upsample;
+    this.historyScale = historyScale;
+    this.scale = 1;                    // the render scale: the march's grid over the output's
+    this.sizes = new Map();            // texture -> [width, height]
     this.passes = this.spec.passes.map((p) => ({
       name: p.name, program: programs[p.name], setters: uniformSetters(gl, programs[p.name]),
       inputs: Object.entries(p.inputs || {}), outputs: p.outputs,
@@ -116,14 +136,62 @@ export class GpuPipeline {
   reset() {
     this.frameIndex = 0;
     this.previous = null;
+    this.previousStep = null;
+  }
+
+  // Output pixels per march pixel (the shaders' u_marchStep).
+  get marchStep() {
+    return this.upsample / this.scale;
+  }
+
+  // A new render scale: the march's targets follow at the next frame; the history is kept.
+  setScale(scale) {
+    this.scale = scale;
+  }
+
+  createTarget(target) {
+    const gl = this.gl;
+    const { internal, format, type } = FORMATS[target.format](gl);
+    const filter = target.filter === "linear" ? gl.LINEAR : gl.NEAREST;
+    const texture = gl.createTexture();
+    gl.bindTexture(gl.TEXTURE_2D, texture);
+    const [w, h] = targetSize(target, this.size[0], this.size[1], this.marchStep, this.historyScale);
+    gl.texImage2D(gl.TEXTURE_2D, 0, internal, w, h, 0, format, type, null);
+    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, filter);
+    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, filter);
+    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE);
+    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
+    gl.bindTexture(gl.TEXTURE_2D, null);
+    this.sizes.set(texture, [w, h]);
+    return texture;
+  }
+
+  dropFramebuffers() {
+    for (const fbo of this.framebuffers.keys()) this.gl.deleteFramebuffer(fbo);
+    this.framebuffers = new Map();
+  }
+
+  // After a render scale change: this frame's copy of each march target at the new size; a
+  // previous copy keeps the size it was drawn at (the resolve reads its own size).
+  fitMarchTargets() {
+    for (const [name, target] of Object.entries(this.spec.targets)) {
+      const copies = this.textures[name];
+      const wanted = targetSize(target, this.size[0], this.size[1], this.marchStep, this.historyScale);
+      const [w, h] = this.sizes.get(copies[0]);
+      if (w === wanted[0] && h === wanted[1]) continue;
+      this.gl.deleteTexture(copies[0]);
+      this.sizes.delete(copies[0]);
+      copies[0] = this.createTarget(target);
+      this.dropFramebuffers();
+    }
   }
 
   release() {
     const gl = this.gl;
     for (const copies of Object.values(this.textures)) for (const t of copies) gl.deleteTexture(t);
-    for (const fbo of this.framebuffers.keys()) gl.deleteFramebuffer(fbo);
+    this.dropFramebuffers();
     this.textures = {};
-    this.framebuffers = new Map();
+    this.sizes = new Map();
   }
 
   dispose() {
@@ -132,29 +200,15 @@ export class GpuPipeline {
     for (const p of this.passes) this.gl.deleteProgram(p.program);
   }
 
+  // A new output size: new targets, a new history. (A new render scale keeps the history:
+  // setScale.)
   resize(width, height) {
     if (this.size[0] === width && this.size[1] === height) return;
-    const gl = this.gl;
     this.release();
-    for (const [name, target] of Object.entries(this.spec.targets)) {
-      const { internal, format, type } = FORMATS[target.format](gl);
-      const filter = target.filter === "linear" ? gl.LINEAR : gl.NEAREST;
-      const copies = [];
-      for (let i = 0; i < (target.history ? 2 : 1); i++) {
-        const texture = gl.createTexture();
-        gl.bindTexture(gl.TEXTURE_2D, texture);
-        const [w, h] = targetSize(target, width, height, this.upsample);
-        gl.texImage2D(gl.TEXTURE_2D, 0, internal, w, h, 0, format, type, null);
-        gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, filter);
-        gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, filter);
-        gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE);
-        gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
-        copies.push(texture);
-      }
-      this.textures[name] = copies;
-    }
-    gl.bindTexture(gl.TEXTURE_2D, null);
     this.size = [width, height];
+    for (const [name, target] of Object.entries(this.spec.targets)) {
+      this.textures[name] = Array.from({ length: target.history ? 2 : 1 }, () => this.createTarget(target));
+    }
     this.reset();
   }
 
@@ -183,11 +237,12 @@ export class GpuPipeline {
   render(state, shutterAngle = DEFAULT_SHUTTER_ANGLE) {
     const gl = this.gl;
     const [width, height] = this.size;
-    const uniforms = frameUniforms(state, this.previous, this.frameIndex, width, height, shutterAngle);
+    this.fitMarchTargets();
+    const uniforms = frameUniforms(state, this.previous, this.frameIndex, width, height, shutterAngle,
+      this.marchStep, this.previousStep ?? this.marchStep);
     gl.bindVertexArray(this.vao);
     for (const pass of this.passes) {
-      const target = this.spec.targets[pass.outputs[0].split(":")[0]];
-      gl.viewport(0, 0, ...targetSize(target, width, height, this.upsample));
+      gl.viewport(0, 0, ...this.sizes.get(this.texture(pass.outputs[0])));
       gl.bindFramebuffer(gl.FRAMEBUFFER, this.framebuffer(pass.outputs));
       gl.useProgram(pass.program);
       pass.inputs.forEach(([uniform, ref], unit) => {
@@ -206,6 +261,7 @@ export class GpuPipeline {
     const display = this.framebuffer(["display"]);
     for (const copies of Object.values(this.textures)) if (copies.length === 2) copies.reverse();
     this.previous = { ...state };
+    this.previousStep = this.marchStep;
     this.frameIndex += 1;
     return display;
   }
