@@ -64,6 +64,10 @@ def run_render(args) -> int:
             "--ray renders a film (--film) or a sequence (--frames N); a single pipeline frame renders here"
         )
     what = "film" if args.film else choice.pipeline
+    if choice.scale != 1 and not args.film:
+        if args.ray is not None:
+            raise ValueError("--ray: a --state with scale= below 1 renders here (leave out --ray)")
+        what += f" at scale {choice.scale:g}"
     with backend_from_args(args) as runner:
         # Each source checks its whole sequence (warm-up included) before its first render.
         if args.ray is not None:  # the tasks show their own progress, over finished tasks
@@ -78,7 +82,7 @@ def run_render(args) -> int:
             return _write_frames(args, state, images, count, fps, what)
         if args.film:
             images = sequence.film_frames(state, count or 1, fps, film_from_args(args, state))
-        elif count is None and choice.pipeline == "raw":
+        elif count is None and choice.pipeline == "raw" and choice.scale == 1:
             images = iter([Renderer(defines=choice.defines, progress=True).render(state.validate())])
         elif count is None:
             images = iter(
@@ -91,11 +95,14 @@ def run_render(args) -> int:
                         warmup=warmup_from_args(args),
                         still=choice.still,
                         progress=True,
+                        scale=choice.scale,
                     )
                 ]
             )
         else:
-            images = sequence.frames(state, count, fps, pipeline=choice.pipeline, defines=choice.defines)
+            images = sequence.frames(
+                state, count, fps, pipeline=choice.pipeline, defines=choice.defines, scale=choice.scale
+            )
         if count:
             images = progress(images, count, "render", unit="frame")
         return _write_frames(args, state, images, count, fps, what)

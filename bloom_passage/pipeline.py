@@ -43,6 +43,37 @@ def march_size(width: int, height: int, step: float) -> tuple[int, int]:
     return tuple(max(1, math.ceil(side / step - 1e-9)) for side in (width, height))
 
 
+def upsamples(pipeline: str, defines: Mapping[str, object] | None = None) -> bool:
+    """Whether `pipeline` scales down temporally (below a render scale of 1 it marches the
+    scale's share of the pixels and resolves at the output's size): the temporal pipeline
+    with its accumulation. Otherwise a smaller image is drawn and scaled up (scaled_up), as
+    the page's main.js does."""
+    return pipeline != "raw" and bool(value("BP_TAA", resolve(defines)))
+
+
+def scaled_size(width: int, height: int, scale: float) -> tuple[int, int]:
+    """A smaller image's size at a render scale (web/render-scale.js scaledSize: rounded half
+    up, at least one pixel)."""
+    return tuple(max(1, math.floor(side * scale + 0.5)) for side in (width, height))
+
+
+def scaled_up(image: np.ndarray, width: int, height: int) -> np.ndarray:
+    """An RGB uint8 image scaled up to width x height as the page's blit does it
+    (blitFramebuffer with LINEAR: bilinear between texel centres, clamped at the edges)."""
+    source = np.asarray(image, np.float64)
+
+    def axis(out: int, size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        at = np.clip((np.arange(out) + 0.5) * size / out - 0.5, 0.0, size - 1)
+        low = np.floor(at).astype(int)
+        return low, np.minimum(low + 1, size - 1), at - low
+
+    y0, y1, fy = axis(height, source.shape[0])
+    x0, x1, fx = axis(width, source.shape[1])
+    rows = source[y0] * (1 - fy)[:, None, None] + source[y1] * fy[:, None, None]
+    mixed = rows[:, x0] * (1 - fx)[None, :, None] + rows[:, x1] * fx[None, :, None]
+    return np.clip(np.rint(mixed), 0, 255).astype(np.uint8)
+
+
 def check_scale(scale: float) -> float:
     """A render scale (the page's `scale=`), or ValueError naming its range."""
     low, high = constants()["RENDER_SCALE_MIN"], constants()["RENDER_SCALE_MAX"]

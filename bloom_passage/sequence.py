@@ -25,7 +25,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .manifest import pipeline_names
-from .pipeline import STILL_FRAMES, Pipeline, still_frames
+from .pipeline import STILL_FRAMES, Pipeline, check_scale, scaled_size, scaled_up, still_frames, upsamples
 from .probe import Probe
 from .progress import progress as progress_bar
 from .renderer import Renderer
@@ -114,20 +114,32 @@ def frames(
     start: int = 0,
     warmup: int = 0,
     progress: bool = False,
+    scale: float = 1.0,
 ) -> Iterator[np.ndarray]:
     """RGB uint8 frames start .. start+count-1 of the fixed-clock sequence from `state`; a
     temporal pipeline first flies `warmup` frames before `start` to build its history.
-    progress=True: one progress bar (or line) over the warm-up and the frames together."""
+    progress=True: one progress bar (or line) over the warm-up and the frames together.
+    scale: the page's render scale (`scale=`): below 1 the temporal pipeline marches that
+    share of the pixels and resolves at the state's size; raw draws a smaller image and
+    scales it up, as the page does (pipeline.upsamples)."""
     if pipeline not in PIPELINES:
         raise ValueError(f"--pipeline must be one of {', '.join(PIPELINES)}, got {pipeline!r}")
+    scale = check_scale(scale)
     warmup = 0 if pipeline == "raw" else warmup
     state.validate_sequence(start + count, fps, warmup=warmup)  # first and last frame in range, before any
+    # the size drawn: the state's, or a smaller one scaled up after
+    temporal = upsamples(pipeline, defines)
+    small = (state.width, state.height) if temporal or scale == 1 else scaled_size(state.width, state.height, scale)
+    drawn_state = replace(state, width=small[0], height=small[1])
     if pipeline == "raw":
         renderer = renderer or Renderer(defines=defines)
-        draw = lambda k: renderer.render(state.advanced(k, fps))  # noqa: E731
+        draw = lambda k: renderer.render(drawn_state.advanced(k, fps))  # noqa: E731
     else:
-        runner = Pipeline(pipeline, defines)
-        draw = lambda k: runner.render(on_clock(state, k, fps))  # noqa: E731
+        runner = Pipeline(pipeline, defines, scale=scale if temporal else 1.0)
+        draw = lambda k: runner.render(on_clock(drawn_state, k, fps))  # noqa: E731
+    if small != (state.width, state.height):
+        smaller = draw
+        draw = lambda k: scaled_up(smaller(k), state.width, state.height)  # noqa: E731
     clock = range(start - warmup, start + count)
     drawn = ((k, draw(k)) for k in clock)
     if progress:  # counts frames drawn, so nothing shows before the first is
@@ -156,17 +168,35 @@ def single_frame(
     still: bool = False,
     renderer=None,
     progress: bool = False,
+    scale: float = 1.0,
 ) -> np.ndarray:
     """The frame the page shows at `state`: raw, or temporal after `warmup` frames of flight
     on the fixed clock (or, with `still`, after the held camera's history has converged, as
-    the paused page shows it); progress=True: one bar (or line) over all the frames drawn."""
+    the paused page shows it); progress=True: one bar (or line) over all the frames drawn;
+    scale: the page's render scale (frames())."""
     if still and pipeline != "raw":
-        held = still_frames(Pipeline(pipeline, defines), state, STILL_FRAMES)
+        scale = check_scale(scale)
+        if upsamples(pipeline, defines):
+            held = still_frames(Pipeline(pipeline, defines, scale=scale), state, STILL_FRAMES)
+        else:
+            small = scaled_size(state.width, state.height, scale)
+            drawn = still_frames(
+                Pipeline(pipeline, defines), replace(state, width=small[0], height=small[1]), STILL_FRAMES
+            )
+            held = (scaled_up(image, state.width, state.height) for image in drawn)
         if progress:
             held = progress_bar(held, STILL_FRAMES, f"render {state.width}x{state.height} (held camera)", unit="frame")
         return list(held)[-1]
     *_, image = frames(
-        state, 1, fps, pipeline=pipeline, defines=defines, renderer=renderer, warmup=warmup, progress=progress
+        state,
+        1,
+        fps,
+        pipeline=pipeline,
+        defines=defines,
+        renderer=renderer,
+        warmup=warmup,
+        progress=progress,
+        scale=scale,
     )  # run to the end, so the progress says it is done
     return image
 

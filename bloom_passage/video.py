@@ -110,6 +110,7 @@ class Plan:
     crf: int | None
     loop: bool
     pad: tuple[int, int]  # columns, rows added at the right and bottom
+    scale: float = 1.0  # the page's render scale (sequence.frames)
 
     @property
     def size(self) -> tuple[int, int]:
@@ -164,6 +165,8 @@ def plan_from_args(args) -> Plan:
         film, pipeline = film_from_args(args, state), None
     else:
         film, pipeline = None, choice.pipeline
+        if choice.scale != 1 and getattr(args, "ray", None) is not None:
+            raise ValueError("--ray: a --state with scale= below 1 renders here (leave out --ray)")
     state.validate_sequence(count + (1 if film else 0), fps)
 
     if fmt.crf_range is None:
@@ -200,6 +203,7 @@ def plan_from_args(args) -> Plan:
         crf=crf,
         loop=not args.no_loop,
         pad=pad,
+        scale=1.0 if film else choice.scale,
     )
 
 
@@ -207,7 +211,9 @@ def source_frames(plan: Plan):
     """The plan's frames, from sequence.py and nowhere else."""
     if plan.film is not None:
         return sequence.film_frames(plan.state, plan.count, plan.fps, plan.film)
-    return sequence.frames(plan.state, plan.count, plan.fps, pipeline=plan.pipeline, defines=plan.defines)
+    return sequence.frames(
+        plan.state, plan.count, plan.fps, pipeline=plan.pipeline, defines=plan.defines, scale=plan.scale
+    )
 
 
 def task_frames(plan: Plan, runner, desc: str = "video"):

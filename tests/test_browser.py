@@ -172,13 +172,13 @@ def test_page_reaches_webgl2_and_draws_the_cavern(server, open_page, artifact_di
     }""")
     assert renderer.startswith("true ") and "SwiftShader" in renderer, renderer
     assert_cavern_drawn(page.screenshot(), artifact_dir / "page.png")
-    # SPEC §8 in a real browser: SwiftShader is far below 24 fps, so the scale is at its floor
-    # and the framebuffer is 34% of the 160x90 drawing buffer.
-    page.wait("document.getElementById('stats').textContent.includes('fps ')")
+    # SPEC §8 in a real browser: SwiftShader is far below 24 fps, so the scale stays at its
+    # floor, where the page starts: the temporal pipeline marches 34% of the 160x90 drawing
+    # buffer (rounded up) and resolves at its full size.
+    page.wait("document.getElementById('stats').textContent.includes('upsampled')")
     stats = page.page.text_content("#stats")
-    assert "scale 34%" in stats and "54×31" in stats, stats
-    page.wait("bloomPassage.framebuffer[0] === 54")  # the next frame draws at the new scale
-    assert page.info()["framebuffer"] == [54, 31]
+    assert "scale 34% (55×31, upsampled to 160×90)" in stats, stats
+    assert page.info()["framebuffer"] == [55, 31]
     assert page.page.is_hidden("#panel")  # hidden by default
     assert page.page.is_hidden("#shader-error")
     assert page.errors == []
@@ -191,7 +191,7 @@ def test_device_pixel_ratio_cap_and_fixed_render_scale(server, open_page):
     size = page.page.evaluate("[document.getElementById('view').width, document.getElementById('view').height]")
     assert size == [160, 90]
     assert page.info()["framebuffer"] == [80, 45]
-    assert "scale 50% (80×45)" in page.page.text_content("#stats")
+    assert "scale 50% (80×45, " in page.page.text_content("#stats")  # upsampled, or raw scaled up
     assert page.errors == []
 
 
@@ -473,6 +473,38 @@ def test_temporal_sequence_matches_the_cli(server, open_page, artifact_dir):
     Image.fromarray(cli).save(artifact_dir / "cli.png")
     print(f"temporal page vs CLI: SSIM {ssim:.4f}")
     assert ssim >= 0.97, f"SSIM {ssim:.4f}; images in {artifact_dir}"
+    assert page.errors == []
+
+
+@pytest.mark.parametrize("scale", [0.5, 0.34])
+def test_reduced_scale_temporal_sequence_matches_the_cli(server, open_page, artifact_dir, scale):
+    """Below 100% the page scales down temporally (the march at the scale, the history and
+    the display at the output's size), and `bloom-passage render --state URL` draws the same
+    frames from the same URL: frame 5 of a fixed-clock flight at scale= 0.5 and 0.34, 96x54.
+    Measured SSIM 0.9991 and 0.9992 (SwiftShader against llvmpipe; `python -m pytest -s -k
+    reduced_scale tests/test_browser.py` prints it); the CLI drawing the flight from 5 frames
+    on (the page's URL after it flew) measured 0.950 and 0.906."""
+    from skimage.metrics import structural_similarity
+
+    from bloom_passage.cli import main as cli_main
+    from bloom_passage.pipeline import march_size
+
+    query = f"seed=1&z=6&speed=0.82&w=96&h=54&fps=60&frames=6&scale={scale}"
+    page = open_page(f"{server.url}?{query}", viewport={"width": 96, "height": 54})
+    page.wait("bloomPassage.held === true")
+    marched = list(march_size(96, 54, 1.0 / scale))
+    assert page.info()["framebuffer"] == marched
+    stats = page.page.text_content("#stats")
+    assert f"scale {round(scale * 100)}% ({marched[0]}×{marched[1]}, upsampled to 96×54)" in stats, stats
+    shot = page.screenshot()
+    out = artifact_dir / f"cli-{scale}.png"
+    # the URL the page opened: the page writes its flown state back into its own
+    assert cli_main(["render", "--state", query, "--out", str(out)]) == 0
+    cli = np.asarray(Image.open(out).convert("RGB"))
+    ssim = structural_similarity(shot, cli, channel_axis=2, data_range=255)
+    Image.fromarray(shot).save(artifact_dir / f"page-{scale}.png")
+    print(f"temporal page vs CLI at scale {scale}: SSIM {ssim:.4f}")
+    assert ssim >= 0.99, f"SSIM {ssim:.4f}; images in {artifact_dir}"
     assert page.errors == []
 
 

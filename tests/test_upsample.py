@@ -68,3 +68,55 @@ def test_without_upsampling_the_pipeline_is_the_full_size_march(gl_context):
         state = replace(STATE, z=STATE.z + 0.82 * k / 60.0, time=k / 60.0)
         np.testing.assert_array_equal(default.render(state), one.render(state))
     assert default.read("frame").shape == (13, 23, 4)
+
+
+# --------------------------------------------------------------------------- the render scale
+
+
+def test_a_render_scale_marches_its_share_and_resolves_at_the_output(gl_context):
+    """scale=0.5 (the page's render scale): the march's targets are the output's over the
+    march step 2, rounded up, and the history and the display the output's own; 0.34 (the
+    page's floor) the same with a step between whole numbers."""
+    for scale, march in ((0.5, (7, 12)), (0.34, (5, 8))):
+        pipeline = Pipeline("temporal", scale=scale)
+        image = pipeline.render(STATE)
+        assert image.shape == (13, 23, 3)
+        assert pipeline.read("frame").shape == (*march, 4)
+        assert pipeline.read("history").shape == (13, 23, 4)
+    with pytest.raises(ValueError, match=r"scale must be in 0\.34\.\.1, got 0\.2"):
+        Pipeline("temporal", scale=0.2)
+
+
+def test_held_at_a_scale_between_whole_steps_every_pixel_is_drawn(gl_context):
+    """At 0.34 a march pixel spans 2.94 output pixels: each frame's sample takes its Halton
+    point over the march pixel and lands in one texel of it, so a held camera fills every
+    texel in time (none left at the interpolation alone) and each texel's count grows only
+    where a sample fell."""
+    pipeline = Pipeline("temporal", scale=0.34)
+    drawn = np.zeros((13, 23), bool)
+    for _ in range(32):
+        pipeline.render(STATE)
+        counts = pipeline.read("history:previous")[..., 3]
+        drawn |= counts > 0.5
+    assert drawn.all(), f"{(~drawn).sum()} texels never drawn"
+    # 32 samples of each 3x3-ish march pixel over about 8.6 texels: 2 to 6 each
+    assert 1.5 < counts.mean() < 6.0, counts.mean()
+
+
+def test_a_render_scale_change_keeps_the_history(gl_context):
+    """The page's adaptive scale moves in 0.01 steps: a change reallocates the march's
+    targets but keeps the history, so the frame after it is the accumulated picture (its
+    count carries on), not a fresh start. (The previous motion target, drawn at the old
+    march size, is read at its own size.)"""
+    pipeline = Pipeline("temporal", scale=0.5)
+    for _ in range(4):
+        pipeline.render(replace(STATE, time=0.0))
+    before = pipeline.read("history:previous")[..., 3].mean()
+    pipeline.set_scale(0.67)
+    pipeline.render(replace(STATE, time=0.0))
+    assert pipeline.read("frame").shape == (9, 16, 4)  # ceil(13 x 0.67), ceil(23 x 0.67)
+    after = pipeline.read("history:previous")[..., 3].mean()
+    assert after >= before, (before, after)
+    fresh = Pipeline("temporal", scale=0.67)
+    fresh.render(STATE)
+    assert fresh.read("history:previous")[..., 3].mean() < after

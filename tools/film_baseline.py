@@ -52,10 +52,12 @@ from bloom_passage.diagnostics.temporal import METHODS, film_stack, method_stack
 request = json.loads(sys.argv[1])
 default = next(m for m in METHODS if m.label == "default")
 out = {}
+small = request.get("scaled", [request["width"], request["height"]])
 for index, (z, seed, time) in enumerate(request["views"]):
     state = FrameState(width=request["width"], height=request["height"], z=z, seed=seed, time=time).validate()
     out[f"film {index}"] = film_stack(state, request["frames"], 60.0, defines={"BP_PREFILTER": 0})
-    out[f"default {index}"] = method_stack(default, state, request["frames"], 60.0)[0]
+    drawn = FrameState(width=small[0], height=small[1], z=z, seed=seed, time=time).validate()
+    out[f"default {index}"] = method_stack(default, drawn, request["frames"], 60.0)[0]
 np.savez(request["out"], **out)
 """
 
@@ -150,6 +152,13 @@ def main() -> int:
     parser.add_argument("--view", type=view_triple, action="append", default=[], metavar="Z,SEED,TIME")
     parser.add_argument("--protocol", action="store_true", help="the picture protocol's three views, 24 frames")
     parser.add_argument("--json", type=Path, metavar="PATH", help="write every figure there")
+    parser.add_argument(
+        "--scale",
+        type=float,
+        default=1.0,
+        help="a render scale below 1: COMMIT's default drawn at that share of the size and scaled up "
+        "(the page's scale before temporal upsampling), this tree's as the page draws it now",
+    )
     add_define_argument(parser)
     args = parser.parse_args()
     if args.protocol and args.view:
@@ -164,17 +173,32 @@ def main() -> int:
     except ValueError as exc:
         parser.error(str(exc))
     defines = defines_from_args(args)
+    from bloom_passage.pipeline import check_scale, march_size, scaled_size, scaled_up, upsamples
+
+    try:
+        check_scale(args.scale)
+    except ValueError as exc:
+        parser.error(f"argument --scale: {exc}")
 
     from bloom_passage.diagnostics.temporal import Method, evaluations_per_pixel, march_defines, method_stack
 
     sha, folder = _commit_tree(args.baseline, parser)
     scratch = Path(tempfile.mkdtemp(prefix="bloom-film-baseline-"))
     report = {"baseline": sha, "width": args.width, "height": args.height, "frames": frames, "defines": defines}
-    report["views"] = []
+    report["views"], report["scale"] = [], args.scale
+    small = scaled_size(args.width, args.height, args.scale)
     try:
         request = {"width": args.width, "height": args.height, "frames": frames, "views": [list(v) for v in views]}
+        if args.scale != 1:
+            request["scaled"] = list(small)
         baseline = baseline_stacks(sha, folder, request, scratch)
         print(f"{args.width}x{args.height}, {frames} frames, against {sha[:7]}'s film")
+        if args.scale != 1:
+            marched = march_size(args.width, args.height, 1.0 / args.scale) if upsamples("temporal", defines) else small
+            print(
+                f"scale {args.scale:g}: {sha[:7]}'s default drawn at {small[0]}x{small[1]} and scaled up; "
+                f"this tree's marches {marched[0]}x{marched[1]}"
+            )
         print("(each cell: PSNR mean / worst, excess pops, popPct, FLIP mean / 95th percentile)")
         print(f"| view | {sha[:7]}'s default | this tree's | evals/px | ms/frame | change |")
         print("|---|---|---|---|---|---|")
@@ -182,10 +206,25 @@ def main() -> int:
             z, seed, time = view
             state = FrameState(width=args.width, height=args.height, z=z, seed=seed, time=time).validate()
             film = baseline[f"film {index}"]
-            before = figures(baseline[f"default {index}"], film)
-            stack, ms = method_stack(Method("default", "temporal", defines), state, frames, 60.0)
+            drawn = baseline[f"default {index}"]
+            if args.scale != 1:
+                drawn = np.stack([scaled_up(image, args.width, args.height) for image in drawn])
+            before = figures(drawn, film)
+            if upsamples("temporal", defines):
+                stack, ms = method_stack(Method("default", "temporal", defines), state, frames, 60.0, scale=args.scale)
+            else:  # without the accumulation the page scales a smaller image up
+                low = FrameState(width=small[0], height=small[1], z=z, seed=seed, time=time)
+                stack, ms = method_stack(Method("default", "temporal", defines), low, frames, 60.0)
+                stack = np.stack([scaled_up(image, args.width, args.height) for image in stack])
             after = figures(stack, film)
+            # per displayed pixel: a reduced scale marches its share of them (the march's
+            # steps follow the output's pixel either way)
             evaluations = evaluations_per_pixel(state, march_defines(defines, "temporal"))
+            if args.scale != 1:
+                marched = (
+                    march_size(args.width, args.height, 1.0 / args.scale) if upsamples("temporal", defines) else small
+                )
+                evaluations *= marched[0] * marched[1] / (args.width * args.height)
             change = (
                 f"{after['psnr_mean'] - before['psnr_mean']:+.2f} dB, "
                 f"{after['excess_pct'] - before['excess_pct']:+.2f} points, "

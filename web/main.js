@@ -4,7 +4,7 @@
 // canvas: the frame loop, the upscale, the overlay, the URL, context loss and live reload.
 // `?bench=1` hands the canvas to bench.js instead.
 
-import { RenderScaleController, scaledSize } from "./render-scale.js";
+import { RenderScaleController, SCALE_MIN, scaledSize } from "./render-scale.js";
 import { formatState, parseState } from "./url-state.js";
 import { breaksHistory } from "./pipeline.js";
 import { attachRecorder } from "./recorder.js";
@@ -32,9 +32,11 @@ const { query, flags } = splitPageFlags(location.search);
 const parsed = parseState(query);
 for (const problem of parsed.problems) console.warn(`Bloom Passage URL: ${problem}`);
 const view = new PageState(parsed.state);
+// The adaptive scale starts at its floor and climbs as frames come in, so the first frame
+// costs the same whatever the window's size.
 const scaleControl = parsed.state.scale !== null
   ? new RenderScaleController({ scale: parsed.state.scale, min: parsed.state.scale, max: parsed.state.scale })
-  : new RenderScaleController();
+  : new RenderScaleController({ scale: SCALE_MIN });
 const loader = new ShaderLoader();
 
 // What tests and the console can read: status, frames drawn, the current state.
@@ -43,7 +45,8 @@ const page = {
   shaderError: null,        // text of the overlay, or null
   get compiles() { return host.compiles; },          // pipelines built as the view asks (not the interim)
   renderer: null,
-  framebuffer: [0, 0],
+  framebuffer: [0, 0],      // the pixels marched: the render scale's share of the output
+  output: [0, 0],           // the image resolved and shown (temporal upsampling), or scaled up
   get shown() { return host.shown; },                // [{pipeline, at}]: each put on screen, from which frame
   firstFrameMs: null,       // performance.now() when the first frame was drawn
   get frames() { return view.drawn; },                // frames of the pipeline the view asks for
@@ -100,15 +103,36 @@ function resizeCanvas() {
   return true;
 }
 
-function framebufferSize() {
-  return view.fixedSize || scaledSize(canvas.width, canvas.height, scaleControl.scale);
+// The image's size (the URL's w x h, or the drawing buffer) and the render scale (the URL's,
+// or the adaptive one; a fixed size takes only the URL's).
+function outputSize() {
+  return view.fixedSize || [canvas.width, canvas.height];
 }
 
-// Draw the pipeline's next frame of `state` and upscale it to the canvas.
+function renderScale() {
+  return view.fixedSize ? (view.fixedScale ?? 1) : scaleControl.scale;
+}
+
+// Below 100% the temporal pipeline scales down temporally: it marches the scale's share of
+// the pixels and resolves at the output's size, and a scale change keeps its history. Raw
+// (and the temporal pipeline without its accumulation) draws a smaller image, scaled up.
+function upsamples(pipeline) {
+  return pipeline?.name === "temporal" && view.stages.taa;
+}
+
+// The size the pipeline draws at (bench.js reports it).
+function framebufferSize(pipeline = host.pipeline) {
+  const [width, height] = outputSize();
+  return upsamples(pipeline) ? [width, height] : scaledSize(width, height, renderScale());
+}
+
+// Draw the pipeline's next frame of `state` and blit it to the canvas (scaled up if smaller).
 function draw(pipeline, state) {
-  const [width, height] = framebufferSize();
-  pipeline.resize(width, height);          // a new size (or render scale) starts a new history
-  page.framebuffer = [width, height];
+  const [width, height] = framebufferSize(pipeline);
+  if (upsamples(pipeline)) pipeline.setScale(renderScale());
+  pipeline.resize(width, height);          // a new size starts a new history (a new scale does not)
+  page.output = [width, height];
+  page.framebuffer = upsamples(pipeline) ? pipeline.marchSize() : [width, height];
   if (pipeline.previous && breaksHistory(pipeline.previous, state)) pipeline.reset();
   gl.bindFramebuffer(gl.READ_FRAMEBUFFER, pipeline.render(state));
   gl.bindFramebuffer(gl.DRAW_FRAMEBUFFER, null);
@@ -120,7 +144,11 @@ function draw(pipeline, state) {
 
 function updateStats(tick = clock.lastTick) {
   clock.lastTick = tick;
-  ui.stats.textContent = view.statsText(tick, framebufferSize(), scaleControl.scale);
+  const [width, height] = outputSize();
+  ui.stats.textContent = view.statsText(tick, {
+    scale: renderScale(), marched: page.framebuffer[0] ? page.framebuffer : scaledSize(width, height, renderScale()),
+    output: [width, height], upsampled: upsamples(host.pipeline),
+  });
 }
 
 function writeUrl() {

@@ -179,12 +179,17 @@ export class PageState {
     return `${compiling}${name}${on.length ? ": " + on.join(" + ") : ""}${this.fallback ? ` (${this.fallback})` : ""}`;
   }
 
-  // The overlay: timing (a render-scale tick, or null), scale, size, clock, stages.
-  statsText(tick, [width, height], scale) {
-    const scaleText = this.fixedSize ? "fixed" : `${Math.round(scale * 100)}%`;
+  // The overlay: timing (a render-scale tick, or null), scale, sizes, clock, stages. `grid`:
+  // the render scale, the pixels marched, the output's size and whether the temporal pipeline
+  // upsamples to it (otherwise a smaller image is scaled up).
+  statsText(tick, { scale, marched: [width, height], output = [width, height], upsampled = false }) {
+    const fixed = this.fixedSize && this.fixedScale === null;
+    const scaleText = fixed ? "fixed" : `${Math.round(scale * 100)}%`;
+    const whole = width === output[0] && height === output[1];
+    const how = whole ? "" : upsampled ? `, upsampled to ${output[0]}×${output[1]}` : ", scaled up";
     const timing = tick ? `${tick.fps.toFixed(1)} fps  ${tick.ms.toFixed(1)} ms` : "– fps";
     const clock = this.fps ? `  clock 1/${this.fps}` : "";
-    return `${timing}  scale ${scaleText} (${width}×${height})${this.flight.paused ? "  paused" : ""}`
+    return `${timing}  scale ${scaleText} (${width}×${height}${how})${this.flight.paused ? "  paused" : ""}`
       + `${this.held ? "  held" : ""}${clock}\n${this.stagesText()}`;
   }
 }

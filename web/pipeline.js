@@ -144,6 +144,11 @@ export class GpuPipeline {
     return this.upsample / this.scale;
   }
 
+  // The march's size for this output and render scale.
+  marchSize() {
+    return targetSize({ size: "march" }, this.size[0], this.size[1], this.marchStep);
+  }
+
   // A new render scale: the march's targets follow at the next frame; the history is kept.
   setScale(scale) {
     this.scale = scale;

@@ -162,6 +162,7 @@ class PipelineChoice:
     frames: int | None = None  # the URL's frame count
     still: bool = False  # the URL's pause: a held camera accumulates
     stages: dict = field(default_factory=dict)
+    scale: float = 1.0  # the URL's render scale (sequence.frames: temporal upsampling, or raw scaled up)
 
 
 def pipeline_from_args(args) -> PipelineChoice:
@@ -179,6 +180,7 @@ def pipeline_from_args(args) -> PipelineChoice:
             "fps": clock_fps,
             "frames": positive_int,
             "paused": url_flag,
+            "scale": float,  # the URL grammar has checked its range (query.py)
             **{stage: url_flag for stage in STAGE_DEFINES},
         }
         for key, items in _parse_query(args.state).items():

@@ -33,10 +33,11 @@ STATE_KEYS = {
     "w": "width",
     "h": "height",
 }
-# How the page draws (its pipeline, stages, fixed clock, pause): the CLI reproduces them.
-PIPELINE_KEYS = frozenset({"pipeline", *stage_defines(), "fps", "frames", "paused"})
-# The page's render scale changes only the page's framebuffer; the CLI accepts and ignores it.
-PAGE_ONLY_KEYS = frozenset({"scale"})
+# How the page draws (its pipeline, stages, fixed clock, pause, render scale): the CLI
+# reproduces them.
+PIPELINE_KEYS = frozenset({"pipeline", *stage_defines(), "fps", "frames", "paused", "scale"})
+# Fields only the page uses, which the CLI accepts and ignores: none now.
+PAGE_ONLY_KEYS = frozenset()
 
 
 def add_state_arguments(

@@ -98,7 +98,13 @@ test("the overlay names size, scale, clock and fallback", () => {
   const view = pageAt("w=64&h=36&fps=60&paused=1");
   view.choosePipeline(false);
   view.installed("raw");
-  assert.equal(view.statsText(null, [64, 36], 1),
+  assert.equal(view.statsText(null, { scale: 1, marched: [64, 36] }),
     "– fps  scale fixed (64×36)  paused  clock 1/60\nraw: prefilter (no float render targets (EXT_color_buffer_float): raw pipeline)");
-  assert.match(pageAt("").statsText({ fps: 2, ms: 500 }, [54, 31], 0.34), /^2\.0 fps  500\.0 ms  scale 34% \(54×31\)/);
+  // below 100%: the overlay says whether the temporal pipeline upsamples or an image is scaled up
+  const grid = { scale: 0.34, marched: [54, 31], output: [160, 90] };
+  assert.match(pageAt("").statsText({ fps: 2, ms: 500 }, { ...grid, upsampled: true }),
+    /^2\.0 fps  500\.0 ms  scale 34% \(54×31, upsampled to 160×90\)/);
+  assert.match(pageAt("").statsText(null, grid), /scale 34% \(54×31, scaled up\)/);
+  assert.match(pageAt("w=64&h=36&scale=0.5").statsText(null, { scale: 0.5, marched: [32, 18], output: [64, 36] }),
+    /scale 50% \(32×18, scaled up\)/);
 });

@@ -118,15 +118,17 @@ def method_stack(
     warmup: int = DEFAULT_WARMUP,
     shutter_angle: float = sequence.FILM_SHUTTER_ANGLE,
     extra_defines=None,
+    scale: float = 1.0,
 ) -> tuple[np.ndarray, float]:
-    """(frames, H, W, 3) uint8 and the median ms per measured frame of a pipeline's sequence."""
+    """(frames, H, W, 3) uint8 and the median ms per measured frame of a pipeline's sequence;
+    scale: a temporal pipeline's render scale (it marches that share of the pixels)."""
 
     defines = {**(extra_defines or {}), **method.build_defines()}
     if method.pipeline == "raw":
         renderer = Renderer(defines=defines)
         draw, start = renderer.render, 0
     else:
-        pipeline = Pipeline(method.pipeline, defines, shutter_angle=shutter_angle)
+        pipeline = Pipeline(method.pipeline, defines, shutter_angle=shutter_angle, scale=scale)
         draw, start = pipeline.render, -warmup
     out, times = [], []
     for k in progress(range(start, frames), frames - start, method.label):
