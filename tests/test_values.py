@@ -129,8 +129,9 @@ COINCIDENCES = {
     ),
     2.5: (
         "the literature's distal/basal expansion (Liang & Mahadevan), which botany checks the shader's "
-        "against, and a gaze of float32_ranges' grid, m",
-        {"bloom_passage/diagnostics/botany.py": 1, "tools/float32_ranges.py": 1},
+        "against, a gaze of float32_ranges' grid, m, and the wind time of the picture protocol's "
+        "second view, s (film_baseline.py PROTOCOL_VIEWS)",
+        {"bloom_passage/diagnostics/botany.py": 1, "tools/float32_ranges.py": 1, "tools/film_baseline.py": 1},
     ),
     2.9: (
         "the article's popPct at 1/60 s (flicker.py) and the wall stratum's sampling band (steps.py)",

@@ -217,7 +217,7 @@ def _synthetic(count, width=32, height=18):
 def test_pipeline_choices_and_default_come_from_sequence(tmp_path, monkeypatch):
     calls = []
 
-    def fake_frames(state, count, fps, *, pipeline, defines=None, renderer=None, start=0):
+    def fake_frames(state, count, fps, *, pipeline, defines=None, renderer=None, start=0, scale=1.0):
         calls.append((state.width, count, fps, pipeline))
         return _synthetic(count)
 
@@ -253,7 +253,7 @@ def test_pipeline_choices_and_default_come_from_sequence(tmp_path, monkeypatch):
 def test_stage_switches_and_defines_reach_sequence_frames(tmp_path, monkeypatch):
     calls = []
 
-    def fake_frames(state, count, fps, *, pipeline, defines=None, renderer=None, start=0):
+    def fake_frames(state, count, fps, *, pipeline, defines=None, renderer=None, start=0, scale=1.0):
         calls.append(dict(defines))
         return _synthetic(count)
 
@@ -406,7 +406,7 @@ def video_help() -> str:
 
 
 def _failing_source(error: BaseException):
-    def frames(state, count, fps, *, pipeline, defines=None, renderer=None, start=0):
+    def frames(state, count, fps, *, pipeline, defines=None, renderer=None, start=0, scale=1.0):
         yield from _synthetic(2)
         raise error
 

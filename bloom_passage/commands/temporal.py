@@ -8,8 +8,9 @@ sample per pixel at the frame instant, no prefilter), each stage alone, the defa
 pipeline, the default with motion vectors of the camera alone (BP_TAA_FLOWER_MOTION=0), with
 the raw march's pixel-wide step cone (BP_TAA_STEP_CONE=1) and jittered in flight, and raw
 at the article's slower {slow} m/s (against its own film), this prints
-popPct, excess pops, luminance PSNR and SSIM to the film (mean and worst frame), field
-evaluations per pixel and ms per frame. Temporal sequences are measured after a warm-up
+popPct, excess pops, luminance PSNR and SSIM to the film (mean and worst frame), FLIP to the
+film (NVIDIA's perceptual error: mean and 95th percentile over every pixel of every frame),
+field evaluations per pixel and ms per frame. Temporal sequences are measured after a warm-up
 on the same fixed clock, as a page that has been flying shows them.
 
 --still holds the camera and clock (the page paused): the history then converges frame by
@@ -42,7 +43,7 @@ from ..cliutil import (
     warmup_from_args,
 )
 from ..diagnostics.common import upscale
-from ..diagnostics.metrics import check_frames
+from ..diagnostics.metrics import FLIP_PERCENTILE, check_frames
 from ..diagnostics.temporal import (
     ARTICLE_POP_PCT,
     ARTICLE_SPEED,
@@ -70,12 +71,16 @@ def print_table(result: TemporalResult) -> None:
         f"seed {result.seed}; film {result.film.instants} instants x {result.film.supersample}^2 samples, "
         f"shutter {result.film.shutter_angle:g} deg; temporal sequences after {result.warmup} frames of warm-up"
     )
-    print("method                   speed  popPct  excess   PSNR mean/worst   SSIM mean/worst  evals/px  ms/frame")
+    print(
+        "method                   speed  popPct  excess   PSNR mean/worst   SSIM mean/worst  "
+        f"FLIP mean/p{FLIP_PERCENTILE:g}  evals/px  ms/frame"
+    )
     for r in result.rows:
         print(
             f"{r.label:<24} {r.speed:5.2f} {r.pop_pct:6.2f}% {_fmt(r.excess_pct, '6.2f'):>6}%  "
             f"{_fmt(r.psnr_mean, '6.2f'):>6} / {_fmt(r.psnr_worst, '6.2f'):>6}  "
-            f"{_fmt(r.ssim_mean, '.4f'):>6} / {_fmt(r.ssim_worst, '.4f'):>6}  {_fmt(r.evaluations, '7.1f'):>7}  "
+            f"{_fmt(r.ssim_mean, '.4f'):>6} / {_fmt(r.ssim_worst, '.4f'):>6}  "
+            f"{_fmt(r.flip_mean, '.4f'):>6} / {_fmt(r.flip_p95, '.4f'):>6}  {_fmt(r.evaluations, '7.1f'):>7}  "
             f"{_fmt(r.ms, '8.0f'):>8}"
         )
     if result.convergence is not None:

@@ -20,7 +20,7 @@ from ...progress import progress
 from ...renderer import Renderer, luminance
 from ...settings import article_march, value
 from ...state import DEFAULT_SPEED
-from ..metrics import compare_with_film, flicker_metrics
+from ..metrics import compare_with_film, flicker_metrics, flip_figures
 
 ARTICLE_SPEED = DEFAULT_SPEED  # the article's flight speed is the page's (manifest constants)
 SLOW_SPEED = 0.35  # the article's "slower camera" fallback
@@ -179,6 +179,8 @@ class MethodRow:
     ssim_worst: float | None
     evaluations: float | None
     ms: float | None
+    flip_mean: float | None = None  # FLIP against the film (metrics.flip_figures), mean over pixels and frames
+    flip_p95: float | None = None  # ... its FLIP_PERCENTILE-th percentile
 
 
 @dataclass
@@ -269,9 +271,10 @@ def run_methods(
             lum = luminance_stack(stack)
         pops = flicker_metrics(lum).pop_pct
         if method.pipeline == "film":
-            comparison = None
+            comparison = flip = None
         else:
             comparison = compare_with_film(lum, film)
+            flip = flip_figures(film_for(speed), stack)
             result.excess_maps[method.label] = comparison.excess_share
         evaluations = None
         if cost and method.pipeline != "film":
@@ -296,6 +299,8 @@ def run_methods(
                 comparison.ssim_worst if comparison else None,
                 evaluations,
                 ms,
+                flip.mean if flip else None,
+                flip.percentile if flip else None,
             )
         )
     result.rows = rows
