@@ -3,7 +3,7 @@
 cached(kind, key, make, shape=, dtype=) returns the array stored under KIND/KEY.bpa, or
 make()'s array, stored there for the next run. The callers (diagnostics/temporal/) and
 what their keys cover:
-- film/KEY: a film (sequence.film_frames), KEY hashing the assembled render program's whole
+- film/KEY: a film (sequence.render_film), KEY hashing the assembled render program's whole
   text (so any shader edit, even a comment, renders a new film), the frame state, frames,
   fps, instants, supersample, the instants' offsets, the shutter angle and the defines;
 - film/KEY-doubled: its convergence frame at twice the instants and samples, the same key;

@@ -65,13 +65,17 @@ def run_render(args) -> int:
             "--ray renders a film (--film) or a sequence (--frames N); a single pipeline frame renders here"
         )
     what = "film" if args.film else choice.pipeline
+    if choice.scale != 1 and not args.film:
+        if args.ray is not None:
+            raise ValueError("--ray: a --state with scale= below 1 renders here (leave out --ray)")
+        what += f" at scale {choice.scale:g}"
     with backend_from_args(args) as runner:
         # Each source checks its whole sequence (warm-up included) before its first render.
         if args.film:
             images = parallel.film_frames(
                 state, count or 1, fps, film_from_args(args, state), runner=runner, desc="render"
             )
-        elif count is None and choice.pipeline == "raw":
+        elif count is None and choice.pipeline == "raw" and choice.scale == 1:
             images = iter([Renderer(defines=choice.defines, progress=True).render(state.validate())])
         elif count is None:
             images = iter(
@@ -84,12 +88,20 @@ def run_render(args) -> int:
                         warmup=warmup_from_args(args),
                         still=choice.still,
                         progress=True,
+                        scale=choice.scale,
                     )
                 ]
             )
         else:
             images = parallel.frames(
-                state, count, fps, pipeline=choice.pipeline, defines=choice.defines, runner=runner, desc="render"
+                state,
+                count,
+                fps,
+                pipeline=choice.pipeline,
+                defines=choice.defines,
+                runner=runner,
+                desc="render",
+                scale=choice.scale,
             )
         return _write_frames(args, state, images, count, fps, what)
 

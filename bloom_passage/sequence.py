@@ -27,7 +27,16 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .manifest import default_pipeline, pipeline_names
-from .pipeline import DEFAULT_SHUTTER_ANGLE, STILL_FRAMES, Pipeline, still_frames
+from .pipeline import (
+    DEFAULT_SHUTTER_ANGLE,
+    STILL_FRAMES,
+    Pipeline,
+    check_scale,
+    scaled_size,
+    scaled_up,
+    still_frames,
+    upsamples,
+)
 from .probe import Probe
 from .progress import progress as progress_bar
 from .renderer import Renderer
@@ -123,20 +132,32 @@ def render_flight(
     renderer=None,
     warmup: int = 0,
     progress: bool = False,
+    scale: float = 1.0,
 ) -> Iterator[np.ndarray]:
     """RGB uint8 frames 0..count-1 of the fixed-clock sequence from `state`, rendered here; a
     temporal pipeline first flies `warmup` frames before frame 0 to build its history.
     progress=True: one progress bar (or line) over the warm-up and the frames together.
+    scale: the page's render scale (`scale=`): below 1 the temporal pipeline marches that
+    share of the pixels and resolves at the state's size; raw draws a smaller image and
+    scales it up, as the page does (pipeline.upsamples).
     (parallel.frames is the one entry: this is its in-process run.)"""
     check_pipeline(pipeline)
+    scale = check_scale(scale)
     warmup = 0 if pipeline == "raw" else warmup
     state.validate_sequence(count, fps, warmup=warmup)  # first and last frame in range, before any
+    # the size drawn: the state's, or a smaller one scaled up after
+    temporal = upsamples(pipeline, defines)
+    small = (state.width, state.height) if temporal or scale == 1 else scaled_size(state.width, state.height, scale)
+    drawn_state = replace(state, width=small[0], height=small[1])
     if pipeline == "raw":
         renderer = renderer or Renderer(defines=defines)
-        draw = lambda k: renderer.render(state.advanced(k, fps))  # noqa: E731
+        draw = lambda k: renderer.render(drawn_state.advanced(k, fps))  # noqa: E731
     else:
-        runner = Pipeline(pipeline, defines)
-        draw = lambda k: runner.render(on_clock(state, k, fps))  # noqa: E731
+        runner = Pipeline(pipeline, defines, scale=scale if temporal else 1.0)
+        draw = lambda k: runner.render(on_clock(drawn_state, k, fps))  # noqa: E731
+    if small != (state.width, state.height):
+        smaller = draw
+        draw = lambda k: scaled_up(smaller(k), state.width, state.height)  # noqa: E731
     clock = range(-warmup, count)
     drawn = ((k, draw(k)) for k in clock)
     if progress:  # counts frames drawn, so nothing shows before the first is
@@ -165,17 +186,35 @@ def single_frame(
     still: bool = False,
     renderer=None,
     progress: bool = False,
+    scale: float = 1.0,
 ) -> np.ndarray:
     """The frame the page shows at `state`: raw, or temporal after `warmup` frames of flight
     on the fixed clock (or, with `still`, after the held camera's history has converged, as
-    the paused page shows it); progress=True: one bar (or line) over all the frames drawn."""
+    the paused page shows it); progress=True: one bar (or line) over all the frames drawn;
+    scale: the page's render scale (render_flight())."""
     if still and pipeline != "raw":
-        held = still_frames(Pipeline(pipeline, defines), state, STILL_FRAMES)
+        scale = check_scale(scale)
+        if upsamples(pipeline, defines):
+            held = still_frames(Pipeline(pipeline, defines, scale=scale), state, STILL_FRAMES)
+        else:
+            small = scaled_size(state.width, state.height, scale)
+            drawn = still_frames(
+                Pipeline(pipeline, defines), replace(state, width=small[0], height=small[1]), STILL_FRAMES
+            )
+            held = (scaled_up(image, state.width, state.height) for image in drawn)
         if progress:
             held = progress_bar(held, STILL_FRAMES, f"render {state.width}x{state.height} (held camera)", unit="frame")
         return list(held)[-1]
     *_, image = render_flight(
-        state, 1, fps, pipeline=pipeline, defines=defines, renderer=renderer, warmup=warmup, progress=progress
+        state,
+        1,
+        fps,
+        pipeline=pipeline,
+        defines=defines,
+        renderer=renderer,
+        warmup=warmup,
+        progress=progress,
+        scale=scale,
     )  # run to the end, so the progress says it is done
     return image
 

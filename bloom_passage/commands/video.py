@@ -52,6 +52,7 @@ class Plan:
     pipeline: str | None  # None: the film
     film: sequence.FilmSettings | None  # the film's settings, or None: a pipeline
     defines: dict  # a pipeline's stages and --define (the film has its own)
+    scale: float = 1.0  # the page's render scale (sequence.render_flight)
 
     @property
     def out(self) -> Path:
@@ -111,6 +112,8 @@ def plan_from_args(args) -> Plan:
         film, pipeline = film_from_args(args, state), None
     else:
         film, pipeline = None, choice.pipeline
+        if choice.scale != 1 and getattr(args, "ray", None) is not None:
+            raise ValueError("--ray: a --state with scale= below 1 renders here (leave out --ray)")
     state.validate_sequence(count + (1 if film else 0), fps)
 
     if fmt.crf_range is None:
@@ -136,7 +139,14 @@ def plan_from_args(args) -> Plan:
     if odd:
         pad = (state.width % 2, state.height % 2)
     encoding = Encoding(out, fmt, count, fps, state.width, state.height, crf=crf, loop=args.loop, pad=pad)
-    return Plan(encoding=encoding, state=state, pipeline=pipeline, film=film, defines=choice.defines)
+    return Plan(
+        encoding=encoding,
+        state=state,
+        pipeline=pipeline,
+        film=film,
+        defines=choice.defines,
+        scale=1.0 if film else choice.scale,
+    )
 
 
 def plan_frames(plan: Plan, runner):
@@ -144,7 +154,13 @@ def plan_frames(plan: Plan, runner):
     if plan.film is not None:
         return parallel.film_frames(plan.state, plan.count, plan.fps, plan.film, runner=runner)
     return parallel.frames(
-        plan.state, plan.count, plan.fps, pipeline=plan.pipeline, defines=plan.defines, runner=runner
+        plan.state,
+        plan.count,
+        plan.fps,
+        pipeline=plan.pipeline,
+        defines=plan.defines,
+        runner=runner,
+        scale=plan.scale,
     )
 
 

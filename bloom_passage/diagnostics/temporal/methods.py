@@ -19,7 +19,7 @@ from ...pipeline import Pipeline
 from ...progress import progress
 from ...renderer import Renderer
 from ...settings import article_march, value
-from ..metrics import compare_with_film, flicker_metrics, luminance, luminance_psnr
+from ..metrics import compare_with_film, flicker_metrics, flip_figures, luminance, luminance_psnr
 
 SLOW_SPEED = 0.35  # the article's "slower camera" fallback
 DEFAULT_WARMUP = sequence.WARMUP_FRAMES  # frames of flight before the measured ones
@@ -114,15 +114,17 @@ def method_stack(
     warmup: int = DEFAULT_WARMUP,
     shutter_angle: float = sequence.FILM_SHUTTER_ANGLE,
     extra_defines=None,
+    scale: float = 1.0,
 ) -> tuple[np.ndarray, float]:
-    """(frames, H, W, 3) uint8 and the median ms per measured frame of a pipeline's sequence."""
+    """(frames, H, W, 3) uint8 and the median ms per measured frame of a pipeline's sequence;
+    scale: a temporal pipeline's render scale (it marches that share of the pixels)."""
 
     defines = {**(extra_defines or {}), **method.build_defines()}
     if method.pipeline == "raw":
         renderer = Renderer(defines=defines)
         draw, start = renderer.render, 0
     else:
-        pipeline = Pipeline(method.pipeline, defines, shutter_angle=shutter_angle)
+        pipeline = Pipeline(method.pipeline, defines, shutter_angle=shutter_angle, scale=scale)
         draw, start = pipeline.render, -warmup
     out, times = [], []
     for k in progress(range(start, frames), frames - start, method.label):
@@ -173,6 +175,8 @@ class MethodRow:
     ssim_worst: float | None
     evaluations: float | None
     ms: float | None
+    flip_mean: float | None = None  # FLIP against the film (metrics.flip_figures), mean over pixels and frames
+    flip_p95: float | None = None  # ... its FLIP_PERCENTILE-th percentile
 
 
 @dataclass
@@ -263,9 +267,10 @@ def run_methods(
             lum = luminance_stack(stack)
         pops = flicker_metrics(lum).pop_pct
         if method.pipeline == "film":
-            comparison = None
+            comparison = flip = None
         else:
             comparison = compare_with_film(lum, film)
+            flip = flip_figures(film_for(speed), stack)
             result.excess_maps[method.label] = comparison.excess_share
         evaluations = None
         if cost and method.pipeline != "film":
@@ -290,6 +295,8 @@ def run_methods(
                 comparison.ssim_worst if comparison else None,
                 evaluations,
                 ms,
+                flip.mean if flip else None,
+                flip.percentile if flip else None,
             )
         )
     result.rows = rows
