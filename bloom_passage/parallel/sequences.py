@@ -84,6 +84,7 @@ def frames(
     desc: str | None = None,
     seam_warmup: int = SEAM_WARMUP,
     chunk_frames: int = CHUNK_FRAMES,
+    scale: float = 1.0,
 ) -> Iterator[np.ndarray]:
     """RGB uint8 frames 0..count-1 of a pipeline's fixed-clock flight from `state` (a temporal
     one after `warmup` frames of flight before frame 0, for its history), in order, on
@@ -91,13 +92,18 @@ def frames(
     whichever runs them; on Ray a temporal flight is split in contiguous chunks
     (plan_chunks), each flying `seam_warmup` frames of its own history first, on one worker
     per chunk (chunk 0 is the in-process run's). desc: a progress over the frames (on Ray,
-    over the tasks as they finish)."""
+    over the tasks as they finish). scale: the page's render scale (sequence.render_flight),
+    in this process only."""
     sequence.check_pipeline(pipeline)
     warmup = 0 if pipeline == "raw" else warmup
     state.validate_sequence(count, fps, warmup=warmup)
     if runner is None or isinstance(runner, InProcess):
-        images = sequence.render_flight(state, count, fps, pipeline=pipeline, defines=defines, warmup=warmup)
+        images = sequence.render_flight(
+            state, count, fps, pipeline=pipeline, defines=defines, warmup=warmup, scale=scale
+        )
         return _shown(images, count, desc)
+    if scale != 1:
+        raise FieldError("scale", f"{scale:g}: a render scale below 1 renders in this process, not on Ray workers")
     if pipeline == "raw":
         return runner.map(
             raw_frame, [RawFrame(state, k, fps, define_items(defines)) for k in range(count)], desc=desc, unit="frame"
