@@ -95,7 +95,7 @@
 #define BP_TAA_HISTORY_SCALE 1    // int 1..2: the history at this many texels per output pixel side: each march sample is kept in the texel it falls in, visiting them in turn, and the output is their mean (2: a 2x2 supersample; see docs/motion.md)
 #endif
 #ifndef BP_TAA_UNSAMPLED_WEIGHT
-#define BP_TAA_UNSAMPLED_WEIGHT 0.5 // float 0..1: with upsampling, the new frame's weight where it did not sample the pixel (its interpolation), as a share of a sampled pixel's
+#define BP_TAA_UNSAMPLED_WEIGHT 0.15 // float 0..1: with upsampling or a render scale below 1, the new frame's weight where it did not sample the pixel (its interpolation), as a share of a sampled pixel's (0.15: docs/motion.md#the-render-scale-and-the-historys-grid-scale-bp_taa_history_scale)
 #endif
 #ifndef BP_TAA_STEP_CONE
 #define BP_TAA_STEP_CONE 0.6      // float 0.1..1: BP_STEP_CONE of the temporal pipeline's march in flight (its mean, with BP_TAA_CONE_JITTER)

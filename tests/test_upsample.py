@@ -124,3 +124,39 @@ def test_a_render_scale_change_keeps_the_history(gl_context):
     fresh = Pipeline("temporal", scale=0.67)
     fresh.render(STATE)
     assert fresh.read("history:previous")[..., 3].mean() < after
+
+
+# The gain this test computes, measured +3.68 / +4.15 dB (z 6, scale 0.5 / 0.34) and +4.15 /
+# +4.58 dB (z 31) at 96x54, 8 frames after 16, films of 4 instants x 2x2; the bound 0.68 dB
+# under the least. A render scale that only scaled a smaller frame up would gain 0 dB. The
+# 320x180 protocol's figures: docs/motion.md.
+SCALE_GAIN_DB = 3.0
+
+
+@pytest.mark.slow  # about 17 s: two films and four flights at 96x54
+@pytest.mark.parametrize("view", [(6.0, 1, 0.0), (31.0, 4, 2.5)], ids=["z6", "z31"])
+def test_a_render_scale_is_nearer_the_film_than_scaling_a_smaller_frame_up(gl_context, view):
+    """At 50% and 34% the temporal pipeline's own render scale (the march's share of the
+    pixels, resolved at the output's size) against what the page did before: the same
+    pipeline drawn at the smaller size and scaled up, marching about as many pixels."""
+    from bloom_passage import sequence
+    from bloom_passage.diagnostics import temporal
+    from bloom_passage.diagnostics.metrics import luminance_psnr
+    from bloom_passage.pipeline import scaled_size, scaled_up
+    from bloom_passage.state import DEFAULT_SPEED
+
+    z, seed, time = view
+    state = FrameState(width=96, height=54, z=z, seed=seed, time=time, speed=DEFAULT_SPEED)
+    film = temporal.film_stack(state, 8, 60.0, instants=4, supersample=2, cache=False)
+
+    def psnr(frames):
+        return np.mean([luminance_psnr(frame, reference) for frame, reference in zip(frames, film)])
+
+    for scale in (0.5, 0.34):
+        ours = sequence.render_flight(state, 8, 60.0, pipeline="temporal", warmup=16, scale=scale)
+        width, height = scaled_size(96, 54, scale)
+        smaller = sequence.render_flight(
+            replace(state, width=width, height=height), 8, 60.0, pipeline="temporal", warmup=16
+        )
+        gain = psnr(ours) - psnr(scaled_up(frame, 96, 54) for frame in smaller)
+        assert gain >= SCALE_GAIN_DB, f"scale {scale}: {gain:+.2f} dB against the scale-up"
