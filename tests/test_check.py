@@ -63,8 +63,10 @@ def trees(tmp_path_factory):
     }
 
 
-def _check(trees, candidate: str, *args, cwd: Path | None = None) -> subprocess.CompletedProcess:
-    env = {**os.environ, "BLOOM_PASSAGE_SHADER_DIR": str(trees[candidate]), "BLOOM_PASSAGE_CACHE": str(trees["cache"])}
+def _check(trees, candidate: str | Path, *args, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    """bloom-passage check on the tiny suite, the candidate a tree of `trees` or a shader folder."""
+    shaders = candidate if isinstance(candidate, Path) else trees[candidate]
+    env = {**os.environ, "BLOOM_PASSAGE_SHADER_DIR": str(shaders), "BLOOM_PASSAGE_CACHE": str(trees["cache"])}
     return subprocess.run(
         [*CLI, "--suite", str(SUITE), "--quiet", *args],
         capture_output=True,
@@ -183,17 +185,9 @@ def test_accept_records_the_candidate_and_a_check_compares_against_it(trees, tmp
     _git(repo, "init", "-q")
     _git(repo, "add", "-A")
     _git(repo, "commit", "-qm", "shaders")
-    env = {**os.environ, "BLOOM_PASSAGE_SHADER_DIR": str(repo / "shaders"), "BLOOM_PASSAGE_CACHE": str(trees["cache"])}
 
     def check(*args):
-        return subprocess.run(
-            [*CLI, "--suite", str(SUITE), "--quiet", *args],
-            capture_output=True,
-            text=True,
-            env=env,
-            cwd=repo,
-            timeout=TIMEOUT,
-        )
+        return _check(trees, repo / "shaders", *args, cwd=repo)
 
     missing = check()
     assert missing.returncode == 2 and "check-baseline.json does not exist" in missing.stderr

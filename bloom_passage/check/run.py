@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import atexit
 import hashlib
-import json
 import os
 import shutil
 import tempfile
@@ -28,10 +27,9 @@ from ..trees import shader_digest
 from .baseline import Accepted, view_key
 from .decide import Verdict, decide, timing_measure, view_measure
 from .session import TreeWorker
+from .store import cache_key, load, store
 from .suite import MEASURES, PICTURE_CHANGE, Run, Suite, View
 from .views import ViewFigures
-
-CACHE_KIND = "check"
 
 
 @dataclass
@@ -191,44 +189,6 @@ class CheckResult:
         }
 
 
-# ---------------------------------------------------------------------------- the baseline's cache
-def _cache_key(digest: str, suite: Suite, renderer: str, view: View, what: str) -> str:
-    payload = {"digest": digest, "suite": suite.digest(), "renderer": renderer, "view": view.key(), "what": what}
-    return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:24]
-
-
-def _cache_paths(key: str) -> tuple[Path, Path]:
-    folder = cache.location() / CACHE_KIND
-    return folder / f"{key}.json", folder / f"{key}.npz"
-
-
-def _store(key: str, figures: dict | None, frames: dict) -> None:
-    """Keep a baseline view's figures and frames in the cache (each renamed into place, whole)."""
-    json_path, npz_path = _cache_paths(key)
-    try:
-        json_path.parent.mkdir(parents=True, exist_ok=True)
-        part = npz_path.with_name(f".{key}.{os.getpid()}.part.npz")
-        np.savez(part, **frames)
-        os.replace(part, npz_path)
-        if figures is not None:
-            part = json_path.with_name(f".{key}.{os.getpid()}.part")
-            part.write_text(json.dumps(figures))
-            os.replace(part, json_path)
-    except OSError as exc:
-        cache.warn(f"{json_path.parent}: the check's baseline figures not stored ({exc.strerror or exc})")
-
-
-def _load(key: str, want_figures: bool) -> tuple[dict | None, dict | None]:
-    json_path, npz_path = _cache_paths(key)
-    try:
-        figures = json.loads(json_path.read_text()) if want_figures else None
-        with np.load(npz_path) as data:
-            frames = {name: data[name] for name in data.files}
-        return figures, frames
-    except (OSError, ValueError, KeyError, EOFError):
-        return None, None
-
-
 # ---------------------------------------------------------------------------- the run
 def picture_change(base: np.ndarray, cand: np.ndarray) -> tuple[float, list[float]]:
     """Mean FLIP between the two trees' frames, and each frame's."""
@@ -312,8 +272,8 @@ def run_check(
                         f"({renderer}), and its commit {baseline.sha or '?'} is not here to measure"
                     )
                 continue
-            key = _cache_key(base_digest, suite, renderer, view, what)
-            figures, frames = _load(key, what == "measure") if caching else (None, None)
+            key = cache_key(base_digest, suite, renderer, view, what)
+            figures, frames = load(key, what == "measure") if caching else (None, None)
             if frames is not None:
                 base_frames[index] = frames
                 if what == "measure":
@@ -335,7 +295,7 @@ def run_check(
                     base_figures[index] = ViewFigures.from_json(result["figures"])
                     sources.add("measured")
                 if caching:
-                    _store(key, result["figures"], result["frames"])
+                    store(key, result["figures"], result["frames"])
         cand_figures = [ViewFigures.from_json(r["figures"]) for r in cand_results]
         pictures = []
         for index, (result, frames) in enumerate(zip(cand_results, base_frames)):
