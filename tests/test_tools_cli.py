@@ -5,6 +5,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 TOOLS = Path(__file__).resolve().parent.parent / "tools"
@@ -118,3 +119,56 @@ def test_film_baseline_against_this_commit_changes_nothing(gl_context, tmp_path)
     assert result.returncode == 0, result.stderr
     row = [line for line in result.stdout.splitlines() if line.startswith("| z 6, seed 1, t 0 |")]
     assert len(row) == 1 and row[0].endswith("| +0.00 dB, +0.00 points, FLIP +0.0000 |"), result.stdout
+
+
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["--estimate", "0,1"], "argument --estimate: instants must be an integer in 1..64, got 0"),
+        (["--estimate", "1,9"], "argument --estimate: supersample must be an integer in 1..4, got 9"),
+        (["--estimate", "4"], "argument --estimate: expected INSTANTS,SUPERSAMPLE"),
+        (["--frames", "2"], "argument --frames: pops need at least 3 frames, got 2"),
+        (["--protocol", "--view", "6,1,0"], "argument --view: not with --protocol"),
+    ],
+)
+def test_film_floor_refuses_bad_arguments_in_one_line(args, needle):
+    """tools/film_floor.py: films of fewer samples against the film; bad input is one line
+    and exit 2 before any frame is drawn."""
+    _assert_refused("film_floor.py", args, needle)
+
+
+def test_film_floor_ranks_the_estimates_by_their_rays(gl_context, tmp_path):
+    """The film's own settings as an estimate, rendered again, are the film (no error, no
+    excess pops); one ray a pixel (the raw march) is far from it. 1.5 s at 16x9, 3 frames."""
+    env = {**os.environ, "BLOOM_PASSAGE_CACHE": str(tmp_path)}
+    args = ["--width", "16", "--height", "9", "--frames", "3", "--estimate", "8,2", "--estimate", "1,1"]
+    result = subprocess.run(
+        [sys.executable, str(TOOLS / "film_floor.py"), *args], capture_output=True, text=True, timeout=600, env=env
+    )
+    assert result.returncode == 0, result.stderr
+    rows = [line.split(" | ") for line in result.stdout.splitlines() if line.startswith("| z 6, seed 1, t 0 |")]
+    assert [row[1] for row in rows] == ["8 x 2x2", "1 x 1x1"], result.stdout
+    assert rows[0][3].startswith("inf / inf dB, 0.00%,"), result.stdout
+    psnr = float(rows[1][3].split(" ")[0])
+    assert psnr < 30.0, result.stdout  # measured 17.71 dB
+
+
+def _moving_edge(speed: float, frames: int = 12, width: int = 64):
+    """A vertical edge moving `speed` pixels a frame: point-sampled (a step) and as a film
+    (each pixel's area covered), both (frames, 4, width) luminance."""
+    x = np.arange(width)[None, None, :] + 0.5
+    position = 10.3 + speed * np.arange(frames)[:, None, None]
+    rows = np.ones((1, 4, 1))
+    return 255.0 * (x > position) * rows, 255.0 * np.clip(x - position + 0.5, 0.0, 1.0) * rows
+
+
+@pytest.mark.parametrize("speed,expected", [(0.1, "0-0.25 px/frame"), (0.6, "0.5-1 px/frame")])
+def test_film_floor_finds_an_edges_excess_at_its_speed(speed, expected):
+    """tools/film_floor.py --flow: a point-sampled edge pops where the film's ramps; the bin
+    of the film's optical flow that holds most of that excess is the edge's speed's."""
+    sys.path.insert(0, str(TOOLS))
+    from film_floor import excess_by_flow
+
+    rows = excess_by_flow(*_moving_edge(speed))
+    assert sum(share for _, _, share in rows) == pytest.approx(100.0)
+    assert max(rows, key=lambda row: row[2])[0] == expected, rows

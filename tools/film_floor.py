@@ -1,0 +1,154 @@
+"""How near the film a film of fewer samples comes: python tools/film_floor.py --protocol
+
+The excess pops and PSNR of docs/motion.md measure a pipeline against the film (8 instants x
+2x2 samples a pixel, each instant at its own sub-pixel offset). This renders the same flight
+as films of fewer samples (--estimate INSTANTS,SUPERSAMPLE, repeatable; default 1,1 1,2 4,1
+2,2) and prints each one's figures against the full film: what a given number of the film's
+own rays a pixel reaches, and so how many an estimate of the film needs for a given excess
+pops. 1,1 is the raw march (the prefilter off); 1,2 spatial samples without the shutter; 4,1
+the shutter without the supersample. The full film is cached like every film
+(BLOOM_PASSAGE_CACHE); the estimates are rendered each run. At 320x180 a view's four default
+estimates take about 4 minutes on 2 cores alone, its film (once) about 6.
+
+--flow also draws the default pipeline over the same frames (after its warm-up) and prints
+where its excess pops lie by the film's own optical flow: each pixel's frame-to-frame change
+(central, over two frames) over the film's spatial gradient there (central differences),
+where that gradient exceeds FLOW_GRADIENT of 255; the rest is "flat". It locates slow edges
+(tests/test_tools_cli.py: an edge at 0.1 and at 0.6 pixels a frame); a one-pixel edge that
+moves a pixel or more a frame has left a pixel's gradient before it changes it, so part of
+its excess counts as flat or in a slower bin.
+
+The views: --z (and --seed, time 0), --view Z,SEED,TIME (repeatable) or --protocol (the
+picture protocol's three views, 24 frames), as tools/film_baseline.py.
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from film_baseline import PROTOCOL_FRAMES, PROTOCOL_VIEWS, figures, view_label, view_triple
+
+from bloom_passage.cliutil import OneLineParser, positive_int, seed_int
+from bloom_passage.sequence import film_settings
+from bloom_passage.state import FrameState
+
+DEFAULT_ESTIMATES = ((1, 1), (1, 2), (4, 1), (2, 2))
+FLOW_GRADIENT = 8.0  # of 255 a pixel: below it, the film's flow there is not measured ("flat")
+FLOW_BINS = (0.0, 0.25, 0.5, 1.0, 2.0, 4.0, float("inf"))  # pixels a frame
+
+
+def excess_by_flow(sequence, film) -> list[tuple[str, float, float]]:
+    """(bin, % of the pixel triples, % of the excess pops) for each of FLOW_BINS' speeds of the
+    film's optical flow, then "flat"; sequence and film: (F, H, W) luminance stacks."""
+    import numpy as np
+
+    from bloom_passage.diagnostics.metrics import POP_THRESHOLD, second_differences
+
+    excess = np.abs(second_differences(sequence - film)) > POP_THRESHOLD
+    middle = film[1:-1]
+    gy, gx = np.gradient(middle, axis=(1, 2))
+    gradient = np.hypot(gx, gy)
+    flow = np.abs(film[2:] - film[:-2]) / 2.0 / np.maximum(gradient, 1e-6)
+    measured = gradient > FLOW_GRADIENT
+    total = max(int(excess.sum()), 1)
+    rows = []
+    for low, high in itertools.pairwise(FLOW_BINS):
+        inside = measured & (flow >= low) & (flow < high)
+        rows.append((f"{low:g}-{high:g} px/frame", 100.0 * inside.mean(), 100.0 * (excess & inside).sum() / total))
+    rows.append(("flat", 100.0 * (~measured).mean(), 100.0 * (excess & ~measured).sum() / total))
+    return rows
+
+
+def estimate_pair(text: str) -> tuple[int, int]:
+    """--estimate INSTANTS,SUPERSAMPLE, each within the film's own ranges."""
+    parts = text.split(",")
+    try:
+        if len(parts) != 2:
+            raise ValueError
+        instants, supersample = int(parts[0]), int(parts[1])
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected INSTANTS,SUPERSAMPLE (e.g. 4,1), got {text!r}") from None
+    try:
+        film_settings(instants, supersample)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    return instants, supersample
+
+
+def main() -> int:
+    parser = OneLineParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--width", type=positive_int, default=320)
+    parser.add_argument("--height", type=positive_int, default=180)
+    parser.add_argument(
+        "--frames", type=positive_int, default=None, help=f"default 12 ({PROTOCOL_FRAMES} with --protocol)"
+    )
+    parser.add_argument("--seed", type=seed_int, default=1)
+    parser.add_argument("--z", type=float, nargs="+", default=[6.0])
+    parser.add_argument("--view", type=view_triple, action="append", default=[], metavar="Z,SEED,TIME")
+    parser.add_argument("--protocol", action="store_true", help="the picture protocol's three views, 24 frames")
+    parser.add_argument("--estimate", type=estimate_pair, action="append", default=[], metavar="INSTANTS,SUPERSAMPLE")
+    parser.add_argument(
+        "--flow", action="store_true", help="also the default pipeline's excess pops by the film's optical flow"
+    )
+    parser.add_argument("--no-estimates", action="store_true", help="with --flow: the flow's figures alone")
+    args = parser.parse_args()
+    if args.protocol and args.view:
+        parser.error("argument --view: not with --protocol (which names its views)")
+    views = list(PROTOCOL_VIEWS) if args.protocol else args.view or [(z, args.seed, 0.0) for z in args.z]
+    frames = args.frames or (PROTOCOL_FRAMES if args.protocol else 12)
+    if frames < 3:
+        parser.error(f"argument --frames: pops need at least 3 frames, got {frames}")
+    states = []
+    try:
+        for z, seed, time in views:
+            states.append(FrameState(width=args.width, height=args.height, z=z, seed=seed, time=time).validate())
+    except ValueError as exc:
+        parser.error(str(exc))
+    if args.no_estimates and (args.estimate or not args.flow):
+        parser.error("argument --no-estimates: only with --flow and without --estimate")
+    estimates = [] if args.no_estimates else args.estimate or list(DEFAULT_ESTIMATES)
+
+    from bloom_passage.diagnostics.temporal import film_stack
+
+    print(f"{args.width}x{args.height}, {frames} frames, against this tree's film (8 instants x 2x2)")
+    print("| view | instants x supersample | rays a pixel | PSNR mean / worst, excess pops, popPct, FLIP mean / p95 |")
+    print("|---|---|---|---|")
+    for view, state in zip(views, states):
+        film = film_stack(state, frames, 60.0, defines={"BP_PREFILTER": 0})
+        for instants, supersample in estimates:
+            estimate = film_stack(
+                state,
+                frames,
+                60.0,
+                instants=instants,
+                supersample=supersample,
+                defines={"BP_PREFILTER": 0},
+                cache=False,
+                desc=f"{instants}x{supersample}",
+            )
+            f = figures(estimate, film)
+            print(
+                f"| {view_label(view)} | {instants} x {supersample}x{supersample} | {instants * supersample**2} | "
+                f"{f['psnr_mean']:.2f} / {f['psnr_worst']:.2f} dB, {f['excess_pct']:.2f}%, {f['pop_pct']:.2f}%, "
+                f"{f['flip_mean']:.4f} / {f['flip_p95']:.4f} |",
+                flush=True,
+            )
+        if args.flow:
+            from bloom_passage.diagnostics.temporal import METHODS, luminance_stack, method_stack
+
+            default = next(m for m in METHODS if m.label == "default")
+            drawn = method_stack(default, state, frames, 60.0)[0]
+            rows = excess_by_flow(luminance_stack(drawn), luminance_stack(film))
+            cells = "; ".join(
+                f"{name}: {pixels:.0f}% of pixels, {share:.0f}% of the excess" for name, pixels, share in rows
+            )
+            print(f"| {view_label(view)} | the default's excess pops by the film's flow | | {cells} |", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
