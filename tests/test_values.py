@@ -73,12 +73,14 @@ COINCIDENCES = {
     ),
     0.25: (
         "shares and seconds: the dark/bright split's share, botany's spectral family share, the "
-        "server's poll interval; not the YCoCg weights",
+        "server's poll interval; film_floor.py's first bin of optical flow, px a frame; not the "
+        "YCoCg weights",
         {
             "bloom_passage/diagnostics/botany.py": 1,
             "bloom_passage/diagnostics/budget.py": 1,
             "bloom_passage/diagnostics/metrics.py": 1,
             "bloom_passage/server/live_reload.py": 1,
+            "tools/film_floor.py": 1,
         },
     ),
     0.35: (
