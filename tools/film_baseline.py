@@ -75,6 +75,39 @@ def view_triple(text: str) -> tuple[float, int, float]:
         raise argparse.ArgumentTypeError(f"expected Z,SEED,TIME (e.g. 31,4,2.5), got {text!r}") from None
 
 
+def add_view_arguments(parser, positions) -> None:
+    """The size and the views of a picture tool: --width, --height, --frames, and --z (default
+    `positions`) with --seed, or --view (repeatable), or --protocol."""
+    parser.add_argument("--width", type=positive_int, default=320)
+    parser.add_argument("--height", type=positive_int, default=180)
+    parser.add_argument(
+        "--frames", type=positive_int, default=None, help=f"default 12 ({PROTOCOL_FRAMES} with --protocol)"
+    )
+    parser.add_argument("--seed", type=seed_int, default=1)
+    parser.add_argument("--z", type=float, nargs="+", default=list(positions))
+    parser.add_argument("--view", type=view_triple, action="append", default=[], metavar="Z,SEED,TIME")
+    parser.add_argument("--protocol", action="store_true", help="the picture protocol's three views, 24 frames")
+
+
+def views_from_args(parser, args) -> tuple[list, int, list[FrameState]]:
+    """add_view_arguments' views (z, seed, time), frame count and each view's checked state;
+    a bad combination is the parser's one-line error."""
+    if args.protocol and args.view:
+        parser.error("argument --view: not with --protocol (which names its views)")
+    views = list(PROTOCOL_VIEWS) if args.protocol else args.view or [(z, args.seed, 0.0) for z in args.z]
+    frames = args.frames or (PROTOCOL_FRAMES if args.protocol else 12)
+    if frames < 3:
+        parser.error(f"argument --frames: pops need at least 3 frames, got {frames}")
+    try:
+        states = [
+            FrameState(width=args.width, height=args.height, z=z, seed=seed, time=time).validate()
+            for z, seed, time in views
+        ]
+    except ValueError as exc:
+        parser.error(str(exc))
+    return views, frames, states
+
+
 def view_label(view) -> str:
     z, seed, time = view
     return f"z {z:g}, seed {seed}, t {time:g}"
@@ -142,15 +175,7 @@ def _cell(f: dict) -> str:
 def main() -> int:
     parser = OneLineParser(description=__doc__.splitlines()[0])
     parser.add_argument("--baseline", required=True, metavar="COMMIT")
-    parser.add_argument("--width", type=positive_int, default=320)
-    parser.add_argument("--height", type=positive_int, default=180)
-    parser.add_argument(
-        "--frames", type=positive_int, default=None, help=f"default 12 ({PROTOCOL_FRAMES} with --protocol)"
-    )
-    parser.add_argument("--seed", type=seed_int, default=1)
-    parser.add_argument("--z", type=float, nargs="+", default=list(BASELINE_POSITIONS))
-    parser.add_argument("--view", type=view_triple, action="append", default=[], metavar="Z,SEED,TIME")
-    parser.add_argument("--protocol", action="store_true", help="the picture protocol's three views, 24 frames")
+    add_view_arguments(parser, BASELINE_POSITIONS)
     parser.add_argument("--json", type=Path, metavar="PATH", help="write every figure there")
     parser.add_argument(
         "--scale",
@@ -161,17 +186,7 @@ def main() -> int:
     )
     add_define_argument(parser)
     args = parser.parse_args()
-    if args.protocol and args.view:
-        parser.error("argument --view: not with --protocol (which names its views)")
-    views = list(PROTOCOL_VIEWS) if args.protocol else args.view or [(z, args.seed, 0.0) for z in args.z]
-    frames = args.frames or (PROTOCOL_FRAMES if args.protocol else 12)
-    if frames < 3:
-        parser.error(f"argument --frames: pops need at least 3 frames, got {frames}")
-    try:
-        for z, seed, time in views:
-            FrameState(width=args.width, height=args.height, z=z, seed=seed, time=time).validate()
-    except ValueError as exc:
-        parser.error(str(exc))
+    views, frames, _ = views_from_args(parser, args)
     defines = defines_from_args(args)
     from bloom_passage.pipeline import check_scale, march_size, scaled_size, scaled_up, upsamples
 

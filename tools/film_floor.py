@@ -30,11 +30,10 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from film_baseline import PROTOCOL_FRAMES, PROTOCOL_VIEWS, figures, view_label, view_triple
+from film_baseline import add_view_arguments, figures, view_label, views_from_args
 
-from bloom_passage.cliutil import OneLineParser, positive_int, seed_int
-from bloom_passage.sequence import film_settings
-from bloom_passage.state import FrameState
+from bloom_passage.cliutil import OneLineParser
+from bloom_passage.sequence import FILM_INSTANTS, FILM_SUPERSAMPLE, film_settings
 
 DEFAULT_ESTIMATES = ((1, 1), (1, 2), (4, 1), (2, 2))
 FLOW_GRADIENT = 8.0  # of 255 a pixel: below it, the film's flow there is not measured ("flat")
@@ -81,40 +80,22 @@ def estimate_pair(text: str) -> tuple[int, int]:
 
 def main() -> int:
     parser = OneLineParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--width", type=positive_int, default=320)
-    parser.add_argument("--height", type=positive_int, default=180)
-    parser.add_argument(
-        "--frames", type=positive_int, default=None, help=f"default 12 ({PROTOCOL_FRAMES} with --protocol)"
-    )
-    parser.add_argument("--seed", type=seed_int, default=1)
-    parser.add_argument("--z", type=float, nargs="+", default=[6.0])
-    parser.add_argument("--view", type=view_triple, action="append", default=[], metavar="Z,SEED,TIME")
-    parser.add_argument("--protocol", action="store_true", help="the picture protocol's three views, 24 frames")
+    add_view_arguments(parser, (6.0,))
     parser.add_argument("--estimate", type=estimate_pair, action="append", default=[], metavar="INSTANTS,SUPERSAMPLE")
     parser.add_argument(
         "--flow", action="store_true", help="also the default pipeline's excess pops by the film's optical flow"
     )
     parser.add_argument("--no-estimates", action="store_true", help="with --flow: the flow's figures alone")
     args = parser.parse_args()
-    if args.protocol and args.view:
-        parser.error("argument --view: not with --protocol (which names its views)")
-    views = list(PROTOCOL_VIEWS) if args.protocol else args.view or [(z, args.seed, 0.0) for z in args.z]
-    frames = args.frames or (PROTOCOL_FRAMES if args.protocol else 12)
-    if frames < 3:
-        parser.error(f"argument --frames: pops need at least 3 frames, got {frames}")
-    states = []
-    try:
-        for z, seed, time in views:
-            states.append(FrameState(width=args.width, height=args.height, z=z, seed=seed, time=time).validate())
-    except ValueError as exc:
-        parser.error(str(exc))
+    views, frames, states = views_from_args(parser, args)
     if args.no_estimates and (args.estimate or not args.flow):
         parser.error("argument --no-estimates: only with --flow and without --estimate")
     estimates = [] if args.no_estimates else args.estimate or list(DEFAULT_ESTIMATES)
 
     from bloom_passage.diagnostics.temporal import film_stack
 
-    print(f"{args.width}x{args.height}, {frames} frames, against this tree's film (8 instants x 2x2)")
+    size = f"{FILM_SUPERSAMPLE}x{FILM_SUPERSAMPLE}"
+    print(f"{args.width}x{args.height}, {frames} frames, against this tree's film ({FILM_INSTANTS} instants x {size})")
     print("| view | instants x supersample | rays a pixel | PSNR mean / worst, excess pops, popPct, FLIP mean / p95 |")
     print("|---|---|---|---|")
     for view, state in zip(views, states):
