@@ -172,3 +172,17 @@ def test_film_floor_finds_an_edges_excess_at_its_speed(speed, expected):
     rows = excess_by_flow(*_moving_edge(speed))
     assert sum(share for _, _, share in rows) == pytest.approx(100.0)
     assert max(rows, key=lambda row: row[2])[0] == expected, rows
+
+
+def test_film_floor_sizes_the_error_at_an_excess_pop():
+    """tools/film_floor.py --flow: the error's size where the sequence pops beyond the film is
+    that error's (here a pixel 40 of 255 off a still film in one frame: the three triples
+    around it pop); none without an excess pop."""
+    sys.path.insert(0, str(TOOLS))
+    from film_floor import excess_error_size
+
+    film = np.full((6, 2, 2), 100.0)
+    sequence = film.copy()
+    sequence[3, 0, 0] += 40.0
+    assert excess_error_size(sequence, film) == pytest.approx(40.0)
+    assert excess_error_size(film, film) == 0.0

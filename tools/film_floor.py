@@ -13,7 +13,9 @@ estimates take about 4 minutes on 2 cores alone, its film (once) about 6.
 --flow also draws the default pipeline over the same frames (after its warm-up) and prints
 where its excess pops lie by the film's own optical flow: each pixel's frame-to-frame change
 (central, over two frames) over the film's spatial gradient there (central differences),
-where that gradient exceeds FLOW_GRADIENT of 255; the rest is "flat". It locates slow edges
+where that gradient exceeds FLOW_GRADIENT of 255; the rest is "flat"; and how large the error to
+the film is where a pixel pops beyond it (the median over those triples of the largest of
+their three frames' errors). It locates slow edges
 (tests/test_tools_cli.py: an edge at 0.1 and at 0.6 pixels a frame); a one-pixel edge that
 moves a pixel or more a frame has left a pixel's gradient before it changes it, so part of
 its excess counts as flat or in a slower bin.
@@ -60,6 +62,19 @@ def excess_by_flow(sequence, film) -> list[tuple[str, float, float]]:
         rows.append((f"{low:g}-{high:g} px/frame", 100.0 * inside.mean(), 100.0 * (excess & inside).sum() / total))
     rows.append(("flat", 100.0 * (~measured).mean(), 100.0 * (excess & ~measured).sum() / total))
     return rows
+
+
+def excess_error_size(sequence, film) -> float:
+    """The median over excess triples of the largest error to the film (of 255) among the
+    triple's three frames: how far from the film a pixel is when it pops beyond it."""
+    import numpy as np
+
+    from bloom_passage.diagnostics.metrics import POP_THRESHOLD, second_differences
+
+    error = np.abs(sequence - film)
+    excess = np.abs(second_differences(sequence - film)) > POP_THRESHOLD
+    largest = np.maximum(np.maximum(error[:-2], error[1:-1]), error[2:])
+    return float(np.median(largest[excess])) if excess.any() else 0.0
 
 
 def estimate_pair(text: str) -> tuple[int, int]:
@@ -123,10 +138,13 @@ def main() -> int:
 
             default = next(m for m in METHODS if m.label == "default")
             drawn = method_stack(default, state, frames, 60.0)[0]
-            rows = excess_by_flow(luminance_stack(drawn), luminance_stack(film))
+            lum, film_lum = luminance_stack(drawn), luminance_stack(film)
+            rows = excess_by_flow(lum, film_lum)
             cells = "; ".join(
                 f"{name}: {pixels:.0f}% of pixels, {share:.0f}% of the excess" for name, pixels, share in rows
             )
+            size = excess_error_size(lum, film_lum)
+            cells += f"; the error at an excess pop: median {size:.1f} of 255"
             print(f"| {view_label(view)} | the default's excess pops by the film's flow | | {cells} |", flush=True)
     return 0
 
