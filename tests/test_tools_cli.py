@@ -11,9 +11,16 @@ import pytest
 TOOLS = Path(__file__).resolve().parent.parent / "tools"
 
 
+def _tool(tool: str, args: list[str], timeout: float, env=None) -> subprocess.CompletedProcess:
+    """Run tools/TOOL with ARGS in this interpreter, its output captured."""
+    return subprocess.run(
+        [sys.executable, str(TOOLS / tool), *args], capture_output=True, text=True, timeout=timeout, env=env
+    )
+
+
 def _assert_refused(tool, args, needle):
     """The tool refuses args before any work: exit 2, one line on stderr naming needle, no stdout."""
-    result = subprocess.run([sys.executable, str(TOOLS / tool), *args], capture_output=True, text=True, timeout=120)
+    result = _tool(tool, args, timeout=120)
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and needle in lines[0], result.stderr
@@ -41,22 +48,7 @@ def test_benchmark_refuses_bad_arguments_in_one_line(args, needle):
 
 
 def test_benchmark_times_the_pipelines_against_raw(gl_context):
-    result = subprocess.run(
-        [
-            sys.executable,
-            str(TOOLS / "benchmark.py"),
-            "--pipelines",
-            "--width",
-            "16",
-            "--height",
-            "9",
-            "--repeats",
-            "1",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    result = _tool("benchmark.py", ["--pipelines", "--width", "16", "--height", "9", "--repeats", "1"], timeout=300)
     assert result.returncode == 0, result.stderr
     lines = result.stdout.splitlines()
     rows = [line for line in lines if "ms per frame (median)" in line]
@@ -96,26 +88,8 @@ def test_film_baseline_against_this_commit_changes_nothing(gl_context, tmp_path)
     """Against HEAD built beside it, this tree's default is the baseline's own: the same PSNR
     and excess pops, so the change is 0 (the baseline side ran, in its own tree)."""
     env = {**os.environ, "BLOOM_PASSAGE_CACHE": str(tmp_path)}
-    result = subprocess.run(
-        [
-            sys.executable,
-            str(TOOLS / "film_baseline.py"),
-            "--baseline",
-            "HEAD",
-            "--width",
-            "16",
-            "--height",
-            "9",
-            "--frames",
-            "3",
-            "--z",
-            "6",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=600,
-        env=env,
-    )
+    args = ["--baseline", "HEAD", "--width", "16", "--height", "9", "--frames", "3", "--z", "6"]
+    result = _tool("film_baseline.py", args, timeout=600, env=env)
     assert result.returncode == 0, result.stderr
     row = [line for line in result.stdout.splitlines() if line.startswith("| z 6, seed 1, t 0 |")]
     assert len(row) == 1 and row[0].endswith("| +0.00 dB, +0.00 points, FLIP +0.0000 |"), result.stdout
@@ -142,9 +116,7 @@ def test_film_floor_ranks_the_estimates_by_their_rays(gl_context, tmp_path):
     excess pops); one ray a pixel (the raw march) is far from it. 1.5 s at 16x9, 3 frames."""
     env = {**os.environ, "BLOOM_PASSAGE_CACHE": str(tmp_path)}
     args = ["--width", "16", "--height", "9", "--frames", "3", "--estimate", "8,2", "--estimate", "1,1"]
-    result = subprocess.run(
-        [sys.executable, str(TOOLS / "film_floor.py"), *args], capture_output=True, text=True, timeout=600, env=env
-    )
+    result = _tool("film_floor.py", args, timeout=600, env=env)
     assert result.returncode == 0, result.stderr
     rows = [line.split(" | ") for line in result.stdout.splitlines() if line.startswith("| z 6, seed 1, t 0 |")]
     assert [row[1] for row in rows] == ["8 x 2x2", "1 x 1x1"], result.stdout

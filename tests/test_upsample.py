@@ -143,6 +143,7 @@ def test_a_render_scale_is_nearer_the_film_than_scaling_a_smaller_frame_up(gl_co
     from bloom_passage.diagnostics import temporal
     from bloom_passage.diagnostics.metrics import luminance_psnr
     from bloom_passage.pipeline import scaled_size, scaled_up
+    from bloom_passage.query import SCALE_RANGE
     from bloom_passage.state import DEFAULT_SPEED
 
     z, seed, time = view
@@ -152,7 +153,7 @@ def test_a_render_scale_is_nearer_the_film_than_scaling_a_smaller_frame_up(gl_co
     def psnr(frames):
         return np.mean([luminance_psnr(frame, reference) for frame, reference in zip(frames, film)])
 
-    for scale in (0.5, 0.34):
+    for scale in (0.5, SCALE_RANGE[0]):  # 50% and the page's lowest scale, 34%
         ours = sequence.render_flight(state, 8, 60.0, pipeline="temporal", warmup=16, scale=scale)
         width, height = scaled_size(96, 54, scale)
         smaller = sequence.render_flight(

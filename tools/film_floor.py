@@ -31,10 +31,13 @@ import itertools
 import sys
 from pathlib import Path
 
+import numpy as np
+
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from film_baseline import add_view_arguments, figures, view_label, views_from_args
 
 from bloom_passage.cliutil import OneLineParser
+from bloom_passage.diagnostics.metrics import excess_pops
 from bloom_passage.sequence import FILM_INSTANTS, FILM_SUPERSAMPLE, film_settings
 
 DEFAULT_ESTIMATES = ((1, 1), (1, 2), (4, 1), (2, 2))
@@ -45,11 +48,7 @@ FLOW_BINS = (0.0, 0.25, 0.5, 1.0, 2.0, 4.0, float("inf"))  # pixels a frame
 def excess_by_flow(sequence, film) -> list[tuple[str, float, float]]:
     """(bin, % of the pixel triples, % of the excess pops) for each of FLOW_BINS' speeds of the
     film's optical flow, then "flat"; sequence and film: (F, H, W) luminance stacks."""
-    import numpy as np
-
-    from bloom_passage.diagnostics.metrics import POP_THRESHOLD, second_differences
-
-    excess = np.abs(second_differences(sequence - film)) > POP_THRESHOLD
+    excess = excess_pops(sequence, film)
     middle = film[1:-1]
     gy, gx = np.gradient(middle, axis=(1, 2))
     gradient = np.hypot(gx, gy)
@@ -67,12 +66,8 @@ def excess_by_flow(sequence, film) -> list[tuple[str, float, float]]:
 def excess_error_size(sequence, film) -> float:
     """The median over excess triples of the largest error to the film (of 255) among the
     triple's three frames: how far from the film a pixel is when it pops beyond it."""
-    import numpy as np
-
-    from bloom_passage.diagnostics.metrics import POP_THRESHOLD, second_differences
-
     error = np.abs(sequence - film)
-    excess = np.abs(second_differences(sequence - film)) > POP_THRESHOLD
+    excess = excess_pops(sequence, film)
     largest = np.maximum(np.maximum(error[:-2], error[1:-1]), error[2:])
     return float(np.median(largest[excess])) if excess.any() else 0.0
 

@@ -19,7 +19,14 @@ import numpy as np
 
 from .. import settings
 from ..diagnostics import budget, steps
-from ..diagnostics.metrics import FLIP_PERCENTILE, POP_THRESHOLD, compare_with_film, flip_map, second_differences
+from ..diagnostics.metrics import (
+    FLIP_PERCENTILE,
+    POP_THRESHOLD,
+    compare_with_film,
+    excess_pops,
+    flip_map,
+    second_differences,
+)
 from ..diagnostics.temporal import METHODS, film_stack, luminance_stack, march_defines, method_stack
 from .suite import Run, View
 
@@ -60,7 +67,7 @@ def pop_series(lum: np.ndarray) -> np.ndarray:
 
 def excess_series(lum: np.ndarray, film: np.ndarray) -> np.ndarray:
     """% of pixels popping beyond the film in each triple (their mean is the excess pops)."""
-    return 100.0 * (np.abs(second_differences(lum) - second_differences(film)) > POP_THRESHOLD).mean(axis=(1, 2))
+    return 100.0 * excess_pops(lum, film).mean(axis=(1, 2))
 
 
 def flip_maps(reference: np.ndarray, test: np.ndarray) -> np.ndarray:

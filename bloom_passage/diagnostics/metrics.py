@@ -204,6 +204,12 @@ def second_differences(frames: np.ndarray) -> np.ndarray:
     return frames[2:] - 2.0 * frames[1:-1] + frames[:-2]
 
 
+def excess_pops(sequence: np.ndarray, film: np.ndarray, threshold: float = POP_THRESHOLD) -> np.ndarray:
+    """(F - 2, H, W) bool: the (triple, pixel)s where a luminance sequence pops beyond the film
+    of the same flight, |d2(sequence) - d2(film)| > threshold (the excess pops' one definition)."""
+    return np.abs(second_differences(sequence) - second_differences(film)) > threshold
+
+
 @dataclass
 class FilmComparison:
     excess_pct: float  # share of (pixel, triple) where |d2(seq) - d2(film)| > threshold, %
@@ -238,7 +244,7 @@ def compare_with_film(sequence: np.ndarray, film: np.ndarray, threshold: float =
     film = np.asarray(film, dtype=np.float64)
     if sequence.shape != film.shape or sequence.shape[0] < 3:
         raise ValueError(f"need two stacks of the same shape with 3+ frames, got {sequence.shape} and {film.shape}")
-    excess = np.abs(second_differences(sequence) - second_differences(film)) > threshold
+    excess = excess_pops(sequence, film, threshold)
     psnr = np.array(
         [peak_signal_noise_ratio(f, s, data_range=255) if np.any(f != s) else np.inf for f, s in zip(film, sequence)]
     )
