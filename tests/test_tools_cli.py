@@ -103,6 +103,8 @@ def test_film_baseline_against_this_commit_changes_nothing(gl_context, tmp_path)
         (["--estimate", "4"], "argument --estimate: expected INSTANTS,SUPERSAMPLE"),
         (["--frames", "2"], "argument --frames: pops need at least 3 frames, got 2"),
         (["--protocol", "--view", "6,1,0"], "argument --view: not with --protocol"),
+        (["--no-estimates"], "argument --no-estimates: only with --flow or --pipelines, and without --estimate"),
+        (["--pipelines", "--no-estimates", "--estimate", "1,1"], "argument --no-estimates: only with --flow or"),
     ],
 )
 def test_film_floor_refuses_bad_arguments_in_one_line(args, needle):
@@ -123,6 +125,45 @@ def test_film_floor_ranks_the_estimates_by_their_rays(gl_context, tmp_path):
     assert rows[0][3].startswith("inf / inf dB, 0.00%,"), result.stdout
     psnr = float(rows[1][3].split(" ")[0])
     assert psnr < 30.0, result.stdout  # measured 17.71 dB
+
+
+def test_film_floor_box_filters_a_blocks_cells():
+    """tools/film_floor.py --pipelines: a stack drawn at twice the size comes down to each 2x2
+    block's mean (rounded once), or to the mean of the cells named; a size that is not whole
+    blocks is refused."""
+    sys.path.insert(0, str(TOOLS))
+    from film_floor import DIAGONAL, box_down
+
+    block = np.array([[10, 20], [31, 40]], dtype=np.uint8)  # (row, column)
+    stack = np.broadcast_to(np.tile(block, (2, 3))[None, :, :, None], (2, 4, 6, 3))
+    whole = box_down(stack, 2)
+    assert whole.shape == (2, 2, 3, 3) and whole.dtype == np.uint8
+    assert np.all(whole == 25)  # (10 + 20 + 31 + 40) / 4 = 25.25
+    assert np.all(box_down(stack, 2, DIAGONAL) == 25)  # (10 + 40) / 2
+    assert np.all(box_down(stack, 2, [(1, 0)]) == 31)
+    with pytest.raises(ValueError, match="not a whole number of 2x2 blocks"):
+        box_down(stack[:, :3], 2)
+
+
+@pytest.mark.slow  # 3.9 s alone (--durations, docs/testing.md)
+def test_film_floor_pipelines_at_twice_the_size_come_nearer_the_film(gl_context, tmp_path):
+    """tools/film_floor.py --pipelines: the default pipeline at twice the size, box-filtered
+    (4 rays a pixel a frame), is nearer the film than its diagonal pair (2 rays), and both
+    than the raw march (1 ray). At 32x18, 3 frames after the warm-up."""
+    env = {**os.environ, "BLOOM_PASSAGE_CACHE": str(tmp_path)}
+    args = ["--width", "32", "--height", "18", "--frames", "3", "--estimate", "1,1", "--pipelines"]
+    result = _tool("film_floor.py", args, timeout=900, env=env)
+    assert result.returncode == 0, result.stderr
+    rows = [line.split(" | ") for line in result.stdout.splitlines() if line.startswith("| z 6, seed 1, t 0 |")]
+    psnr = {row[1]: float(row[3].split(" ")[0]) for row in rows}
+    assert list(psnr) == [
+        "1 x 1x1",
+        "the default pipeline at 64x36, each 2x2 block's mean",
+        "the default pipeline at 64x36, each block's diagonal pair",
+        "the motion blur alone (no history) at 64x36, each block's mean",
+    ], result.stdout
+    raw, four, pair, _ = psnr.values()
+    assert four > pair > raw, result.stdout
 
 
 def _moving_edge(speed: float, frames: int = 12, width: int = 64):

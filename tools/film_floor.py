@@ -20,6 +20,13 @@ their three frames' errors). It locates slow edges
 moves a pixel or more a frame has left a pixel's gradient before it changes it, so part of
 its excess counts as flat or in a slower bin.
 
+--pipelines also draws the temporal pipeline at PIPELINE_SUPERSAMPLE (2) times the size and
+box-filters it down (each 2x2 block's mean, rounded once): 4 rays a pixel a frame, each with
+its history at their own grid; its diagonal pair of each block alone (2 rays a pixel a frame);
+and the motion blur alone (BP_TAA=0) the same way (4 rays a pixel at the frame's instant, no
+history). What a pipeline that keeps today's history and blur needs for a given excess pops.
+At 320x180 the two pipelines at 640x360 take about 6 minutes a view on 2 cores alone.
+
 The views: --z (and --seed, time 0), --view Z,SEED,TIME (repeatable) or --protocol (the
 picture protocol's three views, 24 frames), as tools/film_baseline.py.
 """
@@ -42,6 +49,8 @@ from bloom_passage.sequence import FILM_INSTANTS, FILM_SUPERSAMPLE, film_setting
 
 DEFAULT_ESTIMATES = ((1, 1), (1, 2), (4, 1), (2, 2))
 FLOW_GRADIENT = 8.0  # of 255 a pixel: below it, the film's flow there is not measured ("flat")
+PIPELINE_SUPERSAMPLE = 2  # --pipelines: the pipelines drawn at this many times the size per side
+DIAGONAL = ((0, 0), (1, 1))  # the cells of a 2x2 block --pipelines' pair keeps (row, column)
 FLOW_BINS = (0.0, 0.25, 0.5, 1.0, 2.0, 4.0, float("inf"))  # pixels a frame
 
 
@@ -72,6 +81,42 @@ def excess_error_size(sequence, film) -> float:
     return float(np.median(largest[excess])) if excess.any() else 0.0
 
 
+def box_down(stack, factor: int, cells=None) -> np.ndarray:
+    """An (F, factor*H, factor*W, C) 8-bit stack as (F, H, W, C): each factor x factor block's
+    mean over all its cells, or over `cells` ((row, column) pairs within the block) only,
+    rounded once."""
+    stack = np.asarray(stack, dtype=np.float64)
+    frames, height, width = stack.shape[0], stack.shape[1] // factor, stack.shape[2] // factor
+    if stack.shape[1] != height * factor or stack.shape[2] != width * factor:
+        size = f"{stack.shape[2]}x{stack.shape[1]}"
+        raise ValueError(f"a stack of {size} is not a whole number of {factor}x{factor} blocks")
+    blocks = stack.reshape(frames, height, factor, width, factor, -1)
+    chosen = cells or [(r, c) for r in range(factor) for c in range(factor)]
+    mean = np.mean([blocks[:, :, r, :, c] for r, c in chosen], axis=0)
+    return np.clip(np.rint(mean), 0, 255).astype(np.uint8)
+
+
+def pipeline_rows(state, frames: int) -> list[tuple[str, int, np.ndarray]]:
+    """--pipelines: (what, rays a pixel a frame, the (F, H, W, 3) stack at the view's size) of
+    the default pipeline and of the motion blur alone, drawn at PIPELINE_SUPERSAMPLE times the
+    size after the default's warm-up, box-filtered down; and the default's diagonal pair."""
+    from dataclasses import replace
+
+    from bloom_passage.diagnostics.temporal import METHODS, Method, method_stack
+
+    s = PIPELINE_SUPERSAMPLE
+    big = replace(state, width=state.width * s, height=state.height * s).validate()
+    default = next(m for m in METHODS if m.label == "default")
+    drawn = method_stack(default, big, frames, 60.0)[0]
+    blur = method_stack(Method("motion blur alone", "temporal", {"BP_TAA": 0}), big, frames, 60.0)[0]
+    grid = f"{state.width * s}x{state.height * s}"
+    return [
+        (f"the default pipeline at {grid}, each {s}x{s} block's mean", s * s, box_down(drawn, s)),
+        (f"the default pipeline at {grid}, each block's diagonal pair", len(DIAGONAL), box_down(drawn, s, DIAGONAL)),
+        (f"the motion blur alone (no history) at {grid}, each block's mean", s * s, box_down(blur, s)),
+    ]
+
+
 def estimate_pair(text: str) -> tuple[int, int]:
     """--estimate INSTANTS,SUPERSAMPLE, each within the film's own ranges."""
     parts = text.split(",")
@@ -95,11 +140,16 @@ def main() -> int:
     parser.add_argument(
         "--flow", action="store_true", help="also the default pipeline's excess pops by the film's optical flow"
     )
-    parser.add_argument("--no-estimates", action="store_true", help="with --flow: the flow's figures alone")
+    parser.add_argument(
+        "--pipelines",
+        action="store_true",
+        help=f"also the temporal pipeline and the motion blur alone at {PIPELINE_SUPERSAMPLE}x the size, box-filtered",
+    )
+    parser.add_argument("--no-estimates", action="store_true", help="with --flow or --pipelines: their figures alone")
     args = parser.parse_args()
     views, frames, states = views_from_args(parser, args)
-    if args.no_estimates and (args.estimate or not args.flow):
-        parser.error("argument --no-estimates: only with --flow and without --estimate")
+    if args.no_estimates and (args.estimate or not (args.flow or args.pipelines)):
+        parser.error("argument --no-estimates: only with --flow or --pipelines, and without --estimate")
     estimates = [] if args.no_estimates else args.estimate or list(DEFAULT_ESTIMATES)
 
     from bloom_passage.diagnostics.temporal import film_stack
@@ -128,6 +178,15 @@ def main() -> int:
                 f"{f['flip_mean']:.4f} / {f['flip_p95']:.4f} |",
                 flush=True,
             )
+        if args.pipelines:
+            for what, rays, stack in pipeline_rows(state, frames):
+                f = figures(stack, film)
+                print(
+                    f"| {view_label(view)} | {what} | {rays} a frame | "
+                    f"{f['psnr_mean']:.2f} / {f['psnr_worst']:.2f} dB, {f['excess_pct']:.2f}%, {f['pop_pct']:.2f}%, "
+                    f"{f['flip_mean']:.4f} / {f['flip_p95']:.4f} |",
+                    flush=True,
+                )
         if args.flow:
             from bloom_passage.diagnostics.temporal import METHODS, luminance_stack, method_stack
 
