@@ -117,6 +117,14 @@ def pipeline_rows(state, frames: int) -> list[tuple[str, int, np.ndarray]]:
     ]
 
 
+def _figure_cell(f: dict) -> str:
+    """The table's last cell: PSNR mean / worst, excess pops, popPct, FLIP mean / p95."""
+    return (
+        f"{f['psnr_mean']:.2f} / {f['psnr_worst']:.2f} dB, {f['excess_pct']:.2f}%, {f['pop_pct']:.2f}%, "
+        f"{f['flip_mean']:.4f} / {f['flip_p95']:.4f}"
+    )
+
+
 def estimate_pair(text: str) -> tuple[int, int]:
     """--estimate INSTANTS,SUPERSAMPLE, each within the film's own ranges."""
     parts = text.split(",")
@@ -174,17 +182,14 @@ def main() -> int:
             f = figures(estimate, film)
             print(
                 f"| {view_label(view)} | {instants} x {supersample}x{supersample} | {instants * supersample**2} | "
-                f"{f['psnr_mean']:.2f} / {f['psnr_worst']:.2f} dB, {f['excess_pct']:.2f}%, {f['pop_pct']:.2f}%, "
-                f"{f['flip_mean']:.4f} / {f['flip_p95']:.4f} |",
+                f"{_figure_cell(f)} |",
                 flush=True,
             )
         if args.pipelines:
             for what, rays, stack in pipeline_rows(state, frames):
                 f = figures(stack, film)
                 print(
-                    f"| {view_label(view)} | {what} | {rays} a frame | "
-                    f"{f['psnr_mean']:.2f} / {f['psnr_worst']:.2f} dB, {f['excess_pct']:.2f}%, {f['pop_pct']:.2f}%, "
-                    f"{f['flip_mean']:.4f} / {f['flip_p95']:.4f} |",
+                    f"| {view_label(view)} | {what} | {rays} a frame | {_figure_cell(f)} |",
                     flush=True,
                 )
         if args.flow:
