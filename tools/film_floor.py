@@ -102,12 +102,11 @@ def pipeline_rows(state, frames: int) -> list[tuple[str, int, np.ndarray]]:
     size after the default's warm-up, box-filtered down; and the default's diagonal pair."""
     from dataclasses import replace
 
-    from bloom_passage.diagnostics.temporal import METHODS, Method, method_stack
+    from bloom_passage.diagnostics.temporal import DEFAULT_METHOD, Method, method_stack
 
     s = PIPELINE_SUPERSAMPLE
     big = replace(state, width=state.width * s, height=state.height * s).validate()
-    default = next(m for m in METHODS if m.label == "default")
-    drawn = method_stack(default, big, frames, 60.0)[0]
+    drawn = method_stack(DEFAULT_METHOD, big, frames, 60.0)[0]
     blur = method_stack(Method("motion blur alone", "temporal", {"BP_TAA": 0}), big, frames, 60.0)[0]
     grid = f"{state.width * s}x{state.height * s}"
     return [
@@ -193,10 +192,9 @@ def main() -> int:
                     flush=True,
                 )
         if args.flow:
-            from bloom_passage.diagnostics.temporal import METHODS, luminance_stack, method_stack
+            from bloom_passage.diagnostics.temporal import DEFAULT_METHOD, luminance_stack, method_stack
 
-            default = next(m for m in METHODS if m.label == "default")
-            drawn = method_stack(default, state, frames, 60.0)[0]
+            drawn = method_stack(DEFAULT_METHOD, state, frames, 60.0)[0]
             lum, film_lum = luminance_stack(drawn), luminance_stack(film)
             rows = excess_by_flow(lum, film_lum)
             cells = "; ".join(

@@ -27,11 +27,10 @@ from ..diagnostics.metrics import (
     flip_map,
     second_differences,
 )
-from ..diagnostics.temporal import METHODS, film_stack, luminance_stack, march_defines, method_stack
+from ..diagnostics.temporal import DEFAULT_METHOD, METHODS, film_stack, luminance_stack, march_defines, method_stack
 from .suite import Run, View
 
 RAW = next(m for m in METHODS if m.label == "raw")
-DEFAULT = next(m for m in METHODS if m.label == "default")
 
 
 @dataclass
@@ -76,7 +75,7 @@ def flip_maps(reference: np.ndarray, test: np.ndarray) -> np.ndarray:
 
 def default_frames(view: View, run: Run) -> np.ndarray:
     """The default pipeline's measured frames of the view (after the warm-up)."""
-    stack, _ = method_stack(DEFAULT, view.state(run.speed), run.frames, run.fps, run.warmup)
+    stack, _ = method_stack(DEFAULT_METHOD, view.state(run.speed), run.frames, run.fps, run.warmup)
     return stack
 
 

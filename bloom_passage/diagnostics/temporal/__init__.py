@@ -6,6 +6,7 @@ methods and their stacks (methods), the still camera (still), the chart and stri
 from .methods import (
     ARTICLE_POP_PCT,
     ARTICLE_STILL_POP_PCT,
+    DEFAULT_METHOD,
     DEFAULT_WARMUP,
     METHODS,
     SLOW_SPEED,
@@ -27,6 +28,7 @@ from .still import StillResult, converged_reference, jitter_mean, run_still
 __all__ = [
     "ARTICLE_POP_PCT",
     "ARTICLE_STILL_POP_PCT",
+    "DEFAULT_METHOD",
     "DEFAULT_WARMUP",
     "METHODS",
     "SLOW_SPEED",

@@ -56,6 +56,7 @@ METHODS = (
     Method("article's march", "raw", {"BP_PREFILTER": 0}, article=True),
     Method("default, upsampled 2x2", "temporal", {"BP_TAA_UPSAMPLE": 2}),
 )
+DEFAULT_METHOD = next(m for m in METHODS if m.label == "default")  # the page's pipeline as it ships
 
 
 def _film_key(
